@@ -1,0 +1,24 @@
+# spotcal: per-session robot-camera calibration pipeline (README, docs/outputs.md).
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/detect.smk"
+include: "workflow/rules/localise.smk"
+include: "workflow/rules/calibrate.smk"
+include: "workflow/rules/report.smk"
+
+
+rule all:
+    input:
+        all_targets(),
+    default_target: True

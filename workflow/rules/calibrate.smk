@@ -1,0 +1,1 @@
+# calibrate stage: see docs/outputs.md

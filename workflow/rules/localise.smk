@@ -1,0 +1,1 @@
+# localise stage: see docs/outputs.md

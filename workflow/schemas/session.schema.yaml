@@ -1,0 +1,1 @@
+../../src/spotcal/schemas/session.schema.yaml
