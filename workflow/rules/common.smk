@@ -1,18 +1,32 @@
-# Input functions and session discovery shared by every stage.
+# Session discovery, the per-kind output lists (docs/outputs.md) and paths shared by every stage.
+import os
 from pathlib import Path
 
-from spotcal.session import discover_sessions
+from spotcal.session import SessionError, discover_sessions, read_yaml
 
 RAW = Path(config["raw_dir"])
 RESULTS = Path(config["results_dir"])
+LOGS = Path(config.get("logs_dir", "logs"))
 SIMULATED = config.get("simulated_sessions", {}) if config.get("simulate", True) else {}
+SESSIONS = sorted(set(discover_sessions(RAW)) | set(SIMULATED))
+# Jobs in `--sdm conda` environments (envs/*.yaml) import the library from this checkout.
+SRC = Path(workflow.basedir) / "src"
+os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(SRC), os.environ.get("PYTHONPATH")]))
 
-
-def _all_sessions():
-    return sorted(set(discover_sessions(RAW)) | set(SIMULATED))
-
-
-SESSIONS = _all_sessions()
+# What each stage writes into results/<session>/ (docs/outputs.md), and which stages run per kind.
+STAGE_OUTPUTS = {
+    "detect": ["frames.csv", "detection_poses.csv", "detect_figures.json"],
+    "localise": ["positions.csv", "pose_positions.csv", "localise_figures.json"],
+    "calibrate": [
+        "calibration.json",
+        "incremental.csv",
+        "camera_in_base.ros.yaml",
+        "camera_in_base.txt",
+        "calibrate_figures.json",
+    ],
+    "dot_search": ["dot_search_figures.json"],
+}
+KIND_STAGES = {"calibration": ["detect", "localise", "calibrate"], "static": ["detect", "localise"]}
 
 
 wildcard_constraints:
@@ -27,10 +41,59 @@ def res(session, name):
     return str(RESULTS / session / name)
 
 
+def log_file(rule):
+    return str(LOGS / "{session}" / f"{rule}.log")
+
+
+def bench_file(rule):
+    return str(LOGS / "{session}" / f"{rule}.benchmark.tsv")
+
+
 def session_inputs(wildcards):
     """The files of a raw session that every stage reads."""
-    return {"session_yaml": raw(wildcards.session, "session.yaml"), "poses": raw(wildcards.session, "poses.csv")}
+    return {
+        "session_yaml": raw(wildcards.session, "session.yaml"),
+        "poses": raw(wildcards.session, "poses.csv"),
+    }
+
+
+def session_settings(session):
+    """session.yaml of a session on disk, else what the declared simulated session will be."""
+    path = Path(raw(session, "session.yaml"))
+    if path.is_file():
+        try:
+            doc = read_yaml(path)
+        except SessionError:
+            doc = None  # the detect stage reports it in problems.csv
+        return doc if isinstance(doc, dict) else {}
+    spec = SIMULATED.get(session, {})
+    kind = "calibration" if spec.get("scenario") == "lab" else "static"
+    return {"kind": kind, **({"calibration": spec["calibration"]} if "calibration" in spec else {})}
+
+
+def session_stages(session):
+    settings = session_settings(session)
+    stages = list(KIND_STAGES[settings.get("kind", "calibration")])
+    if settings.get("kind") == "static" and settings.get("calibration"):
+        stages.append("dot_search")
+    return stages
+
+
+def produced(path):
+    """Whether some rule writes ``path`` (a stage still being written must not break the DAG)."""
+    return any(rule.is_producer(path) for rule in workflow.rules)
+
+
+def stage_outputs(session):
+    paths = [res(session, name) for stage in session_stages(session) for name in STAGE_OUTPUTS[stage]]
+    return [p for p in paths if produced(p)]
+
+
+def truth_inputs(session):
+    """truth.yaml / truth_dots.csv of simulated sessions (read only by the report's accuracy section)."""
+    paths = [raw(session, "truth.yaml"), raw(session, "truth_dots.csv")]
+    return [p for p in paths if Path(p).is_file() or (session in SIMULATED and produced(p))]
 
 
 def all_targets():
-    return [res(s, "frames.csv") for s in SESSIONS]
+    return [res(s, "report.html") for s in SESSIONS] + [str(RESULTS / "index.html")]

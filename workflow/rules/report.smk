@@ -1,1 +1,62 @@
-# report stage: see docs/outputs.md
+# report stage: notebook per session (papermill) -> report.html (nbconvert) -> results/index.html.
+
+
+def report_inputs(wildcards):
+    return {
+        "notebook": "notebooks/report.py",
+        "stages": stage_outputs(wildcards.session),
+        "truth": truth_inputs(wildcards.session),
+    }
+
+
+rule report_notebook:
+    input:
+        unpack(report_inputs),
+    output:
+        res("{session}", "report.ipynb"),
+    params:
+        session="{session}",
+        results_dir=str(RESULTS),
+        raw_dir=str(RAW),
+    log:
+        log_file("report_notebook"),
+    benchmark:
+        bench_file("report_notebook")
+    conda:
+        "../../envs/report.yaml"
+    script:
+        "../scripts/report_notebook.py"
+
+
+rule report_html:
+    input:
+        res("{session}", "report.ipynb"),
+    output:
+        res("{session}", "report.html"),
+    log:
+        log_file("report_html"),
+    benchmark:
+        bench_file("report_html")
+    conda:
+        "../../envs/report.yaml"
+    script:
+        "../scripts/report_html.py"
+
+
+rule index:
+    input:
+        [res(s, "report.html") for s in SESSIONS],
+    output:
+        str(RESULTS / "index.html"),
+    params:
+        sessions=SESSIONS,
+        results_dir=str(RESULTS),
+        raw_dir=str(RAW),
+    log:
+        str(LOGS / "index.log"),
+    benchmark:
+        str(LOGS / "index.benchmark.tsv")
+    conda:
+        "../../envs/report.yaml"
+    script:
+        "../scripts/index.py"

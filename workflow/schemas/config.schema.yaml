@@ -4,9 +4,10 @@ type: object
 additionalProperties: false
 required: [raw_dir, results_dir]
 properties:
-  raw_dir: {type: string, default: data/raw}
+  raw_dir: {type: string, default: data/raw, description: every folder with a session.yaml here is analysed}
   results_dir: {type: string, default: results}
-  simulate: {type: boolean, default: true}
+  logs_dir: {type: string, default: logs, description: "logs/<session>/<rule>.log and .benchmark.tsv"}
+  simulate: {type: boolean, default: true, description: "false: never generate the simulated sessions"}
   simulated_sessions:
     type: object
     default: {}
@@ -15,5 +16,10 @@ properties:
       type: object
       required: [scenario]
       properties:
-        scenario: {type: string}
+        scenario: {type: string, enum: [lab, still, height, tilt, dot_search]}
         seed: {type: integer}
+        distance_m: {type: number, exclusiveMinimum: 0}
+        calibration:
+          type: string
+          pattern: "^[A-Za-z0-9_-]+$"
+          description: the calibration session whose camera_in_base maps a static session into the base frame

@@ -1,0 +1,17 @@
+# spotcal localise: dot positions in the camera frame (thesis 3.2).
+# Pins are those of requirements.lock (tests/test_workflow_envs.py checks);
+# spotcal itself comes from the checkout (common.smk puts src/ on PYTHONPATH).
+name: spotcal-localise
+channels: [conda-forge, nodefaults]
+dependencies:
+  - python=3.11
+  - pip
+  - pip:
+      - numpy==2.4.6
+      - scipy==1.17.1
+      - pandas==3.1.2
+      - PyYAML==6.0.4
+      - jsonschema==4.26.0
+      - pin==4.1.0
+      - opencv-python-headless==5.1.0.95
+      - matplotlib==3.11.2

@@ -1,0 +1,23 @@
+# the report notebooks (papermill, nbconvert) and results/index.html.
+# Pins are those of requirements.lock (tests/test_workflow_envs.py checks);
+# spotcal itself comes from the checkout (common.smk puts src/ on PYTHONPATH).
+name: spotcal-report
+channels: [conda-forge, nodefaults]
+dependencies:
+  - python=3.11
+  - pip
+  - pip:
+      - numpy==2.4.6
+      - scipy==1.17.1
+      - pandas==3.1.2
+      - PyYAML==6.0.4
+      - jsonschema==4.26.0
+      - pin==4.1.0
+      - matplotlib==3.11.2
+      - opencv-python-headless==5.1.0.95
+      - papermill==2.7.0
+      - nbconvert==7.18.0
+      - nbformat==5.11.1
+      - jupytext==1.19.7
+      - ipykernel==7.4.0
+      - ipython==9.19.1

@@ -1,0 +1,82 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # spotcal lab report
+#
+# One session of the robot–camera calibration after Sakowicz (2009): what was measured, what was
+# used and rejected, the thesis's figures and tables, and where the simulator's truth is known, how
+# far the answer is from it. Anything a stage has not produced shows as *not available*.
+
+# %% tags=["parameters"]
+session = "lab"
+results_dir = "results"
+raw_dir = "data/raw"
+
+# %%
+from spotcal import report
+
+s = report.SessionResults.of(session, results_dir, raw_dir)
+report.show_headline(s)
+
+# %% [markdown]
+# ## The answer: where the camera is in the robot's base frame
+# `camera_in_base` maps camera coordinates to base coordinates (metres); roll-pitch-yaw are
+# extrinsic x-y-z angles, φ θ ψ the ZYZ Euler angles of the thesis (Fig. 23).
+
+# %%
+report.show_result(s)
+
+# %% [markdown]
+# ## Frames and poses used and rejected
+# Every frame is accounted for in `frames.csv`; the per-pose rule of §4.2 and the calibration's
+# rejection of bad poses are listed with their reasons.
+
+# %%
+report.show_rejections(s)
+
+# %% [markdown]
+# ## One frame, step by step (thesis §3.1, Fig. 9)
+
+# %%
+report.show_figures(s, "detect", "detection figures")
+
+# %% [markdown]
+# ## Dot positions in the camera frame (thesis §3.2, Fig. 13–18)
+
+# %%
+report.show_figures(s, "localise", "localisation figures")
+
+# %% [markdown]
+# ## Calibration (thesis §4.1, §5: Fig. 22–25, Table 1)
+
+# %%
+report.show_figures(s, "calibrate", "calibration figures")
+report.show_table(s.table("incremental.csv"), "Table 1: incremental calibration (incremental.csv)")
+
+# %% [markdown]
+# ## Dot search (thesis §5.2.2, Table 2)
+
+# %%
+report.show_figures(s, "dot_search", "dot-search validation")
+
+# %% [markdown]
+# ## Tables
+
+# %%
+report.show_tables(s)
+
+# %% [markdown]
+# ## Accuracy against truth (simulated sessions)
+
+# %%
+report.show_truth(s)

@@ -1,0 +1,374 @@
+"""Reading a session's results for the lab report and the index page (docs/outputs.md).
+
+Everything here tolerates missing inputs: a stage that has not run (or does not apply to the
+session's kind) shows as "not available" instead of failing the report. Every piece of text that
+comes from an input file is HTML-escaped before it reaches a page.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .session import SessionError, read_yaml
+from .transforms import Transform
+
+# The order in which stage manifests appear in the report (thesis order); others follow by name.
+STAGE_ORDER = ("detect", "localise", "calibrate", "dot_search")
+NOT_AVAILABLE = "not available"
+
+
+def load_manifest(path) -> list[dict]:
+    """A ``<stage>_figures.json``: a list of ``{file, title, caption}``, files inside the session folder."""
+    path = Path(path)
+    try:
+        entries = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SessionError(path, f"cannot read ({exc})") from None
+    except json.JSONDecodeError as exc:
+        raise SessionError(path, f"not valid JSON ({exc.msg})", exc.lineno) from None
+    if not isinstance(entries, list):
+        raise SessionError(path, "expected a list of {file, title, caption}")
+    root = path.parent.resolve()
+    for row, entry in enumerate(entries, start=1):
+        if not isinstance(entry, dict) or not all(isinstance(entry.get(k), str) for k in ("file", "title")):
+            raise SessionError(path, "each entry needs the strings 'file' and 'title'", row)
+        if root not in (root / entry["file"]).resolve().parents:
+            raise SessionError(path, f"file '{entry['file']}' lies outside the session's results folder", row)
+    return entries
+
+
+def manifests(session_dir) -> list[tuple[str, list[dict]]]:
+    """Every ``*_figures.json`` of a session as (stage, entries), stages in thesis order."""
+    found = {p.name[: -len("_figures.json")]: p for p in Path(session_dir).glob("*_figures.json")}
+    order = sorted(found, key=lambda s: (STAGE_ORDER.index(s) if s in STAGE_ORDER else len(STAGE_ORDER), s))
+    return [(stage, load_manifest(found[stage])) for stage in order]
+
+
+def read_csv(path) -> pd.DataFrame | None:
+    """A results table, or None where the stage has not written it."""
+    path = Path(path)
+    if not path.is_file():
+        return None
+    try:
+        return pd.read_csv(path)
+    except pd.errors.EmptyDataError:
+        return pd.DataFrame()
+    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
+        raise SessionError(path, f"malformed CSV ({str(exc).strip()})") from None
+
+
+def read_json(path) -> dict | None:
+    path = Path(path)
+    if not path.is_file():
+        return None
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise SessionError(path, f"not valid JSON ({exc.msg})", exc.lineno) from None
+
+
+@dataclass
+class SessionResults:
+    """Paths of one session: its results folder and its raw folder (for truth only)."""
+
+    name: str
+    results_dir: Path
+    raw_dir: Path
+
+    @classmethod
+    def of(cls, name: str, results_dir, raw_dir) -> "SessionResults":
+        return cls(name, Path(results_dir) / name, Path(raw_dir) / name)
+
+    def table(self, name: str) -> pd.DataFrame | None:
+        return read_csv(self.results_dir / name)
+
+    @property
+    def calibration(self) -> dict | None:
+        return read_json(self.results_dir / "calibration.json")
+
+    @property
+    def truth(self) -> dict | None:
+        path = self.raw_dir / "truth.yaml"
+        return read_yaml(path) if path.is_file() else None
+
+    @property
+    def kind(self) -> str:
+        path = self.raw_dir / "session.yaml"
+        doc = read_yaml(path) if path.is_file() else None
+        return (doc or {}).get("kind", "calibration") if isinstance(doc, dict) else "calibration"
+
+
+def frame_statuses(frames: pd.DataFrame | None) -> pd.DataFrame | None:
+    """Frames per status (``ok`` first, then reasons by count), from frames.csv."""
+    if frames is None or "status" not in frames:
+        return None
+    counts = frames["status"].fillna("unknown").value_counts()
+    order = sorted(counts.index, key=lambda s: (s != "ok", -counts[s], s))
+    return pd.DataFrame({"status": order, "frames": [int(counts[s]) for s in order]})
+
+
+def camera_pose_table(calibration: dict) -> pd.DataFrame:
+    """camera_in_base of every method: translation (m), roll-pitch-yaw and ZYZ Euler angles (deg)."""
+    rows = []
+    methods = calibration.get("methods") or {calibration.get("method", "result"): calibration}
+    for name, result in methods.items():
+        pose = Transform.from_matrix(result["camera_in_base"], "camera", "base")
+        tx, ty, tz = pose.translation_m
+        roll, pitch, yaw = pose.euler_deg("xyz")
+        phi, theta, psi = pose.euler_deg("ZYZ")
+        rows.append({"method": name, "recommended": name == calibration.get("method"), "tx_m": tx, "ty_m": ty,
+                     "tz_m": tz, "roll_deg": roll, "pitch_deg": pitch, "yaw_deg": yaw, "phi_deg": phi,
+                     "theta_deg": theta, "psi_deg": psi, "rms_reprojection_px": result.get("rms_reprojection_px"),
+                     "poses_used": _count(result.get("poses_used"))})
+    return pd.DataFrame(rows)
+
+
+def _count(value):
+    return len(value) if isinstance(value, (list, tuple)) else value
+
+
+def headline(s: SessionResults) -> dict:
+    """The index page's numbers for one session; None where not available."""
+    statuses = frame_statuses(s.table("frames.csv"))
+    out = {"session": s.name, "kind": s.kind, "frames_ok": None, "frames_rejected": None, "camera_in_base_m": None,
+           "rotation_deg": None, "uncertainty": None, "err_tot_m": None, "poses_rejected": None}
+    if statuses is not None:
+        ok = int(statuses.loc[statuses["status"] == "ok", "frames"].sum())
+        out.update(frames_ok=ok, frames_rejected=int(statuses["frames"].sum()) - ok)
+    calibration = s.calibration
+    if calibration:
+        pose = Transform.from_matrix(calibration["camera_in_base"], "camera", "base")
+        out.update(camera_in_base_m=pose.translation_m.tolist(), rotation_deg=pose.euler_deg("xyz").tolist(),
+                   uncertainty=calibration.get("uncertainty"),
+                   poses_rejected=len(calibration.get("poses_rejected") or []))
+    incremental = s.table("incremental.csv")
+    if incremental is not None and len(incremental) and "err_tot_m" in incremental:
+        out["err_tot_m"] = float(incremental["err_tot_m"].iloc[-1])
+    return out
+
+
+def truth_accuracy(s: SessionResults) -> pd.DataFrame | None:
+    """Errors against the simulator's truth.yaml / truth_dots.csv, where the session has them."""
+    truth = s.truth
+    if truth is None:
+        return None
+    rows = _pose_accuracy(s, truth) + _position_accuracy(s, truth) + _dot_accuracy(s)
+    return pd.DataFrame(rows, columns=["quantity", "error", "unit"]) if rows else None
+
+
+def _pose_accuracy(s: SessionResults, truth: dict) -> list:
+    calibration = s.calibration
+    if not calibration or "camera_in_base" not in truth:
+        return []
+    true_pose = Transform.from_matrix(truth["camera_in_base"], "camera", "base")
+    methods = calibration.get("methods") or {calibration.get("method", "result"): calibration}
+    rows = []
+    for name, result in methods.items():
+        dt, da = true_pose.distance_to(Transform.from_matrix(result["camera_in_base"], "camera", "base"))
+        rows += [(f"camera_in_base translation, {name}", dt * 1000, "mm"), (f"camera_in_base rotation, {name}", da, "deg")]
+    return rows
+
+
+def _position_accuracy(s: SessionResults, truth: dict) -> list:
+    """Plate centre per pose (pose_positions.csv X,Y,Z) against the true plate_in_camera."""
+    positions = s.table("pose_positions.csv")
+    poses = truth.get("poses") or {}
+    if positions is None or not {"pose", "X", "Y", "Z"} <= set(positions.columns):
+        return []
+    errors = [np.linalg.norm(np.array(poses[p]["plate_in_camera"])[:3, 3] - row)
+              for p, row in zip(positions["pose"], positions[["X", "Y", "Z"]].to_numpy(float))
+              if p in poses and "plate_in_camera" in poses[p]]
+    if not errors:
+        return []
+    return [("plate centre in camera, median over poses", float(np.median(errors)) * 1000, "mm"),
+            ("plate centre in camera, worst pose", float(np.max(errors)) * 1000, "mm")]
+
+
+def _dot_accuracy(s: SessionResults) -> list:
+    """Dot pixels of accepted frames against truth_dots.csv (visible dots only)."""
+    frames, truth = s.table("frames.csv"), read_csv(s.raw_dir / "truth_dots.csv")
+    if frames is None or truth is None or "status" not in frames:
+        return []
+    merged = frames[frames["status"] == "ok"].merge(truth, on="frame", suffixes=("", "_true"))
+    errors = []
+    for i in range(1, 5):
+        cols = [f"u{i}", f"v{i}", f"u{i}_true", f"v{i}_true"]
+        if not set(cols) <= set(merged.columns):
+            return []
+        visible = merged.get(f"visible{i}", pd.Series(1, index=merged.index)) != 0
+        d = merged.loc[visible, cols].to_numpy(float)
+        errors.append(np.hypot(d[:, 0] - d[:, 2], d[:, 1] - d[:, 3]))
+    errors = np.concatenate(errors)
+    if not len(errors):
+        return []
+    return [("dot centre, median over accepted frames", float(np.median(errors)), "px"),
+            ("dot centre, 95th percentile", float(np.percentile(errors, 95)), "px")]
+
+
+def escape(value) -> str:
+    return html.escape(str(value), quote=True)
+
+
+# --- notebook display: one call per report section -------------------------------------------
+
+
+def _display_html(text: str) -> None:
+    from IPython.display import HTML, display
+
+    display(HTML(text))
+
+
+def show_missing(what: str) -> None:
+    _display_html(f"<p><em>{escape(what)}: {NOT_AVAILABLE}.</em></p>")
+
+
+def show_table(table: pd.DataFrame | None, what: str, max_rows: int = 60) -> None:
+    """A table (text escaped), or "not available"; long tables are cut with a note."""
+    if table is None or table.empty:
+        show_missing(what)
+        return
+    note = f"<p><em>first {max_rows} of {len(table)} rows</em></p>" if len(table) > max_rows else ""
+    body = table.head(max_rows).to_html(index=False, escape=True, float_format=lambda x: f"{x:.4g}", na_rep="")
+    _display_html(f"<p><strong>{escape(what)}</strong></p>{body}{note}")
+
+
+def show_figures(s: SessionResults, stage: str, what: str) -> None:
+    """A stage's manifest in order: title, the PNG (embedded), caption."""
+    from IPython.display import Image, display
+
+    entries = dict(manifests(s.results_dir)).get(stage)
+    if not entries:
+        show_missing(what)
+        return
+    for entry in entries:
+        _display_html(f"<h4>{escape(entry['title'])}</h4>")
+        path = s.results_dir / entry["file"]
+        if path.is_file():
+            display(Image(filename=str(path)))
+        else:
+            show_missing(f"figure {entry['file']}")
+        _display_html(f"<p>{escape(entry.get('caption', ''))}</p>")
+
+
+def show_headline(s: SessionResults) -> None:
+    h = headline(s)
+    rows = [(k, _fmt(v)) for k, v in h.items() if k != "session"]
+    show_table(pd.DataFrame(rows, columns=["", "value"]), f"Session {s.name}")
+
+
+def show_result(s: SessionResults) -> None:
+    calibration = s.calibration
+    if not calibration:
+        show_missing("camera_in_base (calibration sessions only)")
+        return
+    show_table(camera_pose_table(calibration), "camera_in_base per method (metres, degrees)")
+    unc = calibration.get("uncertainty") or {}
+    show_table(pd.DataFrame({"component": ["x", "y", "z"], "translation_mm (1σ)": unc.get("translation_mm"),
+                             "rotation_deg (1σ)": unc.get("rotation_deg")}) if unc else None,
+               "Uncertainty of the recommended estimate")
+
+
+def show_rejections(s: SessionResults) -> None:
+    show_table(frame_statuses(s.table("frames.csv")), "Frames per status (frames.csv)")
+    poses = s.table("detection_poses.csv")
+    show_table(poses[poses["status"] != "ok"] if poses is not None and "status" in poses else None,
+               "Poses given up during detection (detection_poses.csv)")
+    rejected = (s.calibration or {}).get("poses_rejected")
+    show_table(pd.DataFrame(rejected, columns=["pose", "reason"]) if rejected else None,
+               "Poses rejected by the calibration (calibration.json)")
+    show_table(s.table("problems.csv"), "Problems with the input (problems.csv)")
+
+
+def show_tables(s: SessionResults) -> None:
+    paths = sorted((s.results_dir / "tables").glob("*.csv"))
+    if not paths:
+        show_missing("tables/")
+    for path in paths:
+        show_table(read_csv(path), f"tables/{path.name}")
+
+
+def show_truth(s: SessionResults) -> None:
+    show_table(truth_accuracy(s), "Accuracy against the simulator's truth")
+
+
+def _fmt(value) -> str:
+    if value is None:
+        return NOT_AVAILABLE
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    if isinstance(value, (list, tuple)):
+        return ", ".join(_fmt(v) for v in value)
+    if isinstance(value, dict):
+        return "; ".join(f"{k}: {_fmt(v)}" for k, v in value.items())
+    return str(value)
+
+
+# --- results/index.html -----------------------------------------------------------------------
+
+_INDEX_COLUMNS = [("kind", "kind"), ("frames_ok", "frames used"), ("frames_rejected", "frames rejected"),
+                  ("camera_in_base_m", "camera position in base (m)"),
+                  ("rotation_deg", "camera roll, pitch, yaw (deg)"), ("uncertainty", "1σ"),
+                  ("err_tot_m", "err_tot (m)"), ("poses_rejected", "poses rejected")]
+_STYLE = ("body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
+          "td,th{border:1px solid #bbb;padding:4px 8px;vertical-align:top}img{max-width:220px}")
+
+
+def headline_figure(s: SessionResults) -> str | None:
+    """The first figure of the latest stage that has one (path relative to the session folder)."""
+    for _, entries in reversed(manifests(s.results_dir)):
+        for entry in entries:
+            if (s.results_dir / entry["file"]).is_file():
+                return entry["file"]
+    return None
+
+
+def index_html(sessions: list[SessionResults]) -> str:
+    """The page linking every session's report with its headline numbers and figure."""
+    from urllib.parse import quote
+
+    head = "".join(f"<th>{escape(label)}</th>" for _, label in _INDEX_COLUMNS)
+    rows = []
+    for s in sessions:
+        h, figure = headline(s), headline_figure(s)
+        link = quote(f"{s.name}/report.html")
+        cells = "".join(f"<td>{escape(_fmt(h[key]))}</td>" for key, _ in _INDEX_COLUMNS)
+        img = f'<img src="{escape(quote(f"{s.name}/{figure}"))}" alt="headline figure">' if figure else NOT_AVAILABLE
+        rows.append(f'<tr><td><a href="{escape(link)}">{escape(s.name)}</a></td>{cells}<td>{img}</td></tr>')
+    return ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>spotcal results</title>"
+            f"<style>{_STYLE}</style></head><body><h1>spotcal: calibration and validation sessions</h1>"
+            f"<table><tr><th>session</th>{head}<th>headline figure</th></tr>{''.join(rows)}</table>"
+            "</body></html>\n")
+
+
+# --- rendering: notebook (papermill) -> HTML (nbconvert) ----------------------------------------
+
+
+def execute_notebook(notebook, executed, parameters: dict, cwd=None) -> None:
+    """Run a jupytext (.py) or .ipynb notebook with papermill, logging each cell as it runs."""
+    import jupytext
+    import papermill
+
+    node = jupytext.read(str(notebook))
+    papermill.execute_notebook(node, str(executed), parameters=parameters, kernel_name="python3",
+                               progress_bar=False, log_output=True, cwd=None if cwd is None else str(cwd))
+
+
+def render_html(executed, html_path) -> None:
+    """The executed notebook as one self-contained HTML page, without the code cells."""
+    import nbformat
+    from nbconvert import HTMLExporter
+
+    exporter = HTMLExporter(exclude_input=True, exclude_input_prompt=True, exclude_output_prompt=True)
+    body, _ = exporter.from_notebook_node(nbformat.read(str(executed), as_version=4))
+    Path(html_path).write_text(body, encoding="utf-8")
+
+
+def write_index(path, sessions: list[str], results_dir, raw_dir) -> None:
+    Path(path).write_text(index_html([SessionResults.of(n, results_dir, raw_dir) for n in sessions]),
+                          encoding="utf-8")
