@@ -12,7 +12,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .localise import undistorted_pixels
-from .session import Camera
+from .session import Camera, Plate
 
 # IPPE_SQUARE wants the corners at (∓s/2, ±s/2) in the order (-,+), (+,+), (+,-), (-,-).
 # The plate frame (Fig. 7) has the dots on its axes, so that square frame is the plate
@@ -80,3 +80,13 @@ def rotation_error_deg(plate_in_camera, true_plate_in_camera) -> np.ndarray:
     est = Rotation.from_matrix(np.asarray(plate_in_camera)[:, :3, :3])
     true = Rotation.from_matrix(np.asarray(true_plate_in_camera)[:, :3, :3])
     return np.degrees((est.inv() * true).magnitude())
+
+
+def project_dots(plate_in_camera, camera: Camera, side_m: float) -> np.ndarray:
+    """Where the dots appear (distorted pixels, (n, 4, 2)) for poses (n, 4, 4): cv2.projectPoints."""
+    dots = Plate(side_m=side_m).dots_in_plate_m
+    out = []
+    for pose in np.asarray(plate_in_camera, float):
+        px, _ = cv2.projectPoints(dots, cv2.Rodrigues(pose[:3, :3])[0], pose[:3, 3], camera.matrix, camera.dist_coeffs)
+        out.append(px.reshape(4, 2))
+    return np.array(out).reshape(-1, 4, 2)
