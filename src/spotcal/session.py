@@ -6,7 +6,9 @@ there is one, the row, so that callers can report it without a traceback.
 
 from __future__ import annotations
 
+import logging
 import math
+import re
 from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
@@ -136,6 +138,20 @@ class Session:
         return sorted(self.frames["pose"].unique().tolist())
 
 
+NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]+")
+
+
+def check_session_name(name: str, path=None) -> str:
+    """``name`` if it is a valid session name (letters, digits, ``_``, ``-``), else `SessionError`.
+
+    Names become folder names under results/ and Snakemake wildcards, so nothing else is allowed:
+    no path separators, no ``..``, nothing a shell would interpret.
+    """
+    if not NAME_PATTERN.fullmatch(str(name)):
+        raise SessionError(path or name, f"session name {str(name)!r} may only contain letters, digits, '_' and '-'")
+    return str(name)
+
+
 def _schema() -> dict:
     text = (resources.files("spotcal") / "schemas" / "session.schema.yaml").read_text()
     return yaml.safe_load(text)
@@ -154,6 +170,10 @@ def read_yaml(path: Path):
         raise SessionError(path, f"not valid YAML ({getattr(exc, 'problem', exc)})", row) from None
     except UnicodeDecodeError:
         raise SessionError(path, "not a UTF-8 text file") from None
+    except IsADirectoryError:
+        raise SessionError(path, "is a folder, expected a file") from None
+    except (ValueError, OverflowError, RecursionError) as exc:  # e.g. a date like 2009-13-45
+        raise SessionError(path, f"not valid YAML ({exc})") from None
 
 
 def validate_session_yaml(doc, path: Path) -> dict:
@@ -198,11 +218,17 @@ def _settings(doc: dict, path: Path, legacy: dict) -> tuple[Camera, Plate, Detec
         **{k: det_spec[k] for k in ("min_size", "max_size", "max_count") if k in det_spec},
     )
     capture = Capture(**{**legacy.get("capture", {}), **doc.get("capture", {})})
-    _check_settings(camera, detection, path)
+    _check_settings(camera, detection, capture, path)
     return camera, plate, detection, capture
 
 
-def _check_settings(camera: Camera, detection: Detection, path: Path) -> None:
+def _check_settings(camera: Camera, detection: Detection, capture: Capture, path: Path) -> None:
+    numbers = {**{f"camera/{k}": v for k, v in vars(camera).items()}, "capture/max_error": capture.max_error}
+    for name, value in numbers.items():
+        if not np.isfinite(np.asarray(value, dtype=float)).all():
+            raise SessionError(path, f"{name}: {value} is not a finite number")
+    if capture.pic_count > capture.max_pic:
+        raise SessionError(path, f"capture: pic_count {capture.pic_count} > max_pic {capture.max_pic}: no pose could ever finish")
     if detection.min_size > detection.max_size:
         raise SessionError(path, f"detection: min_size {detection.min_size} > max_size {detection.max_size}")
     for colour in ("green", "red"):
@@ -260,13 +286,20 @@ def _check_rows(table: pd.DataFrame, path: Path, numeric: list[str]) -> None:
 def _check_files(table: pd.DataFrame, folder: Path, path: Path) -> None:
     root = folder.resolve()
     for i, name in enumerate(table["file"].astype(str)):
+        if "\0" in name:
+            raise SessionError(path, "file name contains a NUL character", i + 1)
         target = (folder / name).resolve()
         if root not in target.parents:
             raise SessionError(path, f"file '{name}' lies outside the session folder", i + 1)
 
 
+def joint_columns(columns) -> list[str]:
+    """The ``q1..qN`` joint-angle columns, in joint order."""
+    return sorted((c for c in columns if c.startswith("q") and c[1:].isdigit()), key=lambda c: int(c[1:]))
+
+
 def _effector_poses(table: pd.DataFrame, path: Path, robot: RobotRef | None, folder: Path) -> list[Transform] | None:
-    joints = sorted((c for c in table.columns if c.startswith("q") and c[1:].isdigit()), key=lambda c: int(c[1:]))
+    joints = joint_columns(table.columns)
     has_pose = all(c in table.columns for c in POSE_COLUMNS)
     if has_pose:
         quat = table[["qx", "qy", "qz", "qw"]].to_numpy(float)
@@ -277,6 +310,10 @@ def _effector_poses(table: pd.DataFrame, path: Path, robot: RobotRef | None, fol
             raise SessionError(path, f"quaternion (qx,qy,qz,qw) has norm {norm[row]:.6f}, not 1", row + 1)
         xyz = table[["x", "y", "z"]].to_numpy(float)
         return [Transform.from_xyz_quat(p, q / np.linalg.norm(q), "effector", "base") for p, q in zip(xyz, quat)]
+    partial = [c for c in POSE_COLUMNS if c in table.columns]
+    if partial and not has_pose:
+        missing = [c for c in POSE_COLUMNS if c not in table.columns]
+        raise SessionError(path, f"pose columns {', '.join(partial)} without {', '.join(missing)}")
     if joints:
         if robot is None:
             raise SessionError(path, f"joint columns {', '.join(joints)} but session.yaml has no 'robot: {{urdf: ...}}'")
@@ -303,6 +340,7 @@ def _forward_kinematics(table, joints, path, robot_ref: RobotRef, folder: Path) 
 def load_session(folder) -> Session:
     """Read and validate ``folder/session.yaml`` and ``folder/poses.csv``."""
     folder = Path(folder)
+    check_session_name(folder.absolute().name, folder)
     yaml_path = folder / "session.yaml"
     doc = validate_session_yaml(read_yaml(yaml_path), yaml_path)
     legacy = _legacy_settings(folder)
@@ -311,13 +349,13 @@ def load_session(folder) -> Session:
     poses_path = folder / "poses.csv"
     table = _read_table(poses_path)
     kind = doc.get("kind", "calibration")
-    pose_cols = [c for c in table.columns if c in POSE_COLUMNS or (c.startswith("q") and c[1:].isdigit())]
+    pose_cols = [c for c in POSE_COLUMNS if c in table.columns] + joint_columns(table.columns)
     _check_rows(table, poses_path, pose_cols)
     _check_files(table, folder, poses_path)
     effector = _effector_poses(table, poses_path, robot, folder)
     if kind == "calibration" and effector is None:
         raise SessionError(poses_path, "a calibration session needs x,y,z,qx,qy,qz,qw or q1..qN columns")
-    return Session(folder.name, folder, kind, camera, plate, detection, capture, robot, table, effector)
+    return Session(folder.absolute().name, folder, kind, camera, plate, detection, capture, robot, table, effector)
 
 
 def _legacy_settings(folder: Path) -> dict:
@@ -331,6 +369,95 @@ def _legacy_settings(folder: Path) -> dict:
 
 
 def discover_sessions(raw_dir) -> list[str]:
-    """Names of all folders under ``raw_dir`` that hold a session.yaml, sorted."""
-    raw = Path(raw_dir)
-    return sorted(p.parent.name for p in raw.glob("*/session.yaml"))
+    """Names of all folders under ``raw_dir`` that hold a session.yaml, sorted.
+
+    A folder whose name is not a valid session name is left out with a warning naming it.
+    """
+    names = []
+    for path in sorted(Path(raw_dir).glob("*/session.yaml")):
+        try:
+            names.append(check_session_name(path.parent.name, path.parent))
+        except SessionError as exc:
+            logging.getLogger(__name__).warning("skipped: %s", exc)
+    return names
+
+
+# Last bytes of a complete file: PNG's IEND chunk, JPEG's end-of-image marker.
+_PNG_END = b"\x00\x00\x00\x00IEND\xaeB`\x82"
+_JPEG_END = b"\xff\xd9"
+FRAME_COLUMNS = ["row", "frame", "file", "status", "message"]
+
+
+def frame_problem(path, camera: Camera) -> tuple[str, str] | None:
+    """``(status, message)`` for an image that cannot be used, or None; cheap: no full decode.
+
+    Reads the header (format, size, colour mode) and the last bytes (truncation). Status is
+    ``unreadable`` or ``wrong_size`` as in frames.csv (docs/outputs.md). Damage inside the
+    compressed data is only found by decoding, which the detection stage does anyway.
+    """
+    from PIL import Image, UnidentifiedImageError
+
+    path = Path(path)
+    try:
+        with Image.open(path) as image:
+            fmt, size, mode = image.format, image.size, image.mode
+        with open(path, "rb") as fh:
+            fh.seek(max(path.stat().st_size - 64, 0))
+            tail = fh.read().rstrip(b"\x00")
+    except FileNotFoundError:
+        return "unreadable", "image file not found"
+    except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
+        return "unreadable", f"not a readable PNG or JPEG image ({type(exc).__name__})"
+    if fmt not in ("PNG", "JPEG"):
+        return "unreadable", f"{fmt} image; frames must be PNG or JPEG"
+    if not tail.endswith(_PNG_END if fmt == "PNG" else _JPEG_END):
+        return "unreadable", f"truncated {fmt} file (no end marker)"
+    if mode not in ("RGB", "RGBA", "P"):
+        return "unreadable", f"not an 8-bit colour image (mode {mode})"
+    if size != (camera.width, camera.height):
+        return "wrong_size", f"image is {size[0]}x{size[1]}, session.yaml camera is {camera.width}x{camera.height}"
+    return None
+
+
+def check_frames(session: Session) -> pd.DataFrame:
+    """One row per unusable frame: ``row`` (of poses.csv, from 1), ``frame, file, status, message``."""
+    rows = []
+    for i, (frame, name) in enumerate(zip(session.frames["frame"], session.frames["file"])):
+        found = frame_problem(session.folder / str(name), session.camera)
+        if found is not None:
+            rows.append([i + 1, int(frame), str(name), *found])
+    return pd.DataFrame(rows, columns=FRAME_COLUMNS)
+
+
+def session_document(session: Session) -> dict:
+    """The session.yaml mapping that `load_session` reads back as ``session``'s settings."""
+    cam, plate, det, cap = session.camera, session.plate, session.detection, session.capture
+    doc = {
+        "format": FORMAT,
+        "kind": session.kind,
+        "camera": {**vars(cam), "dist": list(cam.dist)},
+        "plate": {"side": plate.side_m, "in_effector": plate.in_effector.matrix.tolist(), "in_effector_known": plate.in_effector_known},
+        "detection": {
+            **{c: {k: list(getattr(getattr(det, c), k)) for k in "hsv"} for c in ("green", "red")},
+            **{k: getattr(det, k) for k in ("min_size", "max_size", "max_count")},
+        },
+        "capture": vars(cap).copy(),
+    }
+    if session.robot is not None:
+        doc["robot"] = vars(session.robot).copy()
+    return doc
+
+
+def write_session(folder, session: Session) -> Path:
+    """Write ``session`` as session.yaml + poses.csv in ``folder`` (images are the caller's)."""
+    from .io import write_csv, write_yaml
+
+    folder = Path(folder)
+    write_yaml(folder / "session.yaml", session_document(session))
+    table = session.frames.copy()
+    if session.effector_in_base is not None and not joint_columns(table.columns):
+        poses = np.array([np.r_[t.translation_m, t.quat_xyzw] for t in session.effector_in_base])
+        for j, col in enumerate(POSE_COLUMNS):
+            table[col] = poses[:, j]
+    write_csv(folder / "poses.csv", table)
+    return folder

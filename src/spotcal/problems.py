@@ -1,0 +1,166 @@
+"""Bad input, recorded rather than raised: ``results/<session>/problems.csv`` and the stage guard.
+
+Every stage runs its work inside `guard`: a `SessionError` becomes a row ``file,row,stage,message``
+of the session's problems.csv, one clear line on stderr and exit status `EXIT_BAD_INPUT`, never a
+traceback; the pipeline then goes on with the other sessions (docs/robustness.md). Checks that
+belong to no single file (too few poses, degenerate geometry) live here too.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .io import write_csv
+from .session import SessionError
+
+COLUMNS = ["file", "row", "stage", "message"]
+STAGES = ("simulate", "detect", "localise", "calibrate", "plan", "report")  # order of rows in the file
+EXIT_BAD_INPUT = 3  # not 1 (a crash) nor 2 (argparse usage error)
+MIN_POSES = 4  # thesis §4.1: G_C T is computed "from the 4th pose on" (PnP on the plate centres)
+
+# Frame statuses of frames.csv that are the input's fault rather than an ordinary rejected frame.
+BAD_FRAME_STATUSES = {
+    "unreadable": "the image cannot be read",
+    "wrong_size": "the image size differs from camera width x height in session.yaml",
+    "upside_down": "the plate appears upside down (its dots run clockwise as seen from the camera); "
+    "mount it as in thesis §4.2, red dot on the right",
+}
+
+
+@dataclass(frozen=True)
+class Problem:
+    file: str
+    row: int | None
+    stage: str
+    message: str
+
+    @classmethod
+    def from_error(cls, exc: SessionError, stage: str) -> "Problem":
+        return cls(_display_path(exc.path), exc.row, stage, exc.message)
+
+
+def _display_path(path) -> str:
+    """Relative to the working directory when inside it, so reruns elsewhere give the same bytes."""
+    path = Path(path)
+    try:
+        return path.resolve().relative_to(Path.cwd().resolve()).as_posix()
+    except ValueError:
+        return path.as_posix()
+
+
+def read_problems(path) -> list[Problem]:
+    path = Path(path)
+    if not path.exists():
+        return []
+    table = pd.read_csv(path, dtype={"file": str, "stage": str, "message": str}, keep_default_na=False)
+    rows = pd.to_numeric(table["row"], errors="coerce")
+    return [Problem(f, None if np.isnan(r) else int(r), s, m) for f, r, s, m in zip(table["file"], rows, table["stage"], table["message"])]
+
+
+def record_problems(path, stage: str, problems: list[Problem]) -> Path:
+    """Replace ``stage``'s rows of problems.csv by ``problems`` (header only when there are none).
+
+    Rows are ordered by stage (`STAGES`), then as the stage reported them, so that rerunning a
+    stage leaves the file byte-identical.
+    """
+    kept = [p for p in read_problems(path) if p.stage != stage] + list(problems)
+    rank = {name: i for i, name in enumerate(STAGES)}
+    kept.sort(key=lambda p: (rank.get(p.stage, len(STAGES)), p.stage))  # stable within a stage
+    table = pd.DataFrame([[p.file, p.row, p.stage, p.message] for p in kept], columns=COLUMNS)
+    table["row"] = table["row"].astype("Int64")
+    return write_csv(path, table)
+
+
+class Recorder:
+    """What a guarded stage found: ``add`` problems that do not stop it (warnings, bad frames)."""
+
+    def __init__(self, stage: str):
+        self.stage, self.problems = stage, []
+
+    def add(self, file, message: str, row: int | None = None) -> None:
+        self.problems.append(Problem(_display_path(file), row, self.stage, message))
+
+    def add_error(self, exc: SessionError) -> None:
+        self.problems.append(Problem.from_error(exc, self.stage))
+
+    def add_bad_frames(self, frames: pd.DataFrame, poses_csv) -> None:
+        """One problem per frame whose status (frames.csv) says the input is at fault."""
+        for row, status in enumerate(frames["status"], start=1):
+            if status in BAD_FRAME_STATUSES:
+                file = frames["file"].iloc[row - 1]
+                self.add(poses_csv, f"frame {frames['frame'].iloc[row - 1]} ({file}): {BAD_FRAME_STATUSES[status]}", row)
+
+
+@contextlib.contextmanager
+def guard(stage: str, problems_csv, session: str = ""):
+    """Run a stage: on `SessionError` record it, say so on stderr and exit with `EXIT_BAD_INPUT`.
+
+    Problems added to the yielded `Recorder` are written either way; on success the stage's old
+    rows are cleared, so problems.csv always describes the latest run of every stage.
+    """
+    recorder = Recorder(stage)
+    try:
+        yield recorder
+    except SessionError as exc:
+        recorder.add_error(exc)
+        record_problems(problems_csv, stage, recorder.problems)
+        label = f" session {session!r}:" if session else ""
+        print(f"spotcal {stage}:{label} bad input: {exc} (recorded in {problems_csv})", file=sys.stderr)
+        raise SystemExit(EXIT_BAD_INPUT) from None
+    record_problems(problems_csv, stage, recorder.problems)
+
+
+def require_poses(n_usable: int, path, minimum: int = MIN_POSES) -> None:
+    """Refuse to calibrate from fewer than ``minimum`` usable poses (``path``: the file to blame)."""
+    if n_usable < minimum:
+        raise SessionError(path, f"only {n_usable} usable pose(s); calibration needs at least {minimum} (thesis §4.1)")
+
+
+def summary(results_dir, sessions) -> str:
+    """One paragraph per session that has problems; the pipeline prints it at the end of a run."""
+    parts = []
+    for name in sessions:
+        problems = read_problems(Path(results_dir) / name / "problems.csv")
+        if problems:
+            rows = [f"  [{p.stage}] {p.file}" + (f", row {p.row}" if p.row is not None else "") + f": {p.message}" for p in problems]
+            parts.append(f"session {name}: {len(problems)} problem(s)\n" + "\n".join(rows))
+    return "\n".join(parts)
+
+
+# Plate-centre geometry for the PnP of thesis §4.1 (docs/robustness.md, "Degenerate geometry").
+# The rotation about the worst axis is fixed by the points' rms distance from their best-fit line;
+# with ~3 mm centre noise per pose (Fig. 13: ±1 cm in z per frame, averaged over 10 frames)
+# and 17 poses, 5 cm gives ≈0.5° and 1 cm ≈2.5°.
+WARN_SPREAD_M, REFUSE_SPREAD_M = 0.05, 0.01
+WARN_CONDITION, REFUSE_CONDITION = 10.0, 100.0
+
+
+def geometry_conditioning(points_in_base_m, path="poses.csv") -> tuple[float, str]:
+    """(condition number, warning or "") of the plate centres' geometry; refuses degenerate sets.
+
+    The condition number is sqrt(largest / smallest eigenvalue) of the centred points' inertia
+    tensor, i.e. of the rigid fit's rotation information: 1 for a well spread set, infinite for
+    points on a line. Raises `SessionError` (naming ``path``) when the points are nearly
+    collinear, nearly coincide, or are not finite.
+    """
+    points = np.asarray(points_in_base_m, dtype=float).reshape(-1, 3)
+    if not np.isfinite(points).all():
+        raise SessionError(path, "plate centres in the base frame are not all finite")
+    centred = points - points.mean(axis=0)
+    scatter = np.sort(np.linalg.eigvalsh(centred.T @ centred / max(len(points), 1)))[::-1]
+    inertia = np.array([scatter[1] + scatter[2], scatter[0] + scatter[2], scatter[0] + scatter[1]])
+    weakest_m = float(np.sqrt(max(inertia.min(), 0.0)))  # rms distance from the best-fit line
+    condition = float(np.sqrt(inertia.max() / inertia.min())) if inertia.min() > 0 else float("inf")
+    what = f"rms distance from their best-fit line {weakest_m * 1000:.1f} mm, condition number {condition:.3g}"
+    if weakest_m < REFUSE_SPREAD_M or condition > REFUSE_CONDITION:
+        shape = "nearly coincide" if np.sqrt(scatter[0]) < REFUSE_SPREAD_M else "are nearly collinear"
+        raise SessionError(path, f"the {len(points)} plate centres {shape} ({what}); move the arm to poses off that line")
+    if weakest_m < WARN_SPREAD_M or condition > WARN_CONDITION:
+        return condition, f"warning: plate centres spread little off a line ({what}); the camera rotation will be uncertain"
+    return condition, ""
