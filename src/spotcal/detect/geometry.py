@@ -1,0 +1,59 @@
+"""Geometry of the four dots through the session's camera: undistortion, square fit, centre.
+
+Everything here works on undistorted pixels (``cv2.undistortPoints(..., P=K)``) except
+`distort_px`, which maps a point back to where it appears in the image.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from spotcal.session import Camera, Plate
+
+# undistortPoints runs a fixed 5 iterations by default, too few for the thesis's k2 near the corners
+_UNDISTORT = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 20, 1e-6)
+
+
+def undistort_px(points_px: np.ndarray, camera: Camera) -> np.ndarray:
+    pts = np.asarray(points_px, dtype=np.float64).reshape(-1, 1, 2)
+    out = cv2.undistortPoints(pts, camera.matrix, camera.dist_coeffs, P=camera.matrix, criteria=_UNDISTORT)
+    return out.reshape(-1, 2)
+
+
+def distort_px(points_undistorted_px: np.ndarray, camera: Camera) -> np.ndarray:
+    pts = np.asarray(points_undistorted_px, dtype=np.float64).reshape(-1, 2)
+    rays = np.column_stack([(pts[:, 0] - camera.cx) / camera.fx, (pts[:, 1] - camera.cy) / camera.fy, np.ones(len(pts))])
+    out, _ = cv2.projectPoints(rays, np.zeros(3), np.zeros(3), camera.matrix, camera.dist_coeffs)
+    return out.reshape(-1, 2)
+
+
+@dataclass(frozen=True)
+class SquareFit:
+    """IPPE pose of the plate (``plate_in_camera``, metres) and the worst reprojection residual (px)."""
+
+    plate_in_camera: np.ndarray
+    residual_px: float
+
+
+def fit_square(dots_undistorted_px: np.ndarray, camera: Camera, plate: Plate) -> SquareFit:
+    """Pose of a square of side a whose numbered corners 1..4 are the given undistorted points."""
+    obj = plate.dots_in_plate_m
+    img = np.ascontiguousarray(dots_undistorted_px, dtype=np.float64).reshape(-1, 1, 2)
+    ok, rvec, tvec = cv2.solvePnP(obj, img, camera.matrix, None, flags=cv2.SOLVEPNP_IPPE)
+    if not ok:
+        return SquareFit(np.eye(4), float("inf"))
+    proj, _ = cv2.projectPoints(obj, rvec, tvec, camera.matrix, None)
+    residual = float(np.linalg.norm(proj.reshape(-1, 2) - img.reshape(-1, 2), axis=1).max())
+    pose = np.eye(4)
+    pose[:3, :3], pose[:3, 3] = cv2.Rodrigues(rvec)[0], tvec.ravel()
+    return SquareFit(pose, residual)
+
+
+def diagonal_intersection_px(dots_px: np.ndarray) -> np.ndarray:
+    """Where diagonals 1-3 and 2-4 cross: the image of the square's centre (exact under perspective)."""
+    h = np.column_stack([np.asarray(dots_px, float), np.ones(4)])
+    point = np.cross(np.cross(h[0], h[2]), np.cross(h[1], h[3]))
+    return point[:2] / point[2]

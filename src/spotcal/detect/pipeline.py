@@ -1,0 +1,126 @@
+"""A session -> frames.csv and detection_poses.csv (docs/outputs.md), with the §4.2 per-pose rule.
+
+Frames are examined per pose in file order. In a calibration session the first ``pic_count`` ok
+frames of a pose are used and later ones are ``not_needed``; a pose that reaches ``max_pic``
+tried frames without ``pic_count`` good ones is given up, and its ok frames become
+``pose_given_up`` so that no later stage uses a pose the thesis would have dropped. A pose whose
+frames run out first keeps the good frames it has (offline there is no next photograph).
+Static sessions (still plate, Fig. 13-18) use every frame.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections import Counter
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+import pandas as pd
+
+from spotcal.session import Session
+
+from .frame import FrameResult, detect_frame
+
+log = logging.getLogger("spotcal.detect")
+
+DOT_COLUMNS = [f"{c}{i}" for i in range(1, 5) for c in ("u", "v")]
+SIZE_COLUMNS = [f"size{i}" for i in range(1, 5)]
+FRAME_COLUMNS = ["frame", "pose", "file", "status", *DOT_COLUMNS, "uc", "vc", "uc_mean", "vc_mean", *SIZE_COLUMNS, "regions"]
+POSE_COLUMNS = ["pose", "status", "good_frames", "tried_frames", "reason"]
+DECIMALS_PX = 4  # 1e-4 px: far below any centre noise, and stable across platforms
+
+
+def read_frame(path) -> np.ndarray | None:
+    """BGR uint8 image, or None when the file is missing, truncated or not an image."""
+    try:
+        return cv2.imread(str(path), cv2.IMREAD_COLOR)
+    except cv2.error:
+        return None
+
+
+@dataclass
+class PoseTally:
+    """Frames of one pose under the §4.2 rule (``limit`` False: use every frame)."""
+
+    pic_count: int
+    max_pic: int
+    limit: bool = True
+    good: int = 0
+    tried: int = 0
+    failures: Counter = field(default_factory=Counter)
+
+    @property
+    def closed(self) -> bool:
+        return self.limit and (self.good >= self.pic_count or self.tried >= self.max_pic)
+
+    def add(self, status: str) -> None:
+        self.tried += 1
+        if status == "ok":
+            self.good += 1
+        else:
+            self.failures[status] += 1
+
+    @property
+    def given_up(self) -> bool:
+        return self.good == 0 or (self.limit and self.tried >= self.max_pic and self.good < self.pic_count)
+
+    def reason(self) -> str:
+        worst = ", ".join(f"{s} {n}" for s, n in sorted(self.failures.items(), key=lambda kv: (-kv[1], kv[0])))
+        rejected = f"; rejected: {worst}" if worst else ""
+        if self.given_up:
+            return f"{self.good} good of {self.tried} tried (pic_count {self.pic_count}, max_pic {self.max_pic}){rejected}"
+        if self.limit and self.good < self.pic_count:
+            return f"only {self.good} good of pic_count {self.pic_count}: no more frames{rejected}"
+        return rejected.lstrip("; ")
+
+
+def frame_row(result: FrameResult) -> dict:
+    """The detection columns of frames.csv for one frame (NaN where the step did not get that far)."""
+    row = dict.fromkeys([*DOT_COLUMNS, "uc", "vc", "uc_mean", "vc_mean", *SIZE_COLUMNS, "regions"], np.nan)
+    row["status"], row["regions"] = result.status, result.regions if result.regions is not None else np.nan
+    if result.dots_px is not None:
+        row.update(zip(DOT_COLUMNS, result.dots_px.ravel()))
+        row["uc"], row["vc"] = result.centre_px
+        row["uc_mean"], row["vc_mean"] = result.centre_mean_px
+        row.update(zip(SIZE_COLUMNS, result.sizes))
+    return row
+
+
+def detect_session(session: Session, every_frame: bool | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Detect every frame a session needs; returns (frames, poses) tables in the output format."""
+    limit = session.kind == "calibration" if every_frame is None else not every_frame
+    table = session.frames.reset_index(drop=True)
+    rows, pose_rows = [None] * len(table), []
+    for pose, group in table.groupby("pose", sort=False):
+        tally = PoseTally(session.capture.pic_count, session.capture.max_pic, limit)
+        for i in group.index:
+            rows[i] = _frame(session, table, i, tally)
+        if tally.given_up:
+            for i in group.index:
+                if rows[i]["status"] == "ok":
+                    rows[i]["status"] = "pose_given_up"
+        pose_rows.append({"pose": int(pose), "status": "given_up" if tally.given_up else "ok",
+                          "good_frames": tally.good, "tried_frames": tally.tried, "reason": tally.reason()})
+        log.info("pose %s: %s, %d good of %d tried %s", pose, pose_rows[-1]["status"], tally.good, tally.tried,
+                 pose_rows[-1]["reason"])
+    return _frames_table(table, rows), pd.DataFrame(pose_rows, columns=POSE_COLUMNS).sort_values("pose", kind="stable")
+
+
+def _frame(session: Session, table: pd.DataFrame, i: int, tally: PoseTally) -> dict:
+    if tally.closed:
+        return {"status": "not_needed"}
+    result = detect_frame(read_frame(session.frame_path(i)), session.detection, session.camera, session.plate)
+    tally.add(result.status)
+    if result.status != "ok":
+        log.debug("frame %s (%s): %s: %s", table["frame"].iloc[i], table["file"].iloc[i], result.status, result.reason)
+    return frame_row(result)
+
+
+def _frames_table(table: pd.DataFrame, rows: list[dict]) -> pd.DataFrame:
+    out = pd.concat([table[["frame", "pose", "file"]], pd.DataFrame(rows, index=table.index)], axis=1)
+    out = out.reindex(columns=FRAME_COLUMNS)
+    float_cols = [*DOT_COLUMNS, "uc", "vc", "uc_mean", "vc_mean"]
+    out[float_cols] = out[float_cols].astype(float).round(DECIMALS_PX)
+    out[[*SIZE_COLUMNS, "regions"]] = out[[*SIZE_COLUMNS, "regions"]].astype("Int64")
+    return out.sort_values("frame", kind="stable").reset_index(drop=True)
