@@ -1,0 +1,125 @@
+"""The thesis's three calibration methods (§4.1).
+
+1. pose-based: per-pose ``plate_in_camera`` from PnP on the four dots against the robot's
+   ``plate_in_base`` (rejected by the thesis: the small plate makes per-pose PnP imprecise);
+2. point pairs: plate centres in both frames, closed-form Kabsch/Umeyama (the thesis used a
+   multi-start search);
+3. plate centres in the base frame + their pixels → PnP → ``camera_in_base`` (the thesis's
+   choice), recomputed after every stored pose from the 4th on.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ..session import Camera
+from ..transforms import Transform
+from .observations import PoseData
+
+MIN_POSES = 4  # §4.2: the first matrix is computed at the 4th stored pose
+
+
+@dataclass(frozen=True)
+class Estimate:
+    name: str
+    camera_in_base: Transform
+    plate_in_effector: Transform
+    poses_used: list[int]
+
+
+def pnp_pose(rvec, tvec_m, object_frame: str) -> Transform:
+    """What ``cv2.solvePnP`` returns: the pose of the object points' frame in the camera frame."""
+    return Transform.from_rvec_tvec(rvec, tvec_m, object_frame, "camera")
+
+
+def camera_in_base_from_pnp(rvec, tvec_m) -> Transform:
+    """The one place OpenCV's base-frame PnP result (``base_in_camera``) is turned into ``camera_in_base``."""
+    return pnp_pose(rvec, tvec_m, "base").inverse()
+
+
+def centres_in_base(data: PoseData, plate_in_effector: Transform) -> np.ndarray:
+    """(N, 3) plate centres in the base frame: effector_in_base · plate_in_effector (metres)."""
+    return (data.effector_in_base @ plate_in_effector.matrix)[:, :3, 3]
+
+
+def solve_centres_pnp(points_in_base_m, pixels, camera: Camera) -> Transform:
+    """PnP on plate centres: SQPNP (valid from 3 points) then LM refinement, as the thesis's DLT+iterative."""
+    obj = np.ascontiguousarray(points_in_base_m, dtype=float).reshape(-1, 1, 3)
+    img = np.ascontiguousarray(pixels, dtype=float).reshape(-1, 1, 2)
+    ok, rvec, tvec = cv2.solvePnP(obj, img, camera.matrix, camera.dist_coeffs, flags=cv2.SOLVEPNP_SQPNP)
+    if not ok:
+        raise ValueError("solvePnP found no camera pose for the plate centres")
+    rvec, tvec = cv2.solvePnPRefineLM(obj, img, camera.matrix, camera.dist_coeffs, rvec, tvec)
+    return camera_in_base_from_pnp(rvec, tvec)
+
+
+def method3_centres_pnp(data: PoseData, camera: Camera, plate_in_effector: Transform) -> Estimate:
+    camera_in_base = solve_centres_pnp(centres_in_base(data, plate_in_effector), data.centre_px, camera)
+    return Estimate("method3_centres_pnp", camera_in_base, plate_in_effector, data.poses.tolist())
+
+
+def incremental(data: PoseData, camera: Camera, plate_in_effector: Transform) -> list[Estimate]:
+    """Method 3 after every stored pose from the 4th on (§4.2): one estimate per step."""
+    return [method3_centres_pnp(data.subset(np.arange(k)), camera, plate_in_effector)
+            for k in range(MIN_POSES, len(data) + 1)]
+
+
+def plates_in_camera(data: PoseData, camera: Camera, dots_in_plate_m) -> list[Transform]:
+    """Per-pose PnP on the four dots (planar: IPPE)."""
+    out = []
+    for pixels in data.dots_px:
+        ok, rvec, tvec = cv2.solvePnP(np.asarray(dots_in_plate_m, float), np.ascontiguousarray(pixels),
+                                      camera.matrix, camera.dist_coeffs, flags=cv2.SOLVEPNP_IPPE)
+        if not ok:
+            raise ValueError("solvePnP found no plate pose")
+        out.append(pnp_pose(rvec, tvec, "plate"))
+    return out
+
+
+def method1_pose_based(data: PoseData, camera: Camera, dots_in_plate_m, plate_in_effector: Transform,
+                       estimate_plate: bool) -> Estimate:
+    """Pose-based. With a known plate each pose gives plate_in_base · plate_in_camera⁻¹ and the
+    estimate is their chordal rotation mean and mean translation; otherwise OpenCV's
+    robot-world/hand-eye solver (AX = ZB) estimates ``plate_in_effector`` too."""
+    in_camera = plates_in_camera(data, camera, dots_in_plate_m)
+    if estimate_plate:
+        camera_in_base, plate_in_effector = _robot_world_hand_eye(data, in_camera)
+    else:
+        plate_in_base = [data.effector(i) @ plate_in_effector for i in range(len(data))]
+        rotations = Rotation.from_matrix([(b @ c.inverse()).rotation for b, c in zip(plate_in_base, in_camera)])
+        rotation = rotations.mean().as_matrix()
+        translation = np.mean([b.translation_m - rotation @ c.translation_m for b, c in zip(plate_in_base, in_camera)], axis=0)
+        camera_in_base = Transform.from_rotation_translation(rotation, translation, "camera", "base")
+    return Estimate("method1_pose_based", camera_in_base, plate_in_effector, data.poses.tolist())
+
+
+def _robot_world_hand_eye(data: PoseData, plate_in_camera: list[Transform]) -> tuple[Transform, Transform]:
+    # OpenCV's eye-in-hand names mapped onto our eye-to-hand chain
+    # camera_in_plate_i = effector_in_plate · base_in_effector_i · camera_in_base:
+    # its "world2cam" is camera_in_plate, "base2gripper" base_in_effector,
+    # "base2world" comes back as base_in_camera and "gripper2cam" as effector_in_plate.
+    camera_in_plate = [t.inverse() for t in plate_in_camera]
+    base_in_effector = [data.effector(i).inverse() for i in range(len(data))]
+    r_bw, t_bw, r_gc, t_gc = cv2.calibrateRobotWorldHandEye(
+        [t.rotation for t in camera_in_plate], [t.translation_m.reshape(3, 1) for t in camera_in_plate],
+        [t.rotation for t in base_in_effector], [t.translation_m.reshape(3, 1) for t in base_in_effector])
+    base_in_camera = Transform.from_rotation_translation(r_bw, t_bw.ravel(), "base", "camera")
+    effector_in_plate = Transform.from_rotation_translation(r_gc, t_gc.ravel(), "effector", "plate")
+    return base_in_camera.inverse(), effector_in_plate.inverse()
+
+
+def method2_point_pairs(data: PoseData, plate_in_effector: Transform) -> Estimate:
+    """Closed-form rigid fit (Kabsch via scipy's align_vectors) of localised centres onto robot centres."""
+    have = np.all(np.isfinite(data.centre_in_camera_m), axis=1)
+    if have.sum() < 3:
+        raise ValueError("point pairs need at least 3 poses with localised centres")
+    in_camera = data.centre_in_camera_m[have]
+    in_base = centres_in_base(data, plate_in_effector)[have]
+    rotation, _ = Rotation.align_vectors(in_base - in_base.mean(0), in_camera - in_camera.mean(0))
+    translation = in_base.mean(0) - rotation.apply(in_camera.mean(0))
+    camera_in_base = Transform.from_rotation_translation(rotation.as_matrix(), translation, "camera", "base")
+    return Estimate("method2_point_pairs", camera_in_base, plate_in_effector, data.poses[have].tolist())

@@ -1,0 +1,124 @@
+"""Per-pose observations from the detect (frames.csv) and localise (pose_positions.csv) stages.
+
+The robot pose is per pose (every frame of a pose shares it); pixels are the per-pose mean of the
+frames whose status is ``ok``, in distorted image coordinates.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..session import Session, SessionError
+from ..transforms import Transform
+
+DOT_PX = [f"{a}{k}" for k in range(1, 5) for a in ("u", "v")]
+CENTRE_PX = ["uc", "vc"]
+DOT_M = [f"{a}{k}" for k in range(1, 5) for a in ("x", "y", "z")]
+CENTRE_M = ["X", "Y", "Z"]
+
+
+@dataclass(frozen=True)
+class PoseData:
+    """Arrays indexed by pose (ascending pose id)."""
+
+    poses: np.ndarray  # (N,) pose ids
+    effector_in_base: np.ndarray  # (N, 4, 4) robot reading, metres
+    dots_px: np.ndarray  # (N, 4, 2) mean distorted pixels of dots 1..4
+    centre_px: np.ndarray  # (N, 2) mean distorted pixel of the plate centre
+    frames: np.ndarray  # (N,) number of ok frames averaged
+    centre_in_camera_m: np.ndarray  # (N, 3) localise stage's centre (NaN where missing)
+    dots_in_camera_m: np.ndarray  # (N, 4, 3) localise stage's dots (NaN where missing)
+
+    def __len__(self) -> int:
+        return len(self.poses)
+
+    def subset(self, index) -> "PoseData":
+        index = np.asarray(index)
+        return PoseData(*(getattr(self, f)[index] for f in self.__dataclass_fields__))
+
+    def effector(self, i: int) -> Transform:
+        return Transform.from_matrix(self.effector_in_base[i], "effector", "base")
+
+
+def _read_csv(path: Path, required: list[str]) -> pd.DataFrame:
+    try:
+        table = pd.read_csv(path, skipinitialspace=True)
+    except FileNotFoundError:
+        raise SessionError(path, "file not found") from None
+    except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
+        raise SessionError(path, f"malformed CSV ({str(exc).strip()})") from None
+    missing = [c for c in required if c not in table.columns]
+    if missing:
+        raise SessionError(path, f"missing column(s) {', '.join(missing)}")
+    return table
+
+
+def _numeric(table: pd.DataFrame, columns: list[str], path: Path) -> np.ndarray:
+    values = table[columns].apply(pd.to_numeric, errors="coerce").to_numpy(float)
+    bad = ~np.isfinite(values)
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raw_value = table[columns[col]].iloc[row]
+        raise SessionError(path, f"column '{columns[col]}' is {raw_value!r}, not a finite number", int(table.index[row]) + 1)
+    return values
+
+
+def read_frames(path) -> pd.DataFrame:
+    """The ``ok`` rows of frames.csv with pose, dot and centre pixels (index = 0-based file row)."""
+    path = Path(path)
+    table = _read_csv(path, ["frame", "pose", "status", *DOT_PX, *CENTRE_PX])
+    ok = table[table["status"].astype(str).str.strip() == "ok"]
+    values = _numeric(ok, ["pose", *DOT_PX, *CENTRE_PX], path)
+    out = pd.DataFrame(values, columns=["pose", *DOT_PX, *CENTRE_PX], index=ok.index)
+    out["pose"] = out["pose"].astype(int)
+    return out
+
+
+def read_pose_positions(path) -> pd.DataFrame:
+    """pose_positions.csv indexed by pose id: dot and centre positions in the camera frame (metres)."""
+    path = Path(path)
+    table = _read_csv(path, ["pose", *DOT_M, *CENTRE_M])
+    values = _numeric(table, ["pose", *DOT_M, *CENTRE_M], path)
+    out = pd.DataFrame(values[:, 1:], columns=[*DOT_M, *CENTRE_M], index=values[:, 0].astype(int))
+    if out.index.duplicated().any():
+        row = int(np.flatnonzero(out.index.duplicated())[0]) + 1
+        raise SessionError(path, f"pose {out.index[row - 1]} listed twice", row)
+    return out
+
+
+def first_effector_per_pose(session: Session) -> dict[int, np.ndarray]:
+    """effector_in_base (4x4) of each pose, from its first row in poses.csv."""
+    first = session.frames.reset_index(drop=True).groupby("pose", sort=True).head(1)
+    return {int(p): session.effector_in_base[i].matrix for i, p in zip(first.index, first["pose"])}
+
+
+def pose_data(session: Session, frames_csv, pose_positions_csv=None) -> tuple[PoseData, list[dict]]:
+    """Per-pose observations, and the poses dropped for want of a detected frame (never silently)."""
+    if session.effector_in_base is None:
+        raise SessionError(session.folder / "session.yaml", "calibration needs a 'calibration' session with arm poses")
+    effector = first_effector_per_pose(session)
+    frames = read_frames(frames_csv)
+    unknown = sorted(set(frames["pose"]) - set(effector))
+    if unknown:
+        row = int(frames.index[frames["pose"] == unknown[0]][0]) + 1
+        raise SessionError(frames_csv, f"pose {unknown[0]} is not in {session.folder / 'poses.csv'}", row)
+    means = frames.groupby("pose", sort=True).mean()
+    counts = frames.groupby("pose", sort=True).size()
+    dropped = [{"pose": int(p), "reason": "no frame with all four dots detected"} for p in sorted(set(effector) - set(means.index))]
+    poses = means.index.to_numpy(int)
+    positions = read_pose_positions(pose_positions_csv) if pose_positions_csv is not None else pd.DataFrame(columns=[*DOT_M, *CENTRE_M])
+    located = positions.reindex(poses)
+    data = PoseData(
+        poses=poses,
+        effector_in_base=np.stack([effector[p] for p in poses]) if len(poses) else np.zeros((0, 4, 4)),
+        dots_px=means[DOT_PX].to_numpy(float).reshape(-1, 4, 2),
+        centre_px=means[CENTRE_PX].to_numpy(float),
+        frames=counts.to_numpy(int),
+        centre_in_camera_m=located[CENTRE_M].to_numpy(float),
+        dots_in_camera_m=located[DOT_M].to_numpy(float).reshape(-1, 4, 3),
+    )
+    return data, dropped

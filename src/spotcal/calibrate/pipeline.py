@@ -1,0 +1,84 @@
+"""One calibration of one session: every method, the recommended estimate and its uncertainty."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..session import Session, SessionError
+from . import methods
+from .methods import MIN_POSES, Estimate
+from .observations import PoseData
+from .refine import Fit, dots_in_base, project
+from .robust import reject_bad_poses
+from .uncertainty import bootstrap, covariance, sigma_components
+
+RECOMMENDED = "refined_all_dots"
+
+
+@dataclass(frozen=True)
+class Calibration:
+    session: str
+    data: PoseData  # the poses used (after rejection), in pose order
+    estimates: dict[str, Estimate]  # by method name, the recommended one included
+    rms_px: dict[str, float]  # reprojection rms of all dots of the used poses
+    steps: list[Estimate]  # method 3 after each stored pose from the 4th on
+    fit: Fit  # the recommended estimate's refinement
+    covariance: np.ndarray
+    bootstrap: dict
+    rejected: list[dict]  # {pose, reason}
+    estimate_plate: bool
+
+    @property
+    def recommended(self) -> Estimate:
+        return self.estimates[RECOMMENDED]
+
+
+def reprojection_rms_px(estimate: Estimate, data: PoseData, session: Session) -> float:
+    used = np.isin(data.poses, estimate.poses_used)
+    dots = dots_in_base(data.effector_in_base[used], estimate.plate_in_effector.matrix, session.plate.dots_in_plate_m)
+    return float(np.sqrt(np.mean((project(estimate.camera_in_base.matrix, dots, session.camera) - data.dots_px[used]) ** 2)))
+
+
+def _comparison_methods(data: PoseData, session: Session, estimate_plate: bool) -> list[Estimate]:
+    plate, camera = session.plate, session.camera
+    found = [methods.method1_pose_based(data, camera, plate.dots_in_plate_m, plate.in_effector, estimate_plate),
+             methods.method3_centres_pnp(data, camera, plate.in_effector)]
+    if np.isfinite(data.centre_in_camera_m).all(axis=1).sum() >= 3:
+        found.append(methods.method2_point_pairs(data, plate.in_effector))
+    return found
+
+
+def calibrate(session: Session, data: PoseData, dropped: list[dict], frames_csv, bootstrap_samples: int = 200) -> Calibration:
+    """Reject bad poses, run every method on the rest, refine all dots, and estimate the 1σ."""
+    if len(data) < MIN_POSES + 2:
+        raise SessionError(Path(frames_csv), f"{len(data)} poses with detected dots; calibration needs at least {MIN_POSES + 2}")
+    plate, camera = session.plate, session.camera
+    estimate_plate = not plate.in_effector_known
+    start = methods.method3_centres_pnp(data, camera, plate.in_effector)
+    kept, rejected, fit = reject_bad_poses(data, camera, plate.dots_in_plate_m, start.camera_in_base,
+                                           plate.in_effector, estimate_plate)
+    used = data.subset(kept)
+    refined = Estimate(RECOMMENDED, fit.camera_in_base, fit.plate_in_effector, used.poses.tolist())
+    estimates = {e.name: e for e in [*_comparison_methods(used, session, estimate_plate), refined]}
+    return Calibration(
+        session=session.name,
+        data=used,
+        estimates=dict(sorted(estimates.items())),
+        rms_px={name: reprojection_rms_px(e, used, session) for name, e in sorted(estimates.items())},
+        steps=methods.incremental(used, camera, plate.in_effector),
+        fit=fit,
+        covariance=covariance(fit),
+        bootstrap=bootstrap(used, camera, plate.dots_in_plate_m, fit, bootstrap_samples),
+        rejected=sorted(dropped + rejected, key=lambda r: r["pose"]),
+        estimate_plate=estimate_plate,
+    )
+
+
+def uncertainty_summary(calibration: Calibration) -> dict:
+    """The 1σ reported next to the result, with its bootstrap check."""
+    sigma = sigma_components(calibration.covariance)
+    return {**sigma, "model": "cluster-robust Jacobian sandwich (per pose, CR3); rotation about base axes",
+            "bootstrap": calibration.bootstrap}
