@@ -1,0 +1,106 @@
+"""problems.csv, the stage guard, and the checks that belong to no single file (issue 7)."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from spotcal.problems import (
+    EXIT_BAD_INPUT, Problem, geometry_conditioning, guard, read_problems, record_problems, require_poses, summary,
+)
+from spotcal.session import SessionError
+
+
+def test_guard_turns_a_session_error_into_a_row_a_message_and_an_exit_status(tmp_path, capsys):
+    csv = tmp_path / "results" / "s" / "problems.csv"
+    with pytest.raises(SystemExit) as stop:
+        with guard("detect", csv, session="s"):
+            raise SessionError(tmp_path / "poses.csv", "duplicate frame id 3", 4)
+    assert stop.value.code == EXIT_BAD_INPUT
+    assert read_problems(csv) == [Problem((tmp_path / "poses.csv").as_posix(), 4, "detect", "duplicate frame id 3")]
+    err = capsys.readouterr().err
+    assert "spotcal detect: session 's': bad input:" in err and "row 4: duplicate frame id 3" in err
+
+
+def test_a_clean_stage_leaves_a_header_only_file_and_clears_its_old_rows(tmp_path):
+    csv = tmp_path / "problems.csv"
+    record_problems(csv, "detect", [Problem("a.png", None, "detect", "old")])
+    with guard("detect", csv):
+        pass
+    assert csv.read_text() == "file,row,stage,message\n"
+
+
+def test_non_fatal_problems_are_kept_and_stages_stay_in_pipeline_order(tmp_path):
+    csv = tmp_path / "s" / "problems.csv"
+    with guard("calibrate", csv) as found:
+        found.add("data/raw/s/poses.csv", "warning: little spread")
+    with guard("detect", csv) as found:
+        found.add("data/raw/s/poses.csv", "frame 7: unreadable", 8)
+    first = csv.read_bytes()
+    with guard("detect", csv) as found:  # rerunning a stage gives the same file
+        found.add("data/raw/s/poses.csv", "frame 7: unreadable", 8)
+    assert csv.read_bytes() == first
+    assert [p.stage for p in read_problems(csv)] == ["detect", "calibrate"]
+    assert summary(tmp_path, ["other", "s"]).splitlines() == [
+        "session s: 2 problem(s)",
+        "  [detect] data/raw/s/poses.csv, row 8: frame 7: unreadable",
+        "  [calibrate] data/raw/s/poses.csv: warning: little spread",
+    ]
+
+
+def test_bad_frames_are_listed_against_their_row_ordinary_rejections_are_not(tmp_path):
+    frames = pd.DataFrame({"frame": [10, 11, 12, 13], "file": ["f/a.png", "f/b.png", "f/c.png", "f/d.png"],
+                           "status": ["ok", "upside_down", "missing_red", "unreadable"]})
+    with guard("detect", tmp_path / "p.csv") as found:
+        found.add_bad_frames(frames, "poses.csv")
+    got = read_problems(tmp_path / "p.csv")
+    assert [(p.row, p.message.split(":")[0]) for p in got] == [(2, "frame 11 (f/b.png)"), (4, "frame 13 (f/d.png)")]
+    assert "upside down" in got[0].message
+
+
+def test_guard_in_a_script_exits_cleanly_without_a_traceback(tmp_path):
+    script = (
+        "from spotcal.problems import guard\nfrom spotcal.session import load_session\n"
+        f"with guard('detect', {str(tmp_path / 'p.csv')!r}, 'nosuch'):\n    load_session({str(tmp_path / 'nosuch')!r})\n"
+    )
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert run.returncode == EXIT_BAD_INPUT
+    assert "Traceback" not in run.stderr and "session.yaml: file not found" in run.stderr
+
+
+@pytest.mark.parametrize("n, ok", [(3, False), (4, True)])
+def test_calibration_needs_four_poses(n, ok):
+    if ok:
+        require_poses(n, "poses.csv")
+    else:
+        with pytest.raises(SessionError, match="only 3 usable pose"):
+            require_poses(n, "poses.csv")
+
+
+def _cloud(extent_m, n=17, seed=0):
+    return np.random.default_rng(seed).uniform(-0.5, 0.5, (n, 3)) * extent_m + [0.8, 0.0, 0.2]
+
+
+def test_well_spread_centres_pass_and_coplanar_ones_too():
+    assert geometry_conditioning(_cloud([0.4, 0.6, 0.3])) == (pytest.approx(1.2, abs=0.5), "")
+    condition, message = geometry_conditioning(_cloud([0.4, 0.6, 0.0]))  # one plane is enough for PnP
+    assert message == "" and condition < 3
+
+
+def test_thin_spread_warns_with_the_numbers():
+    condition, message = geometry_conditioning(_cloud([0.6, 0.08, 0.0]))
+    assert message.startswith("warning:") and "mm" in message and 5 < condition < 100
+
+
+@pytest.mark.parametrize("extent, shape", [([0.6, 0.004, 0.004], "nearly collinear"), ([0.005, 0.005, 0.005], "nearly coincide")])
+def test_degenerate_centres_are_refused(extent, shape):
+    with pytest.raises(SessionError, match=shape):
+        geometry_conditioning(_cloud(extent), path="poses.csv")
+
+
+def test_conditioning_does_not_depend_on_where_the_points_are_or_how_they_are_turned():
+    points = _cloud([0.4, 0.2, 0.1])
+    turned = points @ np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1.0]]).T + [5, -3, 1]
+    assert geometry_conditioning(turned)[0] == pytest.approx(geometry_conditioning(points)[0])
