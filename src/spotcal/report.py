@@ -7,8 +7,10 @@ comes from an input file is HTML-escaped before it reaches a page.
 
 from __future__ import annotations
 
+import base64
 import html
 import json
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -121,7 +123,9 @@ def camera_pose_table(calibration: dict) -> pd.DataFrame:
         pose = Transform.from_matrix(result["camera_in_base"], "camera", "base")
         tx, ty, tz = pose.translation_m
         roll, pitch, yaw = pose.euler_deg("xyz")
-        phi, theta, psi = pose.euler_deg("ZYZ")
+        with warnings.catch_warnings():  # a camera looking straight down is ZYZ's singular θ = 180°
+            warnings.simplefilter("ignore", UserWarning)
+            phi, theta, psi = pose.euler_deg("ZYZ")
         rows.append({"method": name, "recommended": name == calibration.get("method"), "tx_m": tx, "ty_m": ty,
                      "tz_m": tz, "roll_deg": roll, "pitch_deg": pitch, "yaw_deg": yaw, "phi_deg": phi,
                      "theta_deg": theta, "psi_deg": psi, "rms_reprojection_px": result.get("rms_reprojection_px"),
@@ -230,8 +234,11 @@ def show_missing(what: str) -> None:
 
 def show_table(table: pd.DataFrame | None, what: str, max_rows: int = 60) -> None:
     """A table (text escaped), or "not available"; long tables are cut with a note."""
-    if table is None or table.empty:
+    if table is None:
         show_missing(what)
+        return
+    if table.empty:
+        _display_html(f"<p><strong>{escape(what)}</strong>: none.</p>")
         return
     note = f"<p><em>first {max_rows} of {len(table)} rows</em></p>" if len(table) > max_rows else ""
     body = table.head(max_rows).to_html(index=False, escape=True, float_format=lambda x: f"{x:.4g}", na_rep="")
@@ -239,21 +246,21 @@ def show_table(table: pd.DataFrame | None, what: str, max_rows: int = 60) -> Non
 
 
 def show_figures(s: SessionResults, stage: str, what: str) -> None:
-    """A stage's manifest in order: title, the PNG (embedded), caption."""
-    from IPython.display import Image, display
-
+    """A stage's manifest in order, each PNG embedded in the page with its title and caption."""
     entries = dict(manifests(s.results_dir)).get(stage)
     if not entries:
         show_missing(what)
-        return
-    for entry in entries:
-        _display_html(f"<h4>{escape(entry['title'])}</h4>")
-        path = s.results_dir / entry["file"]
-        if path.is_file():
-            display(Image(filename=str(path)))
-        else:
-            show_missing(f"figure {entry['file']}")
-        _display_html(f"<p>{escape(entry.get('caption', ''))}</p>")
+    for entry in entries or []:
+        _display_html(figure_html(s.results_dir / entry["file"], entry))
+
+
+def figure_html(path: Path, entry: dict) -> str:
+    title, caption = escape(entry["title"]), escape(entry.get("caption", ""))
+    if not path.is_file():
+        return f"<h4>{title}</h4><p><em>figure {escape(entry['file'])}: {NOT_AVAILABLE}.</em></p>"
+    data = base64.b64encode(path.read_bytes()).decode("ascii")
+    return (f'<figure><h4>{title}</h4><img alt="{title}" style="max-width:100%" src="data:image/png;base64,{data}">'
+            f"<figcaption>{caption}</figcaption></figure>")
 
 
 def show_headline(s: SessionResults) -> None:
