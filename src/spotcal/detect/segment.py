@@ -39,6 +39,9 @@ class Regions:
 def find_regions(mask: np.ndarray, min_size: int, max_size: int) -> Regions:
     # labelling only the box around the mask's pixels: most of a frame is empty
     x, y, w, h = cv2.boundingRect(mask)
+    if w == 0:
+        empty = np.zeros((0, 4), np.int32)
+        return Regions(np.zeros((0, 0), np.int32), (0, 0), np.zeros(0, int), np.zeros(0, np.int32), empty, np.zeros((0, 2)))
     roi = np.ascontiguousarray(mask[y:y + h, x:x + w])
     count, labels, stats, centroids = cv2.connectedComponentsWithStats(roi, connectivity=4, ltype=cv2.CV_32S)
     sizes = stats[1:count, cv2.CC_STAT_AREA]

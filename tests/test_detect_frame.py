@@ -1,0 +1,141 @@
+"""Single-frame detection (thesis §3.1) on frames drawn here with anti-aliased cv2.circle."""
+
+import cv2
+import numpy as np
+import pytest
+
+from spotcal.detect.frame import detect_frame
+from spotcal.detect.recognise import number_dots
+from spotcal.detect.threshold import box_mask, to_hsv
+from spotcal.session import Camera, Detection, HSVBox, Plate
+
+CAMERA, PLATE, DETECTION = Camera(), Plate(), Detection()
+FACING = np.array([np.pi, 0.0, 0.0])  # plate z = -camera z: the plate faces the camera
+
+
+def hsv_bgr(h_deg, s, v):
+    pixel = np.uint8([[[round(h_deg / 2), s, v]]])
+    return tuple(int(c) for c in cv2.cvtColor(pixel, cv2.COLOR_HSV2BGR)[0, 0])
+
+
+GREEN, RED = hsv_bgr(90, 150, 180), hsv_bgr(0, 170, 130)
+
+
+def project(rvec, tvec_m, camera=CAMERA):
+    px, _ = cv2.projectPoints(PLATE.dots_in_plate_m, np.float64(rvec), np.float64(tvec_m), camera.matrix, camera.dist_coeffs)
+    return px.reshape(-1, 2)
+
+
+def draw(dots_px, colours=(RED, GREEN, GREEN, GREEN), radius_px=7.0, shape=(576, 768), background=40):
+    """Grey frame with anti-aliased discs (1/16 px positions) at the given centres."""
+    image = np.full((*shape, 3), background, np.uint8)
+    for (u, v), colour in zip(dots_px, colours):
+        cv2.circle(image, (round(u * 16), round(v * 16)), round(radius_px * 16), colour, -1, cv2.LINE_AA, 4)
+    return image
+
+
+def plate_frame(rvec=FACING, tvec_m=(0.05, 0.1, 1.0)):
+    truth = project(rvec, tvec_m)
+    return draw(truth), truth
+
+
+@pytest.mark.parametrize("h_deg, passes", [(0, True), (10, True), (356, True), (30, False), (340, False), (180, False)])
+def test_red_box_wraps_through_zero(h_deg, passes):
+    """Table 3's red box hc 20..350 is the band through 0: h >= 350 or h <= 20 (docs/session-format.md)."""
+    hsv = to_hsv(np.uint8([[hsv_bgr(h_deg, 170, 130)]]))
+    assert bool(box_mask(hsv, DETECTION.red)[0, 0]) is passes
+
+
+def test_hue_box_is_in_degrees():
+    box = HSVBox((100, 140), (0, 255), (0, 255))
+    hues = np.arange(0, 360, 2)
+    hsv = to_hsv(np.uint8([[hsv_bgr(h, 200, 200) for h in hues]]))
+    passed = hues[box_mask(hsv, box)[0] > 0]
+    assert passed.min() == 100 and passed.max() == 140
+
+
+def test_numbering_is_counter_clockwise_from_red_as_seen_from_camera():
+    """Eq. 5-7 with the plate frame of Fig. 7: dot 1 red, 2..4 at +90° steps about plate z."""
+    for spin in np.linspace(0, 2 * np.pi, 7, endpoint=False):
+        rvec = cv2.Rodrigues(cv2.Rodrigues(FACING)[0] @ cv2.Rodrigues(np.array([0, 0, spin]))[0])[0]
+        truth = project(rvec, (0.02, -0.03, 0.9))
+        shuffled = truth[[3, 1, 2]]
+        order = number_dots(truth[0], shuffled)
+        np.testing.assert_array_equal(shuffled[order], truth[1:])
+
+
+def test_clean_frame_gives_numbered_dots_to_a_fiftieth_of_a_pixel():
+    image, truth = plate_frame()
+    result = detect_frame(image, DETECTION, CAMERA, PLATE)
+    assert result.status == "ok", result.reason
+    assert np.abs(result.dots_px - truth).max() < 0.05
+    assert result.regions == 4 and np.all(result.sizes > 100)
+
+
+def test_sub_pixel_accuracy_over_random_offsets():
+    rng = np.random.default_rng(3)
+    errors = []
+    for _ in range(12):
+        image, truth = plate_frame(FACING + rng.normal(0, 0.2, 3), (rng.uniform(-0.15, 0.15), rng.uniform(-0.05, 0.2), rng.uniform(0.7, 1.2)))
+        result = detect_frame(image, DETECTION, CAMERA, PLATE)
+        assert result.status == "ok", result.reason
+        errors.append(np.linalg.norm(result.dots_px - truth, axis=1))
+    assert np.median(errors) < 0.03 and np.max(errors) < 0.1
+
+
+def test_centre_is_the_projected_plate_centre_and_the_mean_differs_under_perspective():
+    rvec, tvec = FACING + np.array([0.5, 0.3, 0]), np.array([0.0, 0.0, 0.5])
+    image, _ = plate_frame(rvec, tvec)
+    result = detect_frame(image, DETECTION, CAMERA, PLATE)
+    centre = cv2.projectPoints(np.zeros((1, 3)), rvec, tvec, CAMERA.matrix, CAMERA.dist_coeffs)[0].ravel()
+    assert np.linalg.norm(result.centre_px - centre) < 0.05
+    assert np.linalg.norm(result.centre_mean_px - centre) > 0.2
+
+
+def test_size_filter_drops_specks_and_blobs():
+    image, truth = plate_frame()
+    draw_on = [(100, 100, 2.0, GREEN), (200, 450, 30.0, GREEN), (650, 80, 2.0, RED)]  # 13 px, 2800 px, 13 px
+    for u, v, r, colour in draw_on:
+        cv2.circle(image, (u, v), int(r), colour, -1)
+    result = detect_frame(image, DETECTION, CAMERA, PLATE)
+    assert result.status == "ok" and result.regions == 4
+    assert np.abs(result.dots_px - truth).max() < 0.05
+
+
+def test_more_than_max_count_regions_rejects_the_frame():
+    image, _ = plate_frame()
+    for k in range(8):
+        cv2.circle(image, (40 + 60 * k, 520), 5, GREEN, -1)
+    many = detect_frame(image, Detection(max_count=11), CAMERA, PLATE)
+    assert many.status == "too_many_regions" and many.regions == 12
+    assert detect_frame(image, Detection(max_count=12), CAMERA, PLATE).status != "too_many_regions"
+
+
+def test_missing_colours_are_named():
+    image, truth = plate_frame()
+    assert detect_frame(draw(truth[:3]), DETECTION, CAMERA, PLATE).status == "missing_green"
+    assert detect_frame(draw(truth, (GREEN,) * 4), DETECTION, CAMERA, PLATE).status == "missing_red"
+
+
+def test_geometry_picks_the_true_red_over_a_stray_one_nearer_in_size():
+    """The thesis's size rule alone would take the stray red: its size equals the greens'."""
+    truth = project(FACING, (0.0, 0.05, 1.0))
+    image = draw(truth[1:], colours=(GREEN,) * 3)
+    image = np.maximum(image, draw(truth[:1], colours=(RED,), radius_px=5.0))
+    image = np.maximum(image, draw([(150.0, 400.0)], colours=(RED,)))
+    result = detect_frame(image, DETECTION, CAMERA, PLATE)
+    assert result.status == "ok", result.reason
+    assert len(result.steps.candidates) > 1 and result.steps.candidates[0].status == "not_a_square"
+    assert np.abs(result.dots_px - truth).max() < 0.1
+
+
+def test_a_red_object_off_the_square_alone_is_not_a_square():
+    truth = project(FACING, (0.0, 0.05, 1.0))
+    stray = np.vstack([[[300.0, 120.0]], truth[1:]])
+    assert detect_frame(draw(stray), DETECTION, CAMERA, PLATE).status == "not_a_square"
+
+
+def test_unreadable_and_wrong_size():
+    assert detect_frame(None, DETECTION, CAMERA, PLATE).status == "unreadable"
+    image, _ = plate_frame()
+    assert detect_frame(image[:480, :640], DETECTION, CAMERA, PLATE).status == "wrong_size"
