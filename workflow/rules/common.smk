@@ -9,9 +9,10 @@ RESULTS = Path(config["results_dir"])
 LOGS = Path(config.get("logs_dir", "logs"))
 SIMULATED = config.get("simulated_sessions", {}) if config.get("simulate", True) else {}
 SESSIONS = sorted(set(discover_sessions(RAW)) | set(SIMULATED))
-# Jobs in `--sdm conda` environments (envs/*.yaml) import the library from this checkout.
+# Jobs, and the notebook kernels they start, in `--sdm conda` environments (envs/*.yaml) import
+# the library from this checkout; in the pinned venv it is the same (editable) install.
 SRC = Path(workflow.basedir) / "src"
-os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(SRC), os.environ.get("PYTHONPATH")]))
+os.environ.update(PYTHONPATH=os.pathsep.join(filter(None, [str(SRC), os.environ.get("PYTHONPATH")])))
 
 # What each stage writes into results/<session>/ (docs/outputs.md), and which stages run per kind.
 STAGE_OUTPUTS = {
@@ -93,6 +94,14 @@ def truth_inputs(session):
     """truth.yaml / truth_dots.csv of simulated sessions (read only by the report's accuracy section)."""
     paths = [raw(session, "truth.yaml"), raw(session, "truth_dots.csv")]
     return [p for p in paths if Path(p).is_file() or (session in SIMULATED and produced(p))]
+
+
+def report_inputs(wildcards):
+    return {
+        "notebook": "notebooks/report.py",
+        "stages": stage_outputs(wildcards.session),
+        "truth": truth_inputs(wildcards.session),
+    }
 
 
 def all_targets():

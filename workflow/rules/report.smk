@@ -1,14 +1,6 @@
 # report stage: notebook per session (papermill) -> report.html (nbconvert) -> results/index.html.
 
 
-def report_inputs(wildcards):
-    return {
-        "notebook": "notebooks/report.py",
-        "stages": stage_outputs(wildcards.session),
-        "truth": truth_inputs(wildcards.session),
-    }
-
-
 rule report_notebook:
     input:
         unpack(report_inputs),
@@ -16,7 +8,7 @@ rule report_notebook:
         res("{session}", "report.ipynb"),
     params:
         session="{session}",
-        results_dir=str(RESULTS),
+        results_dir=lambda w, output: Path(output[0]).parents[1],
         raw_dir=str(RAW),
     log:
         log_file("report_notebook"),
@@ -50,7 +42,7 @@ rule index:
         str(RESULTS / "index.html"),
     params:
         sessions=SESSIONS,
-        results_dir=str(RESULTS),
+        results_dir=lambda w, output: Path(output[0]).parent,
         raw_dir=str(RAW),
     log:
         str(LOGS / "index.log"),
