@@ -1,1 +1,47 @@
-# localise stage: see docs/outputs.md
+# localise stage (thesis §3.2): docs/localisation.md, outputs in docs/outputs.md.
+
+
+rule localise_dots:
+    input:
+        unpack(session_inputs),
+        frames=res("{session}", "frames.csv"),
+    output:
+        positions=res("{session}", "positions.csv"),
+        pose_positions=res("{session}", "pose_positions.csv"),
+    log:
+        log_file("localise_dots"),
+    benchmark:
+        bench_file("localise_dots")
+    conda:
+        "../../envs/localise.yaml"
+    script:
+        "../scripts/localise_dots.py"
+
+
+def localise_figure_inputs(wildcards):
+    truth = raw(wildcards.session, "truth.yaml")
+    has_truth = Path(truth).is_file() or (wildcards.session in SIMULATED and produced(truth))
+    return {
+        **session_inputs(wildcards),
+        "frames": res(wildcards.session, "frames.csv"),
+        "positions": res(wildcards.session, "positions.csv"),
+        "pose_positions": res(wildcards.session, "pose_positions.csv"),
+        **({"truth": truth} if has_truth else {}),
+    }
+
+
+# Fig. 13-16 (still plate), Fig. 17 (height), Fig. 18 (tilt) for static sessions, and the
+# accuracy against truth for simulated ones; which apply is read from the session itself.
+rule localise_figures:
+    input:
+        unpack(localise_figure_inputs),
+    output:
+        res("{session}", "localise_figures.json"),
+    log:
+        log_file("localise_figures"),
+    benchmark:
+        bench_file("localise_figures")
+    conda:
+        "../../envs/localise.yaml"
+    script:
+        "../scripts/localise_figures.py"

@@ -1,0 +1,1 @@
+"""Figures for the report: one module per stage, each writing PNGs under results/<session>/plots/."""
