@@ -85,9 +85,21 @@ def produced(path):
     return any(rule.is_producer(path) for rule in workflow.rules)
 
 
+def available(path):
+    return Path(path).is_file() or produced(path)
+
+
 def stage_outputs(session):
-    paths = [res(session, name) for stage in session_stages(session) for name in STAGE_OUTPUTS[stage]]
-    return [p for p in paths if produced(p)]
+    """The outputs of the session's stages, up to the first stage that has no rules yet."""
+    paths = []
+    if not available(raw(session, "session.yaml")):
+        return paths
+    for stage in session_stages(session):
+        found = [p for p in (res(session, name) for name in STAGE_OUTPUTS[stage]) if produced(p)]
+        if not found:
+            break
+        paths += found
+    return paths
 
 
 def truth_inputs(session):
