@@ -1,0 +1,61 @@
+"""The calibrate stage's contract files (docs/outputs.md): calibration.json, incremental.csv,
+camera_in_base.ros.yaml and camera_in_base.txt."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..io import FLOAT_FORMAT, write_csv, write_json, write_text, write_yaml
+from ..metrics import incremental_table
+from ..transforms import Transform
+from .methods import centres_in_base
+from .pipeline import Calibration, uncertainty_summary
+
+
+def calibration_document(calibration: Calibration) -> dict:
+    best = calibration.recommended
+    return {
+        "session": calibration.session,
+        "camera_in_base": best.camera_in_base.matrix,
+        "plate_in_effector": best.plate_in_effector.matrix,
+        "plate_in_effector_estimated": calibration.estimate_plate,
+        "method": best.name,
+        "methods": {name: {"camera_in_base": e.camera_in_base.matrix, "rms_reprojection_px": calibration.rms_px[name],
+                           "poses_used": e.poses_used}
+                    for name, e in calibration.estimates.items()},
+        "uncertainty": uncertainty_summary(calibration),
+        "poses_rejected": calibration.rejected,
+        "frames": "camera_in_base maps camera-frame points (m) to base-frame points: p_base = camera_in_base @ p_camera",
+    }
+
+
+def incremental_csv_table(calibration: Calibration) -> pd.DataFrame:
+    """Method 3 per step (Table 1, Fig. 23) with its own δp against the localised centres."""
+    data, plate = calibration.data, calibration.steps[0].plate_in_effector
+    return incremental_table([s.camera_in_base for s in calibration.steps], data.centre_in_camera_m,
+                             centres_in_base(data, plate))
+
+
+def ros_document(camera_in_base: Transform) -> dict:
+    """ROS-style static transform (tf2 convention: the child frame's pose in the parent frame)."""
+    x, y, z = camera_in_base.translation_m
+    qx, qy, qz, qw = camera_in_base.quat_xyzw
+    return {"header": {"frame_id": camera_in_base.parent}, "child_frame_id": camera_in_base.child,
+            "transform": {"translation": {"x": x, "y": y, "z": z}, "rotation": {"x": qx, "y": qy, "z": qz, "w": qw}}}
+
+
+def matrix_text(camera_in_base: Transform) -> str:
+    rows = [" ".join(format(v, FLOAT_FORMAT) for v in row) for row in np.where(camera_in_base.matrix == 0, 0.0, camera_in_base.matrix)]
+    return f"# {camera_in_base.name}: p_{camera_in_base.parent} = M @ p_{camera_in_base.child}, metres\n" + "\n".join(rows) + "\n"
+
+
+def write_outputs(calibration: Calibration, out_dir) -> list[Path]:
+    out = Path(out_dir)
+    best = calibration.recommended.camera_in_base
+    return [write_json(out / "calibration.json", calibration_document(calibration)),
+            write_csv(out / "incremental.csv", incremental_csv_table(calibration)),
+            write_yaml(out / "camera_in_base.ros.yaml", ros_document(best)),
+            write_text(out / "camera_in_base.txt", matrix_text(best))]

@@ -1,0 +1,175 @@
+"""Calibration methods on synthetic pixels of a known geometry (thesis §4.1, §5)."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from spotcal.calibrate import methods, refine, robust, uncertainty
+from spotcal.calibrate.ideal import Noise, ideal_bound, measured_noise, synthetic_pose_data
+from spotcal.session import Camera, Plate
+from spotcal.transforms import FrameMismatch, Transform
+
+CAMERA = Camera()
+PLATE = Plate()
+DOTS = PLATE.dots_in_plate_m
+NO_NOISE = Noise(0.0, np.zeros(3), np.zeros(3))
+LAB_NOISE = Noise(0.3, np.full(3, 2e-4), np.full(3, np.radians(0.02)))
+
+
+def lab_like(n_poses, rng):
+    """A camera ≈1.19 m above the base looking down at ≈0.77 m in front (thesis Table 2), plate poses below it."""
+    look_down = np.array([[0, 1, 0], [1, 0, 0], [0, 0, -1.0]])
+    tilt = Rotation.from_rotvec(rng.normal(scale=0.03, size=3)).as_matrix()
+    camera_in_base = Transform.from_rotation_translation(tilt @ look_down, [0.77, 0.0, 1.19], "camera", "base")
+    effectors = []
+    for _ in range(n_poses):
+        centre = rng.uniform([0.68, -0.2, 0.0], [0.95, 0.2, 0.4])
+        turn = Rotation.from_rotvec([0, 0, rng.uniform(-0.6, 0.6)]) * Rotation.from_rotvec(np.r_[rng.normal(scale=0.2, size=2), 0])
+        plate_in_base = Transform.from_rotation_translation(turn.as_matrix(), centre, "plate", "base")
+        effectors.append((plate_in_base @ PLATE.in_effector.inverse()).matrix)
+    return camera_in_base, np.stack(effectors)
+
+
+def session_data(seed, noise=LAB_NOISE, n_poses=17, plate=PLATE.in_effector):
+    rng = np.random.default_rng(seed)
+    truth, effectors = lab_like(n_poses, rng)
+    data = synthetic_pose_data(truth, effectors, plate, CAMERA, DOTS, np.full(n_poses, 10), noise, rng)
+    return truth, effectors, data
+
+
+def within(estimate, truth, mm, deg):
+    dt, da = estimate.distance_to(truth)
+    return dt * 1e3 < mm and da < deg
+
+
+def test_pnp_result_is_read_as_base_in_camera_and_inverted_once():
+    truth, _, data = session_data(0, NO_NOISE)
+    points = methods.centres_in_base(data, PLATE.in_effector)
+    import cv2
+    _, rvec, tvec = cv2.solvePnP(points, data.centre_px, CAMERA.matrix, CAMERA.dist_coeffs, flags=cv2.SOLVEPNP_SQPNP)
+    assert within(methods.camera_in_base_from_pnp(rvec, tvec), truth, 0.01, 1e-3)
+    swapped = Transform.from_rvec_tvec(rvec, tvec, "camera", "base")  # the classic hand-eye misreading
+    assert not within(swapped, truth, 100, 10)
+    base_in_camera = methods.pnp_pose(rvec, tvec, "base")
+    plate_in_base = data.effector(0) @ PLATE.in_effector
+    assert (base_in_camera @ plate_in_base).name == "plate_in_camera"
+    with pytest.raises(FrameMismatch):
+        base_in_camera.inverse() @ plate_in_base.inverse()
+
+
+@pytest.mark.parametrize("name", ["method1", "method2", "method3"])
+def test_every_method_recovers_a_noise_free_geometry(name):
+    truth, _, data = session_data(1, NO_NOISE)
+    estimate = {"method1": lambda: methods.method1_pose_based(data, CAMERA, DOTS, PLATE.in_effector, False),
+                "method2": lambda: methods.method2_point_pairs(data, PLATE.in_effector),
+                "method3": lambda: methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector)}[name]()
+    assert within(estimate.camera_in_base, truth, 0.01, 1e-3)
+
+
+def test_robot_world_hand_eye_finds_camera_and_plate_in_effector():
+    true_plate = Transform.from_matrix(refine.perturbed(PLATE.in_effector.matrix, np.r_[0.05, -0.03, 0.02, 0.004, 0.003, -0.005]),
+                                       "plate", "effector")
+    truth, _, data = session_data(2, NO_NOISE, plate=true_plate)
+    estimate = methods.method1_pose_based(data, CAMERA, DOTS, PLATE.in_effector, estimate_plate=True)
+    assert within(estimate.camera_in_base, truth, 0.01, 1e-3)
+    assert within(estimate.plate_in_effector, true_plate, 0.01, 1e-3)
+
+
+def test_incremental_starts_at_the_fourth_pose_and_converges():
+    truth, _, data = session_data(3)
+    steps = methods.incremental(data, CAMERA, PLATE.in_effector)
+    assert [len(s.poses_used) for s in steps] == list(range(4, 18))  # §4.2: from the 4th stored pose on
+    assert within(steps[-1].camera_in_base, truth, 2.0, 0.2)
+
+
+def test_refinement_of_all_dots_beats_centres_only():
+    errors = []
+    for seed in range(4, 10):
+        truth, _, data = session_data(seed)
+        centres = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector)
+        fit = refine.refine(data, CAMERA, DOTS, centres.camera_in_base, PLATE.in_effector)
+        errors.append([centres.camera_in_base.distance_to(truth)[0], fit.camera_in_base.distance_to(truth)[0]])
+    centres_mm, refined_mm = np.mean(errors, axis=0) * 1e3
+    assert refined_mm < centres_mm
+    assert refined_mm < 1.0
+
+
+def test_joint_estimation_of_plate_in_effector_removes_its_bias():
+    true_plate = Transform.from_matrix(refine.perturbed(PLATE.in_effector.matrix, np.r_[0.03, 0, 0.02, 0.004, -0.003, 0.005]),
+                                       "plate", "effector")
+    truth, _, data = session_data(11, plate=true_plate)
+    start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).camera_in_base
+    fixed = refine.refine(data, CAMERA, DOTS, start, PLATE.in_effector, estimate_plate=False)
+    joint = refine.refine(data, CAMERA, DOTS, start, PLATE.in_effector, estimate_plate=True)
+    assert not within(fixed.camera_in_base, truth, 2.0, 0.2)
+    assert within(joint.camera_in_base, truth, 1.5, 0.1)
+    assert within(joint.plate_in_effector, true_plate, 1.0, 0.3)
+
+
+def test_one_wrong_robot_reading_is_rejected_by_pose_and_reason():
+    truth, _, data = session_data(12)
+    readings = data.effector_in_base.copy()
+    readings[6] = refine.perturbed(readings[6], np.r_[0, 0, 0.05, 0.03, 0, 0])  # 3 cm and 3° off
+    corrupted = replace(data, effector_in_base=readings)
+    start = methods.method3_centres_pnp(corrupted, CAMERA, PLATE.in_effector).camera_in_base
+    assert not within(start, truth, 2.0, 0.2)
+    kept, rejected, fit = robust.reject_bad_poses(corrupted, CAMERA, DOTS, start, PLATE.in_effector, False)
+    assert [r["pose"] for r in rejected] == [6]
+    assert "reprojection" in rejected[0]["reason"]
+    assert 6 not in kept and len(kept) == 16
+    assert within(fit.camera_in_base, truth, 1.0, 0.1)
+
+
+def test_a_clean_session_loses_no_pose():
+    _, _, data = session_data(13)
+    start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).camera_in_base
+    kept, rejected, _ = robust.reject_bad_poses(data, CAMERA, DOTS, start, PLATE.in_effector, False)
+    assert rejected == [] and len(kept) == len(data)
+
+
+def test_predicted_covariance_matches_the_spread_of_pixel_noise_fits():
+    pixel_only = Noise(0.5, np.zeros(3), np.zeros(3))
+    truth, effectors, data = session_data(14, NO_NOISE)
+    points = refine.dots_in_base(effectors, PLATE.in_effector.matrix, DOTS)
+    predicted = uncertainty.sigma_components(uncertainty.predicted_covariance(points, truth, CAMERA, 0.5, 10))
+    bound = ideal_bound(truth, effectors, PLATE.in_effector, CAMERA, DOTS, np.full(17, 10), pixel_only, False, trials=150)
+    assert np.allclose(bound.translation_sigma_mm, predicted["translation_mm"], rtol=0.3)
+    assert np.allclose(bound.rotation_sigma_deg, predicted["rotation_deg"], rtol=0.3)
+
+
+def test_reported_sigma_tracks_the_true_error_with_robot_noise():
+    """Robot noise correlates a pose's four dots; the per-pose sandwich must not be fooled (≈68 % within 1σ)."""
+    inside = []
+    for seed in range(30, 50):
+        truth, _, data = session_data(seed, Noise(0.3, np.full(3, 3e-4), np.full(3, np.radians(0.03))))
+        start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).camera_in_base
+        fit = refine.refine(data, CAMERA, DOTS, start, PLATE.in_effector)
+        sigma = np.sqrt(np.diag(uncertainty.covariance(fit)))
+        inside.append(np.abs(refine.local_error(fit.camera_in_base, truth)) < sigma)
+    assert 0.5 < np.mean(inside) < 0.85
+
+
+def test_bootstrap_agrees_with_the_jacobian_sigma_in_scale():
+    _, _, data = session_data(15)
+    start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).camera_in_base
+    fit = refine.refine(data, CAMERA, DOTS, start, PLATE.in_effector)
+    jac = uncertainty.sigma_components(uncertainty.covariance(fit))
+    boot = uncertainty.bootstrap(data, CAMERA, DOTS, fit, samples=60)
+    ratio = np.r_[boot["translation_mm"] / jac["translation_mm"], boot["rotation_deg"] / jac["rotation_deg"]]
+    assert np.all((ratio > 0.4) & (ratio < 2.5))
+
+
+def test_measured_noise_recovers_the_simulated_levels():
+    rng = np.random.default_rng(16)
+    true_px = rng.uniform(0, 500, size=(200, 8))
+    pose_of_frame = np.repeat(np.arange(20), 10)
+    bias = np.repeat(rng.normal(scale=2.0, size=(20, 8)), 10, axis=0)  # per-pose bias is not noise
+    detected = true_px + bias + rng.normal(scale=0.4, size=true_px.shape)
+    _, true_effectors = lab_like(400, rng)
+    reported = np.stack([refine.perturbed(e, np.r_[rng.normal(scale=1e-3, size=3), rng.normal(scale=5e-4, size=3)]) for e in true_effectors])
+    noise = measured_noise(detected, true_px, pose_of_frame, reported, true_effectors)
+    assert noise.pixel_px == pytest.approx(0.4, rel=0.1)
+    assert np.allclose(noise.robot_translation_m, 5e-4, rtol=0.15)
+    assert np.allclose(noise.robot_rotation_rad, 1e-3, rtol=0.15)
