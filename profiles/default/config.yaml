@@ -1,0 +1,3 @@
+# Picked up by a plain `snakemake` in this folder (no --profile needed); flags override it.
+cores: 2
+rerun-incomplete: true    # a run interrupted mid-job redoes that job instead of stopping
