@@ -12,6 +12,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pandas as pd
 
@@ -36,7 +38,10 @@ def mean_error_m(camera_in_base: Transform, centre_in_camera_m, centre_in_base_m
 
 
 def euler_zyz_deg(transform: Transform) -> np.ndarray:
-    return transform.euler_deg("ZYZ")
+    """(φ, θ, ψ); at θ = 0° or 180° (a camera looking straight down) only φ ± ψ is defined and ψ is 0."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        return transform.euler_deg("ZYZ")
 
 
 def rpy_deg(transform: Transform) -> np.ndarray:
