@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from .io import write_csv
-from .session import SessionError
+from .session import Session, SessionError, check_frames, load_session
 
 COLUMNS = ["file", "row", "stage", "message"]
 STAGES = ("simulate", "detect", "localise", "calibrate", "plan", "report")  # order of rows in the file
@@ -164,3 +164,28 @@ def geometry_conditioning(points_in_base_m, path="poses.csv") -> tuple[float, st
     if weakest_m < WARN_SPREAD_M or condition > WARN_CONDITION:
         return condition, f"warning: plate centres spread little off a line ({what}); the camera rotation will be uncertain"
     return condition, ""
+
+
+def plate_centres_in_base_m(session: Session) -> np.ndarray:
+    """Per pose (sorted by id): the nominal plate centre in the base frame, metres (poses x 3)."""
+    origin = np.array([t.apply(session.plate.in_effector.translation_m)[0] for t in session.effector_in_base])
+    return pd.DataFrame(origin).groupby(session.frames["pose"].to_numpy()).mean().sort_index().to_numpy()
+
+
+def validate_session(folder, found: Recorder) -> Session:
+    """Load a session and record what is wrong with its frames and arm poses before any stage runs.
+
+    Fatal problems raise `SessionError` (the guard records them); unusable frames and weak
+    geometry are added to ``found`` and the session is returned.
+    """
+    session = load_session(folder)
+    poses_csv = session.folder / "poses.csv"
+    for r in check_frames(session).itertuples():
+        found.add(poses_csv, f"frame {r.frame} ({r.file}): {r.status}: {r.message}", r.row)
+    if session.kind == "calibration":
+        centres = plate_centres_in_base_m(session)
+        require_poses(len(centres), poses_csv)
+        _, warning = geometry_conditioning(centres, poses_csv)
+        if warning:
+            found.add(poses_csv, warning)
+    return session

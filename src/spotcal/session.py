@@ -260,13 +260,20 @@ def _read_table(path: Path) -> pd.DataFrame:
     return table
 
 
+def _shown(value) -> str:
+    """A cell as the user wrote it: pandas has already turned both '' and 'nan' into NaN."""
+    if isinstance(value, str):
+        return repr(value)
+    return "empty or NaN" if pd.isna(value) else str(value)
+
+
 def _check_rows(table: pd.DataFrame, path: Path, numeric: list[str]) -> None:
     for col in ["frame", "pose", *numeric]:
         values = pd.to_numeric(table[col], errors="coerce")
         bad = ~np.isfinite(values.to_numpy(dtype=float))
         if bad.any():
             row = int(np.flatnonzero(bad)[0])
-            raise SessionError(path, f"column '{col}' is {table[col].iloc[row]!r}, not a finite number", row + 1)
+            raise SessionError(path, f"column '{col}' is {_shown(table[col].iloc[row])}, not a finite number", row + 1)
         table[col] = values
     for col in ("frame", "pose"):
         frac = table[col] != np.round(table[col])
