@@ -21,6 +21,7 @@ import pandas as pd
 from spotcal.session import Session
 
 from .frame import FrameResult, detect_frame
+from .orientation import upside_down_poses
 
 log = logging.getLogger("spotcal.detect")
 
@@ -91,20 +92,31 @@ def detect_session(session: Session, every_frame: bool | None = None) -> tuple[p
     """Detect every frame a session needs; returns (frames, poses) tables in the output format."""
     limit = session.kind == "calibration" if every_frame is None else not every_frame
     table = session.frames.reset_index(drop=True)
-    rows, pose_rows = [None] * len(table), []
+    rows, tallies = [None] * len(table), {}
     for pose, group in table.groupby("pose", sort=False):
-        tally = PoseTally(session.capture.pic_count, session.capture.max_pic, limit)
+        tally = tallies[int(pose)] = PoseTally(session.capture.pic_count, session.capture.max_pic, limit)
         for i in group.index:
             rows[i] = _frame(session, table, i, tally)
-        if tally.given_up:
-            for i in group.index:
-                if rows[i]["status"] == "ok":
-                    rows[i]["status"] = "pose_given_up"
-        pose_rows.append({"pose": int(pose), "status": "given_up" if tally.given_up else "ok",
-                          "good_frames": tally.good, "tried_frames": tally.tried, "reason": tally.reason()})
-        log.info("pose %s: %s, %d good of %d tried %s", pose, pose_rows[-1]["status"], tally.good, tally.tried,
-                 pose_rows[-1]["reason"])
-    return _frames_table(table, rows), pd.DataFrame(pose_rows, columns=POSE_COLUMNS).sort_values("pose", kind="stable")
+        log.info("pose %s: %d good of %d tried", pose, tally.good, tally.tried)
+    frames = _frames_table(table, rows)
+    flipped = upside_down_poses(session, frames, DOT_COLUMNS)
+    for pose, why in flipped.items():
+        log.warning("pose %s: %s", pose, why)
+        frames.loc[(frames["pose"] == pose) & (frames["status"] == "ok"), "status"] = "upside_down"
+    given_up = [p for p, t in tallies.items() if t.given_up]
+    frames.loc[frames["pose"].isin(given_up) & (frames["status"] == "ok"), "status"] = "pose_given_up"
+    unusable = ~frames["status"].isin(["ok", "pose_given_up"])
+    frames.loc[unusable, [*DOT_COLUMNS, "uc", "vc", "uc_mean", "vc_mean", *SIZE_COLUMNS]] = pd.NA
+    return frames, _poses_table(tallies, flipped)
+
+
+def _poses_table(tallies: dict[int, PoseTally], flipped: dict[int, str]) -> pd.DataFrame:
+    rows = []
+    for pose, tally in sorted(tallies.items()):
+        given_up = tally.given_up or pose in flipped
+        reason = "; ".join(filter(None, [flipped.get(pose, ""), tally.reason()]))
+        rows.append([pose, "given_up" if given_up else "ok", tally.good, tally.tried, reason])
+    return pd.DataFrame(rows, columns=POSE_COLUMNS)
 
 
 def _frame(session: Session, table: pd.DataFrame, i: int, tally: PoseTally) -> dict:
