@@ -9,6 +9,7 @@ import yaml
 
 from spotcal.cli import main
 from spotcal.localise_tables import DOT_COLUMNS
+from spotcal.truth import DOT_COLUMNS as TRUTH_DOT_COLUMNS
 from test_localise import CAMERA, SIDE, frames_table, random_poses
 
 
@@ -23,6 +24,7 @@ def write_session(folder, poses, pose_ids, extra=None, noise_px=0.5, seed=0):
     table.to_csv(raw / "poses.csv", index=False)
     first = {int(p): poses[i].tolist() for i, p in reversed(list(enumerate(pose_ids)))}
     (raw / "truth.yaml").write_text(yaml.safe_dump({"poses": {p: {"plate_in_camera": m} for p, m in first.items()}}))
+    pd.DataFrame(columns=TRUTH_DOT_COLUMNS).to_csv(raw / "truth_dots.csv", index=False)
     frames = frames_table(poses, pose_ids)
     cols = [c for c in frames.columns if c[0] in "uv"]
     frames[cols] += np.random.default_rng(seed).normal(0, noise_px, (len(frames), len(cols)))

@@ -4,13 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from .io import write_csv, write_json
 from .localise import START_POINTS
 from .localise_tables import localise_session, pose_table, read_ok_frames
 from .problems import guard
-from .session import load_session, read_yaml
+from .session import load_session
 
 
 def add_arguments(parser) -> None:
@@ -25,12 +23,12 @@ def add_arguments(parser) -> None:
 
 
 def true_plate_in_camera(folder: Path) -> dict | None:
-    """pose -> true plate_in_camera (4x4) from a simulated session's truth.yaml, else None."""
-    path = Path(folder) / "truth.yaml"
-    if not path.is_file():
+    """pose -> true plate_in_camera (4x4) of a simulated session (spotcal.truth), else None."""
+    if not (Path(folder) / "truth.yaml").is_file():
         return None
-    poses = (read_yaml(path) or {}).get("poses") or {}
-    return {int(p): np.asarray(v["plate_in_camera"], float) for p, v in poses.items() if "plate_in_camera" in v}
+    from .truth import load_truth
+
+    return {p: t.plate_in_camera.matrix for p, t in load_truth(folder).poses.items()}
 
 
 def localise_outputs(session_dir, frames_csv, out, undistort: bool = True, starts: str = "thesis"):
