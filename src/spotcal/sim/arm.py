@@ -1,0 +1,95 @@
+"""The simulated arm: inverse kinematics on the IRp-6 model and what the controller reports."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+from scipy.optimize import least_squares
+from scipy.spatial.transform import Rotation
+
+from ..robot import Robot, load_robot, urdf_path
+from ..transforms import Transform
+
+URDF = "irp6p"
+# The wrist roll (wrist_v) is unlimited in the URDF; one turn either way is all the planner needs.
+_ROLL_LIMIT_RAD = np.pi
+IK_TOLERANCE = 1e-10  # residual norm of log6 (m, rad) counted as an exact solution
+
+
+def lab_robot() -> Robot:
+    return load_robot(str(urdf_path(URDF)))
+
+
+def _bounds(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    lower, upper = robot.lower_limits.copy(), robot.upper_limits.copy()
+    lower[4], upper[4] = max(lower[4], -_ROLL_LIMIT_RAD), min(upper[4], _ROLL_LIMIT_RAD)
+    return lower, upper
+
+
+def solve_ik(robot: Robot, effector_in_base: Transform, starts_rad) -> np.ndarray | None:
+    """Joint angles within limits reaching ``effector_in_base`` exactly, or None.
+
+    Bounded least squares on the SE(3) log error, tried from each start in turn.
+    """
+    target_inv = effector_in_base.se3.inverse()
+    lower, upper = _bounds(robot)
+
+    def residual(q):
+        return pin.log6(target_inv * robot.effector_in_base(q).se3).vector
+
+    for q0 in starts_rad:
+        q0 = np.clip(q0, lower + 1e-6, upper - 1e-6)
+        fit = least_squares(residual, q0, bounds=(lower, upper), xtol=1e-15, ftol=1e-15, gtol=1e-15)
+        if np.linalg.norm(fit.fun) < IK_TOLERANCE and robot.within_limits(fit.x):
+            return fit.x
+    return None
+
+
+def random_starts(robot: Robot, rng: np.random.Generator, count: int) -> list[np.ndarray]:
+    lower, upper = _bounds(robot)
+    return [rng.uniform(lower, upper) for _ in range(count)]
+
+
+def perturb(pose: Transform, rng: np.random.Generator, sigma_m: float, sigma_deg: float) -> Transform:
+    """``pose`` moved by a Gaussian translation (sigma_m per axis) and rotation (sigma_deg per axis)."""
+    delta = Transform.from_rotation_translation(
+        Rotation.from_rotvec(rng.normal(0, np.radians(sigma_deg), 3)).as_matrix(),
+        rng.normal(0, sigma_m, 3),
+        pose.parent,
+        pose.parent,
+    )
+    return delta @ pose
+
+
+def offset_by(pose: Transform, rng: np.random.Generator, distance_m: float, angle_deg: float) -> Transform:
+    """``pose`` moved by exactly ``distance_m`` and turned by exactly ``angle_deg`` in random directions."""
+    direction = rng.normal(size=3)
+    axis = rng.normal(size=3)
+    delta = Transform.from_rotation_translation(
+        Rotation.from_rotvec(np.radians(angle_deg) * axis / np.linalg.norm(axis)).as_matrix(),
+        distance_m * direction / np.linalg.norm(direction),
+        pose.parent,
+        pose.parent,
+    )
+    return delta @ pose
+
+
+def reported_joints(robot: Robot, q_true_rad, effector_reported: Transform, offsets_rad) -> np.ndarray:
+    """The controller's reading: joints that reach the reported pose, plus encoder zero offsets.
+
+    Falls back to the true joints (plus offsets) when the reported pose is out of reach.
+    """
+    q = solve_ik(robot, effector_reported, [np.asarray(q_true_rad, float)])
+    q = np.asarray(q_true_rad, float) if q is None else q
+    return q + np.asarray(offsets_rad, float)
+
+
+GRIPPER_LENGTH_M = 0.06
+
+
+def arm_points_in_base(robot: Robot, q_rad) -> np.ndarray:
+    """Joint origins, the effector and the gripper tip (8 x 3, metres) for drawing the arm."""
+    effector = robot.effector_in_base(q_rad)  # also updates every joint placement in robot.data
+    joints = [np.array(robot.data.oMi[j].translation) for j in range(1, robot.model.njoints)]
+    tip = effector.apply([0, 0, GRIPPER_LENGTH_M])[0]
+    return np.array([*joints, effector.translation_m, tip])

@@ -1,0 +1,44 @@
+"""`spotcal simulate`: render a simulated session with ground truth (docs/simulator.md)."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+import typing
+
+from .options import Options
+from .scenarios import SCENARIOS
+
+_TYPES = {"int": int, "float": float, "str": str, "int | None": int, "float | None": float,
+          "tuple[float, ...] | None": float}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="which experiment to render")
+    parser.add_argument("--seed", type=int, default=0, help="random seed; the same seed gives byte-identical files")
+    parser.add_argument("--out", required=True, help="session folder to write (created; old frames replaced)")
+    hints = typing.get_type_hints(Options)
+    for f in dataclasses.fields(Options):
+        flag = "--" + f.name.replace("_", "-")
+        help_text = f"{f.metadata['help']} (default: {f.default})"
+        if hints[f.name] is bool:
+            parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=f.default, help=help_text)
+        else:
+            kind = _TYPES[str(f.type)]
+            nargs = f.metadata.get("nargs")
+            parser.add_argument(flag, type=kind, default=f.default, nargs=nargs, metavar="DEG" if nargs else None,
+                                help=help_text)
+
+
+def run(args: argparse.Namespace) -> int:
+    from .simulate import simulate_session
+
+    options = {f.name: getattr(args, f.name) for f in dataclasses.fields(Options)}
+    try:
+        folder = simulate_session(args.out, args.scenario, args.seed, **options)
+    except (ValueError, RuntimeError) as exc:
+        print(f"spotcal simulate: {exc}", file=sys.stderr)
+        return 2
+    print(folder)
+    return 0

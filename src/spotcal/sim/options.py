@@ -1,0 +1,70 @@
+"""Every knob of the simulator, with its help text: simulate_session keywords and CLI flags alike."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+
+def _opt(default, help_text: str, **extra):
+    return field(default=default, metadata={"help": help_text, **extra})
+
+
+@dataclass(frozen=True)
+class Options:
+    # scenario shape (None: the scenario's own default, see docs/simulator.md)
+    poses: int | None = _opt(None, "arm poses (lab: 17) or plate placements / levels of a static scenario")
+    frames: int | None = _opt(None, "frames per pose (lab 10, still 30, height/tilt/dot_search 10)")
+    distance_m: float = _opt(1.10, "still: plate-camera distance, metres")
+    step_m: float = _opt(0.02, "height: rise per level; tilt: rise of the raised side per step, metres")
+    calibration: str = _opt("lab", "dot_search: the calibration session named in session.yaml")
+    # image formation
+    noise_sigma: float = _opt(1.5, "sensor noise, grey levels (1 sigma, luminance, PAL-like horizontal correlation)")
+    lighting: bool = _opt(True, "brightness and colour of the plate change with distance; lamp fall-off over the image")
+    supersample: int = _opt(4, "sub-samples per pixel side for the anti-aliased plate and dots")
+    stray_objects: int = _opt(0, "stray dot-sized green/red objects on the table and belt")
+    glare: bool = _opt(False, "a specular highlight on the plate at every pose, sometimes over a dot")
+    missing_dot: int = _opt(0, "dot 1..4 missing from the plate (0: none)")
+    occluded_frames: float = _opt(0.0, "fraction of frames in which one dot is hidden by a grey object")
+    motion_blur_px: float = _opt(0.0, "blur length, pixels, of the first frame at each pose (arm still settling)")
+    # what the robot reports
+    repeatability_m: float = _opt(0.0002, "robot pose-reporting noise, metres (1 sigma per axis, per pose)")
+    repeatability_deg: float = _opt(0.02, "robot pose-reporting noise, degrees (1 sigma per axis, per pose)")
+    joint_offsets_deg: tuple[float, ...] | None = _opt(
+        None, "encoder zero offsets q1..q6 added to the reported joints, degrees (uncalibrated kinematics)", nargs=6
+    )
+    corrupt_pose: int | None = _opt(None, "pose whose reported reading is wrong by 5 cm and 5 degrees")
+    upside_down: bool = _opt(False, "plate put in flipped (turned over about its x axis): dots appear clockwise")
+    plate_offset_m: float = _opt(0.0, "true plate_in_effector is off the session.yaml one by this much (then in_effector_known: false)")
+    plate_offset_deg: float = _opt(0.0, "rotation part of that offset, degrees")
+
+    def __post_init__(self):
+        if not 0 <= self.missing_dot <= 4:
+            raise ValueError(f"missing_dot must be 0..4, got {self.missing_dot}")
+        if not 0 <= self.occluded_frames <= 1:
+            raise ValueError(f"occluded_frames must be a fraction 0..1, got {self.occluded_frames}")
+        if self.joint_offsets_deg is not None and len(self.joint_offsets_deg) != 6:
+            raise ValueError(f"joint_offsets_deg needs 6 values, got {len(self.joint_offsets_deg)}")
+        if self.supersample < 1:
+            raise ValueError("supersample must be at least 1")
+
+    @classmethod
+    def from_keywords(cls, **keywords) -> "Options":
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(keywords) - known)
+        if unknown:
+            raise ValueError(f"unknown simulator option(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
+        if keywords.get("joint_offsets_deg") is not None:
+            keywords["joint_offsets_deg"] = tuple(float(x) for x in keywords["joint_offsets_deg"])
+        return cls(**keywords)
+
+    def record(self) -> dict:
+        """The options as plain YAML-able values (session.yaml ``simulation.options``)."""
+        out = dataclasses.asdict(self)
+        if out["joint_offsets_deg"] is not None:
+            out["joint_offsets_deg"] = list(out["joint_offsets_deg"])
+        return out
+
+    @property
+    def in_effector_known(self) -> bool:
+        return self.plate_offset_m == 0 and self.plate_offset_deg == 0

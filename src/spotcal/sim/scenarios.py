@@ -1,0 +1,258 @@
+"""The default sessions: where the plate is at every pose (thesis §3.3 experiments and §5).
+
+Each scenario returns a `Scenario`: the true geometry of every pose and what the operator or
+the robot would have written down about it. Nothing here touches pixels.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ..session import Camera, Plate
+from ..transforms import Transform
+from . import arm, scene
+from .options import Options
+
+IMAGE_MARGIN_PX = 15
+MAX_FACING_DEG = 25.0
+LAB_DISTANCE_M = (1.0, 1.2)
+LAB_MIN_SPACING_M = 0.06  # between plate centres, so the poses spread over the workspace
+TILT_BOARD_M = 0.30
+# Table 2: the two points the robot was sent to, measured with a ruler (base frame, metres).
+TABLE2_POINTS_M = ((0.999, 0.243, 0.020), (0.976, -0.259, 0.092))
+RULER_M = 0.005
+CORRUPTION = (0.05, 5.0)  # metres, degrees
+FLIP = Transform.from_rotation_translation(np.diag([1.0, -1.0, -1.0]), np.zeros(3), "plate", "plate")
+DEFAULTS = {  # scenario: (poses, frames per pose)
+    "lab": (17, 10),
+    "still": (1, 30),
+    "height": (8, 10),
+    "tilt": (6, 10),
+    "dot_search": (5, 10),
+}
+
+
+def stream(seed: int, name: str) -> np.random.Generator:
+    """An independent random stream per purpose, so one option never reshuffles the others."""
+    return np.random.default_rng([seed, zlib.crc32(name.encode())])
+
+
+@dataclass
+class SimPose:
+    pose: int
+    plate_in_camera: Transform
+    plate_in_base: Transform
+    effector_in_base: Transform | None = None  # true arm pose (calibration sessions)
+    q_true_rad: np.ndarray | None = None
+    q_reported_rad: np.ndarray | None = None  # what the controller reports
+    known: dict = field(default_factory=dict)  # static sessions: height, tilt, gx, gy, gz
+    arm_points_in_camera_m: np.ndarray | None = None
+
+
+@dataclass
+class Scenario:
+    name: str
+    kind: str
+    camera: Camera
+    plate: Plate  # as session.yaml states it
+    camera_in_base: Transform
+    plate_in_effector: Transform | None  # the true one
+    poses: list[SimPose]
+    frames_per_pose: int
+    extra: dict = field(default_factory=dict)  # further session.yaml keys
+
+
+def _mounting(opts: Options, rng) -> Transform:
+    """The true plate_in_effector before any flip: the thesis one, or that one moved by the offset."""
+    nominal = Plate().in_effector
+    if opts.in_effector_known:
+        return nominal
+    return arm.offset_by(nominal.inverse(), rng, opts.plate_offset_m, opts.plate_offset_deg).inverse()
+
+
+def _flip(plate_in_x: Transform, opts: Options) -> Transform:
+    return plate_in_x @ FLIP if opts.upside_down else plate_in_x
+
+
+def _fits(camera: Camera, plate: Plate, plate_in_camera: Transform) -> bool:
+    corners = np.vstack([scene.plate_outline_in_plate_m(), plate.dots_in_plate_m])
+    return scene.inside_image(camera, scene.project_px(camera, plate_in_camera.apply(corners)), IMAGE_MARGIN_PX)
+
+
+def _lab_candidate(camera: Camera, rng) -> tuple[np.ndarray, np.ndarray]:
+    """A plate centre (base frame) inside the view and a plate-facing-up effector rotation for it.
+
+    The nominal gripper points radially away from the robot with its x axis (the plate normal of
+    E_P T) up; the operator's hand adds a spin about the normal and a tilt.
+    """
+    u = rng.uniform(70, camera.width - 70)
+    v = rng.uniform(70, camera.height - 70)
+    ray = scene.rays(camera, np.array(u), np.array(v))
+    centre = scene.LAB_CAMERA_IN_BASE.apply(rng.uniform(*LAB_DISTANCE_M) * ray)[0]
+    radial = np.array([centre[0], centre[1], 0.0]) / np.hypot(centre[0], centre[1])
+    up = np.array([0.0, 0.0, 1.0])
+    nominal = np.column_stack([up, np.cross(radial, up), radial])
+    spin = Rotation.from_rotvec([np.radians(rng.uniform(-40, 40)), 0, 0]).as_matrix()
+    axis = rng.normal(size=2)
+    tilt_axis = np.array([*axis / np.linalg.norm(axis), 0.0])
+    tilt = Rotation.from_rotvec(np.radians(rng.uniform(0, 15)) * tilt_axis).as_matrix()
+    return centre, tilt @ nominal @ spin
+
+
+def _lab_pose(index: int, robot, mounting: Transform, camera: Camera, rng, opts: Options) -> SimPose | None:
+    centre, effector_rotation = _lab_candidate(camera, rng)
+    visual_in_base = Transform.from_rotation_translation(effector_rotation @ mounting.rotation, centre, "plate", "base")
+    target = visual_in_base @ mounting.inverse()
+    guess = np.array([np.arctan2(centre[1], centre[0]), -1.4, 0.3, 0.0, 0.0, 0.0])
+    q = arm.solve_ik(robot, target, [guess, *arm.random_starts(robot, rng, 3)])
+    if q is None:
+        return None
+    effector_in_base = robot.effector_in_base(q)
+    visual_in_camera = scene.LAB_CAMERA_IN_BASE.inverse() @ effector_in_base @ mounting
+    if scene.facing_angle_deg(visual_in_camera) > MAX_FACING_DEG or not _fits(camera, Plate(), visual_in_camera):
+        return None
+    plate_in_base = _flip(effector_in_base @ mounting, opts)
+    points = scene.LAB_CAMERA_IN_BASE.inverse().apply(arm.arm_points_in_base(robot, q))
+    return SimPose(index, scene.LAB_CAMERA_IN_BASE.inverse() @ plate_in_base, plate_in_base, effector_in_base,
+                     q_true_rad=q, arm_points_in_camera_m=points)
+
+
+def _report(robot, pose: SimPose, rng, opts: Options) -> np.ndarray:
+    """Joint angles as the controller reports them (repeatability, a corrupted reading, offsets)."""
+    q_true = pose.q_true_rad
+    offsets = np.radians(opts.joint_offsets_deg or np.zeros(6))
+    for _ in range(50):
+        if pose.pose == opts.corrupt_pose:
+            reported = arm.offset_by(pose.effector_in_base, rng, *CORRUPTION)
+        else:
+            reported = arm.perturb(pose.effector_in_base, rng, opts.repeatability_m, opts.repeatability_deg)
+        q = arm.solve_ik(robot, reported, [q_true])
+        if q is not None:
+            return q + offsets
+    raise RuntimeError(f"pose {pose.pose}: no reachable reported pose near the true one")
+
+
+def lab(camera: Camera, seed: int, opts: Options) -> Scenario:
+    """Thesis §5: 17 arm poses x 10 frames, plate 1.0-1.2 m below the camera, spread over the view."""
+    n_poses, frames = _shape("lab", opts)
+    robot = arm.lab_robot()
+    mounting = _mounting(opts, stream(seed, "mounting"))
+    rng = stream(seed, "lab poses")
+    poses: list[SimPose] = []
+    for _ in range(400 * n_poses):
+        if len(poses) == n_poses:
+            break
+        pose = _lab_pose(len(poses), robot, mounting, camera, rng, opts)
+        if pose is not None and all(
+            np.linalg.norm(pose.plate_in_base.translation_m - p.plate_in_base.translation_m) > LAB_MIN_SPACING_M
+            for p in poses
+        ):
+            poses.append(pose)
+    if len(poses) < n_poses:
+        raise RuntimeError(f"lab: found only {len(poses)} of {n_poses} reachable poses with the plate in view")
+    report_rng = stream(seed, "reported poses")
+    for pose in poses:
+        pose.q_reported_rad = _report(robot, pose, report_rng, opts)
+    plate = replace(Plate(), in_effector_known=opts.in_effector_known)
+    return Scenario("lab", "calibration", camera, plate, scene.LAB_CAMERA_IN_BASE, _flip(mounting, opts), poses, frames)
+
+
+def _shape(name: str, opts: Options) -> tuple[int, int]:
+    poses, frames = DEFAULTS[name]
+    return opts.poses or poses, opts.frames or frames
+
+
+def _flat_plate(centre_in_base, spin_rad: float, tilt_about_y_rad: float = 0.0) -> Transform:
+    """A plate lying face up (z along base z), turned by ``spin_rad`` about its normal."""
+    rotation = Rotation.from_euler("zy", [spin_rad, tilt_about_y_rad]).as_matrix()
+    return Transform.from_rotation_translation(rotation, centre_in_base, "plate", "base")
+
+
+def _below_image_point(camera: Camera, u: float, v: float, distance_m: float) -> np.ndarray:
+    """The base-frame point ``distance_m`` below the camera (along its axis) that shows at (u, v)."""
+    ray = scene.rays(camera, np.array(u), np.array(v))
+    return scene.LAB_CAMERA_IN_BASE.apply(distance_m * ray)[0]
+
+
+def _static(name: str, camera: Camera, seed: int, opts: Options, placements) -> Scenario:
+    """A static scenario from (plate_in_base, known columns) per pose."""
+    poses = []
+    for i, (plate_in_base, known) in enumerate(placements):
+        plate_in_base = _flip(plate_in_base, opts)
+        in_camera = scene.LAB_CAMERA_IN_BASE.inverse() @ plate_in_base
+        if not _fits(camera, Plate(), in_camera):
+            raise ValueError(f"{name}: the plate at pose {i} does not fit in the image; choose other options")
+        poses.append(SimPose(i, in_camera, plate_in_base, known=known))
+    extra = {"calibration": opts.calibration} if name == "dot_search" else {}
+    return Scenario(name, "static", camera, Plate(), scene.LAB_CAMERA_IN_BASE, None, poses, _shape(name, opts)[1], extra)
+
+
+def still(camera: Camera, seed: int, opts: Options) -> Scenario:
+    """Fig. 13-16: a still plate near the image centre at ``distance_m``."""
+    rng = stream(seed, "still")
+    n_poses, _ = _shape("still", opts)
+    placements = []
+    for _ in range(n_poses):
+        centre = _below_image_point(camera, camera.width / 2 + rng.normal(0, 8), camera.height / 2 + rng.normal(0, 8),
+                                    opts.distance_m)
+        placements.append((_flat_plate(centre, rng.uniform(-np.pi, np.pi)), {}))
+    return _static("still", camera, seed, opts, placements)
+
+
+def height(camera: Camera, seed: int, opts: Options) -> Scenario:
+    """Fig. 17: a flat plate raised by ``step_m`` per level; each re-placement shifts it a little."""
+    rng = stream(seed, "height")
+    n_levels, _ = _shape("height", opts)
+    start = _below_image_point(camera, camera.width / 2, camera.height / 2, 1.0)
+    spin = rng.uniform(-np.pi, np.pi)
+    placements = []
+    for k in range(n_levels):
+        centre = start + [*rng.normal(0, 0.001, 2), k * opts.step_m]
+        placements.append((_flat_plate(centre, spin + rng.normal(0, np.radians(0.5))), {"height": k * opts.step_m}))
+    return _static("height", camera, seed, opts, placements)
+
+
+def tilt(camera: Camera, seed: int, opts: Options) -> Scenario:
+    """Fig. 18: the plate on a 30 cm board at ~0.8 m, one end raised by ``step_m`` per step.
+
+    The ``tilt`` column is the nominal angle; the true one differs by the brick studs (~2 mm).
+    """
+    rng = stream(seed, "tilt")
+    n_steps, _ = _shape("tilt", opts)
+    hinge = _below_image_point(camera, camera.width / 2, camera.height / 2, 0.80) - [TILT_BOARD_M / 2, 0, 0]
+    spin = rng.uniform(-np.pi, np.pi)
+    placements = []
+    for k in range(n_steps):
+        nominal = np.arcsin(min(1.0, k * opts.step_m / TILT_BOARD_M))
+        rise = k * opts.step_m + (rng.uniform(-0.002, 0.002) if k else 0.0)
+        true_tilt = np.arcsin(np.clip(rise / TILT_BOARD_M, -1, 1))
+        # the board runs from the hinge along +x; turning about +y by -tilt lifts its far end
+        half = TILT_BOARD_M / 2
+        centre = hinge + [half * np.cos(true_tilt), 0, half * np.sin(true_tilt)]
+        placements.append((_flat_plate(centre, spin, -true_tilt), {"tilt": float(nominal)}))
+    return _static("tilt", camera, seed, opts, placements)
+
+
+def dot_search(camera: Camera, seed: int, opts: Options) -> Scenario:
+    """Table 2: the plate laid at a few points; gx, gy, gz are those points as measured (±0.5 cm)."""
+    rng = stream(seed, "dot_search")
+    n_points, _ = _shape("dot_search", opts)
+    points = [np.array(p) for p in TABLE2_POINTS_M[:n_points]]
+    while len(points) < n_points:
+        point = _below_image_point(camera, rng.uniform(120, camera.width - 120), rng.uniform(110, camera.height - 110),
+                                   rng.uniform(1.05, 1.19))
+        if all(np.linalg.norm(point - p) > 0.12 for p in points):
+            points.append(point)
+    placements = []
+    for point in points:
+        measured = point + rng.uniform(-RULER_M, RULER_M, 3)
+        known = dict(zip(("gx", "gy", "gz"), (float(x) for x in measured)))
+        placements.append((_flat_plate(point, rng.uniform(-np.pi, np.pi)), known))
+    return _static("dot_search", camera, seed, opts, placements)
+
+
+SCENARIOS = {"lab": lab, "still": still, "height": height, "tilt": tilt, "dot_search": dot_search}

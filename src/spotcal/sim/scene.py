@@ -1,0 +1,119 @@
+"""Geometry of the simulated lab: the camera rig, the plate and how pixels see them.
+
+The lab camera follows thesis Table 2 (§5.2.2): about 1.19 m above the base plane, 0.77 m in
+front of the shoulder axis, looking straight down with camera x along base y and camera y along
+base x, so that G_x = 0.77 + C_y, G_y = C_x, G_z = 1.19 - C_z.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import cv2
+import numpy as np
+from scipy.ndimage import map_coordinates
+
+from ..session import Camera, Plate
+from ..transforms import Transform
+
+CAMERA_HEIGHT_M = 1.19
+CAMERA_AHEAD_M = 0.77
+LAB_CAMERA_IN_BASE = Transform.from_rotation_translation(
+    [[0, 1, 0], [1, 0, 0], [0, 0, -1]], [CAMERA_AHEAD_M, 0.0, CAMERA_HEIGHT_M], "camera", "base"
+)
+DOT_RADIUS_M = 0.0075  # 1.5 cm dots: 35..2000 px areas from 0.4 m to 1.2 m (thesis size filter)
+# The plate outline is a square parallel to the dot square, 1.45 cm wider than the dots on
+# every side, so the gripper and the belt never touch a dot region.
+PLATE_HALF_DIAGONAL_M = 0.0707
+
+
+def project_px(camera: Camera, points_in_camera_m) -> np.ndarray:
+    """Distorted pixel positions (N x 2) of points given in the camera frame (metres)."""
+    pts = np.atleast_2d(np.asarray(points_in_camera_m, float)).reshape(-1, 1, 3)
+    px, _ = cv2.projectPoints(pts, np.zeros(3), np.zeros(3), camera.matrix, camera.dist_coeffs)
+    return px.reshape(-1, 2)
+
+
+@lru_cache(maxsize=4)
+def _ray_map(camera: Camera) -> np.ndarray:
+    """Normalised undistorted (x, y) of every pixel centre, shape (2, height, width).
+
+    Iterated to 1e-12 so that inverse rendering and cv2.projectPoints agree far below 0.01 px.
+    """
+    v, u = np.mgrid[0 : camera.height, 0 : camera.width].astype(np.float64)
+    pts = np.stack([u.ravel(), v.ravel()], axis=1).reshape(-1, 1, 2)
+    criteria = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 100, 1e-14)
+    xy = cv2.undistortPoints(pts, camera.matrix, camera.dist_coeffs, criteria=criteria)
+    return xy.reshape(camera.height, camera.width, 2).transpose(2, 0, 1).copy()
+
+
+def rays(camera: Camera, u_px: np.ndarray, v_px: np.ndarray) -> np.ndarray:
+    """Ray directions (..., 3) with z = 1 through the given (sub)pixel positions.
+
+    Bilinear interpolation of the per-pixel map: the distortion is smooth, so the error over
+    one pixel is ~1e-8 of a pixel, while cv2.remap would quantise positions to 1/32 px.
+    """
+    grid = _ray_map(camera)
+    coords = np.stack([np.asarray(v_px, float).ravel(), np.asarray(u_px, float).ravel()])
+    x = map_coordinates(grid[0], coords, order=1, mode="nearest")
+    y = map_coordinates(grid[1], coords, order=1, mode="nearest")
+    return np.stack([x, y, np.ones_like(x)], axis=-1).reshape(*np.shape(u_px), 3)
+
+
+def intersect_plane(directions: np.ndarray, plane_in_camera: Transform) -> np.ndarray:
+    """Where rays from the camera centre meet the z = 0 plane of a frame, in that frame's (x, y), metres.
+
+    Rays parallel to or pointing away from the plane give NaN.
+    """
+    rotation, origin = plane_in_camera.rotation, plane_in_camera.translation_m
+    normal = rotation[:, 2]
+    denom = directions @ normal
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.where(np.abs(denom) > 1e-12, (origin @ normal) / denom, np.nan)
+    scale = np.where(scale > 0, scale, np.nan)
+    hits = directions * scale[..., None] - origin
+    return (hits @ rotation)[..., :2]
+
+
+def supersample_grid(box: tuple[int, int, int, int], factor: int) -> tuple[np.ndarray, np.ndarray]:
+    """Sub-pixel sample positions (u, v) covering pixel box (u0, v0, u1, v1), exclusive ends.
+
+    Pixel j spans [j - 0.5, j + 0.5] (OpenCV's centre-of-pixel origin).
+    """
+    u0, v0, u1, v1 = box
+    offsets = (np.arange(factor) + 0.5) / factor - 0.5
+    us = (np.arange(u0, u1)[:, None] + offsets).ravel()
+    vs = (np.arange(v0, v1)[:, None] + offsets).ravel()
+    return np.meshgrid(us, vs)
+
+
+def block_mean(samples: np.ndarray, factor: int) -> np.ndarray:
+    """Average factor x factor blocks: the coverage of each pixel."""
+    h, w = samples.shape[0] // factor, samples.shape[1] // factor
+    return samples.reshape(h, factor, w, factor).mean(axis=(1, 3))
+
+
+def plate_outline_in_plate_m() -> np.ndarray:
+    r = PLATE_HALF_DIAGONAL_M
+    return np.array([[r, 0, 0], [0, r, 0], [-r, 0, 0], [0, -r, 0]])
+
+
+def dots_in_camera_m(plate: Plate, plate_in_camera: Transform) -> np.ndarray:
+    return plate_in_camera.apply(plate.dots_in_plate_m)
+
+
+def facing_angle_deg(plate_in_camera: Transform) -> float:
+    """Angle between the plate z axis and the direction from the plate to the camera."""
+    to_camera = -plate_in_camera.translation_m
+    to_camera /= np.linalg.norm(to_camera)
+    return math.degrees(math.acos(np.clip(plate_in_camera.rotation[:, 2] @ to_camera, -1, 1)))
+
+
+def inside_image(camera: Camera, px: np.ndarray, margin_px: float) -> bool:
+    u, v = px[:, 0], px[:, 1]
+    return bool(
+        np.all(np.isfinite(px))
+        and np.all((u >= margin_px) & (u <= camera.width - 1 - margin_px))
+        and np.all((v >= margin_px) & (v <= camera.height - 1 - margin_px))
+    )

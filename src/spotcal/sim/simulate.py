@@ -1,0 +1,173 @@
+"""simulate_session: one scenario, rendered and written as a spotcal-session/1 folder with truth."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pandas as pd
+import yaml
+
+from ..session import FORMAT, Camera
+from . import render, scene
+from .arm import URDF
+from .options import Options
+from .scenarios import SCENARIOS, Scenario, stream
+
+
+@dataclass
+class FrameEvent:
+    """Per-frame happenings: the dot hidden by an occluder (0-based) and the blur direction."""
+
+    occluded: int | None = None
+    blur_angle_rad: float | None = None
+
+
+def simulate_session(out_dir, scenario: str = "lab", seed: int = 0, **options) -> Path:
+    """Render ``scenario`` into ``out_dir`` (created) and return it; same seed, same bytes.
+
+    ``options`` are the fields of `spotcal.sim.options.Options` (docs/simulator.md).
+    """
+    if scenario not in SCENARIOS:
+        raise ValueError(f"unknown scenario {scenario!r}; known: {', '.join(SCENARIOS)}")
+    opts = Options.from_keywords(**options)
+    sc = SCENARIOS[scenario](Camera(), seed, opts)
+    out = Path(out_dir)
+    frames_dir = out / "frames"
+    frames_dir.mkdir(parents=True, exist_ok=True)
+    for stale in frames_dir.glob("*.png"):
+        stale.unlink()
+    dots = _render_frames(sc, seed, opts, frames_dir)
+    _write_table(out / "truth_dots.csv", dots)
+    _write_table(out / "poses.csv", _poses_table(sc))
+    _write_yaml(out / "truth.yaml", _truth(sc, opts))
+    _write_yaml(out / "session.yaml", _session_yaml(sc, scenario, seed, opts))
+    return out
+
+
+def _views(sc: Scenario, seed: int, opts: Options) -> list[render.PoseView]:
+    rng = stream(seed, "glare")
+    painted = tuple(k + 1 != opts.missing_dot for k in range(4))
+    views = []
+    for pose in sc.poses:
+        glare = None
+        if opts.glare:
+            near = sc.plate.dots_in_plate_m[rng.integers(4), :2]
+            glare = near + rng.normal(0, 0.008, 2)
+        views.append(render.PoseView(pose.plate_in_camera, pose.arm_points_in_camera_m, painted, glare))
+    return views
+
+
+def _events(sc: Scenario, seed: int, opts: Options) -> list[FrameEvent]:
+    rng = stream(seed, "events")
+    events = []
+    for _ in sc.poses:
+        angle = rng.uniform(0, np.pi)
+        for k in range(sc.frames_per_pose):
+            event = FrameEvent()
+            if rng.random() < opts.occluded_frames:
+                event.occluded = int(rng.integers(4))
+            if k == 0 and opts.motion_blur_px > 0:
+                event.blur_angle_rad = angle
+            events.append(event)
+    return events
+
+
+def _render_frames(sc: Scenario, seed: int, opts: Options, frames_dir: Path) -> pd.DataFrame:
+    camera = sc.camera
+    base = render.background(camera, sc.camera_in_base, stream(seed, "background"))
+    render.add_stray_objects(base, camera, sc.camera_in_base, stream(seed, "stray"), opts.stray_objects)
+    falloff = render.lamp_falloff(camera) if opts.lighting else np.float32(1.0)
+    noise_rng = stream(seed, "sensor")
+    events = iter(_events(sc, seed, opts))
+    rows, frame = [], 0
+    for pose, view in zip(sc.poses, _views(sc, seed, opts)):
+        still = base.copy()
+        if view.arm_points_in_camera_m is not None:
+            render.draw_arm(still, camera, view.arm_points_in_camera_m)
+        render.draw_plate(still, camera, sc.plate, view, opts.supersample, opts.lighting)
+        still *= falloff
+        truth = _dot_pixels(sc, pose.plate_in_camera)
+        for _ in range(sc.frames_per_pose):
+            event = next(events)
+            image = still
+            if event.occluded is not None:
+                image = still.copy()
+                render.draw_occluder(image, camera, sc.plate, pose.plate_in_camera, event.occluded)
+            if event.blur_angle_rad is not None:
+                image = render.motion_blur(image, opts.motion_blur_px, event.blur_angle_rad)
+            name = f"frames/{frame:04d}.png"
+            cv2.imwrite(str(frames_dir.parent / name), render.sensor(image, noise_rng, opts.noise_sigma))
+            visible = [int(view.painted[k] and event.occluded != k) for k in range(4)]
+            rows.append({"frame": frame, **truth,
+                         **{f"visible{k + 1}": visible[k] for k in range(4)}})
+            frame += 1
+    return pd.DataFrame(rows)
+
+
+def _dot_pixels(sc: Scenario, plate_in_camera) -> dict:
+    points = np.vstack([scene.dots_in_camera_m(sc.plate, plate_in_camera), plate_in_camera.translation_m])
+    px = scene.project_px(sc.camera, points)
+    names = [f"{axis}{k}" for k in (1, 2, 3, 4, "c") for axis in ("u", "v")]
+    return dict(zip(names, px.ravel().tolist()))
+
+
+def _poses_table(sc: Scenario) -> pd.DataFrame:
+    rows, frame = [], 0
+    for pose in sc.poses:
+        extra = dict(pose.known)
+        if pose.q_reported_rad is not None:
+            extra = {f"q{j + 1}": float(q) for j, q in enumerate(pose.q_reported_rad)}
+        for _ in range(sc.frames_per_pose):
+            rows.append({"frame": frame, "pose": pose.pose, "file": f"frames/{frame:04d}.png", **extra})
+            frame += 1
+    return pd.DataFrame(rows)
+
+
+def _matrix(transform) -> list:
+    return [[float(round(x, 12)) + 0.0 for x in row] for row in transform.matrix]
+
+
+def _truth(sc: Scenario, opts: Options) -> dict:
+    doc = {"scenario": sc.name, "camera_in_base": _matrix(sc.camera_in_base)}
+    if sc.plate_in_effector is not None:
+        doc["plate_in_effector"] = _matrix(sc.plate_in_effector)
+    poses = {}
+    for pose in sc.poses:
+        entry = {"plate_in_camera": _matrix(pose.plate_in_camera), "plate_in_base": _matrix(pose.plate_in_base)}
+        if pose.effector_in_base is not None:
+            entry["effector_in_base"] = _matrix(pose.effector_in_base)
+            entry["q_true"] = [round(float(q), 12) for q in pose.q_true_rad]
+        poses[pose.pose] = entry
+    doc["poses"] = poses
+    doc["noise"] = opts.record()
+    return doc
+
+
+def _session_yaml(sc: Scenario, scenario: str, seed: int, opts: Options) -> dict:
+    cam = sc.camera
+    doc = {
+        "format": FORMAT,
+        "kind": sc.kind,
+        "description": f"simulated '{scenario}' session (spotcal.sim, seed {seed}); ground truth in truth.yaml",
+        "camera": {"width": cam.width, "height": cam.height, "fx": cam.fx, "fy": cam.fy, "cx": cam.cx, "cy": cam.cy,
+                   "dist": list(cam.dist)},
+        "plate": {"side": sc.plate.side_m, "in_effector": _matrix(sc.plate.in_effector),
+                  "in_effector_known": sc.plate.in_effector_known},
+    }
+    if sc.kind == "calibration":
+        doc["robot"] = {"urdf": URDF, "frame": "effector"}
+    doc.update(sc.extra)
+    doc["simulation"] = {"scenario": scenario, "seed": seed, "options": opts.record()}
+    return doc
+
+
+def _write_yaml(path: Path, doc: dict) -> None:
+    with open(path, "w", encoding="utf-8") as fh:
+        yaml.safe_dump(doc, fh, sort_keys=False, default_flow_style=None, width=120)
+
+
+def _write_table(path: Path, table: pd.DataFrame) -> None:
+    table.to_csv(path, index=False, float_format="%.9f", lineterminator="\n")
