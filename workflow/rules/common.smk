@@ -7,7 +7,8 @@ from spotcal.session import SessionError, discover_sessions, read_yaml
 RAW = Path(config["raw_dir"])
 RESULTS = Path(config["results_dir"])
 LOGS = Path(config.get("logs_dir", "logs"))
-SIMULATED = config.get("simulated_sessions", {}) if config.get("simulate", True) else {}
+SIMULATE = config.get("simulate", True) in (True, "true")
+SIMULATED = config.get("simulated_sessions", {}) if SIMULATE else {}
 SESSIONS = sorted(set(discover_sessions(RAW)) | set(SIMULATED))
 # Jobs, and the notebook kernels they start, in `--sdm conda` environments (envs/*.yaml) import
 # the library from this checkout; in the pinned venv it is the same (editable) install.

@@ -7,7 +7,11 @@ properties:
   raw_dir: {type: string, default: data/raw, description: every folder with a session.yaml here is analysed}
   results_dir: {type: string, default: results}
   logs_dir: {type: string, default: logs, description: "logs/<session>/<rule>.log and .benchmark.tsv"}
-  simulate: {type: boolean, default: true, description: "false: never generate the simulated sessions"}
+  simulate:
+    # `--config simulate=false` arrives as the string "false"
+    enum: [true, false, "true", "false"]
+    default: true
+    description: "false: never generate the simulated sessions"
   simulated_sessions:
     type: object
     default: {}

@@ -1,0 +1,63 @@
+"""The Snakemake workflow: dry-run, lint, config validation and session discovery."""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+
+
+def snakemake(*args, config=()):
+    command = [SNAKEMAKE, "--cores", "1", *args]
+    if config:
+        command += ["--config", *config]
+    return subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=120)
+
+
+def elsewhere(tmp_path, *extra):
+    return (f"results_dir={tmp_path / 'results'}", f"logs_dir={tmp_path / 'logs'}", *extra)
+
+
+def planned_outputs(out: str) -> set[str]:
+    return {path for line in re.findall(r"^\s+output: (.+)$", out, re.M) for path in line.split(", ")}
+
+
+def test_lint_reports_nothing():
+    run = snakemake("--lint")
+    assert run.returncode == 0 and "Lints for" not in run.stdout + run.stderr, run.stdout + run.stderr
+
+
+def test_dag_renders():
+    run = snakemake("--dag")
+    assert run.returncode == 0 and run.stdout.lstrip().startswith("digraph"), run.stderr
+
+
+def test_dry_run_through_the_slurm_profile_plans_every_report(tmp_path):
+    run = subprocess.run([SNAKEMAKE, "--profile", "profiles/slurm", "-n", "--config", *elsewhere(tmp_path)],
+                         cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    planned = planned_outputs(run.stdout)
+    assert f"{tmp_path}/results/index.html" in planned
+    assert {f"{tmp_path}/results/{s}/report.html" for s in ("lab", "still_110", "dot_search")} <= planned
+
+
+def test_config_is_validated_against_the_schema(tmp_path):
+    run = snakemake("-n", config=elsewhere(tmp_path, "simulate=perhaps"))
+    assert run.returncode != 0
+    assert "Error validating config" in run.stdout + run.stderr and "'perhaps'" in run.stdout + run.stderr
+
+
+def test_sessions_are_discovered_under_raw_dir_and_simulation_can_be_off(tmp_path):
+    raw = tmp_path / "raw"
+    for name in ("bench_a", "bench-b"):
+        (raw / name).mkdir(parents=True)
+        (raw / name / "session.yaml").write_text(yaml.safe_dump({"format": "spotcal-session/1", "kind": "static"}))
+    (raw / "notes").mkdir()  # no session.yaml: not a session
+    run = snakemake("-n", config=elsewhere(tmp_path, f"raw_dir={raw}", "simulate=false"))
+    assert run.returncode == 0, run.stderr
+    reports = {Path(p).parent.name for p in planned_outputs(run.stdout) if p.endswith("report.html")}
+    assert reports == {"bench_a", "bench-b"}
