@@ -7,15 +7,16 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from spotcal.calibrate import methods, refine, robust, uncertainty
-from spotcal.calibrate.ideal import Noise, ideal_bound, measured_noise, synthetic_pose_data
+from spotcal.calibrate.ideal import ideal_bound, measured_noise, noisy_readings, synthetic_pose_data
+from spotcal.calibrate.weighting import NoiseModel, estimate_noise
 from spotcal.session import Camera, Plate
 from spotcal.transforms import FrameMismatch, Transform
 
 CAMERA = Camera()
 PLATE = Plate()
 DOTS = PLATE.dots_in_plate_m
-NO_NOISE = Noise(0.0, np.zeros(3), np.zeros(3))
-LAB_NOISE = Noise(0.3, np.full(3, 2e-4), np.full(3, np.radians(0.02)))
+NO_NOISE = NoiseModel(0.0)
+LAB_NOISE = NoiseModel(0.3, 0.0, 1e-4, np.radians(0.005))  # pixel noise dominates
 
 
 def lab_like(n_poses, rng):
@@ -130,7 +131,7 @@ def test_a_clean_session_loses_no_pose():
 
 
 def test_predicted_covariance_matches_the_spread_of_pixel_noise_fits():
-    pixel_only = Noise(0.5, np.zeros(3), np.zeros(3))
+    pixel_only = NoiseModel(0.5)
     truth, effectors, data = session_data(14, NO_NOISE)
     points = refine.dots_in_base(effectors, PLATE.in_effector.matrix, DOTS)
     predicted = uncertainty.sigma_components(uncertainty.predicted_covariance(points, truth, CAMERA, 0.5, 10))
@@ -143,7 +144,7 @@ def test_reported_sigma_tracks_the_true_error_with_robot_noise():
     """Robot noise correlates a pose's four dots; the per-pose sandwich must not be fooled (≈68 % within 1σ)."""
     inside = []
     for seed in range(30, 50):
-        truth, _, data = session_data(seed, Noise(0.3, np.full(3, 3e-4), np.full(3, np.radians(0.03))))
+        truth, _, data = session_data(seed, NoiseModel(0.3, 0.0, 3e-4, np.radians(0.03)))
         start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).camera_in_base
         fit = refine.refine(data, CAMERA, DOTS, start, PLATE.in_effector)
         sigma = np.sqrt(np.diag(uncertainty.covariance(fit)))
@@ -168,8 +169,24 @@ def test_measured_noise_recovers_the_simulated_levels():
     bias = np.repeat(rng.normal(scale=2.0, size=(20, 8)), 10, axis=0)  # per-pose bias is not noise
     detected = true_px + bias + rng.normal(scale=0.4, size=true_px.shape)
     _, true_effectors = lab_like(400, rng)
-    reported = np.stack([refine.perturbed(e, np.r_[rng.normal(scale=1e-3, size=3), rng.normal(scale=5e-4, size=3)]) for e in true_effectors])
+    reported = noisy_readings(true_effectors, NoiseModel(0.0, 0.0, 5e-4, 1e-3), rng)
     noise = measured_noise(detected, true_px, pose_of_frame, reported, true_effectors)
     assert noise.pixel_px == pytest.approx(0.4, rel=0.1)
-    assert np.allclose(noise.robot_translation_m, 5e-4, rtol=0.15)
-    assert np.allclose(noise.robot_rotation_rad, 1e-3, rtol=0.15)
+    assert noise.robot_translation_m == pytest.approx(5e-4, rel=0.1)
+    assert noise.robot_rotation_rad == pytest.approx(1e-3, rel=0.1)
+
+
+def test_ml_weighting_wins_when_robot_noise_dominates_and_finds_its_level():
+    """The sim-like regime: sharp dots (0.05 px), robot readings off by 0.2 mm and 0.02° about the base."""
+    robot = NoiseModel(0.05, 0.0, 2e-4, np.radians(0.02))
+    plain_mm, ml_mm, levels = [], [], []
+    for seed in range(60, 66):
+        truth, _, data = session_data(seed, robot)
+        start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).camera_in_base
+        plain = refine.refine(data, CAMERA, DOTS, start, PLATE.in_effector)
+        ml, noise = estimate_noise(data, CAMERA, DOTS, plain, 0.05)
+        plain_mm.append(plain.camera_in_base.distance_to(truth)[0] * 1e3)
+        ml_mm.append(ml.camera_in_base.distance_to(truth)[0] * 1e3)
+        levels.append(noise.robot_translation_m)
+    assert np.mean(ml_mm) < 0.6 * np.mean(plain_mm)
+    assert 1e-4 < np.median(levels) < 4e-4

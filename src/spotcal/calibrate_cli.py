@@ -30,12 +30,12 @@ def calibrate_stage(session_dir, frames_csv, positions_csv, out_dir, bootstrap: 
     out_dir = Path(out_dir)
     with guard("calibrate", out_dir / "problems.csv", Path(session_dir).name) as recorder:
         session = load_session(session_dir)
-        data, dropped = pose_data(session, frames_csv, positions_csv)
+        data, dropped, pixel_px = pose_data(session, frames_csv, positions_csv)
         require_poses(len(data), frames_csv)
         _, warning = geometry_conditioning(centres_in_base(data, session.plate.in_effector), session.folder / "poses.csv")
         if warning:
             recorder.add(session.folder / "poses.csv", warning)
-        result = calibrate(session, data, dropped, frames_csv, bootstrap)
+        result = calibrate(session, data, dropped, pixel_px, frames_csv, bootstrap)
         return write_outputs(result, out_dir)
 
 

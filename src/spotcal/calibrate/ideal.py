@@ -15,33 +15,23 @@ from scipy.spatial.transform import Rotation
 
 from ..session import Camera
 from ..transforms import Transform
-from .observations import PoseData
-from .refine import dots_in_base, local_error, perturbed, project, refine
+from .observations import PoseData, pooled_scatter_px
+from .refine import dots_in_base, local_error, project
+from .weighting import NoiseModel, fit_with_noise, reading_error
 
 
-@dataclass(frozen=True)
-class Noise:
-    """Detection noise (px, per frame and coordinate) and robot reading noise (per axis, 1σ)."""
-
-    pixel_px: float
-    robot_translation_m: np.ndarray  # (3,) in base
-    robot_rotation_rad: np.ndarray  # (3,) rotation vector in base
-
-
-def noisy_readings(effector_in_base, noise: Noise, rng) -> np.ndarray:
-    """Robot readings: the true poses turned and shifted by the reading noise."""
-    n = len(effector_in_base)
-    steps = np.hstack([rng.normal(size=(n, 3)) * noise.robot_rotation_rad,
-                       rng.normal(size=(n, 3)) * noise.robot_translation_m])
-    return np.stack([perturbed(e, s) for e, s in zip(effector_in_base, steps)])
+def noisy_readings(effector_in_base, noise: NoiseModel, rng) -> np.ndarray:
+    """Robot readings: the true poses behind a random base-frame reading error each."""
+    steps = rng.normal(size=(len(effector_in_base), 6)) * ([noise.robot_rotation_rad] * 3 + [noise.robot_translation_m] * 3)
+    return np.stack([reading_error(s) @ e for e, s in zip(effector_in_base, steps)])
 
 
 def synthetic_pose_data(camera_in_base: Transform, effector_in_base, plate_in_effector: Transform,
-                        camera: Camera, dots_in_plate_m, frames, noise: Noise, rng) -> PoseData:
+                        camera: Camera, dots_in_plate_m, frames, noise: NoiseModel, rng) -> PoseData:
     """Per-pose observations of a known geometry: true projections plus noise (mean of ``frames``)."""
     effector_in_base = np.asarray(effector_in_base, float)
     frames = np.asarray(frames, int)
-    pose_sigma = noise.pixel_px / np.sqrt(frames)[:, None, None]
+    pose_sigma = np.sqrt(noise.pixel_px**2 / frames + noise.floor_px**2)[:, None, None]
     dots = dots_in_base(effector_in_base, plate_in_effector.matrix, dots_in_plate_m)
     centre = dots.mean(axis=1)
     dots_px = project(camera_in_base.matrix, dots, camera) + rng.normal(size=(len(frames), 4, 2)) * pose_sigma
@@ -58,20 +48,15 @@ def synthetic_pose_data(camera_in_base: Transform, effector_in_base, plate_in_ef
     )
 
 
-def measured_noise(detected_px, true_px, pose_of_frame, reported_in_base, true_in_base) -> Noise:
-    """The session's noise from the truth: within-pose scatter of detected − true dot pixels
-    (a per-pose bias is not noise an ideal detector must suffer) and reported − true arm poses."""
+def measured_noise(detected_px, true_px, pose_of_frame, reported_in_base, true_in_base) -> NoiseModel:
+    """The session's noise from the truth: within-pose scatter of detected − true dot pixels (a
+    per-pose bias is not noise an ideal detector must suffer) and the reading errors
+    ``reported @ true⁻¹`` of the arm poses (RMS per axis)."""
     deviation = np.asarray(detected_px, float) - np.asarray(true_px, float)
-    pose_of_frame = np.asarray(pose_of_frame)
-    centred = [deviation[pose_of_frame == p] - deviation[pose_of_frame == p].mean(axis=0)
-               for p in np.unique(pose_of_frame)]
-    counts = np.array([len(c) for c in centred])
-    dof = max(int((counts - 1).sum()) * deviation[0].size, 1)
-    pixel = np.sqrt(sum(float((c**2).sum()) for c in centred) / dof)
-    steps = np.array([local_error(Transform.from_matrix(r, "effector", "base"), Transform.from_matrix(t, "effector", "base"))
-                      for r, t in zip(reported_in_base, true_in_base)])
-    rms = np.sqrt(np.mean(steps**2, axis=0))
-    return Noise(float(pixel), rms[3:], rms[:3])
+    pixel = pooled_scatter_px(deviation, pose_of_frame)
+    errors = np.array([reported @ np.linalg.inv(true) for reported, true in zip(reported_in_base, true_in_base)])
+    rotation = Rotation.from_matrix(errors[:, :3, :3]).as_rotvec()
+    return NoiseModel(pixel, 0.0, float(np.sqrt(np.mean(errors[:, :3, 3] ** 2))), float(np.sqrt(np.mean(rotation**2))))
 
 
 @dataclass(frozen=True)
@@ -90,15 +75,15 @@ class Bound:
 
 
 def ideal_bound(camera_in_base: Transform, effector_in_base, plate_in_effector: Transform, camera: Camera,
-                dots_in_plate_m, frames, noise: Noise, estimate_plate: bool, trials: int = 200,
+                dots_in_plate_m, frames, noise: NoiseModel, estimate_plate: bool, trials: int = 200,
                 seed: int = 0) -> Bound:
-    """Monte-Carlo RMS true error of the ML fit started at the truth (its nearest minimum)."""
+    """Monte-Carlo RMS true error of the ML fit (known noise levels) started at the truth."""
     rng = np.random.default_rng(seed)
     errors = []
     for _ in range(trials):
         data = synthetic_pose_data(camera_in_base, effector_in_base, plate_in_effector, camera,
                                    dots_in_plate_m, frames, noise, rng)
-        fit = refine(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector, estimate_plate)
+        fit = fit_with_noise(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector, estimate_plate, noise)
         errors.append(local_error(fit.camera_in_base, camera_in_base))
     errors = np.array(errors)
     angle_deg = np.degrees(np.linalg.norm(errors[:, :3], axis=1))

@@ -90,14 +90,24 @@ def read_pose_positions(path) -> pd.DataFrame:
     return out
 
 
+def pooled_scatter_px(values, pose_of_value) -> float:
+    """Per-coordinate 1σ of values about their pose's mean (pooled over poses); NaN without repeats."""
+    values = np.asarray(values, float).reshape(len(pose_of_value), -1)
+    frame = pd.DataFrame(values).groupby(np.asarray(pose_of_value))
+    squares = float(((values - frame.transform("mean").to_numpy()) ** 2).sum())
+    dof = int((frame.size() - 1).sum()) * values.shape[1]
+    return float(np.sqrt(squares / dof)) if dof > 0 else float("nan")
+
+
 def first_effector_per_pose(session: Session) -> dict[int, np.ndarray]:
     """effector_in_base (4x4) of each pose, from its first row in poses.csv."""
     first = session.frames.reset_index(drop=True).groupby("pose", sort=True).head(1)
     return {int(p): session.effector_in_base[i].matrix for i, p in zip(first.index, first["pose"])}
 
 
-def pose_data(session: Session, frames_csv, pose_positions_csv=None) -> tuple[PoseData, list[dict]]:
-    """Per-pose observations, and the poses dropped for want of a detected frame (never silently)."""
+def pose_data(session: Session, frames_csv, pose_positions_csv=None) -> tuple[PoseData, list[dict], float]:
+    """Per-pose observations, the poses dropped for want of a detected frame (never silently) and
+    the detection noise measured as the frames' scatter about their pose mean (px, per coordinate)."""
     if session.effector_in_base is None:
         raise SessionError(session.folder / "session.yaml", "calibration needs a 'calibration' session with arm poses")
     effector = first_effector_per_pose(session)
@@ -121,4 +131,4 @@ def pose_data(session: Session, frames_csv, pose_positions_csv=None) -> tuple[Po
         centre_in_camera_m=located[CENTRE_M].to_numpy(float),
         dots_in_camera_m=located[DOT_M].to_numpy(float).reshape(-1, 4, 3),
     )
-    return data, dropped
+    return data, dropped, pooled_scatter_px(frames[DOT_PX].to_numpy(float), frames["pose"].to_numpy())

@@ -14,6 +14,7 @@ from .observations import PoseData
 from .refine import Fit, dots_in_base, project
 from .robust import reject_bad_poses
 from .uncertainty import bootstrap, covariance, sigma_components
+from .weighting import NoiseModel, estimate_noise
 
 RECOMMENDED = "refined_all_dots"
 
@@ -30,6 +31,7 @@ class Calibration:
     bootstrap: dict
     rejected: list[dict]  # {pose, reason}
     estimate_plate: bool
+    noise: NoiseModel  # the levels the recommended fit weighted the poses with
 
     @property
     def recommended(self) -> Estimate:
@@ -51,16 +53,22 @@ def _comparison_methods(data: PoseData, session: Session, estimate_plate: bool) 
     return found
 
 
-def calibrate(session: Session, data: PoseData, dropped: list[dict], frames_csv, bootstrap_samples: int = 200) -> Calibration:
-    """Reject bad poses, run every method on the rest, refine all dots, and estimate the 1σ."""
+def calibrate(session: Session, data: PoseData, dropped: list[dict], pixel_px: float, frames_csv,
+              bootstrap_samples: int = 200) -> Calibration:
+    """Reject bad poses, run every method on the rest, refine all dots by ML, and estimate the 1σ.
+
+    ``pixel_px``: the detection noise per frame (NaN when no pose has two frames: then the
+    per-pose floor of the noise model carries it).
+    """
     if len(data) < MIN_POSES + 2:
         raise SessionError(Path(frames_csv), f"{len(data)} poses with detected dots; calibration needs at least {MIN_POSES + 2}")
     plate, camera = session.plate, session.camera
     estimate_plate = not plate.in_effector_known
     start = methods.method3_centres_pnp(data, camera, plate.in_effector)
-    kept, rejected, fit = reject_bad_poses(data, camera, plate.dots_in_plate_m, start.camera_in_base,
-                                           plate.in_effector, estimate_plate)
+    kept, rejected, plain = reject_bad_poses(data, camera, plate.dots_in_plate_m, start.camera_in_base,
+                                             plate.in_effector, estimate_plate)
     used = data.subset(kept)
+    fit, noise = estimate_noise(used, camera, plate.dots_in_plate_m, plain, 0.0 if np.isnan(pixel_px) else pixel_px)
     refined = Estimate(RECOMMENDED, fit.camera_in_base, fit.plate_in_effector, used.poses.tolist())
     estimates = {e.name: e for e in [*_comparison_methods(used, session, estimate_plate), refined]}
     return Calibration(
@@ -74,6 +82,7 @@ def calibrate(session: Session, data: PoseData, dropped: list[dict], frames_csv,
         bootstrap=bootstrap(used, camera, plate.dots_in_plate_m, fit, bootstrap_samples),
         rejected=sorted(dropped + rejected, key=lambda r: r["pose"]),
         estimate_plate=estimate_plate,
+        noise=noise,
     )
 
 
@@ -81,4 +90,4 @@ def uncertainty_summary(calibration: Calibration) -> dict:
     """The 1σ reported next to the result, with its bootstrap check."""
     sigma = sigma_components(calibration.covariance)
     return {**sigma, "model": "cluster-robust Jacobian sandwich (per pose, CR3); rotation about base axes",
-            "bootstrap": calibration.bootstrap}
+            "bootstrap": calibration.bootstrap, "noise_model": calibration.noise.to_dict()}

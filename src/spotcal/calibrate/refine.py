@@ -58,8 +58,10 @@ class Fit:
     camera_in_base: Transform
     plate_in_effector: Transform
     residuals_px: np.ndarray  # (N, 4, 2) measured minus modelled
-    jacobian: np.ndarray  # (8N, p) of the modelled pixels at the solution, local parameters
+    weighted_residuals: np.ndarray  # (N, 8) whitened per pose (= residuals when unweighted)
+    weighted_jacobian: np.ndarray | None  # (8N, p) of the whitened model at the solution, local parameters
     estimate_plate: bool
+    weights: np.ndarray | None = None  # (N, 8, 8) per-pose whitening, None for plain least squares
 
     @property
     def rms_px(self) -> float:
@@ -96,27 +98,38 @@ class Model:
         return project(camera, dots_in_base(self.data.effector_in_base, plate, self.dots), self.camera)
 
     def residuals(self, x) -> np.ndarray:
-        return (self.data.dots_px - self.pixels(x)).ravel()
+        return (self.data.dots_px - self.pixels(x)).reshape(-1, 8)
 
     def jacobian(self, x) -> np.ndarray:
         return approx_fprime(np.asarray(x, float), lambda y: self.pixels(y).ravel(), JACOBIAN_STEP)
 
 
+def _whiten(weights, per_pose) -> np.ndarray:
+    """Apply each pose's (8, 8) whitening to its rows of ``per_pose`` (N, 8) or (N, 8, p)."""
+    if weights is None:
+        return per_pose
+    return np.einsum("nij,nj...->ni...", weights, per_pose)
+
+
 def refine(data: PoseData, camera: Camera, dots_in_plate_m, camera_in_base: Transform,
            plate_in_effector: Transform, estimate_plate: bool = False, loss: str = "linear",
-           scale_px: float = 1.0) -> Fit:
+           scale_px: float = 1.0, weights=None, jacobian: bool = True) -> Fit:
     """Least-squares (``loss='linear'``: Levenberg–Marquardt) fit starting from the given poses.
 
-    A second, re-centred solve makes the reported Jacobian that of the local parameters at the
+    ``weights`` (N, 8, 8) whiten each pose's residuals (see `spotcal.calibrate.weighting`). A
+    second, re-centred solve makes the reported Jacobian that of the local parameters at the
     solution itself, so its components are rotations/shifts about the estimate.
     """
     model = Model(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector, estimate_plate)
-    for _ in range(2):
-        method = "lm" if loss == "linear" else "trf"
-        solution = least_squares(model.residuals, np.zeros(model.size), method=method, loss=loss,
-                                 f_scale=scale_px, x_scale=1e-3)
+    for _ in range(2 if jacobian else 1):
+        solution = least_squares(lambda x: _whiten(weights, model.residuals(x)).ravel(), np.zeros(model.size),
+                                 method="lm" if loss == "linear" else "trf", loss=loss, f_scale=scale_px, x_scale=1e-3)
         cam, plate = model.transforms(solution.x)
         model = Model(data, camera, dots_in_plate_m, cam, plate, estimate_plate)
     zero = np.zeros(model.size)
-    residuals = model.residuals(zero).reshape(-1, 4, 2)
-    return Fit(cam, plate, residuals, model.jacobian(zero), estimate_plate)
+    residuals = model.residuals(zero)
+    weighted_jacobian = None
+    if jacobian:
+        weighted_jacobian = _whiten(weights, model.jacobian(zero).reshape(len(data), 8, -1)).reshape(8 * len(data), -1)
+    return Fit(cam, plate, residuals.reshape(-1, 4, 2), _whiten(weights, residuals), weighted_jacobian,
+               estimate_plate, weights)

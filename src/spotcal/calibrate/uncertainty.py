@@ -26,9 +26,9 @@ def covariance(fit: Fit) -> np.ndarray:
     measured noise sample keeps that correlation. The leverage correction (I − H_ii)⁻¹ undoes the
     shrinkage of residuals at poses that pull the fit, which matters with ~17 poses.
     """
-    jac = fit.jacobian.reshape(len(fit.residuals_px), 8, -1)
-    residuals = fit.residuals_px.reshape(len(fit.residuals_px), 8)
-    bread = np.linalg.inv(fit.jacobian.T @ fit.jacobian)
+    jac = fit.weighted_jacobian.reshape(len(fit.residuals_px), 8, -1)
+    residuals = fit.weighted_residuals
+    bread = np.linalg.inv(fit.weighted_jacobian.T @ fit.weighted_jacobian)
     meat = np.zeros_like(bread)
     for j, r in zip(jac, residuals):
         corrected = np.linalg.solve(np.eye(8) - j @ bread @ j.T, r)
@@ -52,8 +52,9 @@ def bootstrap(data: PoseData, camera: Camera, dots_in_plate_m, fit: Fit, samples
         pick = np.sort(rng.integers(0, len(data), len(data)))
         if len(np.unique(pick)) < 4:
             continue
+        weights = None if fit.weights is None else fit.weights[pick]
         again = refine(data.subset(pick), camera, dots_in_plate_m, fit.camera_in_base, fit.plate_in_effector,
-                       fit.estimate_plate)
+                       fit.estimate_plate, weights=weights, jacobian=False)
         errors.append(local_error(again.camera_in_base, fit.camera_in_base))
     spread = np.std(np.array(errors), axis=0, ddof=1)
     return {"samples": len(errors), "rotation_deg": np.degrees(spread[:3]), "translation_mm": spread[3:] * 1e3}

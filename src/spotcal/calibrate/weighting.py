@@ -1,0 +1,105 @@
+"""Maximum likelihood with both noise sources: dot detection and the robot's pose reading.
+
+The four dots of a pose are measured with detection noise (per frame, ``pixel_px`` per
+coordinate, averaged over the pose's frames) plus a per-pose floor that frames do not average
+away (``floor_px``: detection bias, settling); the robot reading is wrong by a small base-frame
+transform, ``reported = error @ true`` with ``error`` a rotation about the base axes through the
+base origin (``robot_rotation_rad`` per axis) and a shift (``robot_translation_m`` per axis).
+Linearised, a pose's 8 pixel residuals then have covariance
+
+    Σ_i = (pixel_px² / n_i + floor_px²) I + J_i diag(σ_r², σ_r², σ_r², σ_t², σ_t², σ_t²) J_iᵀ,
+
+J_i the pixels' derivative with respect to the reading error. Whitening each pose with Σ_i⁻¹ᐟ²
+gives the weighted least squares that is the ML fit; the three unknown levels (floor and robot)
+are estimated by maximising the profile likelihood, ``pixel_px`` comes from the frames' scatter.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.optimize import approx_fprime, minimize
+from scipy.spatial.transform import Rotation
+
+from ..session import Camera
+from .observations import PoseData
+from .refine import JACOBIAN_STEP, Fit, dots_in_base, project, refine
+
+LEVEL_BOUNDS = {"floor_px": (1e-4, 20.0), "robot_translation_m": (1e-7, 0.02), "robot_rotation_rad": (1e-7, 0.02)}
+
+
+@dataclass(frozen=True)
+class NoiseModel:
+    pixel_px: float  # per frame, per coordinate, 1σ
+    floor_px: float = 0.0  # per pose, per coordinate, 1σ
+    robot_translation_m: float = 0.0  # per axis, 1σ
+    robot_rotation_rad: float = 0.0  # per axis, 1σ, about the base origin
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def reading_error(y6) -> np.ndarray:
+    """The base-frame error transform of a robot reading: rotation vector y6[:3], shift y6[3:] (m)."""
+    error = np.eye(4)
+    error[:3, :3] = Rotation.from_rotvec(y6[:3]).as_matrix()
+    error[:3, 3] = y6[3:]
+    return error
+
+
+def robot_jacobians(data: PoseData, camera: Camera, dots_in_plate_m, camera_in_base, plate_in_effector) -> np.ndarray:
+    """(N, 8, 6): each pose's dot pixels against the error of its own reading (the same error applied
+    to every pose at once moves each pose's pixels by its own derivative only)."""
+    def pixels(y):
+        readings = reading_error(y) @ data.effector_in_base
+        return project(camera_in_base.matrix, dots_in_base(readings, plate_in_effector.matrix, dots_in_plate_m), camera).ravel()
+
+    return approx_fprime(np.zeros(6), pixels, JACOBIAN_STEP).reshape(len(data), 8, 6)
+
+
+def pose_covariances(jacobians, frames, noise: NoiseModel) -> np.ndarray:
+    """Σ_i (N, 8, 8) of each pose's pixel residuals, px²."""
+    robot = np.diag([noise.robot_rotation_rad**2] * 3 + [noise.robot_translation_m**2] * 3)
+    pixel = noise.pixel_px**2 / np.asarray(frames, float) + noise.floor_px**2
+    return pixel[:, None, None] * np.eye(8) + jacobians @ robot @ np.swapaxes(jacobians, 1, 2)
+
+
+def whitening(covariances) -> np.ndarray:
+    """W_i with W_i Σ_i W_iᵀ = I (inverse Cholesky factors)."""
+    return np.linalg.inv(np.linalg.cholesky(covariances))
+
+
+def _levels(noise: NoiseModel) -> np.ndarray:
+    return np.log([max(getattr(noise, k), lo) for k, (lo, _) in LEVEL_BOUNDS.items()])
+
+
+def fit_with_noise(data: PoseData, camera: Camera, dots_in_plate_m, camera_in_base, plate_in_effector,
+                   estimate_plate: bool, noise: NoiseModel) -> Fit:
+    """The weighted (ML) fit for known noise levels, linearised at the given start."""
+    jac = robot_jacobians(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector)
+    weights = whitening(pose_covariances(jac, data.frames, noise))
+    return refine(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector, estimate_plate, weights=weights)
+
+
+def estimate_noise(data: PoseData, camera: Camera, dots_in_plate_m, start: Fit, pixel_px: float) -> tuple[Fit, NoiseModel]:
+    """ML fit with the floor and robot levels chosen by the profile likelihood (``pixel_px`` given)."""
+    jac = robot_jacobians(data, camera, dots_in_plate_m, start.camera_in_base, start.plate_in_effector)
+    names = list(LEVEL_BOUNDS)
+
+    def model(log_levels) -> NoiseModel:
+        return NoiseModel(pixel_px, **dict(zip(names, np.exp(log_levels))))
+
+    def negative_log_likelihood(log_levels) -> float:
+        cov = pose_covariances(jac, data.frames, model(log_levels))
+        fit = refine(data, camera, dots_in_plate_m, start.camera_in_base, start.plate_in_effector,
+                     start.estimate_plate, weights=whitening(cov), jacobian=False)
+        return float(np.sum(fit.weighted_residuals**2) + np.sum(np.linalg.slogdet(cov)[1]))
+
+    initial = _levels(NoiseModel(pixel_px, max(start.rms_px, 1e-3), 1e-4, 1e-4))
+    bounds = [tuple(np.log(b)) for b in LEVEL_BOUNDS.values()]
+    best = minimize(negative_log_likelihood, initial, method="Nelder-Mead", bounds=bounds,
+                    options={"xatol": 0.05, "fatol": 0.01, "maxfev": 400})
+    noise = model(best.x)
+    return fit_with_noise(data, camera, dots_in_plate_m, start.camera_in_base, start.plate_in_effector,
+                          start.estimate_plate, noise), noise
