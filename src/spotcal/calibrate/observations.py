@@ -68,14 +68,13 @@ def _numeric(table: pd.DataFrame, columns: list[str], path: Path) -> np.ndarray:
 
 
 def read_frames(path) -> pd.DataFrame:
-    """The ``ok`` rows of frames.csv with pose, dot and centre pixels (index = 0-based file row)."""
+    """The ``ok`` rows of frames.csv: frame, pose, dot and centre pixels (index = 0-based file row)."""
     path = Path(path)
     table = _read_csv(path, ["frame", "pose", "status", *DOT_PX, *CENTRE_PX])
     ok = table[table["status"].astype(str).str.strip() == "ok"]
-    values = _numeric(ok, ["pose", *DOT_PX, *CENTRE_PX], path)
-    out = pd.DataFrame(values, columns=["pose", *DOT_PX, *CENTRE_PX], index=ok.index)
-    out["pose"] = out["pose"].astype(int)
-    return out
+    values = _numeric(ok, ["frame", "pose", *DOT_PX, *CENTRE_PX], path)
+    out = pd.DataFrame(values, columns=["frame", "pose", *DOT_PX, *CENTRE_PX], index=ok.index)
+    return out.astype({"frame": int, "pose": int})
 
 
 def read_pose_positions(path) -> pd.DataFrame:
@@ -116,7 +115,7 @@ def pose_data(session: Session, frames_csv, pose_positions_csv=None) -> tuple[Po
     if unknown:
         row = int(frames.index[frames["pose"] == unknown[0]][0]) + 1
         raise SessionError(frames_csv, f"pose {unknown[0]} is not in {session.folder / 'poses.csv'}", row)
-    means = frames.groupby("pose", sort=True).mean()
+    means = frames.drop(columns="frame").groupby("pose", sort=True).mean()
     counts = frames.groupby("pose", sort=True).size()
     dropped = [{"pose": int(p), "reason": "no frame with all four dots detected"} for p in sorted(set(effector) - set(means.index))]
     poses = means.index.to_numpy(int)
