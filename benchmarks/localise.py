@@ -1,7 +1,10 @@
 """Batched Nelder–Mead (spotcal.nelder_mead) against scipy's, frame by frame, on §3.2 frames.
 
 Prints the time per frame of each, measured in this run, their ratio (goal ≥ 20×), and the
-largest difference of the minima found. Usage: .venv/bin/python benchmarks/localise.py [frames]
+largest difference of the minima found; then, on the same kind of frames, the error of §3.2
+(with and without undistortion), of IPPE-square, and the minimisation error against the thesis's
+max_error = 3.9 (cm², docs/localisation.md), by distance.
+Usage: .venv/bin/python benchmarks/localise.py [frames]
 """
 
 import sys
@@ -13,21 +16,21 @@ from scipy.spatial.transform import Rotation
 
 from spotcal import localise as L
 from spotcal import nelder_mead
-from spotcal.localise_pnp import project_dots
+from spotcal.localise_pnp import ippe_square, project_dots
 from spotcal.session import Camera
 
 SIDE = 0.07
 
 
-def frames(n, seed=0):
-    """A lab-like session: plates 0.4-1.2 m away, tilted up to 30°, 1 px detection noise."""
+def frames(n, seed=0, noise_px=1.0):
+    """A lab-like session: plates 0.4-1.2 m away, tilted up to 30°, detection noise (px, 1σ)."""
     rng = np.random.default_rng(seed)
     poses = np.tile(np.eye(4), (n, 1, 1))
     euler = np.column_stack([180 + rng.uniform(-30, 30, n), rng.uniform(-30, 30, n), rng.uniform(-180, 180, n)])
     poses[:, :3, :3] = Rotation.from_euler("xyz", euler, degrees=True).as_matrix()
     z = rng.uniform(0.4, 1.2, n)
     poses[:, :3, 3] = np.column_stack([rng.uniform(-0.15, 0.15, n) * z, rng.uniform(-0.05, 0.2, n) * z, z])
-    return project_dots(poses, Camera(), SIDE) + rng.normal(0, 1.0, (n, 4, 2))
+    return project_dots(poses, Camera(), SIDE) + rng.normal(0, noise_px, (n, 4, 2)), poses
 
 
 def scalar_cost(z, ray):
@@ -49,7 +52,7 @@ def best_of(repeats, fn):
 
 def main(n=1000):
     camera = Camera()
-    ideal = L.undistorted_pixels(frames(n), camera)
+    ideal = L.undistorted_pixels(frames(n)[0], camera)
     ray = L.rays(ideal, camera)
     x0 = L.start_depths(ideal, camera, SIDE)[:, :3]
     side = np.full(n, SIDE)
@@ -76,5 +79,29 @@ def main(n=1000):
               f"  largest difference of the minima {dx:.1e} m")
 
 
+def accuracy(n, noise_px):
+    """Centre error (mm, median) of each method and §3.2's minimisation error, by distance."""
+    camera = Camera()
+    px, poses = frames(n, seed=1, noise_px=noise_px)
+    true_centre = poses[:, :3, 3]
+    methods = {
+        "§3.2": L.localise(px, camera, SIDE),
+        "§3.2 no undistortion": L.localise(px, camera, SIDE, undistort=False),
+    }
+    centres = {k: v.centre_m for k, v in methods.items()}
+    centres["IPPE-square"] = ippe_square(px, camera, SIDE)[:, :3, 3]
+    error = methods["§3.2"].error
+    print(f"\n{n} frames, {noise_px} px noise: median centre error [mm]; §3.2 minimisation error [cm²]")
+    print(f"{'distance [m]':>12s} " + " ".join(f"{k:>20s}" for k in centres) + "   error median  > 3.9")
+    z = true_centre[:, 2]
+    for lo in (0.4, 0.6, 0.8, 1.0):
+        m = (z >= lo) & (z < lo + 0.2)
+        errs = [np.median(np.linalg.norm(c[m] - true_centre[m], axis=1)) * 1e3 for c in centres.values()]
+        print(f"{lo:5.1f}-{lo + 0.2:3.1f}     " + " ".join(f"{e:20.2f}" for e in errs)
+              + f"   {np.median(error[m]):12.3f}  {np.mean(error[m] > 3.9):5.1%}")
+
+
 if __name__ == "__main__":
     main(int(sys.argv[1]) if len(sys.argv) > 1 else 1000)
+    for noise in (0.0, 0.3, 1.0):
+        accuracy(2000, noise)
