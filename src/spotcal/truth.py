@@ -44,8 +44,8 @@ def _transform(doc: dict, key: str, child: str, parent: str, path: Path, where: 
 
 
 def _poses(doc: dict, path: Path) -> dict[int, PoseTruth]:
-    poses = doc.get("poses")
-    if not isinstance(poses, dict) or not poses:
+    poses = doc.get("poses", {})
+    if not isinstance(poses, dict):
         raise SessionError(path, "'poses' must map each pose id to its true transforms")
     out = {}
     for pose_id, entry in poses.items():

@@ -50,38 +50,23 @@ def random_starts(robot: Robot, rng: np.random.Generator, count: int) -> list[np
     return [rng.uniform(lower, upper) for _ in range(count)]
 
 
+def _moved(pose: Transform, rotvec_rad, translation_m) -> Transform:
+    """``pose`` moved in its own frame: turned about its origin, shifted along its own axes."""
+    delta = Transform.from_rotation_translation(
+        Rotation.from_rotvec(rotvec_rad).as_matrix(), translation_m, pose.child, pose.child
+    )
+    return pose @ delta
+
+
 def perturb(pose: Transform, rng: np.random.Generator, sigma_m: float, sigma_deg: float) -> Transform:
     """``pose`` moved by a Gaussian translation (sigma_m per axis) and rotation (sigma_deg per axis)."""
-    delta = Transform.from_rotation_translation(
-        Rotation.from_rotvec(rng.normal(0, np.radians(sigma_deg), 3)).as_matrix(),
-        rng.normal(0, sigma_m, 3),
-        pose.parent,
-        pose.parent,
-    )
-    return delta @ pose
+    return _moved(pose, rng.normal(0, np.radians(sigma_deg), 3), rng.normal(0, sigma_m, 3))
 
 
 def offset_by(pose: Transform, rng: np.random.Generator, distance_m: float, angle_deg: float) -> Transform:
     """``pose`` moved by exactly ``distance_m`` and turned by exactly ``angle_deg`` in random directions."""
-    direction = rng.normal(size=3)
-    axis = rng.normal(size=3)
-    delta = Transform.from_rotation_translation(
-        Rotation.from_rotvec(np.radians(angle_deg) * axis / np.linalg.norm(axis)).as_matrix(),
-        distance_m * direction / np.linalg.norm(direction),
-        pose.parent,
-        pose.parent,
-    )
-    return delta @ pose
-
-
-def reported_joints(robot: Robot, q_true_rad, effector_reported: Transform, offsets_rad) -> np.ndarray:
-    """The controller's reading: joints that reach the reported pose, plus encoder zero offsets.
-
-    Falls back to the true joints (plus offsets) when the reported pose is out of reach.
-    """
-    q = solve_ik(robot, effector_reported, [np.asarray(q_true_rad, float)])
-    q = np.asarray(q_true_rad, float) if q is None else q
-    return q + np.asarray(offsets_rad, float)
+    direction, axis = rng.normal(size=3), rng.normal(size=3)
+    return _moved(pose, np.radians(angle_deg) * axis / np.linalg.norm(axis), distance_m * direction / np.linalg.norm(direction))
 
 
 GRIPPER_LENGTH_M = 0.06

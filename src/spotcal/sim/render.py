@@ -193,9 +193,9 @@ _LINE_KERNEL = np.array([[0.25, 0.5, 0.25]], np.float32) / np.sqrt(0.375)
 
 
 def sensor(image, rng: np.random.Generator, noise_sigma: float) -> np.ndarray:
-    """Flicker, luminance noise and 8-bit quantisation."""
-    if noise_sigma > 0:
-        image = image * np.float32(1 + rng.normal(0, 0.004))
-        noise = cv2.filter2D(rng.standard_normal(image.shape[:2], dtype=np.float32), -1, _LINE_KERNEL)
-        image = image + np.float32(noise_sigma) * noise[..., None]
-    return np.clip(np.rint(image), 0, 255).astype(np.uint8)
+    """Flicker, luminance noise and 8-bit quantisation (OpenCV saturates and rounds to nearest)."""
+    if noise_sigma <= 0:
+        return cv2.convertScaleAbs(np.maximum(image, 0))
+    gain = 1 + rng.normal(0, 0.004)
+    noise = cv2.filter2D(rng.standard_normal(image.shape[:2], dtype=np.float32), -1, _LINE_KERNEL)
+    return cv2.addWeighted(image, gain, cv2.merge([noise, noise, noise]), noise_sigma, 0.0, dtype=cv2.CV_8U)

@@ -71,7 +71,7 @@ def _mounting(opts: Options, rng) -> Transform:
     nominal = Plate().in_effector
     if opts.in_effector_known:
         return nominal
-    return arm.offset_by(nominal.inverse(), rng, opts.plate_offset_m, opts.plate_offset_deg).inverse()
+    return arm.offset_by(nominal, rng, opts.plate_offset_m, opts.plate_offset_deg)
 
 
 def _flip(plate_in_x: Transform, opts: Options) -> Transform:
