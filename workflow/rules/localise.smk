@@ -18,23 +18,15 @@ rule localise_dots:
         "../scripts/localise_dots.py"
 
 
-def localise_figure_inputs(wildcards):
-    truth = raw(wildcards.session, "truth.yaml")
-    has_truth = Path(truth).is_file() or (wildcards.session in SIMULATED and produced(truth))
-    return {
-        **session_inputs(wildcards),
-        "frames": res(wildcards.session, "frames.csv"),
-        "positions": res(wildcards.session, "positions.csv"),
-        "pose_positions": res(wildcards.session, "pose_positions.csv"),
-        **({"truth": truth} if has_truth else {}),
-    }
-
-
 # Fig. 13-16 (still plate), Fig. 17 (height), Fig. 18 (tilt) for static sessions, and the
 # accuracy against truth for simulated ones; which apply is read from the session itself.
 rule localise_figures:
     input:
-        unpack(localise_figure_inputs),
+        unpack(session_inputs),
+        frames=res("{session}", "frames.csv"),
+        positions=res("{session}", "positions.csv"),
+        pose_positions=res("{session}", "pose_positions.csv"),
+        truth=lambda w: truth_inputs(w.session),
     output:
         res("{session}", "localise_figures.json"),
     log:

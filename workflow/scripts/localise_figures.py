@@ -3,11 +3,12 @@
 import logging
 from pathlib import Path
 
+import pandas as pd
+
 from spotcal.localise_cli import figure_outputs
 from spotcal.localise_tables import read_ok_frames
 from spotcal.problems import guard
 from spotcal.session import load_session
-import pandas as pd
 
 logging.basicConfig(filename=snakemake.log[0], filemode="w", level=logging.INFO)  # noqa: F821
 inp, out = snakemake.input, snakemake.output  # noqa: F821
