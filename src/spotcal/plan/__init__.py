@@ -1,0 +1,6 @@
+"""Next-best-pose planning and the stopping rule (docs/planning.md).
+
+``candidates`` builds usable arm poses; ``information`` the predicted information each pose adds
+about ``camera_in_base``; ``planner`` the greedy choice, the predicted-1σ curve and the stopping
+rule; ``study`` the simulated comparison with random and hand-chosen poses.
+"""
