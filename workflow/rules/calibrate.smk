@@ -1,1 +1,77 @@
-# calibrate stage: see docs/outputs.md
+# calibrate stage (thesis §4.1, §5): docs/calibration.md, outputs in docs/outputs.md.
+rule calibrate_camera:
+    input:
+        unpack(session_inputs),
+        frames=res("{session}", "frames.csv"),
+        pose_positions=res("{session}", "pose_positions.csv"),
+    output:
+        calibration=res("{session}", "calibration.json"),
+        incremental=res("{session}", "incremental.csv"),
+        ros=res("{session}", "camera_in_base.ros.yaml"),
+        matrix=res("{session}", "camera_in_base.txt"),
+    log:
+        log_file("calibrate_camera"),
+    benchmark:
+        bench_file("calibrate_camera")
+    conda:
+        "../../envs/calibrate.yaml"
+    script:
+        "../scripts/calibrate_camera.py"
+
+
+# The true error of every method and the ideal-estimator bound: simulated sessions only.
+rule calibrate_accuracy:
+    input:
+        unpack(session_inputs),
+        frames=res("{session}", "frames.csv"),
+        calibration=res("{session}", "calibration.json"),
+        truth=raw("{session}", "truth.yaml"),
+        truth_dots=raw("{session}", "truth_dots.csv"),
+    output:
+        res("{session}", "accuracy.json"),
+    log:
+        log_file("calibrate_accuracy"),
+    benchmark:
+        bench_file("calibrate_accuracy")
+    conda:
+        "../../envs/calibrate.yaml"
+    script:
+        "../scripts/calibrate_accuracy.py"
+
+
+# Fig. 22-25, Table 1 (+ the accuracy table where there is truth) and calibrate_figures.json.
+rule calibrate_figures:
+    input:
+        unpack(session_inputs),
+        pose_positions=res("{session}", "pose_positions.csv"),
+        calibration=res("{session}", "calibration.json"),
+        incremental=res("{session}", "incremental.csv"),
+        accuracy=lambda w: [res(w.session, "accuracy.json")] if truth_inputs(w.session) else [],
+    output:
+        res("{session}", "calibrate_figures.json"),
+    log:
+        log_file("calibrate_figures"),
+    benchmark:
+        bench_file("calibrate_figures")
+    conda:
+        "../../envs/calibrate.yaml"
+    script:
+        "../scripts/calibrate_figures.py"
+
+
+# Table 2: a static session with a `calibration:` key, mapped with that session's camera_in_base.
+rule calibrate_dot_search:
+    input:
+        unpack(session_inputs),
+        pose_positions=res("{session}", "pose_positions.csv"),
+        calibration=lambda w: res(session_settings(w.session).get("calibration", "MISSING"), "calibration.json"),
+    output:
+        res("{session}", "dot_search_figures.json"),
+    log:
+        log_file("calibrate_dot_search"),
+    benchmark:
+        bench_file("calibrate_dot_search")
+    conda:
+        "../../envs/calibrate.yaml"
+    script:
+        "../scripts/calibrate_dot_search.py"
