@@ -157,12 +157,12 @@ def headline(s: SessionResults) -> dict:
     return out
 
 
-def truth_accuracy(s: SessionResults) -> pd.DataFrame | None:
+def truth_accuracy(s: SessionResults, with_pose: bool = True) -> pd.DataFrame | None:
     """Errors against the simulator's truth.yaml / truth_dots.csv, where the session has them."""
     truth = s.truth
     if truth is None:
         return None
-    rows = _pose_accuracy(s, truth) + _position_accuracy(s, truth) + _dot_accuracy(s)
+    rows = (_pose_accuracy(s, truth) if with_pose else []) + _position_accuracy(s, truth) + _dot_accuracy(s)
     return pd.DataFrame(rows, columns=["quantity", "error", "unit"]) if rows else None
 
 
@@ -301,7 +301,15 @@ def show_tables(s: SessionResults) -> None:
 
 
 def show_truth(s: SessionResults) -> None:
-    show_table(truth_accuracy(s), "Accuracy against the simulator's truth")
+    accuracy = read_json(s.results_dir / "accuracy.json")
+    if accuracy:
+        from .calibrate.accuracy import accuracy_table
+
+        ratio = accuracy.get("recommended_over_ideal", {})
+        show_table(accuracy_table(accuracy), "camera_in_base against truth, beside the ideal estimator (accuracy.json)")
+        _display_html(f"<p>Recommended estimate over the ideal: translation {escape(_fmt(ratio.get('translation')))}, "
+                      f"rotation {escape(_fmt(ratio.get('rotation')))}.</p>")
+    show_table(truth_accuracy(s, with_pose=not accuracy), "Accuracy against the simulator's truth")
 
 
 def _fmt(value) -> str:

@@ -28,6 +28,7 @@ STAGE_OUTPUTS = {
     ],
     "dot_search": ["dot_search_figures.json"],
 }
+TRUTH_OUTPUTS = {"calibrate": ["accuracy.json"]}  # simulated sessions only: errors against truth
 KIND_STAGES = {"calibration": ["detect", "localise", "calibrate"], "static": ["detect", "localise"]}
 
 
@@ -95,18 +96,26 @@ def stage_outputs(session):
     paths = []
     if not available(raw(session, "session.yaml")):
         return paths
+    truth = has_truth(session)
     for stage in session_stages(session):
-        found = [p for p in (res(session, name) for name in STAGE_OUTPUTS[stage]) if produced(p)]
+        names = STAGE_OUTPUTS[stage] + (TRUTH_OUTPUTS.get(stage, []) if truth else [])
+        found = [p for p in (res(session, name) for name in names) if produced(p)]
         if not found:
             break
         paths += found
     return paths
 
 
+def has_truth(session):
+    """Whether the session has (or its simulation will write) truth.yaml: accuracy pages only."""
+    truth = raw(session, "truth.yaml")
+    return Path(truth).is_file() or (session in SIMULATED and produced(truth))
+
+
 def truth_inputs(session):
     """truth.yaml / truth_dots.csv of simulated sessions (read only by the report's accuracy section)."""
     paths = [raw(session, "truth.yaml"), raw(session, "truth_dots.csv")]
-    return [p for p in paths if Path(p).is_file() or (session in SIMULATED and produced(p))]
+    return [p for p in paths if has_truth(session) and available(p)]
 
 
 def report_inputs(wildcards):

@@ -24,7 +24,12 @@ rule report_html:
     input:
         res("{session}", "report.ipynb"),
     output:
-        res("{session}", "report.html"),
+        report(
+            res("{session}", "report.html"),
+            caption="../report/session_report.rst",
+            category="Lab reports",
+            labels={"session": "{session}"},
+        ),
     log:
         log_file("report_html"),
     benchmark:
@@ -39,7 +44,8 @@ rule index:
     input:
         [res(s, "report.html") for s in SESSIONS],
     output:
-        str(RESULTS / "index.html"),
+        report(str(RESULTS / "index.html"), caption="../report/index.rst", category="Lab reports",
+               labels={"session": "all"}),
     params:
         sessions=SESSIONS,
         results_dir=lambda w, output: Path(output[0]).parent,
