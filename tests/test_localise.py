@@ -8,7 +8,7 @@ from scipy.spatial.transform import Rotation
 from spotcal import localise as L
 from spotcal.localise_pnp import dots_from_pose, project_dots
 from spotcal.localise_tables import PIXEL_COLUMNS, pixels, pose_table, positions_table, read_ok_frames
-from spotcal.session import Camera, Plate, SessionError
+from spotcal.session import Camera, Capture, Plate, SessionError
 
 CAMERA = Camera()  # thesis Appendix C, with its distortion
 SIDE = 0.07
@@ -124,3 +124,18 @@ def test_ok_frame_without_pixels_names_file_and_row(tmp_path):
     frames.to_csv(path, index=False)
     with pytest.raises(SessionError, match=r"frames.csv, row 2: .*'u3'"):
         read_ok_frames(path)
+
+
+def test_max_error_of_table_3_passes_good_frames_and_catches_most_wrong_dots():
+    """Table 3, max_error = 3.9 (cm², docs/localisation.md): frames with half-pixel noise pass;
+    §3.1 relies on the minimisation error to catch a wrongly picked region, which it does for
+    most picks 50 px off, not for all (a shifted dot can still fit a tilted rhombus)."""
+    max_error = Capture().max_error
+    rng = np.random.default_rng(13)
+    px = project_dots(random_poses(100, seed=14), CAMERA, SIDE) + rng.normal(0, 0.5, (100, 4, 2))
+    assert np.mean(L.localise(px, CAMERA, SIDE).error <= max_error) >= 0.95
+    wrong = px.copy()
+    angle = rng.uniform(0, 2 * np.pi, 100)
+    wrong[:, 2] += 50 * np.column_stack([np.cos(angle), np.sin(angle)])
+    caught = np.mean(L.localise(wrong, CAMERA, SIDE).error > max_error)
+    assert 0.6 < caught < 1.0
