@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 CORES  ?= 2
 
-.PHONY: report test lint clean-results
+.PHONY: report test lint report-zip clean-results
 
 $(STAMP): requirements.lock pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -24,6 +24,11 @@ test: $(STAMP)
 
 lint: $(STAMP)
 	$(BIN)/snakemake --lint
+
+# Snakemake's own self-contained report (categories and captions: workflow/report/), after `make report`.
+report-zip: report
+	$(BIN)/snakemake --report results/report.zip
+	@echo "Snakemake report: $(CURDIR)/results/report.zip"
 
 clean-results:
 	rm -rf results logs benchmarks/out
