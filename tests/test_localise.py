@@ -139,3 +139,12 @@ def test_max_error_of_table_3_passes_good_frames_and_catches_most_wrong_dots():
     wrong[:, 2] += 50 * np.column_stack([np.cos(angle), np.sin(angle)])
     caught = np.mean(L.localise(wrong, CAMERA, SIDE).error > max_error)
     assert 0.6 < caught < 1.0
+
+
+def test_ok_frame_with_coinciding_dots_names_file_and_row(tmp_path):
+    frames = frames_table(random_poses(3, seed=10), [0, 0, 0])
+    frames.loc[2, ["u2", "v2"]] = frames.loc[2, ["u1", "v1"]].to_numpy()
+    path = tmp_path / "frames.csv"
+    frames.to_csv(path, index=False)
+    with pytest.raises(SessionError, match=r"frames.csv, row 3: .*less than 1.0 px apart"):
+        read_ok_frames(path)

@@ -13,6 +13,7 @@ from .session import Session, SessionError
 DOTS = (1, 2, 3, 4)
 PIXEL_COLUMNS = [f"{c}{j}" for j in DOTS for c in ("u", "v")]
 DOT_COLUMNS = [f"{c}{j}" for j in DOTS for c in ("x", "y", "z")]
+MIN_DOT_GAP_PX = 1.0
 
 
 def read_ok_frames(path) -> pd.DataFrame:
@@ -37,7 +38,18 @@ def read_ok_frames(path) -> pd.DataFrame:
             raise SessionError(path, f"frame marked ok but column '{col}' is not a finite number", row)
         ok[col] = values
     ok[["frame", "pose"]] = ok[["frame", "pose"]].astype(int)
+    _check_distinct(ok, path)
     return ok.sort_values("frame", kind="stable").reset_index(drop=True)
+
+
+def _check_distinct(ok: pd.DataFrame, path: Path) -> None:
+    """Two dots on one pixel leave §3.2 without a plate (eq. 27 divides by their distance)."""
+    px = pixels(ok)
+    gaps = np.linalg.norm(px[:, :, None] - px[:, None], axis=-1) + np.eye(4) * MIN_DOT_GAP_PX
+    bad = (gaps < MIN_DOT_GAP_PX).any(axis=(1, 2))
+    if bad.any():
+        row = int(ok["row"].iloc[np.flatnonzero(bad)[0]]) + 1
+        raise SessionError(path, f"frame marked ok but two of its dots are less than {MIN_DOT_GAP_PX} px apart", row)
 
 
 def pixels(frames: pd.DataFrame) -> np.ndarray:
