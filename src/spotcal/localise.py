@@ -146,7 +146,8 @@ def _ippe_depths(pixels_px, camera: Camera, side_m: float, undistort: bool) -> l
 
     dots = Plate(side_m=side_m).dots_in_plate_m
     both = ippe_square_both(pixels_px, camera, side_m, undistort)
-    return [dots_from_pose(np.array([s[k % len(s)] for s in both]), dots)[:, :3, 2] for k in (0, 1)]
+    poses = [np.array([s[k % len(s)] for s in both]).reshape(-1, 4, 4) for k in (0, 1)]  # IPPE may give one
+    return [dots_from_pose(p, dots)[:, :3, 2] for p in poses]
 
 
 def weights(g) -> np.ndarray:
