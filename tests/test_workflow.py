@@ -1,10 +1,11 @@
-"""The Snakemake workflow: dry-run, lint, config validation and session discovery."""
+"""The Snakemake workflow: dry-run, lint, config validation, session discovery, one session end to end."""
 
 import re
 import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -12,7 +13,7 @@ SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 
 
 def snakemake(*args, config=()):
-    command = [SNAKEMAKE, "--cores", "1", *args]
+    command = [SNAKEMAKE, "--cores", "2", *args]
     if config:
         command += ["--config", *config]
     return subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=120)
@@ -61,3 +62,24 @@ def test_sessions_are_discovered_under_raw_dir_and_simulation_can_be_off(tmp_pat
     assert run.returncode == 0, run.stderr
     reports = {Path(p).parent.name for p in planned_outputs(run.stdout) if p.endswith("report.html")}
     assert reports == {"bench_a", "bench-b"}
+
+
+CALIBRATION_OUTPUTS = ["frames.csv", "detection_poses.csv", "positions.csv", "pose_positions.csv",
+                       "calibration.json", "incremental.csv", "report.ipynb", "report.html"]
+
+
+def test_one_small_simulated_session_end_to_end(tmp_path):
+    if "rule " not in (ROOT / "workflow" / "rules" / "detect.smk").read_text():
+        pytest.skip("the detect stage has no rules yet (workflow/rules/detect.smk)")
+    configfile = tmp_path / "config.yaml"
+    configfile.write_text(yaml.safe_dump({"simulated_sessions": {"tiny": {"scenario": "lab", "seed": 5, "poses": 5}}}))
+    config = elsewhere(tmp_path, f"raw_dir={tmp_path / 'raw'}")
+    target = str(tmp_path / "results" / "tiny" / "report.html")
+    run = snakemake(target, "--configfile", str(configfile), "--config", *config)
+    assert run.returncode == 0, run.stderr[-3000:]
+    for name in CALIBRATION_OUTPUTS:
+        assert (tmp_path / "results" / "tiny" / name).is_file(), name
+    page = (tmp_path / "results" / "tiny" / "report.html").read_text()
+    assert "camera_in_base per method" in page and "Traceback" not in page
+    again = snakemake(target, "-n", "--configfile", str(configfile), "--config", *config)
+    assert "Nothing to be done" in again.stdout + again.stderr
