@@ -15,9 +15,12 @@ $(STAMP): requirements.lock pyproject.toml
 	$(BIN)/python -m ipykernel install --sys-prefix --name python3 >/dev/null
 	touch $(STAMP)
 
+# Prints where the report is even when a session failed (the others go on: --keep-going).
 report: $(STAMP)
-	$(BIN)/snakemake --cores $(CORES)
-	@echo "Report: $(CURDIR)/results/index.html"
+	@$(BIN)/snakemake --cores $(CORES) --keep-going; status=$$?; \
+	  if [ -f results/index.html ]; then echo "Report: $(CURDIR)/results/index.html"; fi; \
+	  if [ $$status -ne 0 ]; then echo "Some jobs failed: see the 'Error in rule' lines above and logs/"; fi; \
+	  exit $$status
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
