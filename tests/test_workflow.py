@@ -3,6 +3,7 @@
 import re
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -83,3 +84,8 @@ def test_one_small_simulated_session_end_to_end(tmp_path):
     assert "camera_in_base per method" in page and "Traceback" not in page
     again = snakemake(target, "-n", "--configfile", str(configfile), "--config", *config)
     assert "Nothing to be done" in again.stdout + again.stderr
+    bundle = tmp_path / "report.zip"
+    made = snakemake(target, "--report", str(bundle), "--configfile", str(configfile), "--config", *config)
+    assert made.returncode == 0, made.stderr[-3000:]
+    with zipfile.ZipFile(bundle) as archive:
+        assert any(name.endswith("tiny/report.html") for name in archive.namelist())
