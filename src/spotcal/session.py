@@ -205,6 +205,8 @@ def _settings(doc: dict, path: Path, legacy: dict) -> tuple[Camera, Plate, Detec
     if "side" in plate_spec:
         plate = replace(plate, side_m=float(plate_spec["side"]))
     if "in_effector" in plate_spec:
+        if not np.isfinite(np.asarray(plate_spec["in_effector"], dtype=float)).all():
+            raise SessionError(path, "plate/in_effector: not all entries are finite numbers")
         try:
             plate = replace(plate, in_effector=Transform.from_matrix(plate_spec["in_effector"], "plate", "effector"))
         except ValueError as exc:
