@@ -24,7 +24,7 @@ from ..transforms import Transform
 SIZE_MARGIN = 1.25  # predicted dot area this far inside [min_size, max_size]: thresholding trims edges
 TABLE_CLEARANCE_M = 0.03  # the plate's lowest corner stays this far above the table
 IK_RANDOM_STARTS = 2
-WARM_STARTS = 2  # joint angles of the last solved candidates: neighbours in the workspace
+WARM_STARTS = 2  # joint angles of the solved candidates placing the plate nearest: good IK starts
 
 
 @dataclass(frozen=True)
@@ -154,15 +154,25 @@ def _random_placement(cell: Cell, rng) -> tuple[np.ndarray, float, float, np.nda
     return centre_px, depth, spin, tilt
 
 
+def ik_starts(cell: Cell, known: list[Candidate], centre_px, depth_m: float, rng) -> list[np.ndarray]:
+    """Joint angles of the ``known`` candidates nearest to the placement, then random ones."""
+    if known:
+        where = np.array([[*c.centre_px, c.depth_m * cell.camera.fx] for c in known])
+        near = np.argsort(np.linalg.norm(where - [*centre_px, depth_m * cell.camera.fx], axis=1))[:WARM_STARTS]
+        warm = [known[i].q_rad for i in near]
+    else:
+        warm = []
+    return [*warm, *arm.random_starts(cell.robot, rng, IK_RANDOM_STARTS)]
+
+
 def sample_candidates(cell: Cell, count: int, rng, max_tries: int | None = None) -> list[Candidate]:
     """Up to ``count`` usable poses, placements uniform over the image, depth, spin and tilt."""
     found: list[Candidate] = []
     for _ in range(max_tries or 6 * count):
         if len(found) == count:
             break
-        warm = [c.q_rad for c in found[-WARM_STARTS:]]
-        starts = [*warm, *arm.random_starts(cell.robot, rng, IK_RANDOM_STARTS)]
-        candidate = candidate_at(cell, *_random_placement(cell, rng), starts)
+        placement = _random_placement(cell, rng)
+        candidate = candidate_at(cell, *placement, ik_starts(cell, found, *placement[:2], rng))
         if candidate is not None:
             found.append(candidate)
     return found

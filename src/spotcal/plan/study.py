@@ -1,0 +1,188 @@
+"""The simulated study: planner-chosen poses against random reachable poses and a thesis-like
+hand-chosen spread; TRUE error of camera_in_base against the number of poses, over many seeds.
+
+It works at the level of dot pixels, not images, to stay cheap: the true dots of each pose are
+projected (`spotcal.calibrate.ideal.synthetic_pose_data`, cv2.projectPoints through the lens
+model), detection noise is added per pose (frame noise averaged over the pose's frames plus a
+per-pose floor, levels measured from the renderer and detector by benchmarks/plan.py), the robot
+reports its pose with the simulator's repeatability error (`spotcal.sim.arm.perturb`), and the
+calibration's recommended estimator (method 3 start, bad-pose test, all-dots refinement) fits.
+
+Every seed draws its own candidate pool from one sampled workspace (poses usable under the true
+camera), its own prior guess of camera_in_base (the planner's linearisation point), its own
+random poses, hand-placement jitter and noise. The planner starts from no poses.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import pandas as pd
+
+from ..calibrate.ideal import synthetic_pose_data
+from ..calibrate.methods import method3_centres_pnp
+from ..calibrate.observations import DOT_PX, PoseData, pooled_scatter_px
+from ..calibrate.robust import reject_bad_poses
+from ..calibrate.weighting import NoiseModel, estimate_noise
+from ..sim import arm
+from ..sim.options import Options
+from ..transforms import Transform
+from . import candidates as C
+from .information import pose_information, predicted_sigma, prior_information
+from .planner import Target, greedy
+
+STRATEGIES = ("planner", "random", "hand")
+FIRST_POSES = 6  # the calibrate stage's minimum (MIN_POSES + 2)
+# The thesis-like spread: an operator sends the plate to the corners, the centre, the edge
+# middles and then the gaps of the image (fractions of width, height), alternating the depth
+# over the lab's 1.0-1.2 m and turning the plate a little each time.
+HAND_SPOTS = ((0.2, 0.2), (0.8, 0.2), (0.8, 0.8), (0.2, 0.8), (0.5, 0.5), (0.5, 0.2), (0.8, 0.5), (0.5, 0.8),
+              (0.2, 0.5), (0.35, 0.35), (0.65, 0.35), (0.65, 0.65), (0.35, 0.65), (0.35, 0.2), (0.65, 0.8),
+              (0.2, 0.65), (0.8, 0.35))
+HAND_DEPTHS_M = (1.0, 1.15)  # the lab's 1.0-1.2 m (sim.scenarios.LAB_DISTANCE_M), clear of the table
+HAND_JITTER_PX = 15.0
+HAND_SPIN_DEG = 20.0
+
+
+def simulator_noise(pixel_px: float, floor_px: float) -> NoiseModel:
+    """Detection levels as measured, robot reading error as the simulator's defaults."""
+    opts = Options()
+    return NoiseModel(pixel_px, floor_px, opts.repeatability_m, float(np.radians(opts.repeatability_deg)))
+
+
+@dataclass(frozen=True)
+class Study:
+    noise: NoiseModel
+    seeds: int = 20
+    poses: int = 17
+    pool: int = 250  # candidates the planner (and the random draw) chooses from, per seed
+    frames: int = 10  # per pose, thesis pic_count
+    prior_error: tuple[float, float] = (0.02, 1.0)  # the prior guess is off by this (m, deg)
+    criterion: str = "a"
+    target: Target = field(default_factory=Target)
+    evaluate: tuple[int, ...] = (6, 7, 8, 10, 12, 14, 17)  # numbers of poses the true error is computed at
+
+
+def stream(seed: int, name: str) -> np.random.Generator:
+    return np.random.default_rng([seed, zlib.crc32(name.encode())])
+
+
+def hand_spread(cell: C.Cell, count: int, known: list[C.Candidate], rng) -> list[C.Candidate]:
+    """The operator's poses: `HAND_SPOTS` with a hand's jitter, moved towards the image centre
+    until usable (``known``: solved poses whose joint angles start the IK)."""
+    chosen = []
+    size = np.array([cell.camera.width, cell.camera.height], float)
+    for k, spot in enumerate(HAND_SPOTS[:count]):
+        depth = HAND_DEPTHS_M[k % len(HAND_DEPTHS_M)]
+        spin = np.radians(HAND_SPIN_DEG * (-1) ** k)
+        for shrink in np.linspace(1.0, 0.3, 8):
+            centre = size / 2 + shrink * (np.array(spot) - 0.5) * size + rng.normal(0, HAND_JITTER_PX, 2)
+            found = C.candidate_at(cell, centre, depth, spin, np.zeros(3), C.ik_starts(cell, known, centre, depth, rng))
+            if found is not None:
+                chosen.append(found)
+                break
+    return chosen
+
+
+def observe(effector_in_base, truth: C.Cell, noise: NoiseModel, frames: int, rng) -> PoseData:
+    """Per-pose mean dot pixels and the robot's readings for true arm poses (N, 4, 4)."""
+    return synthetic_pose_data(truth.camera_in_base, effector_in_base, truth.plate.in_effector, truth.camera,
+                               truth.plate.dots_in_plate_m, np.full(len(effector_in_base), frames), noise, rng)
+
+
+def recommended_estimate(data: PoseData, truth: C.Cell, pixel_px: float) -> Transform:
+    """camera_in_base as `spotcal.calibrate.pipeline.calibrate` finds its recommended one (method 3
+    start, bad-pose test, ML all-dots fit with noise levels by profile likelihood), known plate."""
+    plate, camera = truth.plate, truth.camera
+    start = method3_centres_pnp(data, camera, plate.in_effector)
+    kept, _, plain = reject_bad_poses(data, camera, plate.dots_in_plate_m, start.camera_in_base, plate.in_effector, False)
+    fit, _ = estimate_noise(data.subset(kept), camera, plate.dots_in_plate_m, plain, pixel_px)
+    return fit.camera_in_base
+
+
+def _strategy_poses(workspace, truth: C.Cell, study: Study, seed: int) -> dict[str, list[C.Candidate]]:
+    rng = stream(seed, "pool")
+    pool = [workspace[i] for i in rng.choice(len(workspace), min(study.pool, len(workspace)), replace=False)]
+    guess = arm.offset_by(truth.camera_in_base, stream(seed, "prior"), *study.prior_error)
+    info = pose_information(C.effector_matrices(pool), study.frames, guess, truth.plate.in_effector, truth.camera,
+                            truth.plate.dots_in_plate_m, study.noise)
+    planned = greedy(prior_information(6), info, study.poses, study.criterion, study.target)
+    randomly = stream(seed, "random").choice(len(pool), study.poses, replace=False)
+    return {"planner": [pool[i] for i in planned], "random": [pool[i] for i in randomly],
+            "hand": hand_spread(truth, study.poses, workspace, stream(seed, "hand"))}
+
+
+def _errors(poses: list[C.Candidate], truth: C.Cell, study: Study, rng) -> list[dict]:
+    """True and predicted error after each number of poses in ``study.evaluate`` (nested prefixes)."""
+    effector = C.effector_matrices(poses)
+    data = observe(effector, truth, study.noise, study.frames, rng)
+    info = pose_information(effector, study.frames, truth.camera_in_base, truth.plate.in_effector, truth.camera,
+                            truth.plate.dots_in_plate_m, study.noise)
+    rows = []
+    for k in (k for k in study.evaluate if FIRST_POSES <= k <= len(poses)):
+        estimate = recommended_estimate(data.subset(np.arange(k)), truth, study.noise.pixel_px)
+        error_m, error_deg = estimate.distance_to(truth.camera_in_base)
+        sigma = predicted_sigma(prior_information(6) + info[:k].sum(axis=0))
+        rows.append({"poses": k, "translation_error_mm": error_m * 1e3, "rotation_error_deg": error_deg,
+                     "predicted_translation_mm": float(np.linalg.norm(sigma["translation_mm"])),
+                     "predicted_rotation_deg": float(np.linalg.norm(sigma["rotation_deg"]))})
+    return rows
+
+
+def run_seed(workspace, truth: C.Cell, study: Study, seed: int) -> pd.DataFrame:
+    """One seed: every strategy's true error against the number of poses."""
+    rows = []
+    for name, poses in _strategy_poses(workspace, truth, study, seed).items():
+        for row in _errors(poses, truth, study, stream(seed, f"noise {name}")):
+            rows.append({"seed": seed, "strategy": name, **row})
+    return pd.DataFrame(rows)
+
+
+def run_study(truth: C.Cell, study: Study, workspace_size: int = 600, workspace_seed: int = 0) -> pd.DataFrame:
+    """All seeds, one row per (seed, strategy, poses)."""
+    workspace = C.sample_candidates(truth, workspace_size, stream(workspace_seed, "workspace"))
+    return pd.concat([run_seed(workspace, truth, study, seed) for seed in range(study.seeds)], ignore_index=True)
+
+
+def summarise(results: pd.DataFrame) -> pd.DataFrame:
+    """Median and quartiles of the true errors per strategy and number of poses."""
+    grouped = results.groupby(["strategy", "poses"], sort=True)
+    parts = {}
+    for column in ("translation_error_mm", "rotation_error_deg"):
+        for name, q in (("p25", 0.25), ("median", 0.5), ("p75", 0.75)):
+            parts[f"{column}_{name}"] = grouped[column].quantile(q)
+    parts["seeds"] = grouped.size()
+    return pd.DataFrame(parts).reset_index()
+
+
+def headline(summary: pd.DataFrame, planner_poses: int = 8, random_poses: int = 17) -> dict:
+    """The issue's check: planner after ``planner_poses`` against random after ``random_poses`` (medians)."""
+    def median(strategy, poses, column):
+        row = summary[(summary["strategy"] == strategy) & (summary["poses"] == poses)]
+        return float(row[f"{column}_median"].iloc[0])
+
+    out = {}
+    for column in ("translation_error_mm", "rotation_error_deg"):
+        planner, random = median("planner", planner_poses, column), median("random", random_poses, column)
+        out[column] = {f"planner_{planner_poses}": planner, f"random_{random_poses}": random,
+                       "no_worse": bool(planner <= random)}
+    return out
+
+
+def measured_detection_noise(frames: pd.DataFrame, truth_dots: pd.DataFrame) -> tuple[float, float]:
+    """(per-frame scatter, per-pose floor) of detected − true dot pixels, px per coordinate.
+
+    ``frames``: the detect stage's frames.csv; ``truth_dots``: the session's truth_dots.csv. The
+    floor is what averaging frames cannot remove: the RMS of each pose's mean deviation less
+    the part the frame scatter explains.
+    """
+    ok = frames[frames["status"] == "ok"]
+    truth = truth_dots.set_index("frame").loc[ok["frame"], DOT_PX].to_numpy(float)
+    deviation = ok[DOT_PX].to_numpy(float) - truth
+    pose = ok["pose"].to_numpy()
+    pixel = pooled_scatter_px(deviation, pose)
+    by_pose = pd.DataFrame(deviation).groupby(pose)
+    excess = by_pose.mean().pow(2).mean(axis=1) - pixel**2 / by_pose.size()
+    return pixel, float(np.sqrt(max(float(excess.mean()), 0.0)))
