@@ -1,0 +1,134 @@
+"""Calibration over many simulated lab sessions: is the reported 1σ honest, and how does the
+error fall with the number of poses?
+
+For every seed: simulate the lab scenario, detect, localise, calibrate (as the pipeline does),
+then compare with the truth. Prints, all measured in this run:
+  * the fraction of true errors within the reported 1σ per component (expected ≈ 68 %), for the
+    Jacobian (sandwich) σ and for the bootstrap σ;
+  * the true error of method 3 (thesis) and of the recommended estimate against the number of
+    poses used (the first k poses, as an operator stopping early);
+  * the recommended estimate's error relative to the ideal-estimator bound.
+
+    .venv/bin/python benchmarks/calibrate.py --seeds 20
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from spotcal.calibrate.accuracy import session_noise
+from spotcal.calibrate.ideal import ideal_bound
+from spotcal.calibrate.methods import method3_centres_pnp
+from spotcal.calibrate.observations import pose_data, read_frames
+from spotcal.calibrate.pipeline import RECOMMENDED, calibrate
+from spotcal.calibrate.refine import local_error, refine
+from spotcal.calibrate.uncertainty import sigma_components
+from spotcal.calibrate.weighting import estimate_noise
+from spotcal.detect.stage import run_detect
+from spotcal.localise_cli import localise_outputs
+from spotcal.session import load_session
+from spotcal.sim import simulate_session
+from spotcal.truth import load_truth
+
+COMPONENTS = ["rx", "ry", "rz", "tx", "ty", "tz"]
+POSE_COUNTS = (6, 8, 10, 12, 14, 17)
+
+
+def prepare(folder: Path, seed: int):
+    raw = simulate_session(folder / "raw" / "lab", "lab", seed)
+    results = folder / "results" / "lab"
+    run_detect(raw, results, figures=False)
+    localise_outputs(raw, results / "frames.csv", results)
+    return load_session(raw), load_truth(raw), results
+
+
+def error_vector(camera_in_base, truth) -> np.ndarray:
+    """(rotation deg ×3, translation mm ×3) in the local parameters of the 1σ."""
+    x = local_error(camera_in_base, truth.camera_in_base)
+    return np.r_[np.degrees(x[:3]), x[3:] * 1e3]
+
+
+def by_pose_count(session, truth, data, pixel_px) -> dict[int, tuple[float, float, float, float]]:
+    """k -> (method 3 mm, deg, recommended mm, deg) on the first k poses."""
+    plate, camera, dots = session.plate, session.camera, session.plate.dots_in_plate_m
+    out = {}
+    for k in POSE_COUNTS:
+        first = data.subset(np.arange(min(k, len(data))))
+        m3 = method3_centres_pnp(first, camera, plate.in_effector).camera_in_base
+        plain = refine(first, camera, dots, m3, plate.in_effector, not plate.in_effector_known)
+        ml, _ = estimate_noise(first, camera, dots, plain, pixel_px)
+        out[k] = (*np.multiply(m3.distance_to(truth.camera_in_base), (1e3, 1)),
+                  *np.multiply(ml.camera_in_base.distance_to(truth.camera_in_base), (1e3, 1)))
+    return out
+
+
+def one_seed(seed: int, bootstrap: int, trials: int) -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        session, truth, results = prepare(Path(tmp), seed)
+        data, dropped, pixel_px = pose_data(session, results / "frames.csv", results / "pose_positions.csv")
+        result = calibrate(session, data, dropped, pixel_px, results / "frames.csv", bootstrap)
+        frames = read_frames(results / "frames.csv")
+        poses = result.data.poses.tolist()
+        frames = frames[frames["pose"].isin(poses)]
+        noise = session_noise(session, truth, frames, poses)
+        bound = ideal_bound(truth.camera_in_base, [truth.poses[p].effector_in_base.matrix for p in poses],
+                            truth.plate_in_effector, session.camera, session.plate.dots_in_plate_m,
+                            frames.groupby("pose").size().reindex(poses).to_numpy(), noise,
+                            not session.plate.in_effector_known, trials=trials, seed=seed)
+        sigma = sigma_components(result.covariance)
+        boot = result.bootstrap
+        best = result.recommended.camera_in_base
+        dt, da = best.distance_to(truth.camera_in_base)
+        return {"error": error_vector(best, truth),
+                "sigma": np.r_[sigma["rotation_deg"], sigma["translation_mm"]],
+                "boot": np.r_[boot["rotation_deg"], boot["translation_mm"]],
+                "ratio": (dt * 1e3 / bound.translation_rms_mm, da / bound.rotation_rms_deg),
+                "by_k": by_pose_count(session, truth, result.data, 0.0 if np.isnan(pixel_px) else pixel_px),
+                "rejected": len(result.rejected)}
+
+
+def report(rows: list[dict]) -> None:
+    error = np.abs([r["error"] for r in rows])
+    print(f"\n{len(rows)} seeds; poses rejected in total: {sum(r['rejected'] for r in rows)}")
+    print("fraction of |true error| within the reported 1σ (expected 0.68):")
+    print("  component      " + "  ".join(f"{c:>5}" for c in COMPONENTS) + "    all")
+    for name in ("sigma", "boot"):
+        inside = error < np.array([r[name] for r in rows])
+        label = "jacobian (CR3)" if name == "sigma" else "bootstrap     "
+        print(f"  {label} " + "  ".join(f"{v:5.2f}" for v in inside.mean(axis=0)) + f"  {inside.mean():5.2f}")
+    ratios = np.array([r["ratio"] for r in rows])
+    print("recommended true error / ideal-estimator RMS (translation, rotation): "
+          f"median {np.median(ratios[:, 0]):.2f}, {np.median(ratios[:, 1]):.2f}; "
+          f"seeds within 1.5x: {np.mean(ratios[:, 0] <= 1.5):.2f}, {np.mean(ratios[:, 1] <= 1.5):.2f}")
+    print("true error against poses used (RMS over seeds):")
+    print("  poses  method3_mm  method3_deg  recommended_mm  recommended_deg")
+    for k in POSE_COUNTS:
+        values = np.array([r["by_k"][k] for r in rows])
+        rms = np.sqrt(np.mean(values**2, axis=0))
+        print(f"  {k:5d}  {rms[0]:10.3f}  {rms[1]:11.4f}  {rms[2]:14.3f}  {rms[3]:15.4f}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seeds", type=int, default=20)
+    parser.add_argument("--first-seed", type=int, default=1)
+    parser.add_argument("--bootstrap", type=int, default=100)
+    parser.add_argument("--trials", type=int, default=50, help="ideal-estimator Monte-Carlo trials per seed")
+    args = parser.parse_args()
+    rows = []
+    for seed in range(args.first_seed, args.first_seed + args.seeds):
+        start = time.perf_counter()
+        rows.append(one_seed(seed, args.bootstrap, args.trials))
+        e = rows[-1]["error"]
+        print(f"seed {seed}: error rot {np.round(e[:3], 4)} deg, trans {np.round(e[3:], 3)} mm "
+              f"({time.perf_counter() - start:.0f} s)", flush=True)
+    report(rows)
+
+
+if __name__ == "__main__":
+    main()
