@@ -69,3 +69,9 @@ def test_rendered_report_shows_sections_without_code_and_escapes(rendered):
     figures = re.findall(r'<img alt="([^"]*)"[^>]*src="data:image/png;base64', page)
     assert figures == ["detect figure", "calibrate figure"]  # embedded, in stage order
     assert "Table 1: incremental calibration" in page and "not available" in page  # no localise stage here
+
+
+def test_a_broken_results_file_is_named_on_the_index_not_a_crash(mini):
+    (mini.results_dir / "detect_figures.json").write_text("{not json")
+    page = report.index_html([mini])
+    assert "problem:" in page and "detect_figures.json" in page and 'href="mini/report.html"' in page

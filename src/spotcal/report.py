@@ -8,6 +8,7 @@ comes from an input file is HTML-escaped before it reaches a page.
 from __future__ import annotations
 
 import base64
+import functools
 import html
 import json
 import warnings
@@ -102,8 +103,11 @@ class SessionResults:
     @property
     def kind(self) -> str:
         path = self.raw_dir / "session.yaml"
-        doc = read_yaml(path) if path.is_file() else None
-        return (doc or {}).get("kind", "calibration") if isinstance(doc, dict) else "calibration"
+        try:
+            doc = read_yaml(path) if path.is_file() else {}
+        except SessionError:
+            return "unknown (session.yaml unreadable)"
+        return doc.get("kind", "calibration") if isinstance(doc, dict) else "calibration"
 
 
 def frame_statuses(frames: pd.DataFrame | None) -> pd.DataFrame | None:
@@ -222,6 +226,19 @@ def escape(value) -> str:
 # --- notebook display: one call per report section -------------------------------------------
 
 
+def _shows_problems(show):
+    """A bad results file shows as its message (file and row) in the report, not a failed report."""
+
+    @functools.wraps(show)
+    def guarded(*args, **kwargs):
+        try:
+            show(*args, **kwargs)
+        except SessionError as exc:
+            _display_html(f"<p><strong>problem:</strong> {escape(exc)}</p>")
+
+    return guarded
+
+
 def _display_html(text: str) -> None:
     from IPython.display import HTML, display
 
@@ -245,6 +262,7 @@ def show_table(table: pd.DataFrame | None, what: str, max_rows: int = 60) -> Non
     _display_html(f"<p><strong>{escape(what)}</strong></p>{body}{note}")
 
 
+@_shows_problems
 def show_figures(s: SessionResults, stage: str, what: str) -> None:
     """A stage's manifest in order, each PNG embedded in the page with its title and caption."""
     entries = dict(manifests(s.results_dir)).get(stage)
@@ -263,12 +281,14 @@ def figure_html(path: Path, entry: dict) -> str:
             f"<figcaption>{caption}</figcaption></figure>")
 
 
+@_shows_problems
 def show_headline(s: SessionResults) -> None:
     h = headline(s)
     rows = [(k, _fmt(v)) for k, v in h.items() if k != "session"]
     show_table(pd.DataFrame(rows, columns=["", "value"]), f"Session {s.name}")
 
 
+@_shows_problems
 def show_result(s: SessionResults) -> None:
     calibration = s.calibration
     if not calibration:
@@ -281,6 +301,7 @@ def show_result(s: SessionResults) -> None:
                "Uncertainty of the recommended estimate")
 
 
+@_shows_problems
 def show_rejections(s: SessionResults) -> None:
     show_table(frame_statuses(s.table("frames.csv")), "Frames per status (frames.csv)")
     poses = s.table("detection_poses.csv")
@@ -292,6 +313,7 @@ def show_rejections(s: SessionResults) -> None:
     show_table(s.table("problems.csv"), "Problems with the input (problems.csv)")
 
 
+@_shows_problems
 def show_tables(s: SessionResults) -> None:
     paths = sorted((s.results_dir / "tables").glob("*.csv"))
     if not paths:
@@ -300,6 +322,7 @@ def show_tables(s: SessionResults) -> None:
         show_table(read_csv(path), f"tables/{path.name}")
 
 
+@_shows_problems
 def show_truth(s: SessionResults) -> None:
     accuracy = read_json(s.results_dir / "accuracy.json")
     if accuracy:
@@ -350,11 +373,15 @@ def index_html(sessions: list[SessionResults]) -> str:
     head = "".join(f"<th>{escape(label)}</th>" for _, label in _INDEX_COLUMNS)
     rows = []
     for s in sessions:
-        h, figure = headline(s), headline_figure(s)
-        link = quote(f"{s.name}/report.html")
+        link = f'<td><a href="{escape(quote(f"{s.name}/report.html"))}">{escape(s.name)}</a></td>'
+        try:
+            h, figure = headline(s), headline_figure(s)
+        except SessionError as exc:
+            rows.append(f'<tr>{link}<td colspan="{len(_INDEX_COLUMNS) + 1}">problem: {escape(exc)}</td></tr>')
+            continue
         cells = "".join(f"<td>{escape(_fmt(h[key]))}</td>" for key, _ in _INDEX_COLUMNS)
         img = f'<img src="{escape(quote(f"{s.name}/{figure}"))}" alt="headline figure">' if figure else NOT_AVAILABLE
-        rows.append(f'<tr><td><a href="{escape(link)}">{escape(s.name)}</a></td>{cells}<td>{img}</td></tr>')
+        rows.append(f"<tr>{link}{cells}<td>{img}</td></tr>")
     return ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>spotcal results</title>"
             f"<style>{_STYLE}</style></head><body><h1>spotcal: calibration and validation sessions</h1>"
             f"<table><tr><th>session</th>{head}<th>headline figure</th></tr>{''.join(rows)}</table>"
