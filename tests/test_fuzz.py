@@ -4,6 +4,7 @@ import tempfile
 from pathlib import Path
 
 import pytest
+import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -27,6 +28,16 @@ def loads_or_refuses(call):
         call()
     except SessionError as exc:
         assert exc.message and str(exc.path) in str(exc)
+
+
+def load_with(folder, name, data: bytes):
+    """Load the session with ``name`` replaced by ``data``, then put the original back."""
+    original = (folder / name).read_bytes()
+    (folder / name).write_bytes(data)
+    try:
+        loads_or_refuses(lambda: load_session(folder))
+    finally:
+        (folder / name).write_bytes(original)
 
 
 # Text that looks like the real thing, to get past the first checks, mixed with arbitrary text.
@@ -65,27 +76,15 @@ def test_legacy_parser_on_bytes(folder, data):
 @FUZZ
 @given(st.one_of(st.binary(max_size=300), st.text(max_size=200).map(str.encode)))
 def test_loader_on_arbitrary_session_yaml(folder, data):
-    original = (folder / "session.yaml").read_bytes()
-    (folder / "session.yaml").write_bytes(data)
-    try:
-        loads_or_refuses(lambda: load_session(folder))
-    finally:
-        (folder / "session.yaml").write_bytes(original)
+    load_with(folder, "session.yaml", data)
 
 
 @FUZZ
 @given(yaml_doc)
 def test_loader_on_structured_session_yaml(folder, doc):
-    import yaml
-
-    original = (folder / "session.yaml").read_bytes()
     if isinstance(doc, dict) and "format" not in doc:
         doc["format"] = "spotcal-session/1"  # get past the version check most of the time
-    (folder / "session.yaml").write_text(yaml.safe_dump(doc))
-    try:
-        loads_or_refuses(lambda: load_session(folder))
-    finally:
-        (folder / "session.yaml").write_bytes(original)
+    load_with(folder, "session.yaml", yaml.safe_dump(doc).encode())
 
 
 def _leaves(doc, path=()):
@@ -99,28 +98,16 @@ def _leaves(doc, path=()):
 @FUZZ
 @given(st.data())
 def test_loader_on_a_valid_session_yaml_with_one_value_changed(folder, data):
-    import yaml
-
-    original = (folder / "session.yaml").read_bytes()
-    doc = yaml.safe_load(original)
+    doc = yaml.safe_load((folder / "session.yaml").read_bytes())
     *parents, last = data.draw(st.sampled_from(_leaves(doc)))
     target = doc
     for key in parents:
         target = target[key]
     target[last] = data.draw(st.one_of(yaml_scalar, yaml_doc))
-    (folder / "session.yaml").write_text(yaml.safe_dump(doc))
-    try:
-        loads_or_refuses(lambda: load_session(folder))
-    finally:
-        (folder / "session.yaml").write_bytes(original)
+    load_with(folder, "session.yaml", yaml.safe_dump(doc).encode())
 
 
 @FUZZ
 @given(st.one_of(st.binary(max_size=300), st.builds(lambda h, rows: "\n".join([h, *rows]), csv_header, st.lists(csv_row, max_size=6)).map(str.encode)))
 def test_loader_on_arbitrary_poses_csv(folder, data):
-    original = (folder / "poses.csv").read_bytes()
-    (folder / "poses.csv").write_bytes(data)
-    try:
-        loads_or_refuses(lambda: load_session(folder))
-    finally:
-        (folder / "poses.csv").write_bytes(original)
+    load_with(folder, "poses.csv", data)
