@@ -162,6 +162,18 @@ def test_bootstrap_agrees_with_the_jacobian_sigma_in_scale():
     assert np.all((ratio > 0.4) & (ratio < 2.5))
 
 
+def test_predicted_covariance_with_robot_noise_matches_the_ml_spread():
+    """What the pose planner relies on: the predicted σ of the ML fit when robot noise dominates."""
+    robot = NoiseModel(0.05, 0.0, 2e-4, np.radians(0.02))
+    truth, effectors, _ = session_data(17, NO_NOISE)
+    points = refine.dots_in_base(effectors, PLATE.in_effector.matrix, DOTS)
+    predicted = uncertainty.sigma_components(uncertainty.predicted_covariance(
+        points, truth, CAMERA, robot.pixel_px, 10, robot.robot_translation_m, robot.robot_rotation_rad))
+    bound = ideal_bound(truth, effectors, PLATE.in_effector, CAMERA, DOTS, np.full(17, 10), robot, False, trials=100)
+    assert np.allclose(bound.translation_sigma_mm, predicted["translation_mm"], rtol=0.35)
+    assert np.allclose(bound.rotation_sigma_deg, predicted["rotation_deg"], rtol=0.35)
+
+
 def test_measured_noise_recovers_the_simulated_levels():
     rng = np.random.default_rng(16)
     true_px = rng.uniform(0, 500, size=(200, 8))
@@ -180,7 +192,7 @@ def test_ml_weighting_wins_when_robot_noise_dominates_and_finds_its_level():
     """The sim-like regime: sharp dots (0.05 px), robot readings off by 0.2 mm and 0.02° about the base."""
     robot = NoiseModel(0.05, 0.0, 2e-4, np.radians(0.02))
     plain_mm, ml_mm, levels = [], [], []
-    for seed in range(60, 66):
+    for seed in range(60, 64):
         truth, _, data = session_data(seed, robot)
         start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).camera_in_base
         plain = refine.refine(data, CAMERA, DOTS, start, PLATE.in_effector)

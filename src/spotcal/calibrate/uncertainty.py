@@ -15,6 +15,7 @@ from ..session import Camera
 from ..transforms import Transform
 from .observations import PoseData
 from .refine import JACOBIAN_STEP, Fit, local_error, perturbed, project, refine
+from .weighting import NoiseModel, pose_covariances, robot_jacobians, whitening
 
 
 def covariance(fit: Fit) -> np.ndarray:
@@ -61,18 +62,20 @@ def bootstrap(data: PoseData, camera: Camera, dots_in_plate_m, fit: Fit, samples
 
 
 def predicted_covariance(plate_points_in_base_per_pose, camera_in_base: Transform, camera: Camera,
-                         pixel_sigma_px: float, frames_per_pose=1) -> np.ndarray:
+                         pixel_sigma_px: float, frames_per_pose=1, robot_translation_m: float = 0.0,
+                         robot_rotation_rad: float = 0.0) -> np.ndarray:
     """Predicted 6×6 covariance of camera_in_base (local parameters, see module doc) for a set of poses.
 
-    ``plate_points_in_base_per_pose``: (N, K, 3) points seen at each pose (e.g. the four dots,
-    metres, base frame); ``pixel_sigma_px``: per-frame detection noise per coordinate;
-    ``frames_per_pose``: frames averaged per pose (scalar or (N,)). Gauss–Newton / Cramér–Rao for
-    pixel noise only: robot reading noise and ``plate_in_effector`` errors are not included.
+    ``plate_points_in_base_per_pose``: (N, K, 3) points seen at each pose (e.g. the four dots),
+    metres, base frame; ``pixel_sigma_px``: detection noise per frame and coordinate;
+    ``frames_per_pose``: frames averaged per pose (scalar or (N,)); ``robot_*``: the reading noise
+    (per axis, 1σ; rotation about the base origin) of `spotcal.calibrate.weighting`. This is the
+    Cramér–Rao bound of the ML fit with ``plate_in_effector`` known: (Σ_i J_iᵀ Σ_i⁻¹ J_i)⁻¹.
     """
     points = np.asarray(plate_points_in_base_per_pose, float)
-    frames = np.broadcast_to(np.asarray(frames_per_pose, float), points.shape[:1])
-    weights = np.repeat(np.sqrt(frames), points.shape[1] * 2)
     reference = camera_in_base.matrix
     jac = approx_fprime(np.zeros(6), lambda x: project(perturbed(reference, x), points, camera).ravel(), JACOBIAN_STEP)
-    weighted = jac * weights[:, None]
-    return np.linalg.inv(weighted.T @ weighted) * pixel_sigma_px**2
+    noise = NoiseModel(pixel_sigma_px, 0.0, robot_translation_m, robot_rotation_rad)
+    covariances = pose_covariances(robot_jacobians(points, camera, camera_in_base), frames_per_pose, noise)
+    weighted = np.einsum("nij,njp->nip", whitening(covariances), jac.reshape(len(points), -1, 6)).reshape(-1, 6)
+    return np.linalg.inv(weighted.T @ weighted)

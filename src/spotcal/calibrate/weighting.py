@@ -48,21 +48,28 @@ def reading_error(y6) -> np.ndarray:
     return error
 
 
-def robot_jacobians(data: PoseData, camera: Camera, dots_in_plate_m, camera_in_base, plate_in_effector) -> np.ndarray:
-    """(N, 8, 6): each pose's dot pixels against the error of its own reading (the same error applied
-    to every pose at once moves each pose's pixels by its own derivative only)."""
-    def pixels(y):
-        readings = reading_error(y) @ data.effector_in_base
-        return project(camera_in_base.matrix, dots_in_base(readings, plate_in_effector.matrix, dots_in_plate_m), camera).ravel()
+def robot_jacobians(points_in_base_m, camera: Camera, camera_in_base) -> np.ndarray:
+    """(N, 2K, 6): each pose's pixels of its K points (metres, base frame, as the reading puts them)
+    against the error of its own reading. The same error applied to every pose at once moves each
+    pose's pixels by its own derivative only, so one finite-difference pass gives them all."""
+    points = np.asarray(points_in_base_m, float)
 
-    return approx_fprime(np.zeros(6), pixels, JACOBIAN_STEP).reshape(len(data), 8, 6)
+    def pixels(y):
+        error = reading_error(y)
+        return project(camera_in_base.matrix, points @ error[:3, :3].T + error[:3, 3], camera).ravel()
+
+    return approx_fprime(np.zeros(6), pixels, JACOBIAN_STEP).reshape(len(points), -1, 6)
+
+
+def reading_points(data: PoseData, plate_in_effector, dots_in_plate_m) -> np.ndarray:
+    return dots_in_base(data.effector_in_base, plate_in_effector.matrix, dots_in_plate_m)
 
 
 def pose_covariances(jacobians, frames, noise: NoiseModel) -> np.ndarray:
-    """Σ_i (N, 8, 8) of each pose's pixel residuals, px²."""
+    """Σ_i (N, 2K, 2K) of each pose's pixel residuals, px²."""
     robot = np.diag([noise.robot_rotation_rad**2] * 3 + [noise.robot_translation_m**2] * 3)
-    pixel = noise.pixel_px**2 / np.asarray(frames, float) + noise.floor_px**2
-    return pixel[:, None, None] * np.eye(8) + jacobians @ robot @ np.swapaxes(jacobians, 1, 2)
+    pixel = noise.pixel_px**2 / np.broadcast_to(np.asarray(frames, float), jacobians.shape[:1]) + noise.floor_px**2
+    return pixel[:, None, None] * np.eye(jacobians.shape[1]) + jacobians @ robot @ np.swapaxes(jacobians, 1, 2)
 
 
 def whitening(covariances) -> np.ndarray:
@@ -77,14 +84,14 @@ def _levels(noise: NoiseModel) -> np.ndarray:
 def fit_with_noise(data: PoseData, camera: Camera, dots_in_plate_m, camera_in_base, plate_in_effector,
                    estimate_plate: bool, noise: NoiseModel) -> Fit:
     """The weighted (ML) fit for known noise levels, linearised at the given start."""
-    jac = robot_jacobians(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector)
+    jac = robot_jacobians(reading_points(data, plate_in_effector, dots_in_plate_m), camera, camera_in_base)
     weights = whitening(pose_covariances(jac, data.frames, noise))
     return refine(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector, estimate_plate, weights=weights)
 
 
 def estimate_noise(data: PoseData, camera: Camera, dots_in_plate_m, start: Fit, pixel_px: float) -> tuple[Fit, NoiseModel]:
     """ML fit with the floor and robot levels chosen by the profile likelihood (``pixel_px`` given)."""
-    jac = robot_jacobians(data, camera, dots_in_plate_m, start.camera_in_base, start.plate_in_effector)
+    jac = robot_jacobians(reading_points(data, start.plate_in_effector, dots_in_plate_m), camera, start.camera_in_base)
     names = list(LEVEL_BOUNDS)
 
     def model(log_levels) -> NoiseModel:
