@@ -20,7 +20,8 @@ def test_headline_numbers_come_from_the_stage_outputs(mini):
     h = report.headline(mini)
     assert (h["frames_ok"], h["frames_rejected"]) == (6, 2)
     assert h["camera_in_base_m"] == pytest.approx([0.77, 0.0, 1.19])
-    assert h["err_tot_m"] == pytest.approx(0.0199)  # the last step of Table 1's shape
+    assert h["err_tot_mm"] == pytest.approx(19.9)  # the last step of Table 1's shape
+    assert h["sigma_translation_mm"] == [0.4, 0.5, 0.9]
     assert h["poses_rejected"] == 1
 
 

@@ -145,19 +145,21 @@ def headline(s: SessionResults) -> dict:
     """The index page's numbers for one session; None where not available."""
     statuses = frame_statuses(s.table("frames.csv"))
     out = {"session": s.name, "kind": s.kind, "frames_ok": None, "frames_rejected": None, "camera_in_base_m": None,
-           "rotation_deg": None, "uncertainty": None, "err_tot_m": None, "poses_rejected": None}
+           "rotation_deg": None, "sigma_translation_mm": None, "sigma_rotation_deg": None, "err_tot_mm": None,
+           "poses_rejected": None}
     if statuses is not None:
         ok = int(statuses.loc[statuses["status"] == "ok", "frames"].sum())
         out.update(frames_ok=ok, frames_rejected=int(statuses["frames"].sum()) - ok)
     calibration = s.calibration
     if calibration:
         pose = Transform.from_matrix(calibration["camera_in_base"], "camera", "base")
+        sigma = calibration.get("uncertainty") or {}
         out.update(camera_in_base_m=pose.translation_m.tolist(), rotation_deg=pose.euler_deg("xyz").tolist(),
-                   uncertainty=calibration.get("uncertainty"),
+                   sigma_translation_mm=sigma.get("translation_mm"), sigma_rotation_deg=sigma.get("rotation_deg"),
                    poses_rejected=len(calibration.get("poses_rejected") or []))
     incremental = s.table("incremental.csv")
     if incremental is not None and len(incremental) and "err_tot_m" in incremental:
-        out["err_tot_m"] = float(incremental["err_tot_m"].iloc[-1])
+        out["err_tot_mm"] = 1000 * float(incremental["err_tot_m"].iloc[-1])
     return out
 
 
@@ -307,8 +309,8 @@ def show_rejections(s: SessionResults) -> None:
     poses = s.table("detection_poses.csv")
     show_table(poses[poses["status"] != "ok"] if poses is not None and "status" in poses else None,
                "Poses given up during detection (detection_poses.csv)")
-    rejected = (s.calibration or {}).get("poses_rejected")
-    show_table(pd.DataFrame(rejected, columns=["pose", "reason"]) if rejected else None,
+    calibration = s.calibration
+    show_table(pd.DataFrame(calibration.get("poses_rejected") or [], columns=["pose", "reason"]) if calibration else None,
                "Poses rejected by the calibration (calibration.json)")
     show_table(s.table("problems.csv"), "Problems with the input (problems.csv)")
 
@@ -351,8 +353,9 @@ def _fmt(value) -> str:
 
 _INDEX_COLUMNS = [("kind", "kind"), ("frames_ok", "frames used"), ("frames_rejected", "frames rejected"),
                   ("camera_in_base_m", "camera position in base (m)"),
-                  ("rotation_deg", "camera roll, pitch, yaw (deg)"), ("uncertainty", "1σ"),
-                  ("err_tot_m", "err_tot (m)"), ("poses_rejected", "poses rejected")]
+                  ("rotation_deg", "camera roll, pitch, yaw (deg)"), ("sigma_translation_mm", "1σ x, y, z (mm)"),
+                  ("sigma_rotation_deg", "1σ angles (deg)"), ("err_tot_mm", "err_tot (mm)"),
+                  ("poses_rejected", "poses rejected")]
 _STYLE = ("body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
           "td,th{border:1px solid #bbb;padding:4px 8px;vertical-align:top}img{max-width:220px}")
 
