@@ -53,6 +53,20 @@ def test_z4_closed_form_puts_dot_4_in_the_plane_of_1_2_3():
     assert np.abs(volume).max() < 1e-12
 
 
+def test_z4_matches_eq_22_as_printed():
+    """Eq. 22 with the thesis's α, β, γ written out term by term (x'/f, y'/f are the ray's x, y)."""
+    rng = np.random.default_rng(1)
+    ray = L.rays(rng.uniform(100, 600, (10, 4, 2)), CAMERA)
+    z = rng.uniform(0.5, 1.5, (10, 3))
+    X, Y = ray[..., 0], ray[..., 1]
+    z1, z2, z3 = z.T
+    alpha = (z2 * X[:, 1] - z1 * X[:, 0]) * (z3 * Y[:, 2] - z1 * Y[:, 0]) - (z2 * Y[:, 1] - z1 * Y[:, 0]) * (z3 * X[:, 2] - z1 * X[:, 0])
+    beta = (z2 * Y[:, 1] - z1 * Y[:, 0]) * (z3 - z1) - (z2 - z1) * (z3 * Y[:, 2] - z1 * Y[:, 0])
+    gamma = (z2 - z1) * (z3 * X[:, 2] - z1 * X[:, 0]) - (z2 * X[:, 1] - z1 * X[:, 0]) * (z3 - z1)
+    z4 = (z1 * alpha + z1 * X[:, 0] * beta + z1 * Y[:, 0] * gamma) / (alpha + X[:, 3] * beta + Y[:, 3] * gamma)
+    np.testing.assert_allclose(L.z4_from_planarity(z, ray), z4, rtol=1e-12)
+
+
 def test_residuals_are_squared_side_mismatch_in_cm2():
     """Eq. 23 / f²: a square of side 7.1 cm against a = 7 cm gives 7.1² − 7² = 1.41 cm²."""
     poses = random_poses(5, seed=5)
