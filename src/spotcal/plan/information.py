@@ -14,7 +14,7 @@ import numpy as np
 from ..calibrate.observations import PoseData
 from ..calibrate.refine import Model
 from ..calibrate.uncertainty import sigma_components
-from ..calibrate.weighting import NoiseModel, pose_covariances, robot_jacobians
+from ..calibrate.weighting import NoiseModel, pose_covariances, reading_points, robot_jacobians
 from ..session import Camera
 from ..transforms import Transform
 
@@ -40,7 +40,7 @@ def pose_information(effector_in_base, frames, camera_in_base: Transform, plate_
         return np.zeros((0, size, size))
     model = Model(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector, estimate_plate)
     jac = model.jacobian(np.zeros(model.size)).reshape(len(data), 8, model.size)
-    robot = robot_jacobians(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector)
+    robot = robot_jacobians(reading_points(data, plate_in_effector, dots_in_plate_m), camera, camera_in_base)
     cov = pose_covariances(robot, data.frames, noise)
     return np.einsum("nji,njk->nik", jac, np.linalg.solve(cov, jac))
 

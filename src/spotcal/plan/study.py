@@ -16,7 +16,9 @@ random poses, hand-placement jitter and noise. The planner starts from no poses.
 from __future__ import annotations
 
 import zlib
-from dataclasses import dataclass, field, replace
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from itertools import repeat
 
 import numpy as np
 import pandas as pd
@@ -140,10 +142,16 @@ def run_seed(workspace, truth: C.Cell, study: Study, seed: int) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def run_study(truth: C.Cell, study: Study, workspace_size: int = 600, workspace_seed: int = 0) -> pd.DataFrame:
-    """All seeds, one row per (seed, strategy, poses)."""
+def run_study(truth: C.Cell, study: Study, workspace_size: int = 600, workspace_seed: int = 0, jobs: int = 1) -> pd.DataFrame:
+    """All seeds, one row per (seed, strategy, poses); ``jobs`` processes share the seeds."""
     workspace = C.sample_candidates(truth, workspace_size, stream(workspace_seed, "workspace"))
-    return pd.concat([run_seed(workspace, truth, study, seed) for seed in range(study.seeds)], ignore_index=True)
+    seeds = range(study.seeds)
+    if jobs > 1:
+        with ProcessPoolExecutor(jobs) as pool:
+            parts = list(pool.map(run_seed, repeat(workspace), repeat(truth), repeat(study), seeds))
+    else:
+        parts = [run_seed(workspace, truth, study, seed) for seed in seeds]
+    return pd.concat(parts, ignore_index=True)
 
 
 def summarise(results: pd.DataFrame) -> pd.DataFrame:
