@@ -24,11 +24,11 @@ def test_guard_turns_a_session_error_into_a_row_a_message_and_an_exit_status(tmp
     assert "spotcal detect: session 's': bad input:" in err and "row 4: duplicate frame id 3" in err
 
 
-def test_a_clean_stage_leaves_a_header_only_file_and_clears_its_old_rows(tmp_path):
+def test_a_clean_step_leaves_a_header_only_file_and_clears_its_old_rows(tmp_path):
     csv = tmp_path / "problems.csv"
-    record_problems(csv, "detect", [Problem("a.png", None, "detect", "old")])
-    with guard("detect", csv):
-        pass
+    _calibrate_step(csv, "old")
+    assert read_problems(csv)[0].message == "old"
+    _calibrate_step(csv, "")
     assert csv.read_text() == "file,row,stage,message\n"
 
 
@@ -104,3 +104,32 @@ def test_conditioning_does_not_depend_on_where_the_points_are_or_how_they_are_tu
     points = _cloud([0.4, 0.2, 0.1])
     turned = points @ np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1.0]]).T + [5, -3, 1]
     assert geometry_conditioning(turned)[0] == pytest.approx(geometry_conditioning(points)[0])
+
+
+def _calibrate_step(csv, message):
+    with guard("calibrate", csv) as found:
+        if message:
+            found.add("poses.csv", message)
+
+
+def _figures_step(csv):
+    with guard("calibrate", csv):
+        pass
+
+
+def test_a_later_step_of_the_same_stage_keeps_an_earlier_steps_rows(tmp_path):
+    csv = tmp_path / "problems.csv"
+    _calibrate_step(csv, "warning: little spread")
+    _figures_step(csv)
+    assert [p.message for p in read_problems(csv)] == ["warning: little spread"]
+    _calibrate_step(csv, "")  # the input was fixed and the step rerun
+    assert read_problems(csv) == []
+
+
+def test_steps_recording_at_once_lose_nothing(tmp_path):
+    from concurrent.futures import ThreadPoolExecutor
+
+    csv = tmp_path / "problems.csv"
+    with ThreadPoolExecutor(8) as pool:
+        list(pool.map(lambda i: record_problems(csv, "detect", [Problem("f", i, "detect", "m")], step=f"s{i}"), range(16)))
+    assert sorted(p.row for p in read_problems(csv)) == list(range(16))

@@ -9,6 +9,8 @@ belong to no single file (too few poses, degenerate geometry) live here too.
 from __future__ import annotations
 
 import contextlib
+import fcntl
+import re
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -63,18 +65,31 @@ def read_problems(path) -> list[Problem]:
     return [Problem(f, None if np.isnan(r) else int(r), s, m) for f, r, s, m in zip(table["file"], rows, table["stage"], table["message"])]
 
 
-def record_problems(path, stage: str, problems: list[Problem]) -> Path:
-    """Replace ``stage``'s rows of problems.csv by ``problems`` (header only when there are none).
+def record_problems(path, stage: str, problems: list[Problem], step: str | None = None) -> Path:
+    """Replace the rows of (``stage``, ``step``) in problems.csv by ``problems``.
 
-    Rows are ordered by stage (`STAGES`), then as the stage reported them, so that rerunning a
-    stage leaves the file byte-identical.
+    Each step keeps its rows in ``.problems/<stage>.<step>.csv`` beside problems.csv, which is
+    rebuilt from all of them (header only when there are none) under a lock, so that steps of
+    one session may run in parallel. Rows are ordered by stage (`STAGES`), step, then as
+    reported, so that rerunning a step leaves the file byte-identical.
     """
-    kept = [p for p in read_problems(path) if p.stage != stage] + list(problems)
-    rank = {name: i for i, name in enumerate(STAGES)}
-    kept.sort(key=lambda p: (rank.get(p.stage, len(STAGES)), p.stage))  # stable within a stage
-    table = pd.DataFrame([[p.file, p.row, p.stage, p.message] for p in kept], columns=COLUMNS)
+    path, step = Path(path), step or stage
+    if not re.fullmatch(r"[A-Za-z0-9_-]+", f"{stage}{step}"):
+        raise ValueError(f"stage {stage!r} and step {step!r} must be letters, digits, '_' or '-'")
+    steps = path.parent / ".problems"
+    steps.mkdir(parents=True, exist_ok=True)
+    with open(steps / ".lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        write_csv(steps / f"{stage}.{step}.csv", _table(problems))
+        rank = {name: i for i, name in enumerate(STAGES)}
+        parts = sorted(steps.glob("*.csv"), key=lambda p: (rank.get(p.name.split(".")[0], len(STAGES)), p.name))
+        return write_csv(path, _table([row for part in parts for row in read_problems(part)]))
+
+
+def _table(problems: list[Problem]) -> pd.DataFrame:
+    table = pd.DataFrame([[p.file, p.row, p.stage, p.message] for p in problems], columns=COLUMNS)
     table["row"] = table["row"].astype("Int64")
-    return write_csv(path, table)
+    return table
 
 
 class Recorder:
@@ -97,23 +112,32 @@ class Recorder:
                 self.add(poses_csv, f"frame {frames['frame'].iloc[row - 1]} ({file}): {BAD_FRAME_STATUSES[status]}", row)
 
 
-@contextlib.contextmanager
-def guard(stage: str, problems_csv, session: str = ""):
-    """Run a stage: on `SessionError` record it, say so on stderr and exit with `EXIT_BAD_INPUT`.
+def guard(stage: str, problems_csv, session: str = "", step: str | None = None):
+    """Run a step of a stage: on `SessionError` record it, say so on stderr, exit `EXIT_BAD_INPUT`.
 
-    Problems added to the yielded `Recorder` are written either way; on success the stage's old
-    rows are cleared, so problems.csv always describes the latest run of every stage.
+    Problems added to the yielded `Recorder` are written either way, replacing what the same
+    step recorded last time, so problems.csv always describes the latest run of every step.
+    ``step`` tells apart several guarded steps of one stage; by default it is the name of the
+    calling function (a script's top level counts as the stage itself).
     """
+    if step is None:
+        caller = sys._getframe(1).f_code.co_name
+        step = stage if caller.startswith("<") else caller
+    return _guarded(stage, problems_csv, session, step)
+
+
+@contextlib.contextmanager
+def _guarded(stage: str, problems_csv, session: str, step: str):
     recorder = Recorder(stage)
     try:
         yield recorder
     except SessionError as exc:
         recorder.add_error(exc)
-        record_problems(problems_csv, stage, recorder.problems)
+        record_problems(problems_csv, stage, recorder.problems, step)
         label = f" session {session!r}:" if session else ""
         print(f"spotcal {stage}:{label} bad input: {exc} (recorded in {problems_csv})", file=sys.stderr)
         raise SystemExit(EXIT_BAD_INPUT) from None
-    record_problems(problems_csv, stage, recorder.problems)
+    record_problems(problems_csv, stage, recorder.problems, step)
 
 
 def require_poses(n_usable: int, path, minimum: int = MIN_POSES) -> None:
