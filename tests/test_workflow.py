@@ -33,11 +33,6 @@ def test_lint_reports_nothing():
     assert run.returncode == 0 and "Lints for" not in run.stdout + run.stderr, run.stdout + run.stderr
 
 
-def test_dag_renders():
-    run = snakemake("--dag")
-    assert run.returncode == 0 and run.stdout.lstrip().startswith("digraph"), run.stderr
-
-
 def test_dry_run_through_the_slurm_profile_plans_every_report(tmp_path):
     run = subprocess.run([SNAKEMAKE, "--profile", "profiles/slurm", "-n", "--config", *elsewhere(tmp_path)],
                          cwd=ROOT, capture_output=True, text=True, timeout=120)
@@ -53,16 +48,15 @@ def test_config_is_validated_against_the_schema(tmp_path):
     assert "Error validating config" in run.stdout + run.stderr and "'perhaps'" in run.stdout + run.stderr
 
 
-def test_sessions_are_discovered_under_raw_dir_and_simulation_can_be_off(tmp_path):
+def test_dag_has_the_sessions_under_raw_dir_and_simulation_can_be_off(tmp_path):
     raw = tmp_path / "raw"
     for name in ("bench_a", "bench-b"):
         (raw / name).mkdir(parents=True)
         (raw / name / "session.yaml").write_text(yaml.safe_dump({"format": "spotcal-session/1", "kind": "static"}))
     (raw / "notes").mkdir()  # no session.yaml: not a session
-    run = snakemake("-n", config=elsewhere(tmp_path, f"raw_dir={raw}", "simulate=false"))
-    assert run.returncode == 0, run.stderr
-    reports = {Path(p).parent.name for p in planned_outputs(run.stdout) if p.endswith("report.html")}
-    assert reports == {"bench_a", "bench-b"}
+    run = snakemake("--dag", config=elsewhere(tmp_path, f"raw_dir={raw}", "simulate=false"))
+    assert run.returncode == 0 and run.stdout.lstrip().startswith("digraph"), run.stderr
+    assert set(re.findall(r"report_notebook\\nsession: ([\w-]+)", run.stdout)) == {"bench_a", "bench-b"}
 
 
 CALIBRATION_OUTPUTS = ["frames.csv", "detection_poses.csv", "positions.csv", "pose_positions.csv",
