@@ -121,7 +121,7 @@ def test_geometry_picks_the_true_red_over_a_stray_one_nearer_in_size():
     """The thesis's size rule alone would take the stray red: its size equals the greens'."""
     truth = project(FACING, (0.0, 0.05, 1.0))
     image = draw(truth[1:], colours=(GREEN,) * 3)
-    image = np.maximum(image, draw(truth[:1], colours=(RED,), radius_px=5.0))
+    image = np.maximum(image, draw(truth[:1], colours=(RED,), radius_px=6.5))
     image = np.maximum(image, draw([(150.0, 400.0)], colours=(RED,)))
     result = detect_frame(image, DETECTION, CAMERA, PLATE)
     assert result.status == "ok", result.reason

@@ -93,15 +93,17 @@ def test_figures_and_manifest(rule_session, tmp_path):
     assert all((tmp_path / m["file"]).stat().st_size > 10_000 for m in manifest)
 
 
-def test_a_pose_with_the_plate_turned_over_is_upside_down(tmp_path):
+@pytest.mark.parametrize("flipped", [{2}, {0, 1, 2, 3, 4}])
+def test_poses_with_the_plate_turned_over_are_upside_down(tmp_path, flipped):
     """Footnote 6 of §2.1.2: numbering needs the plate's z axis towards the camera; turned over about
-    its y axis the red dot is where the arm pose puts dot 3."""
-    kinds = {pose: ["flipped"] * 2 if pose == 2 else ["ok"] * 2 for pose in range(5)}
+    its y axis the red dot is where the arm pose puts dot 3 (one pose, or the whole session)."""
+    kinds = {pose: ["flipped" if pose in flipped else "ok"] * 2 for pose in range(5)}
     frames, poses = detect_session(load_session(write_session(tmp_path, kinds)))
-    assert set(frames.loc[frames["pose"] == 2, "status"]) == {"upside_down"}
-    assert set(frames.loc[frames["pose"] != 2, "status"]) == {"ok"}
-    assert poses.set_index("pose").loc[2, "status"] == "given_up"
-    assert "upside down" in poses.set_index("pose").loc[2, "reason"]
+    assert set(frames.loc[frames["pose"].isin(flipped), "status"]) == {"upside_down"}
+    assert set(frames.loc[~frames["pose"].isin(flipped), "status"]) <= {"ok"}
+    poses = poses.set_index("pose")
+    assert set(poses.loc[list(flipped), "status"]) == {"given_up"}
+    assert poses.loc[list(flipped), "reason"].str.contains("upside down").all()
 
 
 def test_turned_over_about_x_puts_every_dot_where_the_mounted_plate_has_it():

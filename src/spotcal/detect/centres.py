@@ -12,6 +12,7 @@ import numpy as np
 
 from .segment import Regions
 
+SATURATED = 250  # a channel this bright is clipped: specular glare, whose light is not the dot's
 PAD_PX = 3  # window margin: anti-aliased edge pixels lie within ~2 px of the thresholded region
 _NEAR = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))
 
@@ -31,21 +32,22 @@ def _own_mask(regions: Regions, k: int, x0: int, y0: int, x1: int, y1: int) -> n
     return own
 
 
-def region_centre_px(image_bgr: np.ndarray, regions: Regions, k: int) -> np.ndarray:
-    """(u, v) pixels of region ``k``: chroma above the local background, weighted over its 2-px neighbourhood."""
+def region_centre_px(image_bgr: np.ndarray, regions: Regions, k: int) -> tuple[np.ndarray, int]:
+    """(u, v) pixels of region ``k`` and how many clipped pixels touch it.
+
+    The centre weights chroma above the local background over the region's 2-px neighbourhood.
+    """
     x0, y0, x1, y1 = _window(regions.boxes[k], image_bgr.shape)
     own = _own_mask(regions, k, x0, y0, x1, y1)
     near = cv2.dilate(own, _NEAR)
     patch = image_bgr[y0:y1, x0:x1]
-    chroma = (patch.max(axis=2).astype(np.float32) - patch.min(axis=2))
+    brightest = patch.max(axis=2)
+    chroma = brightest.astype(np.float32) - patch.min(axis=2)
+    clipped = int(np.count_nonzero((brightest >= SATURATED) & (near > 0)))
     outside = chroma[near == 0]
     background = float(np.median(outside)) if outside.size else 0.0
     weight = np.clip(chroma - background, 0, None) * near
     m = cv2.moments(weight)
     if m["m00"] <= 0:
-        return regions.centroids[k].astype(float)
-    return np.array([x0 + m["m10"] / m["m00"], y0 + m["m01"] / m["m00"]])
-
-
-def centres_px(image_bgr: np.ndarray, regions: Regions, ks) -> np.ndarray:
-    return np.array([region_centre_px(image_bgr, regions, k) for k in ks]).reshape(-1, 2)
+        return regions.centroids[k].astype(float), clipped
+    return np.array([x0 + m["m10"] / m["m00"], y0 + m["m01"] / m["m00"]]), clipped

@@ -10,7 +10,7 @@ from spotcal.session import Camera, Detection, Plate
 
 from .centres import region_centre_px
 from .geometry import diagonal_intersection_px, distort_px, undistort_px
-from .recognise import Candidate, recognise
+from .recognise import Candidate, closest, recognise
 from .segment import Regions, find_regions
 from .threshold import box_mask, to_hsv
 
@@ -21,13 +21,19 @@ class LazyCentres:
     def __init__(self, image_bgr: np.ndarray, regions: Regions):
         self._image, self._regions, self._done = image_bgr, regions, {}
 
+    def _get(self, k: int) -> tuple[np.ndarray, int]:
+        if k not in self._done:
+            self._done[k] = region_centre_px(self._image, self._regions, k)
+        return self._done[k]
+
     def __getitem__(self, ks):
         if np.ndim(ks) == 0:
-            k = int(ks)
-            if k not in self._done:
-                self._done[k] = region_centre_px(self._image, self._regions, k)
-            return self._done[k]
+            return self._get(int(ks))[0]
         return np.array([self[k] for k in ks]).reshape(-1, 2)
+
+    def clipped(self, k) -> int:
+        """Saturated pixels touching region k (specular glare)."""
+        return self._get(int(k))[1]
 
 
 @dataclass
@@ -70,10 +76,8 @@ def detect_frame(image_bgr, detection: Detection, camera: Camera, plate: Plate) 
     if early:
         result.status, result.reason = early
         return result
-    steps.candidates = recognise(
-        LazyCentres(image_bgr, steps.greens), steps.greens.sizes.astype(float),
-        LazyCentres(image_bgr, steps.reds), steps.reds.sizes.astype(float), camera, plate,
-    )
+    steps.candidates = recognise(steps.greens, LazyCentres(image_bgr, steps.greens),
+                                 steps.reds, LazyCentres(image_bgr, steps.reds), camera, plate)
     return _finish(result, steps, camera)
 
 
@@ -89,11 +93,10 @@ def _count_problem(steps: Steps, detection: Detection) -> tuple[str, str] | None
 
 
 def _finish(result: FrameResult, steps: Steps, camera: Camera) -> FrameResult:
-    best = steps.candidates[-1]
+    best = closest(steps.candidates)
     if best.reason:
-        first = steps.candidates[0]
-        result.status = first.status
-        result.reason = f"{len(steps.candidates)} candidate(s) rejected; the thesis's pick: {first.reason}"
+        result.status = best.status
+        result.reason = f"{len(steps.candidates)} candidate(s) rejected; the nearest to a plate: {best.reason}"
         return result
     dots = best.dots_px
     result.dots_px = dots

@@ -14,11 +14,13 @@ import numpy as np
 from spotcal.session import Camera, Detection, Plate
 
 from .frame import FrameResult, Steps, detect_frame
+from .recognise import closest
 from .segment import Regions
 
 KEPT = {"green": (60, 220, 60), "red": (230, 50, 50)}  # RGB of kept regions in the label image
 DROPPED = (110, 110, 110)  # regions outside [min_size, max_size]
 ZOOM_MARGIN_PX = 40
+NOTED_CANDIDATES = 8  # the thesis's pick and the next few say enough
 
 
 @dataclass
@@ -46,7 +48,7 @@ def explain_frame(image_bgr, detection: Detection, camera: Camera, plate: Plate)
     out.images["regions (grey: outside the size range)"] = _regions_image(steps, rgb.shape)
     out.notes += _threshold_notes(steps, detection)
     out.images["candidates tried"] = _candidates_image(rgb, steps)
-    out.notes += [f"candidate {k + 1}: {c.reason or 'accepted'}" for k, c in enumerate(steps.candidates)]
+    out.notes += _candidate_notes(steps)
     out.images["numbered dots"] = _numbered_image(rgb, result)
     out.notes.append(f"result: {result.status}" + (f" ({result.reason})" if result.reason else ""))
     out.zoom = _zoom(steps, rgb.shape)
@@ -62,6 +64,13 @@ def _threshold_notes(steps: Steps, detection: Detection) -> list[str]:
         f"regions of {detection.min_size}..{detection.max_size} px: green sizes {steps.greens.sizes.tolist()}, "
         f"red sizes {steps.reds.sizes.tolist()} (max_count {detection.max_count})",
     ]
+
+
+def _candidate_notes(steps: Steps) -> list[str]:
+    notes = [f"candidate {k + 1}: {c.reason or 'accepted'}" for k, c in enumerate(steps.candidates)]
+    if len(notes) <= NOTED_CANDIDATES:
+        return notes
+    return [*notes[:NOTED_CANDIDATES - 1], f"... {len(notes) - NOTED_CANDIDATES} more ...", notes[-1]]
 
 
 def _paint(canvas: np.ndarray, regions: Regions, colour) -> None:
@@ -104,7 +113,7 @@ def _numbered_image(rgb: np.ndarray, result: FrameResult) -> np.ndarray:
 def _zoom(steps: Steps, shape) -> tuple[int, int, int, int] | None:
     if not steps.candidates:
         return None
-    pts = np.vstack([c.dots_px for c in steps.candidates])
+    pts = closest(steps.candidates).dots_px
     x0, y0 = np.maximum(pts.min(axis=0) - ZOOM_MARGIN_PX, 0).astype(int)
     x1, y1 = np.minimum(pts.max(axis=0) + ZOOM_MARGIN_PX, [shape[1], shape[0]]).astype(int)
     return int(x0), int(y0), int(x1), int(y1)
