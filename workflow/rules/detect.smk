@@ -1,1 +1,19 @@
-# detect stage: see docs/outputs.md
+# detect stage (thesis §3.1): docs/detection.md, outputs in docs/outputs.md.
+
+
+rule detect_dots:
+    input:
+        unpack(session_inputs),
+    output:
+        frames=res("{session}", "frames.csv"),
+        poses=res("{session}", "detection_poses.csv"),
+        figures=res("{session}", "detect_figures.json"),
+        steps=res("{session}", "plots/detect_steps.png"),
+    log:
+        log_file("detect"),
+    benchmark:
+        bench_file("detect")
+    conda:
+        "../../envs/detect.yaml"
+    script:
+        "../scripts/detect.py"

@@ -65,7 +65,8 @@ def write_figures(session: Session, frames: pd.DataFrame, poses: pd.DataFrame, o
     _explain(session, frames, shown, out / STEPS_PLOT, "testing mode")
     manifest = [{"file": STEPS_PLOT, "title": "Detection step by step (FraDIA testing mode)",
                  "caption": "Thresholding with the green and red HSV boxes, 4-connected regions and the size filter, "
-                            "the candidate dot sets tried (thesis size order, checked by the square fit) and the "
+                            "the candidate dot sets tried (the thesis's size pick first, then near-parallelograms, each checked by "
+                            "the square fit, sizes and glare) and the "
                             "numbered dots (eq. 5-7) with the centre at the diagonals' intersection."}]
     if len(rejected):
         status = frames.loc[rejected[0], "status"]
