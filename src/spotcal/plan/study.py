@@ -27,7 +27,7 @@ from ..calibrate.ideal import synthetic_pose_data
 from ..calibrate.methods import method3_centres_pnp
 from ..calibrate.observations import DOT_PX, PoseData, pooled_scatter_px
 from ..calibrate.robust import reject_bad_poses
-from ..calibrate.weighting import NoiseModel, estimate_noise
+from ..calibrate.weighting import NoiseModel
 from ..sim import arm
 from ..sim.options import Options
 from ..transforms import Transform
@@ -96,11 +96,10 @@ def observe(effector_in_base, truth: C.Cell, noise: NoiseModel, frames: int, rng
 
 def recommended_estimate(data: PoseData, truth: C.Cell, pixel_px: float) -> Transform:
     """camera_in_base as `spotcal.calibrate.pipeline.calibrate` finds its recommended one (method 3
-    start, bad-pose test, ML all-dots fit with noise levels by profile likelihood), known plate."""
+    start, then the bad-pose test around the ML all-dots fit), known plate_in_effector."""
     plate, camera = truth.plate, truth.camera
     start = method3_centres_pnp(data, camera, plate.in_effector)
-    kept, _, plain = reject_bad_poses(data, camera, plate.dots_in_plate_m, start.camera_in_base, plate.in_effector, False)
-    fit, _ = estimate_noise(data.subset(kept), camera, plate.dots_in_plate_m, plain, pixel_px)
+    fit = reject_bad_poses(data, camera, plate.dots_in_plate_m, start.camera_in_base, plate.in_effector, False, pixel_px)[2]
     return fit.camera_in_base
 
 
