@@ -166,3 +166,15 @@ def test_cli_writes_a_loadable_session(tmp_path, capsys):
 def test_cli_reports_impossible_placements_without_a_traceback(tmp_path, capsys):
     code = main(["simulate", "--scenario", "still", "--out", str(tmp_path / "x"), "--distance-m", "0.1"])
     assert code == 2 and "does not fit in the image" in capsys.readouterr().err
+
+
+def test_chroma_noise_changes_colour_not_only_brightness(make_session):
+    def colour_noise(folder, reference):
+        diff = _frame(folder, 0).astype(float) - _frame(reference, 0)
+        return np.std(diff[..., 0] - diff[..., 2])
+
+    clean = make_session("lab", 14, noise_sigma=0.0, **SMALL)
+    luma = make_session("lab", 14, **SMALL)
+    chroma = make_session("lab", 14, chroma_noise_sigma=4.0, **SMALL)
+    assert colour_noise(luma, clean) < 1.0  # the same noise in B, G and R: rounding only
+    assert colour_noise(chroma, luma) > 3.0

@@ -20,6 +20,10 @@ class Options:
     calibration: str = _opt("lab", "dot_search: the calibration session named in session.yaml")
     # image formation
     noise_sigma: float = _opt(1.5, "sensor noise, grey levels (1 sigma, luminance, PAL-like horizontal correlation)")
+    chroma_noise_sigma: float = _opt(
+        0.0, "colour noise, grey levels (1 sigma of the U, V samples at PAL chroma resolution); 4 gives thesis-like jitter"
+        " but ~50 %% larger PNGs, so it is off by default (docs/simulator.md)"
+    )
     lighting: bool = _opt(True, "brightness and colour of the plate change with distance; lamp fall-off over the image")
     supersample: int = _opt(4, "sub-samples per pixel side for the anti-aliased plate and dots")
     stray_objects: int = _opt(0, "stray dot-sized green/red objects on the table and belt")

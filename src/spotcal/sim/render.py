@@ -190,12 +190,25 @@ def motion_blur(image, length_px: float, angle_rad: float):
 
 # PAL luminance bandwidth (~5 MHz) correlates neighbouring pixels along a line.
 _LINE_KERNEL = np.array([[0.25, 0.5, 0.25]], np.float32) / np.sqrt(0.375)
+# PAL chroma: ~1.3 MHz (a quarter of the luminance bandwidth) and averaged over two lines by the
+# delay line, so colour noise comes in smooth horizontal streaks. BT.601 U, V to B, G, R:
+_UV_TO_BGR = np.array([[2.032, 0.0], [-0.395, -0.581], [0.0, 1.140]], np.float32)
 
 
-def sensor(image, rng: np.random.Generator, noise_sigma: float) -> np.ndarray:
-    """Flicker, luminance noise and 8-bit quantisation (OpenCV saturates and rounds to nearest)."""
-    if noise_sigma <= 0:
+def _chroma_noise(shape, rng: np.random.Generator, sigma: float) -> np.ndarray:
+    h, w = shape
+    uv = rng.standard_normal((h // 2, w // 4, 2), dtype=np.float32) * np.float32(sigma)
+    uv = cv2.resize(uv, (w, h), interpolation=cv2.INTER_LINEAR)
+    return uv @ _UV_TO_BGR.T
+
+
+def sensor(image, rng: np.random.Generator, noise_sigma: float, chroma_sigma: float) -> np.ndarray:
+    """Flicker, luminance and chroma noise, and 8-bit quantisation (OpenCV saturates and rounds)."""
+    if noise_sigma <= 0 and chroma_sigma <= 0:
         return cv2.convertScaleAbs(np.maximum(image, 0))
     gain = 1 + rng.normal(0, 0.004)
-    noise = cv2.filter2D(rng.standard_normal(image.shape[:2], dtype=np.float32), -1, _LINE_KERNEL)
-    return cv2.addWeighted(image, gain, cv2.merge([noise, noise, noise]), noise_sigma, 0.0, dtype=cv2.CV_8U)
+    luma = cv2.filter2D(rng.standard_normal(image.shape[:2], dtype=np.float32), -1, _LINE_KERNEL)
+    noise = cv2.merge([luma, luma, luma]) * np.float32(noise_sigma)
+    if chroma_sigma > 0:
+        noise += _chroma_noise(image.shape[:2], rng, chroma_sigma)
+    return cv2.addWeighted(image, gain, noise, 1.0, 0.0, dtype=cv2.CV_8U)
