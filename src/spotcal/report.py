@@ -11,6 +11,9 @@ import base64
 import functools
 import html
 import json
+import os
+import sys
+import tempfile
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -394,14 +397,35 @@ def index_html(sessions: list[SessionResults]) -> str:
 # --- rendering: notebook (papermill) -> HTML (nbconvert) ----------------------------------------
 
 
+KERNEL = "spotcal-python"
+
+
 def execute_notebook(notebook, executed, parameters: dict, cwd=None) -> None:
-    """Run a jupytext (.py) or .ipynb notebook with papermill, logging each cell as it runs."""
+    """Run a jupytext (.py) or .ipynb notebook with papermill, logging each cell as it runs.
+
+    The kernel is this interpreter, declared in a temporary kernelspec put first on JUPYTER_PATH:
+    a user's own "python3" kernel (another Python, without spotcal) is never picked instead.
+    """
     import jupytext
     import papermill
 
-    node = jupytext.read(str(notebook))
-    papermill.execute_notebook(node, str(executed), parameters=parameters, kernel_name="python3",
-                               progress_bar=False, log_output=True, cwd=None if cwd is None else str(cwd))
+    with tempfile.TemporaryDirectory() as tmp:
+        source = Path(tmp) / (Path(notebook).stem + ".ipynb")  # a path, not a node: papermill records it
+        jupytext.write(jupytext.read(str(notebook)), str(source))
+        spec = Path(tmp) / "kernels" / KERNEL
+        spec.mkdir(parents=True)
+        argv = [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"]
+        (spec / "kernel.json").write_text(json.dumps({"argv": argv, "display_name": KERNEL, "language": "python"}))
+        before = os.environ.get("JUPYTER_PATH")
+        os.environ["JUPYTER_PATH"] = os.pathsep.join(filter(None, [tmp, before]))
+        try:
+            papermill.execute_notebook(str(source), str(executed), parameters=parameters, kernel_name=KERNEL,
+                                       progress_bar=False, log_output=True, cwd=None if cwd is None else str(cwd))
+        finally:
+            if before is None:
+                os.environ.pop("JUPYTER_PATH")
+            else:
+                os.environ["JUPYTER_PATH"] = before
 
 
 def render_html(executed, html_path) -> None:
