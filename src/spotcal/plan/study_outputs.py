@@ -1,0 +1,65 @@
+"""The study's files for the report: results/plan_study/ (docs/planning.md).
+
+``study.csv`` (every seed, strategy and number of poses), ``tables/plan_study.csv`` (medians and
+quartiles), ``headline.json`` (the noise used and the planner-8 vs random-17 check),
+``plots/plan_study.png`` and the manifest ``plan_study_figures.json``.
+"""
+
+from __future__ import annotations
+
+import logging
+import tempfile
+from pathlib import Path
+
+import pandas as pd
+
+from ..io import write_csv, write_json
+from ..session import Camera, Detection, Plate, load_session
+from ..sim import arm, scene, simulate_session
+from . import candidates as C
+from . import study as S
+
+log = logging.getLogger("spotcal.plan")
+# The lab at 1.0-1.2 m, and a still plate at 0.45 m where the planner likes to go.
+NOISE_SESSIONS = (("lab", {"poses": 6, "frames": 10}), ("still", {"poses": 4, "frames": 10, "distance_m": 0.45}))
+STUDY_PLOT = "plots/plan_study.png"
+
+
+def measure_noise(folder: Path) -> list[dict]:
+    """Render and detect the `NOISE_SESSIONS`: per-frame scatter and per-pose floor of each, px."""
+    from ..detect.pipeline import detect_session
+
+    levels = []
+    for scenario, options in NOISE_SESSIONS:
+        session_dir = simulate_session(folder / scenario, scenario, 1, **options)
+        frames, _ = detect_session(load_session(session_dir), every_frame=True)
+        pixel, floor = S.measured_detection_noise(frames, pd.read_csv(session_dir / "truth_dots.csv"))
+        levels.append({"scenario": scenario, **options, "pixel_px": pixel, "floor_px": floor})
+        log.info("detection noise %s %s: per frame %.4f px, floor %.4f px", scenario, options, pixel, floor)
+    return levels
+
+
+def write_study(out_dir, seeds: int = 20, jobs: int = 1, criterion: str = "a") -> tuple[pd.DataFrame, dict]:
+    """Measure the noise, run the study with the larger level of each kind, write the files."""
+    out = Path(out_dir)
+    with tempfile.TemporaryDirectory() as tmp:
+        levels = measure_noise(Path(tmp))
+    noise = S.simulator_noise(max(m["pixel_px"] for m in levels), max(m["floor_px"] for m in levels))
+    truth = C.Cell(arm.lab_robot(), Camera(), Plate(), Detection(), scene.LAB_CAMERA_IN_BASE)
+    results = S.run_study(truth, S.Study(noise=noise, seeds=seeds, criterion=criterion), jobs=jobs)
+    summary = S.summarise(results)
+    headline = {"noise": noise.to_dict(), "measured": levels, "seeds": seeds, "criterion": criterion,
+                "check": S.headline(summary)}
+    write_csv(out / "study.csv", results)
+    write_csv(out / "tables" / "plan_study.csv", summary)
+    write_json(out / "headline.json", headline)
+    from ..plots.plan import plot_study, save_figure
+
+    save_figure(plot_study(summary), out / STUDY_PLOT)
+    write_json(out / "plan_study_figures.json", [{
+        "file": STUDY_PLOT, "title": "Planned poses against random and hand-chosen ones (simulated study)",
+        "caption": f"True error of camera_in_base against the number of poses: median and quartiles over {seeds} "
+                   "seeds; dot-pixel simulation with the detection noise measured from rendered and detected "
+                   "frames and the simulator's robot repeatability, fitted by the recommended estimator "
+                   "(docs/planning.md). Dotted: random poses after 17."}])
+    return summary, headline

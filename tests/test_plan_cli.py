@@ -1,0 +1,63 @@
+"""`spotcal plan` on small simulated sessions (issue 8)."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from spotcal.cli import main
+from spotcal.problems import EXIT_BAD_INPUT
+from spotcal.robot import load_robot, urdf_path
+from spotcal.transforms import Transform
+
+
+@pytest.fixture(scope="module")
+def small_lab(make_session):
+    return make_session("lab", 1, poses=3, frames=2)
+
+
+def test_plan_proposes_reachable_poses_and_writes_table_plot_and_manifest(small_lab, tmp_path, capsys):
+    results = tmp_path / "lab"
+    code = main(["plan", "--session", str(small_lab), "--results", str(results), "--count", "3",
+                 "--candidates", "12", "--target-mm", "0.05", "--target-deg", "0.001"])
+    assert code == 0
+    table = pd.read_csv(results / "plan.csv")
+    assert list(table["source"]) == ["session"] * 3 + ["plan"] * 3
+    assert list(table["poses"]) == [1, 2, 3, 4, 5, 6] and list(table["pose"]) == [0, 1, 2, 3, 4, 5]
+    robot = load_robot(str(urdf_path("irp6p")))
+    for _, row in table[table["source"] == "plan"].iterrows():
+        q = row[[f"q{j}" for j in range(1, 7)]].to_numpy(float)
+        assert robot.within_limits(q)
+        pose = Transform.from_xyz_quat(row[["x", "y", "z"]].to_numpy(float), row[["qx", "qy", "qz", "qw"]].to_numpy(float),
+                                       "effector", "base")
+        assert np.allclose(robot.effector_in_base(q).matrix, pose.matrix, atol=1e-8)
+    sigma = table["sigma_tx_mm"].to_numpy()
+    assert np.all(np.diff(sigma) <= 0)  # every planned pose helps
+    assert (table["enough"] == 0).all()  # a 0.05 mm target is out of reach of six poses
+    assert "not met yet" in capsys.readouterr().out
+    manifest = json.loads((results / "plan_figures.json").read_text())
+    assert [m["file"] for m in manifest] == ["plots/plan_convergence.png"]
+    assert (results / manifest[0]["file"]).stat().st_size > 0
+
+
+def test_plan_without_count_stops_when_the_target_is_met(small_lab, tmp_path, capsys):
+    results = tmp_path / "lab"
+    main(["plan", "--session", str(small_lab), "--results", str(results), "--candidates", "12",
+          "--target-mm", "2", "--target-deg", "0.2"])
+    table = pd.read_csv(results / "plan.csv")
+    enough = table.index[table["enough"] == 1]
+    assert len(table) == 6 and list(enough) == [5]  # met from the calibrate stage's minimum of six poses on
+    assert "enough: the target is met after 6 poses" in capsys.readouterr().out
+
+
+def test_plan_uses_the_calibration_result_and_refuses_a_broken_one(small_lab, tmp_path, capsys):
+    results = tmp_path / "lab"
+    results.mkdir()
+    (results / "calibration.json").write_text("{not json")
+    with pytest.raises(SystemExit) as stop:
+        main(["plan", "--session", str(small_lab), "--results", str(results), "--count", "1", "--candidates", "4"])
+    assert stop.value.code == EXIT_BAD_INPUT
+    problems = pd.read_csv(results / "problems.csv")
+    assert problems["file"].str.endswith("calibration.json").any() and problems["stage"].eq("plan").all()
+    assert "calibration.json" in capsys.readouterr().err

@@ -1,0 +1,45 @@
+# plan stage (issue 8, beyond the thesis): docs/planning.md.
+PLAN = config.get("plan", {})
+
+
+# The next arm poses for a calibration session and the predicted-1σ convergence curve.
+rule plan_poses:
+    input:
+        unpack(session_inputs),
+        frames=res("{session}", "frames.csv"),
+        calibration=res("{session}", "calibration.json"),
+    output:
+        plan=res("{session}", "plan.csv"),
+        manifest=res("{session}", "plan_figures.json"),
+    params:
+        poses=PLAN.get("count"),
+        target_mm=PLAN.get("target_mm", 1.0),
+        target_deg=PLAN.get("target_deg", 0.1),
+        seed=PLAN.get("seed", 0),
+        candidates=PLAN.get("candidates", 150),
+    log:
+        log_file("plan_poses"),
+    benchmark:
+        bench_file("plan_poses")
+    conda:
+        "../../envs/calibrate.yaml"
+    script:
+        "../scripts/plan_poses.py"
+
+
+# Planner vs random vs hand-chosen poses over many seeds (several minutes on 2 cores).
+rule plan_study:
+    output:
+        manifest=str(RESULTS / "plan_study" / "plan_study_figures.json"),
+        table=str(RESULTS / "plan_study" / "tables" / "plan_study.csv"),
+        headline=str(RESULTS / "plan_study" / "headline.json"),
+    params:
+        seeds=PLAN.get("study_seeds", 20),
+        criterion=PLAN.get("criterion", "a"),
+    threads: 2
+    log:
+        str(LOGS / "plan_study.log"),
+    conda:
+        "../../envs/calibrate.yaml"
+    script:
+        "../scripts/plan_study.py"
