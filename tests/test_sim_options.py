@@ -59,21 +59,17 @@ def test_plate_offset_makes_session_yaml_state_the_nominal_mounting(make_session
     np.testing.assert_allclose(truth.plate_in_effector.distance_to(session.plate.in_effector), [0.01, 2.0], rtol=1e-6)
 
 
-def _turning_sign(row) -> np.ndarray:
-    """Sign of the image-plane turn from dot 1 to dot 2 about the plate centre (v points down)."""
-    a = np.array([row.u1 - row.uc, row.v1 - row.vc])
-    b = np.array([row.u2 - row.uc, row.v2 - row.vc])
-    return np.sign(a[0] * b[1] - a[1] * b[0])
-
-
-def test_upside_down_plate_numbers_clockwise(make_session):
+def test_upside_down_poses_put_the_red_dot_where_dot_3_belongs(make_session):
     normal = load_truth(make_session("lab", 9, **SMALL))
-    flipped = load_truth(make_session("lab", 9, upside_down=True, **SMALL))
-    for a, b in zip(normal.dots.itertuples(), flipped.dots.itertuples()):
-        assert _turning_sign(a) == -_turning_sign(b)
-        np.testing.assert_allclose([a.u1, a.v1, a.u3, a.v3], [b.u1, b.v1, b.u3, b.v3], atol=1e-9)
-    for pose in flipped.poses.values():
-        assert pose.plate_in_camera.rotation[2, 2] > 0  # plate z now points away from the camera
+    turned = load_truth(make_session("lab", 9, upside_down_poses=1, **SMALL))
+    flags = {p: t.upside_down for p, t in turned.poses.items()}
+    assert sum(flags.values()) == 1
+    for a, b in zip(normal.dots.itertuples(), turned.dots.itertuples()):
+        pose = a.frame // SMALL["frames"]
+        expected = [a.u3, a.v3, a.u4, a.v4, a.u1, a.v1] if flags[pose] else [a.u1, a.v1, a.u2, a.v2, a.u3, a.v3]
+        np.testing.assert_allclose([b.u1, b.v1, b.u2, b.v2, b.u3, b.v3], expected, atol=1e-9)
+    for pose in turned.poses.values():
+        assert pose.plate_in_camera.rotation[2, 2] < 0  # the dotted face still looks at the camera
 
 
 def test_missing_dot_leaves_two_green_dots(make_session):

@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 from spotcal.session import Plate, SessionError, load_session
+from spotcal.transforms import Transform
 from spotcal.truth import load_truth
 
 
@@ -16,12 +17,24 @@ def _close(a, b, atol_m=1e-9, atol_deg=1e-7):
     return dt < atol_m and da < atol_deg
 
 
-def test_lab_truth_chains_close(lab_session):
-    truth = load_truth(lab_session)
-    assert len(truth.poses) == 17
+def _chains_close(truth) -> None:
+    half_turn = Transform.from_rotation_translation(np.diag([-1.0, -1.0, 1.0]), np.zeros(3), "plate", "plate")
     for pose_id, pose in truth.poses.items():
         assert _close(truth.camera_in_base @ pose.plate_in_camera, pose.plate_in_base), pose_id
-        assert _close(pose.effector_in_base @ truth.plate_in_effector, pose.plate_in_base), pose_id
+        mounted = truth.plate_in_effector @ half_turn if pose.upside_down else truth.plate_in_effector
+        assert _close(pose.effector_in_base @ mounted, pose.plate_in_base), pose_id
+
+
+def test_lab_truth_chains_close(lab_session):
+    truth = load_truth(lab_session)
+    assert len(truth.poses) == 17 and not any(p.upside_down for p in truth.poses.values())
+    _chains_close(truth)
+
+
+def test_truth_chains_close_with_every_pose_option(make_session):
+    folder = make_session("lab", 21, upside_down_poses=2, plate_offset_m=0.01, plate_offset_deg=1.0,
+                          joint_offsets_deg=(0.1, 0.1, 0.1, 0.1, 0.1, 0.1), corrupt_pose=0, poses=4, frames=1)
+    _chains_close(load_truth(folder))
 
 
 def test_truth_dots_are_the_projected_dots(lab_session):

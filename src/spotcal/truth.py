@@ -18,11 +18,16 @@ DOT_COLUMNS = ["frame"] + [f"{a}{k}" for k in (1, 2, 3, 4, "c") for a in ("u", "
 
 @dataclass(frozen=True)
 class PoseTruth:
-    """True poses at one pose id; ``effector_in_base`` only for calibration sessions."""
+    """True poses at one pose id; ``effector_in_base`` only for calibration sessions.
+
+    ``upside_down``: the plate sits half a turn about its normal from how it is mounted
+    (plate_in_base = effector_in_base @ plate_in_effector @ Rz(180 deg)).
+    """
 
     plate_in_camera: Transform
     plate_in_base: Transform | None
     effector_in_base: Transform | None
+    upside_down: bool = False
 
 
 @dataclass(frozen=True)
@@ -56,6 +61,7 @@ def _poses(doc: dict, path: Path) -> dict[int, PoseTruth]:
             _transform(entry, "plate_in_camera", "plate", "camera", path, where),
             _transform(entry, "plate_in_base", "plate", "base", path, where),
             _transform(entry, "effector_in_base", "effector", "base", path, where),
+            bool(entry.get("upside_down", False)),
         )
     return out
 

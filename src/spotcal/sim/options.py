@@ -38,7 +38,9 @@ class Options:
         None, "encoder zero offsets q1..q6 added to the reported joints, degrees (uncalibrated kinematics)", nargs=6
     )
     corrupt_pose: int | None = _opt(None, "pose whose reported reading is wrong by 5 cm and 5 degrees")
-    upside_down: bool = _opt(False, "plate put in flipped (turned over about its x axis): dots appear clockwise")
+    upside_down_poses: int = _opt(
+        0, "poses at which the plate went back in upside down (turned 180 deg in its plane: red dot where dot 3 belongs)"
+    )
     plate_offset_m: float = _opt(0.0, "true plate_in_effector is off the session.yaml one by this much (then in_effector_known: false)")
     plate_offset_deg: float = _opt(0.0, "rotation part of that offset, degrees")
 
@@ -49,6 +51,8 @@ class Options:
             raise ValueError(f"occluded_frames must be a fraction 0..1, got {self.occluded_frames}")
         if self.joint_offsets_deg is not None and len(self.joint_offsets_deg) != 6:
             raise ValueError(f"joint_offsets_deg needs 6 values, got {len(self.joint_offsets_deg)}")
+        if self.upside_down_poses < 0:
+            raise ValueError(f"upside_down_poses must be >= 0, got {self.upside_down_poses}")
         if self.supersample < 1:
             raise ValueError("supersample must be at least 1")
 

@@ -26,7 +26,9 @@ TILT_BOARD_M = 0.30
 TABLE2_POINTS_M = ((0.999, 0.243, 0.020), (0.976, -0.259, 0.092))
 RULER_M = 0.005
 CORRUPTION = (0.05, 5.0)  # metres, degrees
-FLIP = Transform.from_rotation_translation(np.diag([1.0, -1.0, -1.0]), np.zeros(3), "plate", "plate")
+# Upside down as a picture can hang upside down: half a turn about the plate normal (the face with
+# the dots still towards the camera, thesis footnote 6), so the red dot sits where dot 3 belongs.
+TURN = Transform.from_rotation_translation(np.diag([-1.0, -1.0, 1.0]), np.zeros(3), "plate", "plate")
 DEFAULTS = {  # scenario: (poses, frames per pose)
     "lab": (17, 10),
     "still": (1, 30),
@@ -51,6 +53,7 @@ class SimPose:
     q_reported_rad: np.ndarray | None = None  # what the controller reports
     known: dict = field(default_factory=dict)  # static sessions: height, tilt, gx, gy, gz
     arm_points_in_camera_m: np.ndarray | None = None
+    upside_down: bool = False
 
 
 @dataclass
@@ -60,7 +63,7 @@ class Scenario:
     camera: Camera
     plate: Plate  # as session.yaml states it
     camera_in_base: Transform
-    plate_in_effector: Transform | None  # the true one
+    plate_in_effector: Transform | None  # the true one (as mounted; see SimPose.upside_down)
     poses: list[SimPose]
     frames_per_pose: int
     extra: dict = field(default_factory=dict)  # further session.yaml keys
@@ -74,8 +77,14 @@ def _mounting(opts: Options, rng) -> Transform:
     return arm.offset_by(nominal, rng, opts.plate_offset_m, opts.plate_offset_deg)
 
 
-def _flip(plate_in_x: Transform, opts: Options) -> Transform:
-    return plate_in_x @ FLIP if opts.upside_down else plate_in_x
+def _turn_upside_down(poses: list, seed: int, opts: Options) -> None:
+    """Turn the plate at ``opts.upside_down_poses`` randomly chosen poses (in place)."""
+    if opts.upside_down_poses > len(poses):
+        raise ValueError(f"upside_down_poses {opts.upside_down_poses} > {len(poses)} poses")
+    for i in stream(seed, "upside down").choice(len(poses), opts.upside_down_poses, replace=False):
+        pose = poses[i]
+        pose.plate_in_base, pose.plate_in_camera = pose.plate_in_base @ TURN, pose.plate_in_camera @ TURN
+        pose.upside_down = True
 
 
 def _fits(camera: Camera, plate: Plate, plate_in_camera: Transform) -> bool:
@@ -115,7 +124,7 @@ def _lab_pose(index: int, robot, mounting: Transform, camera: Camera, rng, opts:
     visual_in_camera = scene.LAB_CAMERA_IN_BASE.inverse() @ effector_in_base @ mounting
     if scene.facing_angle_deg(visual_in_camera) > MAX_FACING_DEG or not _fits(camera, Plate(), visual_in_camera):
         return None
-    plate_in_base = _flip(effector_in_base @ mounting, opts)
+    plate_in_base = effector_in_base @ mounting
     points = scene.LAB_CAMERA_IN_BASE.inverse().apply(arm.arm_points_in_base(robot, q))
     return SimPose(index, scene.LAB_CAMERA_IN_BASE.inverse() @ plate_in_base, plate_in_base, effector_in_base,
                      q_true_rad=q, arm_points_in_camera_m=points)
@@ -158,7 +167,8 @@ def lab(camera: Camera, seed: int, opts: Options) -> Scenario:
     for pose in poses:
         pose.q_reported_rad = _report(robot, pose, report_rng, opts)
     plate = replace(Plate(), in_effector_known=opts.in_effector_known)
-    return Scenario("lab", "calibration", camera, plate, scene.LAB_CAMERA_IN_BASE, _flip(mounting, opts), poses, frames)
+    _turn_upside_down(poses, seed, opts)
+    return Scenario("lab", "calibration", camera, plate, scene.LAB_CAMERA_IN_BASE, mounting, poses, frames)
 
 
 def _shape(name: str, opts: Options) -> tuple[int, int]:
@@ -182,11 +192,11 @@ def _static(name: str, camera: Camera, seed: int, opts: Options, placements) -> 
     """A static scenario from (plate_in_base, known columns) per pose."""
     poses = []
     for i, (plate_in_base, known) in enumerate(placements):
-        plate_in_base = _flip(plate_in_base, opts)
         in_camera = scene.LAB_CAMERA_IN_BASE.inverse() @ plate_in_base
         if not _fits(camera, Plate(), in_camera):
             raise ValueError(f"{name}: the plate at pose {i} does not fit in the image; choose other options")
         poses.append(SimPose(i, in_camera, plate_in_base, known=known))
+    _turn_upside_down(poses, seed, opts)
     extra = {"calibration": opts.calibration} if name == "dot_search" else {}
     return Scenario(name, "static", camera, Plate(), scene.LAB_CAMERA_IN_BASE, None, poses, _shape(name, opts)[1], extra)
 

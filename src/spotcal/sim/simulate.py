@@ -145,6 +145,8 @@ def _truth(sc: Scenario, opts: Options) -> dict:
         if pose.effector_in_base is not None:
             entry["effector_in_base"] = _matrix(pose.effector_in_base)
             entry["q_true"] = [round(float(q), 12) for q in pose.q_true_rad]
+        if pose.upside_down:
+            entry["upside_down"] = True
         poses[pose.pose] = entry
     doc["poses"] = poses
     doc["noise"] = opts.record()
