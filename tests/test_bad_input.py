@@ -162,3 +162,28 @@ def test_plate_upside_down_is_a_problem_of_its_frame(tmp_path):
 
 def test_there_are_at_least_fifteen_cases():
     assert len(CASES) >= 15 and len({c[0] for c in CASES}) == len(CASES)
+
+
+def test_a_broken_session_fails_alone_and_the_run_says_which(make_session, tmp_path):
+    """Must show (issue 7): one good and one broken session in one raw folder, one Snakemake run."""
+    import shutil
+    import subprocess
+    import sys
+
+    root, raw = Path(__file__).resolve().parents[1], tmp_path / "raw"
+    for name in ("good", "broken"):
+        shutil.copytree(make_session("lab", 3, poses=6, frames=2), raw / name)
+    edit_csv(raw / "broken", 4, "q3", "twelve")
+    targets = [str(tmp_path / "results" / name / "frames.csv") for name in ("good", "broken")]
+    config = [f"raw_dir={raw}", f"results_dir={tmp_path / 'results'}", f"logs_dir={tmp_path / 'logs'}", "simulate=false"]
+    run = subprocess.run([str(Path(sys.executable).with_name("snakemake")), "--cores", "2", "--keep-going", *targets,
+                          "--config", *config], cwd=root, capture_output=True, text=True, timeout=300)
+    assert run.returncode != 0
+    assert (tmp_path / "results" / "good" / "frames.csv").is_file()
+    assert not (tmp_path / "results" / "broken" / "frames.csv").exists()
+    assert read_problems(tmp_path / "results" / "good" / "problems.csv") == []
+    [problem] = read_problems(tmp_path / "results" / "broken" / "problems.csv")
+    assert (problem.row, problem.stage) == (4, "detect") and problem.file.endswith("broken/poses.csv")
+    assert problem.message == "column 'q3' is 'twelve', not a finite number"
+    assert "Error in rule detect_dots" in run.stderr and "session=broken" in run.stderr
+    assert "Traceback" not in run.stderr

@@ -307,6 +307,15 @@ def joint_columns(columns) -> list[str]:
     return sorted((c for c in columns if c.startswith("q") and c[1:].isdigit()), key=lambda c: int(c[1:]))
 
 
+def _pose_columns(table: pd.DataFrame, path: Path) -> list[str]:
+    """The numeric columns that give the arm pose; all seven of x..qw or none of them."""
+    partial = [c for c in POSE_COLUMNS if c in table.columns]
+    if partial and len(partial) < len(POSE_COLUMNS):
+        missing = [c for c in POSE_COLUMNS if c not in table.columns]
+        raise SessionError(path, f"pose columns {', '.join(partial)} without {', '.join(missing)}")
+    return partial + joint_columns(table.columns)
+
+
 def _effector_poses(table: pd.DataFrame, path: Path, robot: RobotRef | None, folder: Path) -> list[Transform] | None:
     joints = joint_columns(table.columns)
     has_pose = all(c in table.columns for c in POSE_COLUMNS)
@@ -319,10 +328,6 @@ def _effector_poses(table: pd.DataFrame, path: Path, robot: RobotRef | None, fol
             raise SessionError(path, f"quaternion (qx,qy,qz,qw) has norm {norm[row]:.6f}, not 1", row + 1)
         xyz = table[["x", "y", "z"]].to_numpy(float)
         return [Transform.from_xyz_quat(p, q / np.linalg.norm(q), "effector", "base") for p, q in zip(xyz, quat)]
-    partial = [c for c in POSE_COLUMNS if c in table.columns]
-    if partial and not has_pose:
-        missing = [c for c in POSE_COLUMNS if c not in table.columns]
-        raise SessionError(path, f"pose columns {', '.join(partial)} without {', '.join(missing)}")
     if joints:
         if robot is None:
             raise SessionError(path, f"joint columns {', '.join(joints)} but session.yaml has no 'robot: {{urdf: ...}}'")
@@ -358,7 +363,7 @@ def load_session(folder) -> Session:
     poses_path = folder / "poses.csv"
     table = _read_table(poses_path)
     kind = doc.get("kind", "calibration")
-    pose_cols = [c for c in POSE_COLUMNS if c in table.columns] + joint_columns(table.columns)
+    pose_cols = _pose_columns(table, poses_path)
     _check_rows(table, poses_path, pose_cols)
     _check_files(table, folder, poses_path)
     effector = _effector_poses(table, poses_path, robot, folder)
