@@ -160,6 +160,20 @@ def test_plate_upside_down_is_a_problem_of_its_frame(tmp_path):
     assert "frame 6 (frames/0006.png): the plate appears upside down" in problems[0].message
 
 
+def test_a_rendered_upside_down_plate_reaches_problems_csv_through_the_detect_stage(make_session, tmp_path):
+    from spotcal.detect.stage import run_detect
+    from spotcal.truth import load_truth
+
+    folder = make_session("lab", 34, upside_down_poses=2, poses=8, frames=2)  # the session test_detect_sim uses
+    frames, _ = run_detect(folder, tmp_path, figures=False)
+    turned = {pose for pose, truth in load_truth(folder).poses.items() if truth.upside_down}
+    flagged = frames.index[frames["status"] == "upside_down"]
+    problems = read_problems(tmp_path / "problems.csv")
+    assert turned and set(frames.loc[flagged, "pose"]) == turned
+    assert [p.row for p in problems] == [i + 1 for i in flagged]
+    assert all("appears upside down" in p.message and p.file.endswith("lab/poses.csv") for p in problems)
+
+
 def test_there_are_at_least_fifteen_cases():
     assert len(CASES) >= 15 and len({c[0] for c in CASES}) == len(CASES)
 

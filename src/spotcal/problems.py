@@ -30,8 +30,8 @@ MIN_POSES = 4  # thesis §4.1: G_C T is computed "from the 4th pose on" (PnP on 
 BAD_FRAME_STATUSES = {
     "unreadable": "the image cannot be read",
     "wrong_size": "the image size differs from camera width x height in session.yaml",
-    "upside_down": "the plate appears upside down (its dots run clockwise as seen from the camera); "
-    "mount it as in thesis §4.2, red dot on the right",
+    "upside_down": "the plate appears upside down (half a turn: the red dot is where the arm pose puts "
+    "dot 3; docs/detection.md); mount it as in thesis §4.2, red dot on the right",
 }
 
 
