@@ -33,18 +33,24 @@ TURNED_OVER = Transform.from_rvec_tvec([0, np.pi, 0], [0, 0, 0], "plate", "plate
 
 
 def write_session(folder, kinds: dict[int, list[str]], capture=None):
-    """Frames per pose: 'ok' (clean plate), 'bad' (no red dot), 'corrupt' (not a PNG), 'flipped' (turned over)."""
+    """Frames per pose: 'ok' (clean plate), 'bad' (no red dot), 'corrupt' (not a PNG), 'flipped' (turned
+    over), 'cut' (a JPEG truncated half way), 'small' (640x480)."""
     (folder / "frames").mkdir(parents=True)
     rows, frame = [], 0
     for pose, kinds_of_pose in kinds.items():
         true_pose = plate_in_camera(pose)
         effector = CAMERA_IN_BASE @ true_pose @ PLATE.in_effector.inverse()
         for kind in kinds_of_pose:
-            name = f"frames/{frame:04d}.png"
+            name = f"frames/{frame:04d}." + ("jpg" if kind == "cut" else "png")
             shown = true_pose @ TURNED_OVER if kind == "flipped" else true_pose
             image = draw(dots_px(shown)[1:], colours=(GREEN,) * 3) if kind == "bad" else draw(dots_px(shown))
             if kind == "corrupt":
                 (folder / name).write_bytes(b"\x89PNG not really")
+            elif kind == "cut":
+                data = cv2.imencode(".jpg", image)[1].tobytes()
+                (folder / name).write_bytes(data[: len(data) // 2])
+            elif kind == "small":
+                cv2.imwrite(str(folder / name), image[:480, :640])
             else:
                 cv2.imwrite(str(folder / name), image)
             rows.append([frame, pose, name, *effector.translation_m, *effector.quat_xyzw])
@@ -116,3 +122,9 @@ def test_turned_over_about_x_puts_every_dot_where_the_mounted_plate_has_it():
     result = detect_frame(draw(dots_px(about_x)), DETECTION, CAMERA, PLATE)
     assert result.status == "ok"
     np.testing.assert_allclose(result.dots_px, dots_px(mounted), atol=0.05)
+
+
+def test_truncated_jpeg_and_wrong_size_frames_are_named(tmp_path):
+    session = load_session(write_session(tmp_path, {0: ["ok", "cut", "small", "ok"]}, {"pic_count": 2, "max_pic": 4}))
+    frames, _ = detect_session(session)
+    assert frames["status"].tolist() == ["ok", "unreadable", "wrong_size", "ok"]

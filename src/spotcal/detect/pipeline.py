@@ -13,12 +13,13 @@ from __future__ import annotations
 import logging
 from collections import Counter
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import cv2
 import numpy as np
 import pandas as pd
 
-from spotcal.session import Session
+from spotcal.session import Session, frame_problem
 
 from .frame import FrameResult, detect_frame
 from .orientation import upside_down_poses
@@ -29,6 +30,7 @@ DOT_COLUMNS = [f"{c}{i}" for i in range(1, 5) for c in ("u", "v")]
 SIZE_COLUMNS = [f"size{i}" for i in range(1, 5)]
 FRAME_COLUMNS = ["frame", "pose", "file", "status", *DOT_COLUMNS, "uc", "vc", "uc_mean", "vc_mean", *SIZE_COLUMNS, "regions"]
 POSE_COLUMNS = ["pose", "status", "good_frames", "tried_frames", "reason"]
+JPEG = (".jpg", ".jpeg")
 DECIMALS_PX = 4  # 1e-4 px: far below any centre noise, and stable across platforms
 
 
@@ -119,10 +121,20 @@ def _poses_table(tallies: dict[int, PoseTally], flipped: dict[int, str]) -> pd.D
     return pd.DataFrame(rows, columns=POSE_COLUMNS)
 
 
+def examine(path, session: Session) -> FrameResult:
+    """Decode and detect one frame; a file that cannot be used gets the loader's reason."""
+    image = read_frame(path)
+    # libjpeg decodes a truncated JPEG (grey to the bottom) without failing
+    problem = frame_problem(path, session.camera) if image is None or Path(path).suffix.lower() in JPEG else None
+    if problem:
+        return FrameResult(*problem)
+    return detect_frame(image, session.detection, session.camera, session.plate)
+
+
 def _frame(session: Session, table: pd.DataFrame, i: int, tally: PoseTally) -> dict:
     if tally.closed:
         return {"status": "not_needed"}
-    result = detect_frame(read_frame(session.frame_path(i)), session.detection, session.camera, session.plate)
+    result = examine(session.frame_path(i), session)
     tally.add(result.status)
     if result.status != "ok":
         log.debug("frame %s (%s): %s: %s", table["frame"].iloc[i], table["file"].iloc[i], result.status, result.reason)
