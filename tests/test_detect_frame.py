@@ -139,3 +139,17 @@ def test_unreadable_and_wrong_size():
     assert detect_frame(None, DETECTION, CAMERA, PLATE).status == "unreadable"
     image, _ = plate_frame()
     assert detect_frame(image[:480, :640], DETECTION, CAMERA, PLATE).status == "wrong_size"
+
+
+def test_testing_mode_shows_every_step_and_why_candidates_failed():
+    from spotcal.detect.testing import explain_frame
+
+    truth = project(FACING, (0.0, 0.05, 1.0))
+    image = np.maximum(draw(truth), draw([(150.0, 400.0)], colours=(RED,)))
+    explanation = explain_frame(image, DETECTION, CAMERA, PLATE)
+    assert list(explanation.images) == ["frame", "threshold: green box", "threshold: red box",
+                                        "regions (grey: outside the size range)", "candidates tried", "numbered dots"]
+    assert explanation.images["threshold: red box"].shape == image.shape[:2]
+    assert any("accepted" in note for note in explanation.notes)
+    assert explanation.result.status == "ok" and explanation.zoom is not None
+    assert explain_frame(None, DETECTION, CAMERA, PLATE).notes[0].startswith("unreadable")
