@@ -38,6 +38,11 @@ def png(width, height, channels=3):
     return cv2.imencode(".png", np.full((height, width, channels), 90, np.uint8))[1].tobytes()
 
 
+def jpeg(width, height):
+    noise = np.random.default_rng(0).integers(0, 255, (height, width, 3), dtype=np.uint8)
+    return cv2.imencode(".jpg", noise)[1].tobytes()
+
+
 def truncate(folder, row):
     path = folder / f"frames/{row - 1:04d}.png"
     data = path.read_bytes()
@@ -76,6 +81,7 @@ S, P, C = "session.yaml", "poses.csv", "spots.cfg"
 CASES = [
     ("corrupt-image", lambda f: image(f, 3, b"\x89PNG\r\n\x1a\n" + bytes(range(256)) * 4), (P, 3, r"frame 2 \(frames/0002.png\): unreadable: not a readable PNG or JPEG", False)),
     ("truncated-image", lambda f: truncate(f, 4), (P, 4, r"unreadable: truncated PNG file \(no end marker\)", False)),
+    ("truncated-jpeg", lambda f: image(f, 6, jpeg(64, 48)[:-300]), (P, 6, r"unreadable: truncated JPEG file \(no end marker\)", False)),
     ("missing-frame-file", lambda f: (f / "frames/0000.png").unlink(), (P, 1, r"frame 0 \(frames/0000.png\): unreadable: image file not found", False)),
     ("wrong-image-size", lambda f: image(f, 2, png(32, 24)), (P, 2, r"wrong_size: image is 32x24, session.yaml camera is 64x48", False)),
     ("grey-image", lambda f: image(f, 5, png(64, 48, 1)), (P, 5, r"unreadable: not an 8-bit colour image \(mode L\)", False)),

@@ -128,3 +128,21 @@ def test_invalid_session_names_are_refused_by_the_loader_and_skipped_by_discover
         load_session(tmp_path / name)
     assert discover_sessions(tmp_path) == ["good"]
     assert name in caplog.text
+
+
+def test_a_jpeg_frame_of_the_right_size_is_fine_and_a_wrong_size_one_is_named(tmp_path):
+    from spotcal.session import check_frames
+
+    write_small_session(tmp_path / "jp")
+    noise = np.random.default_rng(0).integers(0, 255, (48, 64, 3), dtype=np.uint8)
+    (tmp_path / "jp" / "frames" / "0001.png").write_bytes(cv2.imencode(".jpg", noise)[1].tobytes())  # named by content
+    (tmp_path / "jp" / "frames" / "0002.png").write_bytes(cv2.imencode(".jpg", noise[:40])[1].tobytes())
+    found = check_frames(load_session(tmp_path / "jp"))
+    assert found[["row", "frame", "status"]].values.tolist() == [[3, 2, "wrong_size"]]
+
+
+def test_the_workflow_copy_of_the_schema_is_the_same_file():
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    assert (root / "workflow/schemas/session.schema.yaml").read_bytes() == (root / "src/spotcal/schemas/session.schema.yaml").read_bytes()
