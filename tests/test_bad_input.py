@@ -85,6 +85,7 @@ CASES = [
     ("missing-frame-file", lambda f: (f / "frames/0000.png").unlink(), (P, 1, r"frame 0 \(frames/0000.png\): unreadable: image file not found", False)),
     ("wrong-image-size", lambda f: image(f, 2, png(32, 24)), (P, 2, r"wrong_size: image is 32x24, session.yaml camera is 64x48", False)),
     ("grey-image", lambda f: image(f, 5, png(64, 48, 1)), (P, 5, r"unreadable: not an 8-bit colour image \(mode L\)", False)),
+    ("poses-is-a-folder", lambda f: ((f / P).unlink(), (f / P).mkdir()), (P, None, r"cannot read \(Is a directory\)", True)),
     ("empty-poses", lambda f: (f / P).write_text(""), (P, None, r"empty file: expected a header 'frame,pose,file,...'", True)),
     ("header-only-poses", lambda f: (f / P).write_text("frame,pose,file,x,y,z,qx,qy,qz,qw\n"), (P, None, r"no frames listed", True)),
     ("malformed-poses", lambda f: (f / P).write_text("frame,pose,file\n0,0,a.png\n1,0,b.png,7,8\n"), (P, None, r"malformed CSV \(Error tokenizing data.*line 3", True)),

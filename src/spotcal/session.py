@@ -174,6 +174,8 @@ def read_yaml(path: Path):
         raise SessionError(path, "is a folder, expected a file") from None
     except (ValueError, OverflowError, RecursionError) as exc:  # e.g. a date like 2009-13-45
         raise SessionError(path, f"not valid YAML ({exc})") from None
+    except OSError as exc:
+        raise SessionError(path, f"cannot read ({exc.strerror})") from None
 
 
 def validate_session_yaml(doc, path: Path) -> dict:
@@ -254,6 +256,8 @@ def _read_table(path: Path) -> pd.DataFrame:
         raise SessionError(path, "empty file: expected a header 'frame,pose,file,...' and one row per frame") from None
     except (pd.errors.ParserError, UnicodeDecodeError) as exc:
         raise SessionError(path, f"malformed CSV ({str(exc).strip()})") from None
+    except OSError as exc:
+        raise SessionError(path, f"cannot read ({exc.strerror})") from None
     missing = [c for c in BASE_COLUMNS if c not in table.columns]
     if missing:
         raise SessionError(path, f"missing column(s) {', '.join(missing)}; header is {', '.join(table.columns)}")
