@@ -9,6 +9,7 @@ import pytest
 from spotcal.cli import main
 from spotcal.problems import EXIT_BAD_INPUT
 from spotcal.robot import load_robot, urdf_path
+from spotcal.sim import scene
 from spotcal.transforms import Transform
 
 
@@ -54,6 +55,14 @@ def test_plan_without_count_stops_when_the_target_is_met(small_lab, tmp_path, ca
 def test_plan_uses_the_calibration_result_and_refuses_a_broken_one(small_lab, tmp_path, capsys):
     results = tmp_path / "lab"
     results.mkdir()
+    camera_in_base = scene.LAB_CAMERA_IN_BASE.matrix
+    camera_in_base[:3, 3] += [0.01, -0.01, 0.02]
+    noise = {"pixel_px": 0.2, "floor_px": 0.05, "robot_translation_m": 1e-4, "robot_rotation_rad": 2e-4}
+    (results / "calibration.json").write_text(json.dumps({"camera_in_base": camera_in_base.tolist(),
+                                                          "uncertainty": {"noise_model": noise}}))
+    assert main(["plan", "--session", str(small_lab), "--results", str(results), "--count", "1", "--candidates", "4"]) == 0
+    said = capsys.readouterr().out
+    assert f"camera_in_base from {results / 'calibration.json'}" in said and "calibration.json noise_model" in said
     (results / "calibration.json").write_text("{not json")
     with pytest.raises(SystemExit) as stop:
         main(["plan", "--session", str(small_lab), "--results", str(results), "--count", "1", "--candidates", "4"])

@@ -35,7 +35,7 @@ def plan_stage(session_dir, results_dir, out_csv, count, target, seed: int = 0, 
     with guard("plan", results_dir / "problems.csv", Path(session_dir).name):
         session = load_session(session_dir)
         plan = plan_session(session, results_dir, count, target, seed, candidates, criterion)
-        write_csv(out_csv, plan_table(plan, session, target))
+        write_csv(out_csv, plan_table(plan, session))
         save_figure(plot_convergence(plan.curve, target, len(plan.session_effector_in_base), plan.enough_at),
                     results_dir / CONVERGENCE_PLOT)
         write_json(results_dir / "plan_figures.json", [{

@@ -16,6 +16,7 @@ from ..calibrate.refine import Model
 from ..calibrate.uncertainty import sigma_components
 from ..calibrate.weighting import NoiseModel, pose_covariances, reading_points, robot_jacobians
 from ..session import Camera
+from ..sim.options import Options
 from ..transforms import Transform
 
 # A non-informative prior (1 rad, 1 m) only keeps the matrix invertible before the 3rd pose.
@@ -43,6 +44,12 @@ def pose_information(effector_in_base, frames, camera_in_base: Transform, plate_
     robot = robot_jacobians(reading_points(data, plate_in_effector, dots_in_plate_m), camera, camera_in_base)
     cov = pose_covariances(robot, data.frames, noise)
     return np.einsum("nji,njk->nik", jac, np.linalg.solve(cov, jac))
+
+
+def simulator_noise(pixel_px: float, floor_px: float, options: Options | None = None) -> NoiseModel:
+    """Detection levels as given, the robot's reading error as the simulator's repeatability."""
+    options = options or Options()
+    return NoiseModel(pixel_px, floor_px, options.repeatability_m, float(np.radians(options.repeatability_deg)))
 
 
 def prior_information(size: int) -> np.ndarray:

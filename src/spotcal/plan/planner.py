@@ -18,9 +18,11 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ..calibrate.methods import MIN_POSES
 from .information import camera_covariance, predicted_sigma
 
 CRITERIA = ("a", "d")
+MIN_CALIBRATION_POSES = MIN_POSES + 2  # the calibrate stage's minimum
 SIGMA_COLUMNS = ["rx_deg", "ry_deg", "rz_deg", "tx_mm", "ty_mm", "tz_mm"]
 
 

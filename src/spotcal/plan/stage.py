@@ -19,7 +19,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..calibrate.methods import MIN_POSES
 from ..calibrate.observations import DOT_PX, first_effector_per_pose, pooled_scatter_px, read_frames
 from ..calibrate.weighting import NoiseModel
 from ..robot import load_robot, urdf_path
@@ -28,11 +27,10 @@ from ..sim import scene
 from ..sim.options import Options
 from ..transforms import Transform
 from . import candidates as C
-from .information import pose_information, prior_information
-from .planner import Target, first_enough, greedy, sigma_curve
+from .information import pose_information, prior_information, simulator_noise
+from .planner import MIN_CALIBRATION_POSES, Target, first_enough, greedy, sigma_curve
 
 DEFAULT_PIXEL_PX = 0.5  # per frame: a real PAL camera's dot jitter; the simulator's is far smaller
-MIN_CALIBRATION_POSES = MIN_POSES + 2  # what the calibrate stage asks for
 MAX_PLANNED = 20  # poses proposed when no count is given and the target is never met
 
 
@@ -87,19 +85,22 @@ def _robot_noise(session: Session) -> Options:
         return Options()
 
 
-def _noise(session: Session, calibration: dict | None, frames_csv: Path) -> tuple[NoiseModel, str]:
+def _noise(session: Session, calibration: dict | None, results_dir: Path) -> tuple[NoiseModel, str]:
     model = ((calibration or {}).get("uncertainty") or {}).get("noise_model")
     if isinstance(model, dict) and all(k in model for k in NoiseModel.__dataclass_fields__):
-        return NoiseModel(**{k: float(model[k]) for k in NoiseModel.__dataclass_fields__}), "calibration.json noise_model"
+        try:
+            levels = {k: float(model[k]) for k in NoiseModel.__dataclass_fields__}
+        except (TypeError, ValueError):
+            raise SessionError(results_dir / "calibration.json", f"uncertainty/noise_model: {model} is not numbers") from None
+        return NoiseModel(**levels), "calibration.json noise_model"
     pixel, source = DEFAULT_PIXEL_PX, f"default {DEFAULT_PIXEL_PX} px per frame"
+    frames_csv = results_dir / "frames.csv"
     if frames_csv.is_file():
         frames = read_frames(frames_csv)
         scatter = pooled_scatter_px(frames[DOT_PX].to_numpy(float), frames["pose"].to_numpy()) if len(frames) else np.nan
         if np.isfinite(scatter):
             pixel, source = scatter, f"frame scatter in {frames_csv}"
-    options = _robot_noise(session)
-    return (NoiseModel(pixel, 0.0, options.repeatability_m, float(np.radians(options.repeatability_deg))),
-            f"detection {source}; robot: simulator repeatability")
+    return simulator_noise(pixel, 0.0, _robot_noise(session)), f"detection {source}; robot: simulator repeatability"
 
 
 def _robot(session: Session):
@@ -118,7 +119,7 @@ def plan_session(session: Session, results_dir, count: int | None, target: Targe
         raise SessionError(session.folder / "session.yaml", "planning needs a calibration session (kind: calibration, arm poses)")
     calibration = read_calibration(results_dir / "calibration.json")
     camera_in_base, plate, camera_source = _camera_and_plate(session, calibration, results_dir / "calibration.json")
-    noise, noise_source = _noise(session, calibration, results_dir / "frames.csv")
+    noise, noise_source = _noise(session, calibration, results_dir)
     cell = C.Cell(_robot(session), session.camera, plate, session.detection, camera_in_base)
     existing = np.stack(list(first_effector_per_pose(session).values()))
     frames = session.capture.pic_count
@@ -149,7 +150,7 @@ def _pose_columns(effector_in_base: Transform) -> dict:
     return {"x": x, "y": y, "z": z, "qx": qx, "qy": qy, "qz": qz, "qw": qw}
 
 
-def plan_table(plan: Plan, session: Session, target: Target) -> pd.DataFrame:
+def plan_table(plan: Plan, session: Session) -> pd.DataFrame:
     """plan.csv: one row per pose, the session's first (``source`` session), then the planned ones;
     joint angles (rad), effector_in_base (m, quaternion xyzw), the plate centre pixel predicted
     under the camera estimate, and the predicted 1σ of camera_in_base after that pose."""

@@ -5,8 +5,8 @@ It works at the level of dot pixels, not images, to stay cheap: the true dots of
 projected (`spotcal.calibrate.ideal.synthetic_pose_data`, cv2.projectPoints through the lens
 model), detection noise is added per pose (frame noise averaged over the pose's frames plus a
 per-pose floor, levels measured from the renderer and detector by benchmarks/plan.py), the robot
-reports its pose with the simulator's repeatability error (`spotcal.sim.arm.perturb`), and the
-calibration's recommended estimator (method 3 start, bad-pose test, all-dots refinement) fits.
+reports its pose with a base-frame reading error of the simulator's repeatability, and the
+calibration's recommended estimator (method 3 start, bad-pose test around the ML fit) fits.
 
 Every seed draws its own candidate pool from one sampled workspace (poses usable under the true
 camera), its own prior guess of camera_in_base (the planner's linearisation point), its own
@@ -15,7 +15,6 @@ random poses, hand-placement jitter and noise. The planner starts from no poses.
 
 from __future__ import annotations
 
-import zlib
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from itertools import repeat
@@ -29,14 +28,13 @@ from ..calibrate.observations import DOT_PX, PoseData, pooled_scatter_px
 from ..calibrate.robust import reject_bad_poses
 from ..calibrate.weighting import NoiseModel
 from ..sim import arm
-from ..sim.options import Options
+from ..sim.scenarios import stream
 from ..transforms import Transform
 from . import candidates as C
 from .information import pose_information, predicted_sigma, prior_information
-from .planner import Target, greedy
+from .planner import MIN_CALIBRATION_POSES, Target, greedy
 
 STRATEGIES = ("planner", "random", "hand")
-FIRST_POSES = 6  # the calibrate stage's minimum (MIN_POSES + 2)
 # The thesis-like spread: an operator sends the plate to the corners, the centre, the edge
 # middles and then the gaps of the image (fractions of width, height), alternating the depth
 # over the lab's 1.0-1.2 m and turning the plate a little each time.
@@ -46,12 +44,6 @@ HAND_SPOTS = ((0.2, 0.2), (0.8, 0.2), (0.8, 0.8), (0.2, 0.8), (0.5, 0.5), (0.5, 
 HAND_DEPTHS_M = (1.0, 1.15)  # the lab's 1.0-1.2 m (sim.scenarios.LAB_DISTANCE_M), clear of the table
 HAND_JITTER_PX = 15.0
 HAND_SPIN_DEG = 20.0
-
-
-def simulator_noise(pixel_px: float, floor_px: float) -> NoiseModel:
-    """Detection levels as measured, robot reading error as the simulator's defaults."""
-    opts = Options()
-    return NoiseModel(pixel_px, floor_px, opts.repeatability_m, float(np.radians(opts.repeatability_deg)))
 
 
 @dataclass(frozen=True)
@@ -65,10 +57,6 @@ class Study:
     criterion: str = "a"
     target: Target = field(default_factory=Target)
     evaluate: tuple[int, ...] = (6, 7, 8, 10, 12, 14, 17)  # numbers of poses the true error is computed at
-
-
-def stream(seed: int, name: str) -> np.random.Generator:
-    return np.random.default_rng([seed, zlib.crc32(name.encode())])
 
 
 def hand_spread(cell: C.Cell, count: int, known: list[C.Candidate], rng) -> list[C.Candidate]:
@@ -122,7 +110,7 @@ def _errors(poses: list[C.Candidate], truth: C.Cell, study: Study, rng) -> list[
     info = pose_information(effector, study.frames, truth.camera_in_base, truth.plate.in_effector, truth.camera,
                             truth.plate.dots_in_plate_m, study.noise)
     rows = []
-    for k in (k for k in study.evaluate if FIRST_POSES <= k <= len(poses)):
+    for k in (k for k in study.evaluate if MIN_CALIBRATION_POSES <= k <= len(poses)):
         estimate = recommended_estimate(data.subset(np.arange(k)), truth, study.noise.pixel_px)
         error_m, error_deg = estimate.distance_to(truth.camera_in_base)
         sigma = predicted_sigma(prior_information(6) + info[:k].sum(axis=0))

@@ -18,6 +18,7 @@ from ..session import Camera, Detection, Plate, load_session
 from ..sim import arm, scene, simulate_session
 from . import candidates as C
 from . import study as S
+from .information import simulator_noise
 
 log = logging.getLogger("spotcal.plan")
 # The lab at 1.0-1.2 m, and a still plate at 0.45 m where the planner likes to go.
@@ -44,7 +45,7 @@ def write_study(out_dir, seeds: int = 20, jobs: int = 1, criterion: str = "a") -
     out = Path(out_dir)
     with tempfile.TemporaryDirectory() as tmp:
         levels = measure_noise(Path(tmp))
-    noise = S.simulator_noise(max(m["pixel_px"] for m in levels), max(m["floor_px"] for m in levels))
+    noise = simulator_noise(max(m["pixel_px"] for m in levels), max(m["floor_px"] for m in levels))
     truth = C.Cell(arm.lab_robot(), Camera(), Plate(), Detection(), scene.LAB_CAMERA_IN_BASE)
     results = S.run_study(truth, S.Study(noise=noise, seeds=seeds, criterion=criterion), jobs=jobs)
     summary = S.summarise(results)
