@@ -9,7 +9,7 @@ import numpy as np
 from spotcal.session import Camera, Detection, Plate
 
 from .centres import region_centre_px
-from .geometry import diagonal_intersection_px, distort_px, undistort_px
+from .geometry import diagonal_intersection_px, distort_px
 from .recognise import Candidate, closest, recognise
 from .segment import Regions, find_regions
 from .threshold import box_mask, to_hsv
@@ -100,7 +100,7 @@ def _finish(result: FrameResult, steps: Steps, camera: Camera) -> FrameResult:
         return result
     dots = best.dots_px
     result.dots_px = dots
-    result.centre_px = distort_px(diagonal_intersection_px(undistort_px(dots, camera)), camera)[0]
+    result.centre_px = distort_px(diagonal_intersection_px(best.fit.dots_undistorted_px), camera)[0]
     result.centre_mean_px = dots.mean(axis=0)
     result.sizes = np.concatenate([steps.reds.sizes[[best.red]], steps.greens.sizes[list(best.greens)]])
     result.plate_in_camera = best.fit.plate_in_camera

@@ -32,10 +32,12 @@ def distort_px(points_undistorted_px: np.ndarray, camera: Camera) -> np.ndarray:
 
 @dataclass(frozen=True)
 class SquareFit:
-    """IPPE pose of the plate (``plate_in_camera``, metres) and the worst reprojection residual (px)."""
+    """IPPE pose of the plate (``plate_in_camera``, metres), the worst reprojection residual (px)
+    and the undistorted dots it was fitted to."""
 
     plate_in_camera: np.ndarray
     residual_px: float
+    dots_undistorted_px: np.ndarray
 
 
 def fit_square(dots_undistorted_px: np.ndarray, camera: Camera, plate: Plate) -> SquareFit:
@@ -44,12 +46,12 @@ def fit_square(dots_undistorted_px: np.ndarray, camera: Camera, plate: Plate) ->
     img = np.ascontiguousarray(dots_undistorted_px, dtype=np.float64).reshape(-1, 1, 2)
     ok, rvec, tvec = cv2.solvePnP(obj, img, camera.matrix, None, flags=cv2.SOLVEPNP_IPPE)
     if not ok:
-        return SquareFit(np.eye(4), float("inf"))
+        return SquareFit(np.eye(4), float("inf"), img.reshape(-1, 2))
     proj, _ = cv2.projectPoints(obj, rvec, tvec, camera.matrix, None)
     residual = float(np.linalg.norm(proj.reshape(-1, 2) - img.reshape(-1, 2), axis=1).max())
     pose = np.eye(4)
     pose[:3, :3], pose[:3, 3] = cv2.Rodrigues(rvec)[0], tvec.ravel()
-    return SquareFit(pose, residual)
+    return SquareFit(pose, residual, img.reshape(-1, 2))
 
 
 def diagonal_intersection_px(dots_px: np.ndarray) -> np.ndarray:
