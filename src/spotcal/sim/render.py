@@ -29,6 +29,7 @@ TABLE_Z_M = -0.05  # table and belt surface in the base frame (shoulder axis at 
 BELT_X_M = (0.92, 1.16)
 SLAT_PITCH_M = 0.06
 LIGHT_REFERENCE_M = 1.10
+GLARE_SIGMA_M, GLARE_PEAK = 0.006, 170.0  # a lamp's reflection on the glossy plate (thesis §5.4)
 # Arm links as tubes (from point, to point, radius m) over the points of arm.arm_points_in_base:
 # joint origins 0..5 (shoulder at 1), the effector (6) and the gripper tip (7).
 ARM_TUBES = ((1, 2, 0.06), (2, 3, 0.05), (3, 4, 0.045), (4, 6, 0.04), (6, 7, 0.022))
@@ -164,8 +165,8 @@ def draw_plate(image, camera: Camera, plate: Plate, view: PoseView, factor: int,
         colour = lit(RED_DOT if k == 0 else GREEN_DOT, distance, lighting)
         layer += cover * (colour - lit(PLATE, distance, lighting))
     if view.glare_in_plate_m is not None:
-        spot = np.exp(-np.sum((xy - view.glare_in_plate_m) ** 2, axis=-1) / (2 * 0.008**2)) * on_plate
-        layer += 190.0 * scene.block_mean(spot.astype(np.float32), factor)[..., None]
+        spot = np.exp(-np.sum((xy - view.glare_in_plate_m) ** 2, axis=-1) / (2 * GLARE_SIGMA_M**2)) * on_plate
+        layer += GLARE_PEAK * scene.block_mean(spot.astype(np.float32), factor)[..., None]
 
 
 def draw_occluder(image, camera: Camera, plate: Plate, plate_in_camera: Transform, dot: int) -> None:

@@ -58,9 +58,8 @@ def _views(sc: Scenario, seed: int, opts: Options) -> list[render.PoseView]:
     views = []
     for pose in sc.poses:
         glare = None
-        if opts.glare:
-            near = sc.plate.dots_in_plate_m[rng.integers(4), :2]
-            glare = near + rng.normal(0, 0.008, 2)
+        if opts.glare:  # anywhere on the plate, so it covers a dot at some poses only
+            glare = rng.uniform(-1, 1, 2) * 0.8 * scene.PLATE_HALF_DIAGONAL_M
         views.append(render.PoseView(pose.plate_in_camera, pose.arm_points_in_camera_m, painted, glare))
     return views
 
