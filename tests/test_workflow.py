@@ -17,7 +17,8 @@ def snakemake(*args, config=()):
     command = [SNAKEMAKE, "--cores", "2", *args]
     if config:
         command += ["--config", *config]
-    return subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=120)
+    # a safety net against a hung run, not a speed check (benchmarks/pipeline.py measures speed)
+    return subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=900)
 
 
 def elsewhere(tmp_path, *extra):
@@ -35,7 +36,7 @@ def test_lint_reports_nothing():
 
 def test_dry_run_through_the_slurm_profile_plans_every_report(tmp_path):
     run = subprocess.run([SNAKEMAKE, "--profile", "profiles/slurm", "-n", "--config", *elsewhere(tmp_path)],
-                         cwd=ROOT, capture_output=True, text=True, timeout=120)
+                         cwd=ROOT, capture_output=True, text=True, timeout=900)
     assert run.returncode == 0, run.stderr
     planned = planned_outputs(run.stdout)
     assert f"{tmp_path}/results/index.html" in planned
@@ -67,7 +68,7 @@ def test_one_small_simulated_session_end_to_end(tmp_path):
     if "rule " not in (ROOT / "workflow" / "rules" / "detect.smk").read_text():
         pytest.skip("the detect stage has no rules yet (workflow/rules/detect.smk)")
     configfile = tmp_path / "config.yaml"
-    configfile.write_text(yaml.safe_dump({"simulated_sessions": {"tiny": {"scenario": "lab", "seed": 5, "poses": 5}}}))
+    configfile.write_text(yaml.safe_dump({"simulated_sessions": {"tiny": {"scenario": "lab", "seed": 5, "poses": 6}}}))
     config = elsewhere(tmp_path, f"raw_dir={tmp_path / 'raw'}")
     target = str(tmp_path / "results" / "tiny" / "report.html")
     run = snakemake(target, "--configfile", str(configfile), "--config", *config)
@@ -81,5 +82,5 @@ def test_one_small_simulated_session_end_to_end(tmp_path):
     bundle = tmp_path / "report.zip"
     made = snakemake(target, "--report", str(bundle), "--configfile", str(configfile), "--config", *config)
     assert made.returncode == 0, made.stderr[-3000:]
-    with zipfile.ZipFile(bundle) as archive:
-        assert any(name.endswith("tiny/report.html") for name in archive.namelist())
+    with zipfile.ZipFile(bundle) as archive:  # the session's lab report is inside, unchanged
+        assert page.encode() in [archive.read(name) for name in archive.namelist() if name.endswith("report.html")]
