@@ -1,5 +1,6 @@
 # Session discovery, the per-kind output lists (docs/outputs.md) and paths shared by every stage.
 import os
+import re
 from pathlib import Path
 
 from spotcal.session import SessionError, discover_sessions, read_yaml
@@ -10,6 +11,8 @@ LOGS = Path(config.get("logs_dir", "logs"))
 SIMULATE = config.get("simulate", True) in (True, "true")
 SIMULATED = config.get("simulated_sessions", {}) if SIMULATE else {}
 SESSIONS = sorted(set(discover_sessions(RAW)) | set(SIMULATED))
+# The sessions a simulate rule may write: only the declared ones (never a captured session).
+SIMULATED_PATTERN = "|".join(re.escape(name) for name in sorted(SIMULATED)) or "(?!)"
 # Jobs, and the notebook kernels they start, in `--sdm conda` environments (envs/*.yaml) import
 # the library from this checkout; in the pinned venv it is the same (editable) install.
 SRC = Path(workflow.basedir) / "src"
