@@ -8,7 +8,7 @@ from spotcal.detect.pipeline import detect_session
 from spotcal.session import load_session
 from spotcal.truth import load_truth
 
-SMALL = {"poses": 6, "frames": 2}
+SMALL = {"poses": 8, "frames": 2}  # test_bad_input renders the same upside-down session (cached)
 REASONS = {"unreadable", "wrong_size", "too_many_regions", "missing_green", "missing_red", "not_a_square", "glare",
            "upside_down", "not_needed", "pose_given_up"}
 
