@@ -133,3 +133,13 @@ def test_steps_recording_at_once_lose_nothing(tmp_path):
     with ThreadPoolExecutor(8) as pool:
         list(pool.map(lambda i: record_problems(csv, "detect", [Problem("f", i, "detect", "m")], step=f"s{i}"), range(16)))
     assert sorted(p.row for p in read_problems(csv)) == list(range(16))
+
+
+def test_the_default_lab_session_passes_every_check_with_room_to_spare(lab_session, tmp_path):
+    from spotcal.problems import plate_centres_in_base_m, validate_session
+
+    with guard("detect", tmp_path / "problems.csv") as found:
+        session = validate_session(lab_session, found)
+    assert found.problems == [] and len(session.poses) == 17
+    centres = plate_centres_in_base_m(session)
+    assert geometry_conditioning(centres)[0] < 3  # warn at 10
