@@ -254,8 +254,9 @@ def show_missing(what: str) -> None:
     _display_html(f"<p><em>{escape(what)}: {NOT_AVAILABLE}.</em></p>")
 
 
-def show_table(table: pd.DataFrame | None, what: str, max_rows: int = 60) -> None:
-    """A table (text escaped), or "not available"; long tables are cut with a note."""
+def show_table(table: pd.DataFrame | None, what: str, max_rows: int = 60, folded: bool = False) -> None:
+    """A table (text escaped), or "not available"; long tables are cut with a note, ``folded`` ones
+    open on a click."""
     if table is None:
         show_missing(what)
         return
@@ -264,7 +265,11 @@ def show_table(table: pd.DataFrame | None, what: str, max_rows: int = 60) -> Non
         return
     note = f"<p><em>first {max_rows} of {len(table)} rows</em></p>" if len(table) > max_rows else ""
     body = table.head(max_rows).to_html(index=False, escape=True, float_format=lambda x: f"{x:.4g}", na_rep="")
-    _display_html(f"<p><strong>{escape(what)}</strong></p>{body}{note}")
+    title = f"<strong>{escape(what)}</strong> ({len(table)} rows)"
+    if folded:
+        _display_html(f"<details><summary>{title}</summary>{body}{note}</details>")
+    else:
+        _display_html(f"<p>{title}</p>{body}{note}")
 
 
 @_shows_problems
@@ -324,7 +329,7 @@ def show_tables(s: SessionResults) -> None:
     if not paths:
         show_missing("tables/")
     for path in paths:
-        show_table(read_csv(path), f"tables/{path.name}")
+        show_table(read_csv(path), f"tables/{path.name}", folded=True)
 
 
 @_shows_problems
