@@ -18,13 +18,14 @@ from pathlib import Path
 
 from .session import Detection, SessionError
 
-# legacy key -> (section, setting, kind); colour boxes are (section, colour, channel, end)
+# colour-box keys -> (colour, channel, end index); z = zielone (green), c = czerwona (red)
 _BOX_KEYS = {
     f"{ch}{col[0]}_{end}": (colour, ch, i)
-    for colour, col in (("green", "z"), ("red", "c"))  # FraDIA: z = zielone (green), c = czerwona (red)
+    for colour, col in (("green", "z"), ("red", "c"))
     for ch in "hsv"
     for i, end in enumerate(("min", "max"))
 }
+# other keys -> (section, setting, type)
 _SCALAR_KEYS = {
     "max_count": ("detection", "max_count", int),
     "min_size": ("detection", "min_size", int),
@@ -39,7 +40,7 @@ _SCALAR_KEYS = {
     "max_pic": ("capture", "max_pic", int),
 }
 KEYS = (*_BOX_KEYS, *_SCALAR_KEYS)
-# smallest and largest possible value of each key (None: unbounded); strict lower bound for floats
+# smallest and largest possible value; keys not listed must be positive
 _BOUNDS = {
     **{k: (0, 360 if ch == "h" else 255) for k, (_, ch, _) in _BOX_KEYS.items()},
     "max_count": (4, None),  # fewer than the plate's four dots can never pass
