@@ -1,4 +1,4 @@
-"""One frame -> the four numbered dots and the plate centre, or the first named reason why not."""
+"""One frame -> the four numbered dots and the plate centre, or a named reason why not."""
 
 from __future__ import annotations
 
@@ -56,7 +56,6 @@ class FrameResult:
     centre_mean_px: np.ndarray | None = None  # thesis: mean of the four dots
     sizes: np.ndarray | None = None  # region sizes of dots 1..4, pixels
     regions: int | None = None  # regions left after the size filter
-    plate_in_camera: np.ndarray | None = None  # 4x4, metres (IPPE on the four dots)
     steps: Steps = field(default_factory=Steps)
 
 
@@ -103,5 +102,4 @@ def _finish(result: FrameResult, steps: Steps, camera: Camera) -> FrameResult:
     result.centre_px = distort_px(diagonal_intersection_px(best.fit.dots_undistorted_px), camera)[0]
     result.centre_mean_px = dots.mean(axis=0)
     result.sizes = np.concatenate([steps.reds.sizes[[best.red]], steps.greens.sizes[list(best.greens)]])
-    result.plate_in_camera = best.fit.plate_in_camera
     return result

@@ -80,7 +80,7 @@ class PoseTally:
 
 def frame_row(result: FrameResult) -> dict:
     """The detection columns of frames.csv for one frame (NaN where the step did not get that far)."""
-    row = dict.fromkeys([*DOT_COLUMNS, "uc", "vc", "uc_mean", "vc_mean", *SIZE_COLUMNS, "regions"], np.nan)
+    row = dict.fromkeys(FRAME_COLUMNS[FRAME_COLUMNS.index("status") + 1:], np.nan)
     row["status"], row["regions"] = result.status, result.regions if result.regions is not None else np.nan
     if result.dots_px is not None:
         row.update(zip(DOT_COLUMNS, result.dots_px.ravel()))

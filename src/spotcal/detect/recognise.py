@@ -20,7 +20,7 @@ from .geometry import SquareFit, fit_square, undistort_px
 from .segment import Regions
 
 MAX_CANDIDATES = 40  # bounds the work on a cluttered frame (each costs one IPPE solve)
-PARALLELOGRAM_TOLERANCE = 0.2  # of the diagonal: perspective at 40 cm and 30° tilt moves it ~6 %
+PARALLELOGRAM_TOLERANCE = 0.2  # of the diagonal: a real plate at 40 cm is off by 8 % at 30° tilt, 12 % at 45°
 MAX_RESIDUAL_PX = 0.25  # worst reprojection residual; a true plate in the simulator stays below 0.02 px
 MAX_TILT_DEG = 70.0  # beyond this a parallelogram fits a square too easily to mean anything
 SIZE_TOLERANCE = 1.25  # each dot's depth-corrected size within x/÷ this of the four's median
