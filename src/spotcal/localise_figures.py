@@ -49,7 +49,7 @@ def height_figures(session: Session, pose_positions: pd.DataFrame, out: Path) ->
     plots.height_plot(table, out / "plots/localise_height.png", f"Fig. 17 analogue: {session.name}")
     return [_entry("plots/localise_height.png", "Measured against true height change (thesis Fig. 17)",
                    "Decrease of each dot's z (eq. 34 pose means) against the plate's rise from its first "
-                   "position (poses.csv column height); the line is perfect agreement.")]
+                   "position (poses.csv column height); the line is perfect agreement. Right: measured minus true.")]
 
 
 def tilt_figures(session: Session, pose_positions: pd.DataFrame, out: Path) -> list[dict]:

@@ -51,14 +51,21 @@ def running_mean_plot(table: pd.DataFrame, path, title: str) -> None:
 
 
 def height_plot(table: pd.DataFrame, path, title: str) -> None:
-    """Fig. 17: measured decrease of z against the true rise of the plate."""
-    fig, ax = plt.subplots(figsize=(6, 5))
+    """Fig. 17: measured decrease of z against the true rise of the plate, and their difference."""
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4.5))
     h = table["height_m"] * MM
-    ax.plot(h, h, "k-", label="true change")
+    left.plot(h, h, "k-", label="true change")
+    right.axhline(0, color="k", lw=0.5)
     for dot in DOTS:
-        ax.plot(h, table[f"dz{dot}_m"] * MM, MARKERS[dot], ls="none", label=f"dot {dot}")
-    ax.set(xlabel="plate raised by [mm]", ylabel="measured decrease of z [mm]", title=title)
-    ax.legend()
+        dz = table[f"dz{dot}_m"] * MM
+        left.plot(h, dz, MARKERS[dot], ls="none", label=f"dot {dot}")
+        right.plot(h, dz - h, MARKERS[dot], ls="none", label=f"dot {dot}")
+    right.plot(h, table["dZ_m"] * MM - h, "k-", label="centre")
+    left.set(xlabel="plate raised by [mm]", ylabel="measured decrease of z [mm]")
+    right.set(xlabel="plate raised by [mm]", ylabel="measured − true [mm]")
+    left.legend()
+    right.legend(ncol=2)
+    fig.suptitle(title)
     _save(fig, path)
 
 
