@@ -118,12 +118,17 @@ def guard(stage: str, problems_csv, session: str = "", step: str | None = None):
     Problems added to the yielded `Recorder` are written either way, replacing what the same
     step recorded last time, so problems.csv always describes the latest run of every step.
     ``step`` tells apart several guarded steps of one stage; by default it is the name of the
-    calling function (a script's top level counts as the stage itself).
+    calling function, or at a script's top level the script's name.
     """
-    if step is None:
-        caller = sys._getframe(1).f_code.co_name
-        step = stage if caller.startswith("<") else caller
-    return _guarded(stage, problems_csv, session, step)
+    return _guarded(stage, problems_csv, session, step or _calling_step(sys._getframe(1).f_code, stage))
+
+
+def _calling_step(code, stage: str) -> str:
+    if not code.co_name.startswith("<"):
+        return code.co_name
+    # Snakemake runs a `script:` as .snakemake/scripts/tmpXXXX.<name>.py
+    parts = Path(code.co_filename).name.split(".")
+    return parts[-2] if len(parts) >= 2 and re.fullmatch(r"[A-Za-z0-9_-]+", parts[-2]) else stage
 
 
 @contextlib.contextmanager
