@@ -33,7 +33,7 @@ def write_session(folder, poses, pose_ids, extra=None, noise_px=0.5, seed=0):
 
 
 def run(raw, out, *extra):
-    return main(["localise", str(raw), "--out", str(out), "--figures", *extra])
+    return main(["localise", str(raw), "--results", str(out), "--figures", *extra])
 
 
 @pytest.fixture

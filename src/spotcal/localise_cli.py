@@ -13,8 +13,8 @@ from .session import load_session
 
 def add_arguments(parser) -> None:
     parser.add_argument("session", type=Path, help="the session folder (data/raw/<name>)")
-    parser.add_argument("--frames", type=Path, help="frames.csv of the detect stage (default: <out>/frames.csv)")
-    parser.add_argument("--out", type=Path, help="results folder of the session (default: results/<name>)")
+    parser.add_argument("--frames", type=Path, help="frames.csv of the detect stage (default: <results>/frames.csv)")
+    parser.add_argument("--results", type=Path, help="output folder (default: results/<session name>)")
     parser.add_argument("--no-undistort", action="store_true",
                         help="ignore lens distortion as the thesis did (costs millimetres; docs/localisation.md)")
     parser.add_argument("--starts", choices=START_POINTS, default="thesis",
@@ -51,7 +51,7 @@ def figure_outputs(session, frames, positions, poses, out) -> Path:
 
 
 def run(args) -> int:
-    out = args.out or Path("results") / args.session.name
+    out = args.results or Path("results") / args.session.name
     frames_csv = args.frames or out / "frames.csv"
     with guard("localise", out / "problems.csv", args.session.name):
         result = localise_outputs(args.session, frames_csv, out, not args.no_undistort, args.starts)
