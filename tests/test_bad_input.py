@@ -13,6 +13,7 @@ import pandas as pd
 import pytest
 
 from spotcal.problems import EXIT_BAD_INPUT, guard, read_problems, validate_session
+from test_reproducible import snapshot
 from test_session import write_small_session
 
 
@@ -195,6 +196,7 @@ def test_a_broken_session_fails_alone_and_the_run_says_which(make_session, tmp_p
     for name in ("good", "broken"):
         shutil.copytree(make_session("lab", 3, poses=6, frames=2), raw / name)
     edit_csv(raw / "broken", 4, "q3", "twelve")
+    before = snapshot(raw)
     targets = [str(tmp_path / "results" / name / "frames.csv") for name in ("good", "broken")]
     config = [f"raw_dir={raw}", f"results_dir={tmp_path / 'results'}", f"logs_dir={tmp_path / 'logs'}", "simulate=false"]
     run = subprocess.run([str(Path(sys.executable).with_name("snakemake")), "--cores", "2", "--keep-going", *targets,
@@ -208,3 +210,4 @@ def test_a_broken_session_fails_alone_and_the_run_says_which(make_session, tmp_p
     assert problem.message == "column 'q3' is 'twelve', not a finite number"
     assert "Error in rule detect_dots" in run.stderr and "session=broken" in run.stderr
     assert "Traceback" not in run.stderr
+    assert snapshot(raw) == before  # the workflow wrote nothing into the raw folder
