@@ -8,6 +8,7 @@ import cv2
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
 from spotcal.session import Camera, Detection, load_session
 from spotcal.sim import simulate_session
@@ -127,3 +128,45 @@ def test_static_dots_stay_within_the_size_filter_from_40_to_120_cm(make_session)
         sizes = colour_regions(cv2.imread(str(folder / "frames/0000.png")), detection.green)
         sizes = sizes[sizes >= 10]
         assert len(sizes) == 3 and sizes.min() >= detection.min_size and sizes.max() <= detection.max_size
+
+
+def _known_and_truth(folder):
+    session, truth = load_session(folder), load_truth(folder)
+    first = session.frames.groupby("pose").first()
+    return session, first, truth
+
+
+def test_height_column_is_the_true_rise_of_the_plate(make_session):
+    session, first, truth = _known_and_truth(make_session("height", 17, frames=1))
+    assert session.kind == "static" and list(first.index) == list(range(8))
+    z = np.array([truth.poses[p].plate_in_base.translation_m[2] for p in first.index])
+    np.testing.assert_allclose(z - z[0], first["height"], atol=1e-9)
+    np.testing.assert_allclose(np.diff(first["height"]), 0.02, atol=1e-9)
+
+
+def test_tilt_column_is_the_nominal_tilt_within_the_brick_studs(make_session):
+    _, first, truth = _known_and_truth(make_session("tilt", 18, frames=1))
+    normal_z = np.array([truth.poses[p].plate_in_base.rotation[2, 2] for p in first.index])
+    true_tilt = np.arccos(np.clip(normal_z, -1, 1))
+    assert first["tilt"].iloc[0] == 0 and np.all(np.diff(first["tilt"]) > 0)
+    np.testing.assert_allclose(true_tilt, first["tilt"], atol=np.arcsin(0.002 / 0.30) + 1e-9)
+    distance = np.linalg.norm(truth.poses[0].plate_in_camera.translation_m)
+    assert 0.75 < distance < 0.85
+
+
+def test_dot_search_points_are_measured_to_half_a_centimetre(make_session):
+    folder = make_session("dot_search", 22, frames=1)
+    _, first, truth = _known_and_truth(folder)
+    true = np.array([truth.poses[p].plate_in_base.translation_m for p in first.index])
+    error = first[["gx", "gy", "gz"]].to_numpy() - true
+    assert np.all(np.abs(error) <= 0.005) and np.any(np.abs(error) > 0)
+    np.testing.assert_allclose(true[:2], [[0.999, 0.243, 0.020], [0.976, -0.259, 0.092]])  # thesis Table 2
+    doc = yaml.safe_load((folder / "session.yaml").read_text())
+    assert doc["calibration"] == "lab"
+    np.testing.assert_allclose(truth.camera_in_base.matrix, load_truth(make_session("still", 5, frames=2)).camera_in_base.matrix)
+
+
+@pytest.mark.parametrize("distance_m", [0.4, 0.8, 1.1])
+def test_still_plate_sits_at_the_asked_distance(make_session, distance_m):
+    _, first, truth = _known_and_truth(make_session("still", 1, distance_m=distance_m, frames=1))
+    assert truth.poses[0].plate_in_camera.translation_m[2] == pytest.approx(distance_m, abs=1e-9)

@@ -15,7 +15,7 @@ class Options:
     # scenario shape (None: the scenario's own default, see docs/simulator.md)
     poses: int | None = _opt(None, "arm poses (lab: 17) or plate placements / levels of a static scenario")
     frames: int | None = _opt(None, "frames per pose (lab 10, still 30, height/tilt/dot_search 10)")
-    distance_m: float = _opt(1.10, "still: plate-camera distance, metres")
+    distance_m: float = _opt(1.10, "still: plate depth below the camera (along its optical axis), metres")
     step_m: float = _opt(0.02, "height: rise per level; tilt: rise of the raised side per step, metres")
     calibration: str = _opt("lab", "dot_search: the calibration session named in session.yaml")
     # image formation
