@@ -11,7 +11,7 @@ LOGS = Path(config.get("logs_dir", "logs"))
 SIMULATE = config.get("simulate", True) in (True, "true")
 SIMULATED = config.get("simulated_sessions", {}) if SIMULATE else {}
 SESSIONS = sorted(set(discover_sessions(RAW)) | set(SIMULATED))
-# The sessions a simulate rule may write: only the declared ones (never a captured session).
+# Only declared sessions are ever generated (never a captured one): the simulate wildcard constraint.
 SIMULATED_PATTERN = "|".join(re.escape(name) for name in sorted(SIMULATED)) or "(?!)"
 # Jobs, and the notebook kernels they start, in `--sdm conda` environments (envs/*.yaml) import
 # the library from this checkout; in the pinned venv it is the same (editable) install.
