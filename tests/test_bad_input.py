@@ -94,6 +94,7 @@ CASES = [
     ("nan-in-pose", lambda f: edit_csv(f, 3, "y", "nan"), (P, 3, r"column 'y' is empty or NaN, not a finite number", True)),
     ("inf-in-pose", lambda f: edit_csv(f, 6, "qz", "-inf"), (P, 6, r"column 'qz' is -inf, not a finite number", True)),
     ("decimal-comma-in-pose", lambda f: edit_csv(f, 2, "x", "1,5"), (P, 2, r"column 'x' is '1,5', not a finite number", True)),
+    ("text-in-static-height", lambda f: pd.read_csv(f / P).assign(height=["0.02"] * 9 + ["2 cm?"]).to_csv(f / P, index=False), (P, 10, r"column 'height' is '2 cm\?', not a finite number", True)),
     ("non-unit-quaternion", lambda f: edit_csv(f, 7, "qw", "3.5"), (P, 7, r"quaternion \(qx,qy,qz,qw\) has norm \d+\.\d+, not 1", True)),
     ("duplicate-frame-id", lambda f: edit_csv(f, 5, "frame", "1"), (P, 5, r"duplicate frame id 1", True)),
     ("fractional-frame-id", lambda f: edit_csv(f, 2, "frame", "1.5"), (P, 2, r"column 'frame' must be a whole number, got 1.5", True)),

@@ -23,6 +23,7 @@ from .transforms import Transform
 FORMAT = "spotcal-session/1"
 POSE_COLUMNS = ["x", "y", "z", "qx", "qy", "qz", "qw"]
 BASE_COLUMNS = ["frame", "pose", "file"]
+STATIC_COLUMNS = ["height", "tilt", "gx", "gy", "gz"]  # what is known of a static session's plate
 QUATERNION_TOLERANCE = 1e-3  # |q| further than this from 1 is a corrupt row, not rounding
 
 
@@ -367,8 +368,8 @@ def load_session(folder) -> Session:
     poses_path = folder / "poses.csv"
     table = _read_table(poses_path)
     kind = doc.get("kind", "calibration")
-    pose_cols = _pose_columns(table, poses_path)
-    _check_rows(table, poses_path, pose_cols)
+    known_cols = [c for c in STATIC_COLUMNS if c in table.columns]
+    _check_rows(table, poses_path, _pose_columns(table, poses_path) + known_cols)
     _check_files(table, folder, poses_path)
     effector = _effector_poses(table, poses_path, robot, folder)
     if kind == "calibration" and effector is None:
