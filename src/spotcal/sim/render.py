@@ -115,7 +115,7 @@ class PoseView:
     glare_in_plate_m: np.ndarray | None  # centre of a specular highlight
 
 
-def draw_arm(image, camera: Camera, points_in_camera_m: list[np.ndarray]) -> None:
+def draw_arm(image, camera: Camera, points_in_camera_m: np.ndarray) -> None:
     """The arm links as tubes, far ones first, clipped to the field of view (distortion diverges outside)."""
     tubes = [(points_in_camera_m[a], points_in_camera_m[b], r) for a, b, r in ARM_TUBES]
     tubes.sort(key=lambda t: -(t[0][2] + t[1][2]))

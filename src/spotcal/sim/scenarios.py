@@ -112,22 +112,21 @@ def _lab_candidate(camera: Camera, rng) -> tuple[np.ndarray, np.ndarray]:
     return centre, tilt @ nominal @ spin
 
 
-def _lab_pose(index: int, robot, mounting: Transform, camera: Camera, rng, opts: Options) -> SimPose | None:
+def _lab_pose(index: int, robot, mounting: Transform, camera: Camera, rng) -> SimPose | None:
+    """One candidate arm pose, or None when the arm cannot reach it or the plate would not show well."""
     centre, effector_rotation = _lab_candidate(camera, rng)
-    visual_in_base = Transform.from_rotation_translation(effector_rotation @ mounting.rotation, centre, "plate", "base")
-    target = visual_in_base @ mounting.inverse()
+    wanted_plate = Transform.from_rotation_translation(effector_rotation @ mounting.rotation, centre, "plate", "base")
     guess = np.array([np.arctan2(centre[1], centre[0]), -1.4, 0.3, 0.0, 0.0, 0.0])
-    q = arm.solve_ik(robot, target, [guess, *arm.random_starts(robot, rng, 3)])
+    q = arm.solve_ik(robot, wanted_plate @ mounting.inverse(), [guess, *arm.random_starts(robot, rng, 3)])
     if q is None:
         return None
     effector_in_base = robot.effector_in_base(q)
-    visual_in_camera = scene.LAB_CAMERA_IN_BASE.inverse() @ effector_in_base @ mounting
-    if scene.facing_angle_deg(visual_in_camera) > MAX_FACING_DEG or not _fits(camera, Plate(), visual_in_camera):
-        return None
     plate_in_base = effector_in_base @ mounting
+    plate_in_camera = scene.LAB_CAMERA_IN_BASE.inverse() @ plate_in_base
+    if scene.facing_angle_deg(plate_in_camera) > MAX_FACING_DEG or not _fits(camera, Plate(), plate_in_camera):
+        return None
     points = scene.LAB_CAMERA_IN_BASE.inverse().apply(arm.arm_points_in_base(robot, q))
-    return SimPose(index, scene.LAB_CAMERA_IN_BASE.inverse() @ plate_in_base, plate_in_base, effector_in_base,
-                     q_true_rad=q, arm_points_in_camera_m=points)
+    return SimPose(index, plate_in_camera, plate_in_base, effector_in_base, q_true_rad=q, arm_points_in_camera_m=points)
 
 
 def _report(robot, pose: SimPose, rng, opts: Options) -> np.ndarray:
@@ -155,7 +154,7 @@ def lab(camera: Camera, seed: int, opts: Options) -> Scenario:
     for _ in range(400 * n_poses):
         if len(poses) == n_poses:
             break
-        pose = _lab_pose(len(poses), robot, mounting, camera, rng, opts)
+        pose = _lab_pose(len(poses), robot, mounting, camera, rng)
         if pose is not None and all(
             np.linalg.norm(pose.plate_in_base.translation_m - p.plate_in_base.translation_m) > LAB_MIN_SPACING_M
             for p in poses

@@ -44,7 +44,7 @@ def simulate_session(out_dir, scenario: str = "lab", seed: int = 0, **options) -
     frames_dir.mkdir(parents=True, exist_ok=True)
     for stale in frames_dir.glob("*.png"):
         stale.unlink()
-    dots = _render_frames(sc, seed, opts, frames_dir)
+    dots = _render_frames(sc, seed, opts, out)
     _write_table(out / "truth_dots.csv", dots)
     _write_table(out / "poses.csv", _poses_table(sc))
     _write_yaml(out / "truth.yaml", _truth(sc, opts))
@@ -79,35 +79,47 @@ def _events(sc: Scenario, seed: int, opts: Options) -> list[FrameEvent]:
     return events
 
 
-def _render_frames(sc: Scenario, seed: int, opts: Options, frames_dir: Path) -> pd.DataFrame:
-    camera = sc.camera
-    base = render.background(camera, sc.camera_in_base, stream(seed, "background"))
-    render.add_stray_objects(base, camera, sc.camera_in_base, stream(seed, "stray"), opts.stray_objects)
-    falloff = render.lamp_falloff(camera) if opts.lighting else np.float32(1.0)
+def frame_file(frame: int) -> str:
+    return f"frames/{frame:04d}.png"
+
+
+def _pose_image(sc: Scenario, view: render.PoseView, base: np.ndarray, falloff, opts: Options) -> np.ndarray:
+    """The noise-free picture at one pose: background, arm, plate, lamp fall-off."""
+    image = base.copy()
+    if view.arm_points_in_camera_m is not None:
+        render.draw_arm(image, sc.camera, view.arm_points_in_camera_m)
+    render.draw_plate(image, sc.camera, sc.plate, view, opts.supersample, opts.lighting)
+    return image * falloff
+
+
+def _frame_image(sc: Scenario, still: np.ndarray, view: render.PoseView, event: FrameEvent, opts: Options):
+    image = still
+    if event.occluded is not None:
+        image = still.copy()
+        render.draw_occluder(image, sc.camera, sc.plate, view.plate_in_camera, event.occluded)
+    if event.blur_angle_rad is not None:
+        image = render.motion_blur(image, opts.motion_blur_px, event.blur_angle_rad)
+    return image
+
+
+def _render_frames(sc: Scenario, seed: int, opts: Options, folder: Path) -> pd.DataFrame:
+    """Write every frame; return truth_dots (one row per frame)."""
+    base = render.background(sc.camera, sc.camera_in_base, stream(seed, "background"))
+    render.add_stray_objects(base, sc.camera, sc.camera_in_base, stream(seed, "stray"), opts.stray_objects)
+    falloff = render.lamp_falloff(sc.camera) if opts.lighting else np.float32(1.0)
     noise_rng = stream(seed, "sensor")
     events = iter(_events(sc, seed, opts))
-    rows, frame = [], 0
-    for pose, view in zip(sc.poses, _views(sc, seed, opts)):
-        still = base.copy()
-        if view.arm_points_in_camera_m is not None:
-            render.draw_arm(still, camera, view.arm_points_in_camera_m)
-        render.draw_plate(still, camera, sc.plate, view, opts.supersample, opts.lighting)
-        still *= falloff
-        truth = _dot_pixels(sc, pose.plate_in_camera)
+    rows = []
+    for view in _views(sc, seed, opts):
+        still = _pose_image(sc, view, base, falloff, opts)
+        truth = _dot_pixels(sc, view.plate_in_camera)
         for _ in range(sc.frames_per_pose):
-            event = next(events)
-            image = still
-            if event.occluded is not None:
-                image = still.copy()
-                render.draw_occluder(image, camera, sc.plate, pose.plate_in_camera, event.occluded)
-            if event.blur_angle_rad is not None:
-                image = render.motion_blur(image, opts.motion_blur_px, event.blur_angle_rad)
-            name = f"frames/{frame:04d}.png"
-            cv2.imwrite(str(frames_dir.parent / name), render.sensor(image, noise_rng, opts.noise_sigma, opts.chroma_noise_sigma), PNG_PARAMS)
-            visible = [int(view.painted[k] and event.occluded != k) for k in range(4)]
-            rows.append({"frame": frame, **truth,
-                         **{f"visible{k + 1}": visible[k] for k in range(4)}})
-            frame += 1
+            event, frame = next(events), len(rows)
+            image = render.sensor(_frame_image(sc, still, view, event, opts), noise_rng, opts.noise_sigma,
+                                  opts.chroma_noise_sigma)
+            cv2.imwrite(str(folder / frame_file(frame)), image, PNG_PARAMS)
+            visible = {f"visible{k + 1}": int(view.painted[k] and event.occluded != k) for k in range(4)}
+            rows.append({"frame": frame, **truth, **visible})
     return pd.DataFrame(rows)
 
 
@@ -125,7 +137,7 @@ def _poses_table(sc: Scenario) -> pd.DataFrame:
         if pose.q_reported_rad is not None:
             extra = {f"q{j + 1}": float(q) for j, q in enumerate(pose.q_reported_rad)}
         for _ in range(sc.frames_per_pose):
-            rows.append({"frame": frame, "pose": pose.pose, "file": f"frames/{frame:04d}.png", **extra})
+            rows.append({"frame": frame, "pose": pose.pose, "file": frame_file(frame), **extra})
             frame += 1
     return pd.DataFrame(rows)
 
