@@ -7,6 +7,7 @@ the dot-pixel level, the calibration's recommended estimator), writes results/pl
 worse than random after 17" (medians), whatever it says.
 
 Usage: .venv/bin/python benchmarks/plan.py [--seeds 20] [--jobs 2] [--criterion a|d] [--out results/plan_study]
+       [--detection-px FRAME FLOOR]   (e.g. 0.5 0.1: a real camera's dot jitter instead of the simulator's)
 """
 
 from __future__ import annotations
@@ -27,10 +28,12 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=1)
     parser.add_argument("--criterion", default="a", choices=("a", "d"))
     parser.add_argument("--out", type=Path, default=Path("results/plan_study"))
+    parser.add_argument("--detection-px", type=float, nargs=2, metavar=("FRAME", "FLOOR"),
+                        help="use these detection levels instead of measuring them (a sensitivity run)")
     args = parser.parse_args()
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     start = time.perf_counter()
-    summary, headline = write_study(args.out, args.seeds, args.jobs, args.criterion)
+    summary, headline = write_study(args.out, args.seeds, args.jobs, args.criterion, args.detection_px)
     print(f"study noise: {headline['noise']}")
     pd.set_option("display.width", 220)
     print(summary.to_string(index=False, float_format=lambda v: f"{v:.4f}"))

@@ -67,7 +67,7 @@ def hand_spread(cell: C.Cell, count: int, known: list[C.Candidate], rng) -> list
     for k, spot in enumerate(HAND_SPOTS[:count]):
         depth = HAND_DEPTHS_M[k % len(HAND_DEPTHS_M)]
         spin = np.radians(HAND_SPIN_DEG * (-1) ** k)
-        for shrink in np.linspace(1.0, 0.3, 8):
+        for shrink in np.repeat(np.linspace(1.0, 0.3, 8), 2):  # each step twice: a fresh jitter and IK start
             centre = size / 2 + shrink * (np.array(spot) - 0.5) * size + rng.normal(0, HAND_JITTER_PX, 2)
             found = C.candidate_at(cell, centre, depth, spin, np.zeros(3), C.ik_starts(cell, known, centre, depth, rng))
             if found is not None:

@@ -40,12 +40,19 @@ def measure_noise(folder: Path) -> list[dict]:
     return levels
 
 
-def write_study(out_dir, seeds: int = 20, jobs: int = 1, criterion: str = "a") -> tuple[pd.DataFrame, dict]:
-    """Measure the noise, run the study with the larger level of each kind, write the files."""
+def write_study(out_dir, seeds: int = 20, jobs: int = 1, criterion: str = "a",
+                detection_px: tuple[float, float] | None = None) -> tuple[pd.DataFrame, dict]:
+    """Run the study and write its files. Detection noise: ``detection_px`` (per frame, floor) if
+    given (a sensitivity run), else measured, the larger level of each kind."""
     out = Path(out_dir)
-    with tempfile.TemporaryDirectory() as tmp:
-        levels = measure_noise(Path(tmp))
-    noise = simulator_noise(max(m["pixel_px"] for m in levels), max(m["floor_px"] for m in levels))
+    origin = "given"
+    levels = []
+    if detection_px is None:
+        with tempfile.TemporaryDirectory() as tmp:
+            levels = measure_noise(Path(tmp))
+        detection_px = (max(m["pixel_px"] for m in levels), max(m["floor_px"] for m in levels))
+        origin = "measured from rendered and detected frames"
+    noise = simulator_noise(*detection_px)
     truth = C.Cell(arm.lab_robot(), Camera(), Plate(), Detection(), scene.LAB_CAMERA_IN_BASE)
     results = S.run_study(truth, S.Study(noise=noise, seeds=seeds, criterion=criterion), jobs=jobs)
     summary = S.summarise(results)
@@ -60,7 +67,8 @@ def write_study(out_dir, seeds: int = 20, jobs: int = 1, criterion: str = "a") -
     write_json(out / "plan_study_figures.json", [{
         "file": STUDY_PLOT, "title": "Planned poses against random and hand-chosen ones (simulated study)",
         "caption": f"True error of camera_in_base against the number of poses: median and quartiles over {seeds} "
-                   "seeds; dot-pixel simulation with the detection noise measured from rendered and detected "
-                   "frames and the simulator's robot repeatability, fitted by the recommended estimator "
+                   f"seeds; dot-pixel simulation, detection noise {noise.pixel_px:.3g} px per frame and "
+                   f"{noise.floor_px:.3g} px per pose ({origin}), "
+                   "the simulator's robot repeatability, fitted by the recommended estimator "
                    "(docs/planning.md). Dotted: random poses after 17."}])
     return summary, headline

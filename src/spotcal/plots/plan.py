@@ -55,7 +55,7 @@ def plot_study(summary, planner_poses: int = 8, random_poses: int = 17) -> plt.F
         ax.set_ylabel(f"true error of camera_in_base, {unit}")
         ax.set_ylim(bottom=0)
         ax.legend(fontsize=7)
-    seeds = int(summary["seeds"].min()) if len(summary) else 0
+    seeds = int(summary["seeds"].max()) if len(summary) else 0
     axes[0].set_title(f"position error (median, quartiles; {seeds} seeds)", fontsize=9)
     axes[1].set_title("rotation error angle", fontsize=9)
     fig.tight_layout()
