@@ -2,11 +2,6 @@
 import re
 
 
-def simulated_pattern():
-    """Only sessions declared in config simulated_sessions are ever written by this rule."""
-    return "|".join(re.escape(name) for name in sorted(SIMULATED)) or "(?!)"
-
-
 rule simulate_session:
     output:
         session_yaml=raw("{session}", "session.yaml"),
@@ -16,8 +11,9 @@ rule simulate_session:
         frames=directory(raw("{session}", "frames")),
     params:
         spec=lambda wildcards: SIMULATED[wildcards.session],
+    # only sessions declared under simulated_sessions are ever written; "(?!)" matches nothing
     wildcard_constraints:
-        session=simulated_pattern(),
+        session="|".join(re.escape(name) for name in sorted(SIMULATED)) or "(?!)",
     log:
         log_file("simulate"),
     benchmark:
