@@ -145,11 +145,19 @@ def test_the_default_lab_session_passes_every_check_with_room_to_spare(lab_sessi
     assert geometry_conditioning(centres)[0] < 3  # warn at 10
 
 
-@pytest.mark.parametrize("script", ["localise_dots.py", "tmpab12_x.localise_figures.py"])  # as run by hand, by Snakemake
-def test_two_scripts_of_one_stage_keep_each_others_rows(tmp_path, script):
+def test_two_scripts_of_one_stage_keep_each_others_rows(tmp_path):
+    script = "tmpab12_x.localise_figures.py"  # as Snakemake names the copy it runs
     csv = tmp_path / "problems.csv"
     record_problems(csv, "localise", [Problem("f", 1, "localise", "from the other script")], step="other")
     (tmp_path / script).write_text(f"from spotcal.problems import guard\nwith guard('localise', {str(csv)!r}):\n    pass\n")
     subprocess.run([sys.executable, str(tmp_path / script)], check=True, timeout=60)
     assert [p.message for p in read_problems(csv)] == ["from the other script"]
     assert (tmp_path / ".problems" / f"localise.{script.split('.')[-2]}.csv").is_file()
+
+
+@pytest.mark.parametrize("filename, step", [("workflow/scripts/localise_dots.py", "localise_dots"),
+                                            (".snakemake/scripts/tmpk2_x.detect.py", "detect"), ("<string>", "localise")])
+def test_a_scripts_top_level_step_is_named_after_the_script(filename, step):
+    from spotcal.problems import _calling_step
+
+    assert _calling_step(compile("", filename, "exec"), "localise") == step
