@@ -144,12 +144,15 @@ def test_height_column_is_the_true_rise_of_the_plate(make_session):
     np.testing.assert_allclose(np.diff(first["height"]), 0.02, atol=1e-9)
 
 
-def test_tilt_column_is_the_nominal_tilt_within_the_brick_studs(make_session):
+def test_tilt_column_is_the_nominal_tilt_and_the_studs_add_half_a_centimetre(make_session):
+    """Thesis §3.3 (Fig. 18): the studs (~0.5 cm) make the true tilt larger than the brick count says."""
     _, first, truth = _known_and_truth(make_session("tilt", 18, frames=1))
     normal_z = np.array([truth.poses[p].plate_in_base.rotation[2, 2] for p in first.index])
-    true_tilt = np.arccos(np.clip(normal_z, -1, 1))
-    assert first["tilt"].iloc[0] == 0 and np.all(np.diff(first["tilt"]) > 0)
-    np.testing.assert_allclose(true_tilt, first["tilt"], atol=np.arcsin(0.002 / 0.30) + 1e-9)
+    true_rise = 0.30 * np.sin(np.arccos(np.clip(normal_z, -1, 1)))
+    nominal_rise = 0.30 * np.sin(first["tilt"].to_numpy())
+    np.testing.assert_allclose(nominal_rise, 0.02 * np.arange(len(first)), atol=1e-9)
+    assert true_rise[0] == pytest.approx(0, abs=1e-9)
+    np.testing.assert_allclose(true_rise[1:] - nominal_rise[1:], 0.0045, atol=0.0011)
     distance = np.linalg.norm(truth.poses[0].plate_in_camera.translation_m)
     assert 0.75 < distance < 0.85
 

@@ -22,6 +22,7 @@ MAX_FACING_DEG = 25.0
 LAB_DISTANCE_M = (1.0, 1.2)
 LAB_MIN_SPACING_M = 0.06  # between plate centres, so the poses spread over the workspace
 TILT_BOARD_M = 0.30
+STUD_M = 0.0045  # DUPLO stud height: the part of a stack the nominal 2 cm per brick leaves out
 # Table 2: the two points the robot was sent to, measured with a ruler (base frame, metres).
 TABLE2_POINTS_M = ((0.999, 0.243, 0.020), (0.976, -0.259, 0.092))
 RULER_M = 0.005
@@ -228,7 +229,8 @@ def height(camera: Camera, seed: int, opts: Options) -> Scenario:
 def tilt(camera: Camera, seed: int, opts: Options) -> Scenario:
     """Fig. 18: the plate on a 30 cm board at ~0.8 m, one end raised by ``step_m`` per step.
 
-    The ``tilt`` column is the nominal angle; the true one differs by the brick studs (~2 mm).
+    The ``tilt`` column is the nominal angle from the brick heights; the board end really rests on
+    the top brick's studs, STUD_M higher (thesis §3.3: ~0.5 cm, worst at small angles), ±1 mm.
     """
     rng = stream(seed, "tilt")
     n_steps, _ = _shape("tilt", opts)
@@ -237,7 +239,7 @@ def tilt(camera: Camera, seed: int, opts: Options) -> Scenario:
     placements = []
     for k in range(n_steps):
         nominal = np.arcsin(min(1.0, k * opts.step_m / TILT_BOARD_M))
-        rise = k * opts.step_m + (rng.uniform(-0.002, 0.002) if k else 0.0)
+        rise = k * opts.step_m + (STUD_M + rng.uniform(-0.001, 0.001) if k else 0.0)
         true_tilt = np.arcsin(np.clip(rise / TILT_BOARD_M, -1, 1))
         # the board runs from the hinge along +x; turning about +y by -tilt lifts its far end
         half = TILT_BOARD_M / 2
