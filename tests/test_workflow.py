@@ -57,7 +57,7 @@ def test_dag_has_the_sessions_under_raw_dir_and_simulation_can_be_off(tmp_path):
     (raw / "notes").mkdir()  # no session.yaml: not a session
     run = snakemake("--dag", config=elsewhere(tmp_path, f"raw_dir={raw}", "simulate=false"))
     assert run.returncode == 0 and run.stdout.lstrip().startswith("digraph"), run.stderr
-    assert set(re.findall(r"report_notebook\\nsession: ([\w-]+)", run.stdout)) == {"bench_a", "bench-b"}
+    assert set(re.findall(r"\\nsession: ([\w-]+)", run.stdout)) == {"bench_a", "bench-b"}
 
 
 CALIBRATION_OUTPUTS = ["frames.csv", "detection_poses.csv", "positions.csv", "pose_positions.csv",

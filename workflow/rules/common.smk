@@ -56,11 +56,10 @@ def bench_file(rule):
 
 
 def session_inputs(wildcards):
-    """The files of a raw session that every stage reads."""
-    return {
-        "session_yaml": raw(wildcards.session, "session.yaml"),
-        "poses": raw(wildcards.session, "poses.csv"),
-    }
+    """The files of a raw session that every stage reads. A captured session's missing poses.csv
+    is left to the stage to report (problems.csv), so that it does not stop the other sessions."""
+    files = {"session_yaml": raw(wildcards.session, "session.yaml"), "poses": raw(wildcards.session, "poses.csv")}
+    return {key: path for key, path in files.items() if on_disk_or_simulated(wildcards.session, path)}
 
 
 def session_settings(session):
@@ -85,40 +84,30 @@ def session_stages(session):
     return stages
 
 
-def produced(path):
-    """Whether some rule writes ``path`` (a stage still being written must not break the DAG)."""
-    return any(rule.is_producer(path) for rule in workflow.rules)
-
-
-def available(path):
-    return Path(path).is_file() or produced(path)
+def on_disk_or_simulated(session, path):
+    """A raw file that exists, or that the simulate rule writes for a declared session."""
+    return session in SIMULATED or Path(path).is_file()
 
 
 def stage_outputs(session):
-    """The outputs of the session's stages, up to the first stage that has no rules yet."""
-    paths = []
-    if not available(raw(session, "session.yaml")):
-        return paths
+    """What the session's stages write (docs/outputs.md), per its kind; accuracy where there is truth."""
     truth = has_truth(session)
-    for stage in session_stages(session):
-        names = STAGE_OUTPUTS[stage] + (TRUTH_OUTPUTS.get(stage, []) if truth else [])
-        found = [p for p in (res(session, name) for name in names) if produced(p)]
-        if not found:
-            break
-        paths += found
-    return paths
+    return [
+        res(session, name)
+        for stage in session_stages(session)
+        for name in STAGE_OUTPUTS[stage] + (TRUTH_OUTPUTS.get(stage, []) if truth else [])
+    ]
 
 
 def has_truth(session):
-    """Whether the session has (or its simulation will write) truth.yaml: accuracy pages only."""
-    truth = raw(session, "truth.yaml")
-    return Path(truth).is_file() or (session in SIMULATED and produced(truth))
+    """Whether the session has (or its simulation writes) truth.yaml: read by accuracy pages only."""
+    return on_disk_or_simulated(session, raw(session, "truth.yaml"))
 
 
 def truth_inputs(session):
     """truth.yaml / truth_dots.csv of simulated sessions (read only by the report's accuracy section)."""
     paths = [raw(session, "truth.yaml"), raw(session, "truth_dots.csv")]
-    return [p for p in paths if has_truth(session) and available(p)]
+    return [p for p in paths if on_disk_or_simulated(session, p)]
 
 
 def report_inputs(wildcards):
@@ -130,4 +119,6 @@ def report_inputs(wildcards):
 
 
 def all_targets():
-    return [res(s, "report.html") for s in SESSIONS] + [str(RESULTS / "index.html")]
+    """Every session's stage outputs (per its kind) and lab report, and the index page."""
+    per_session = [path for s in SESSIONS for path in [*stage_outputs(s), res(s, "report.html")]]
+    return per_session + [str(RESULTS / "index.html")]
