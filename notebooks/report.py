@@ -60,14 +60,14 @@ report.show_figures(s, "localise", "localisation figures")
 # ## Calibration (thesis §4.1, §5: Fig. 22–25, Table 1)
 
 # %%
-report.show_figures(s, "calibrate", "calibration figures")
+report.show_figures(s, "calibrate", "calibration figures (calibration sessions)")
 report.show_table(s.table("incremental.csv"), "Table 1: incremental calibration (incremental.csv)")
 
 # %% [markdown]
 # ## Dot search (thesis §5.2.2, Table 2)
 
 # %%
-report.show_figures(s, "dot_search", "dot-search validation")
+report.show_figures(s, "dot_search", "dot-search validation (static sessions naming a calibration)")
 
 # %% [markdown]
 # ## Tables

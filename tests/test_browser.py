@@ -41,7 +41,7 @@ def probe(page, tmp_path):
 
 def test_session_report_loads_with_every_figure(rendered, tmp_path):  # noqa: F811
     seen = probe(rendered / "mini" / "report.html", tmp_path)
-    assert seen["images"] == 2 and seen["broken"] == [], seen
+    assert seen["title"] == "spotcal lab report mini" and seen["images"] == 2 and seen["broken"] == [], seen
     assert not seen["hostile"], "text from the inputs ran as a script"
 
 

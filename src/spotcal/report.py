@@ -368,6 +368,15 @@ _STYLE = ("body{font-family:sans-serif;margin:2em}table{border-collapse:collapse
           "td,th{border:1px solid #bbb;padding:4px 8px;vertical-align:top}img{max-width:220px}")
 
 
+_CALIBRATION_ONLY = {"camera_in_base_m", "rotation_deg", "sigma_translation_mm", "sigma_rotation_deg", "err_tot_mm",
+                     "poses_rejected"}
+
+
+def _cell(h: dict, key: str) -> str:
+    """A static session has no calibration of its own: its calibration columns read "—"."""
+    return "—" if h[key] is None and key in _CALIBRATION_ONLY and h["kind"] == "static" else _fmt(h[key])
+
+
 def headline_figure(s: SessionResults) -> str | None:
     """The first figure of the latest stage that has one (path relative to the session folder)."""
     for _, entries in reversed(manifests(s.results_dir)):
@@ -390,7 +399,7 @@ def index_html(sessions: list[SessionResults]) -> str:
         except SessionError as exc:
             rows.append(f'<tr>{link}<td colspan="{len(_INDEX_COLUMNS) + 1}">problem: {escape(exc)}</td></tr>')
             continue
-        cells = "".join(f"<td>{escape(_fmt(h[key]))}</td>" for key, _ in _INDEX_COLUMNS)
+        cells = "".join(f"<td>{escape(_cell(h, key))}</td>" for key, _ in _INDEX_COLUMNS)
         img = f'<img src="{escape(quote(f"{s.name}/{figure}"))}" alt="headline figure">' if figure else NOT_AVAILABLE
         rows.append(f"<tr>{link}{cells}<td>{img}</td></tr>")
     return ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>spotcal results</title>"
@@ -439,7 +448,9 @@ def render_html(executed, html_path) -> None:
     from nbconvert import HTMLExporter
 
     exporter = HTMLExporter(exclude_input=True, exclude_input_prompt=True, exclude_output_prompt=True)
-    body, _ = exporter.from_notebook_node(nbformat.read(str(executed), as_version=4))
+    notebook = nbformat.read(str(executed), as_version=4)
+    session = notebook.metadata.get("papermill", {}).get("parameters", {}).get("session", "")
+    body, _ = exporter.from_notebook_node(notebook, resources={"metadata": {"name": f"spotcal lab report {session}"}})
     Path(html_path).write_text(body, encoding="utf-8")
 
 
