@@ -109,24 +109,30 @@ def test_joint_estimation_of_plate_in_effector_removes_its_bias():
     assert within(joint.plate_in_effector, true_plate, 1.0, 0.3)
 
 
-def test_one_wrong_robot_reading_is_rejected_by_pose_and_reason():
-    truth, _, data = session_data(12)
+ROBOT_NOISE = NoiseModel(0.05, 0.0, 2e-4, np.radians(0.02))  # the simulator's lab regime: the robot dominates
+
+
+@pytest.mark.parametrize("noise", [LAB_NOISE, ROBOT_NOISE], ids=["pixel-dominated", "robot-dominated"])
+def test_one_wrong_robot_reading_is_rejected_by_pose_and_reason(noise):
+    truth, _, data = session_data(12, noise)
     readings = data.effector_in_base.copy()
     readings[6] = refine.perturbed(readings[6], np.r_[0, 0, 0.05, 0.03, 0, 0])  # 3 cm and 3° off
     corrupted = replace(data, effector_in_base=readings)
     start = methods.method3_centres_pnp(corrupted, CAMERA, PLATE.in_effector).camera_in_base
     assert not within(start, truth, 2.0, 0.2)
-    kept, rejected, fit = robust.reject_bad_poses(corrupted, CAMERA, DOTS, start, PLATE.in_effector, False)
+    kept, rejected, fit, _ = robust.reject_bad_poses(corrupted, CAMERA, DOTS, start, PLATE.in_effector, False,
+                                                     noise.pixel_px)
     assert [r["pose"] for r in rejected] == [6]
     assert "reprojection" in rejected[0]["reason"]
     assert 6 not in kept and len(kept) == 16
     assert within(fit.camera_in_base, truth, 1.0, 0.1)
 
 
-def test_a_clean_session_loses_no_pose():
-    _, _, data = session_data(13)
+@pytest.mark.parametrize("noise", [LAB_NOISE, ROBOT_NOISE], ids=["pixel-dominated", "robot-dominated"])
+def test_a_clean_session_loses_no_pose(noise):
+    _, _, data = session_data(13, noise)
     start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).camera_in_base
-    kept, rejected, _ = robust.reject_bad_poses(data, CAMERA, DOTS, start, PLATE.in_effector, False)
+    kept, rejected, _, _ = robust.reject_bad_poses(data, CAMERA, DOTS, start, PLATE.in_effector, False, noise.pixel_px)
     assert rejected == [] and len(kept) == len(data)
 
 
@@ -164,7 +170,7 @@ def test_bootstrap_agrees_with_the_jacobian_sigma_in_scale():
 
 def test_predicted_covariance_with_robot_noise_matches_the_ml_spread():
     """What the pose planner relies on: the predicted σ of the ML fit when robot noise dominates."""
-    robot = NoiseModel(0.05, 0.0, 2e-4, np.radians(0.02))
+    robot = ROBOT_NOISE
     truth, effectors, _ = session_data(17, NO_NOISE)
     points = refine.dots_in_base(effectors, PLATE.in_effector.matrix, DOTS)
     predicted = uncertainty.sigma_components(uncertainty.predicted_covariance(
@@ -190,7 +196,7 @@ def test_measured_noise_recovers_the_simulated_levels():
 
 def test_ml_weighting_wins_when_robot_noise_dominates_and_finds_its_level():
     """The sim-like regime: sharp dots (0.05 px), robot readings off by 0.2 mm and 0.02° about the base."""
-    robot = NoiseModel(0.05, 0.0, 2e-4, np.radians(0.02))
+    robot = ROBOT_NOISE
     plain_mm, ml_mm, levels = [], [], []
     for seed in range(60, 64):
         truth, _, data = session_data(seed, robot)

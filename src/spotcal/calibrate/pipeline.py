@@ -14,7 +14,7 @@ from .observations import PoseData
 from .refine import Fit, dots_in_base, project
 from .robust import reject_bad_poses
 from .uncertainty import bootstrap, covariance, sigma_components
-from .weighting import NoiseModel, estimate_noise
+from .weighting import NoiseModel
 
 RECOMMENDED = "refined_all_dots"
 
@@ -65,10 +65,9 @@ def calibrate(session: Session, data: PoseData, dropped: list[dict], pixel_px: f
     plate, camera = session.plate, session.camera
     estimate_plate = not plate.in_effector_known
     start = methods.method3_centres_pnp(data, camera, plate.in_effector)
-    kept, rejected, plain = reject_bad_poses(data, camera, plate.dots_in_plate_m, start.camera_in_base,
-                                             plate.in_effector, estimate_plate)
+    kept, rejected, fit, noise = reject_bad_poses(data, camera, plate.dots_in_plate_m, start.camera_in_base,
+                                                  plate.in_effector, estimate_plate, 0.0 if np.isnan(pixel_px) else pixel_px)
     used = data.subset(kept)
-    fit, noise = estimate_noise(used, camera, plate.dots_in_plate_m, plain, 0.0 if np.isnan(pixel_px) else pixel_px)
     refined = Estimate(RECOMMENDED, fit.camera_in_base, fit.plate_in_effector, used.poses.tolist())
     estimates = {e.name: e for e in [*_comparison_methods(used, session, estimate_plate), refined]}
     return Calibration(
