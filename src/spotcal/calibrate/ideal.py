@@ -1,9 +1,10 @@
 """The ideal-estimator bound: how well *any* fit could do on this session's geometry and noise.
 
-A Monte-Carlo of the maximum-likelihood (reprojection) fit on the true projections: every trial
-perturbs the true dot pixels with the session's detection noise (per frame, averaged over the
-pose's frames) and the true arm poses with the robot's reading noise, fits, and records the true
-error. Its RMS is what an estimator without detection bias or model error would reach.
+A Monte-Carlo of the maximum-likelihood fit (`spotcal.calibrate.weighting`, with the true noise
+levels) on the true projections: every trial perturbs the true dot pixels with the session's
+detection noise (per frame, averaged over the pose's frames) and the true arm poses with the
+robot's reading noise, fits, and records the true error. Its RMS is what an estimator without
+detection bias, model error or unknown noise levels would reach.
 """
 
 from __future__ import annotations
