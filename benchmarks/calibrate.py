@@ -25,7 +25,7 @@ from spotcal.calibrate.accuracy import session_noise
 from spotcal.calibrate.ideal import ideal_bound
 from spotcal.calibrate.methods import method3_centres_pnp
 from spotcal.calibrate.observations import pose_data, read_frames
-from spotcal.calibrate.pipeline import RECOMMENDED, calibrate
+from spotcal.calibrate.pipeline import calibrate
 from spotcal.calibrate.refine import local_error, refine
 from spotcal.calibrate.uncertainty import sigma_components
 from spotcal.calibrate.weighting import estimate_noise
