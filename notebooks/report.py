@@ -18,9 +18,10 @@
 # far the answer is from it. Anything a stage has not produced shows as *not available*.
 
 # %% tags=["parameters"]
+# the pipeline passes absolute paths; these defaults suit JupyterLab opened in notebooks/
 session = "lab"
-results_dir = "results"
-raw_dir = "data/raw"
+results_dir = "../results"
+raw_dir = "../data/raw"
 
 # %%
 from spotcal import report
