@@ -1,6 +1,5 @@
 # Session discovery, the per-kind output lists (docs/outputs.md) and paths shared by every stage.
 import os
-import re
 from pathlib import Path
 
 from spotcal.session import SessionError, discover_sessions, read_yaml
@@ -11,8 +10,6 @@ LOGS = Path(config.get("logs_dir", "logs"))
 SIMULATE = config.get("simulate", True) in (True, "true")
 SIMULATED = config.get("simulated_sessions", {}) if SIMULATE else {}
 SESSIONS = sorted(set(discover_sessions(RAW)) | set(SIMULATED))
-# Only declared sessions are ever generated (never a captured one): the simulate wildcard constraint.
-SIMULATED_PATTERN = "|".join(re.escape(name) for name in sorted(SIMULATED)) or "(?!)"
 # Jobs, and the notebook kernels they start, in `--sdm conda` environments (envs/*.yaml) import
 # the library from this checkout; in the pinned venv it is the same (editable) install.
 SRC = Path(workflow.basedir) / "src"
