@@ -89,12 +89,12 @@ def one_seed(seed: int, bootstrap: int, trials: int) -> dict:
                 "boot": np.r_[boot["rotation_deg"], boot["translation_mm"]],
                 "ratio": (dt * 1e3 / bound.translation_rms_mm, da / bound.rotation_rms_deg),
                 "by_k": by_pose_count(session, truth, result.data, 0.0 if np.isnan(pixel_px) else pixel_px),
-                "rejected": len(result.rejected)}
+                "rejected": [r["pose"] for r in result.rejected]}
 
 
 def report(rows: list[dict]) -> None:
     error = np.abs([r["error"] for r in rows])
-    print(f"\n{len(rows)} seeds; poses rejected in total: {sum(r['rejected'] for r in rows)}")
+    print(f"\n{len(rows)} seeds; poses rejected in total: {sum(len(r['rejected']) for r in rows)}")
     print("fraction of |true error| within the reported 1σ (expected 0.68):")
     print("  component      " + "  ".join(f"{c:>5}" for c in COMPONENTS) + "    all")
     for name in ("sigma", "boot"):
@@ -126,7 +126,7 @@ def main() -> None:
         rows.append(one_seed(seed, args.bootstrap, args.trials))
         e = rows[-1]["error"]
         print(f"seed {seed}: error rot {np.round(e[:3], 4)} deg, trans {np.round(e[3:], 3)} mm "
-              f"({time.perf_counter() - start:.0f} s)", flush=True)
+              f"rejected {rows[-1]['rejected']} ({time.perf_counter() - start:.0f} s)", flush=True)
     report(rows)
 
 
