@@ -70,3 +70,18 @@ def test_plan_uses_the_calibration_result_and_refuses_a_broken_one(small_lab, tm
     problems = pd.read_csv(results / "problems.csv")
     assert problems["file"].str.endswith("calibration.json").any() and problems["stage"].eq("plan").all()
     assert "calibration.json" in capsys.readouterr().err
+
+
+def test_plan_takes_the_detection_noise_from_the_frames_scatter(small_lab, tmp_path):
+    from spotcal.plan.planner import Target
+    from spotcal.plan.stage import plan_session
+    from spotcal.session import load_session
+
+    rng = np.random.default_rng(2)
+    frames = pd.DataFrame({"frame": range(6), "pose": [0, 0, 1, 1, 2, 2], "status": "ok"})
+    for name in [f"{a}{k}" for k in range(1, 5) for a in "uv"] + ["uc", "vc"]:
+        frames[name] = 300 + np.repeat(rng.uniform(-50, 50, 3), 2) + rng.normal(0, 0.3, 6)
+    frames.to_csv(tmp_path / "frames.csv", index=False)
+    plan = plan_session(load_session(small_lab), tmp_path, 1, Target(), candidates=4)
+    assert plan.sources["noise"].startswith(f"detection frame scatter in {tmp_path / 'frames.csv'}")
+    assert 0.1 < plan.noise.pixel_px < 0.6 and plan.noise.robot_translation_m == pytest.approx(2e-4)
