@@ -60,8 +60,8 @@ def calibrate(session: Session, data: PoseData, dropped: list[dict], pixel_px: f
     ``pixel_px``: the detection noise per frame (NaN when no pose has two frames: then the
     per-pose floor of the noise model carries it).
     """
-    if len(data) < MIN_POSES + 2:
-        raise SessionError(Path(frames_csv), f"{len(data)} poses with detected dots; calibration needs at least {MIN_POSES + 2}")
+    if len(data) < MIN_POSES:
+        raise SessionError(Path(frames_csv), f"{len(data)} poses with detected dots; calibration needs at least {MIN_POSES}")
     plate, camera = session.plate, session.camera
     estimate_plate = not plate.in_effector_known
     start = methods.method3_centres_pnp(data, camera, plate.in_effector)

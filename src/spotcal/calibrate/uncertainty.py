@@ -57,7 +57,7 @@ def bootstrap(data: PoseData, camera: Camera, dots_in_plate_m, fit: Fit, samples
         again = refine(data.subset(pick), camera, dots_in_plate_m, fit.camera_in_base, fit.plate_in_effector,
                        fit.estimate_plate, weights=weights, jacobian=False)
         errors.append(local_error(again.camera_in_base, fit.camera_in_base))
-    spread = np.std(np.array(errors), axis=0, ddof=1)
+    spread = np.std(np.array(errors), axis=0, ddof=1) if len(errors) > 1 else np.full(6, np.nan)
     return {"samples": len(errors), "rotation_deg": np.degrees(spread[:3]), "translation_mm": spread[3:] * 1e3}
 
 
