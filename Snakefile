@@ -18,6 +18,7 @@ include: "workflow/rules/simulate.smk"
 include: "workflow/rules/detect.smk"
 include: "workflow/rules/localise.smk"
 include: "workflow/rules/calibrate.smk"
+include: "workflow/rules/plan.smk"
 include: "workflow/rules/report.smk"
 
 

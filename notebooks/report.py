@@ -71,6 +71,13 @@ report.show_table(s.table("incremental.csv"), "Table 1: incremental calibration 
 report.show_figures(s, "dot_search", "dot-search validation (static sessions naming a calibration)")
 
 # %% [markdown]
+# ## Next poses and when to stop (beyond the thesis, §5.5)
+
+# %%
+report.show_figures(s, "plan", "pose planning (calibration sessions)")
+report.show_table(s.table("plan.csv"), "Proposed next poses and predicted 1σ (plan.csv)")
+
+# %% [markdown]
 # ## Tables
 
 # %%

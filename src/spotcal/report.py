@@ -25,7 +25,7 @@ from .session import SessionError, read_yaml
 from .transforms import Transform
 
 # The order in which stage manifests appear in the report (thesis order); others follow by name.
-STAGE_ORDER = ("detect", "localise", "calibrate", "dot_search")
+STAGE_ORDER = ("detect", "localise", "calibrate", "dot_search", "plan")
 NOT_AVAILABLE = "not available"
 
 

@@ -27,9 +27,10 @@ STAGE_OUTPUTS = {
         "calibrate_figures.json",
     ],
     "dot_search": ["dot_search_figures.json"],
+    "plan": ["plan.csv", "plan_figures.json"],
 }
 TRUTH_OUTPUTS = {"calibrate": ["accuracy.json"]}  # simulated sessions only: errors against truth
-KIND_STAGES = {"calibration": ["detect", "localise", "calibrate"], "static": ["detect", "localise"]}
+KIND_STAGES = {"calibration": ["detect", "localise", "calibrate", "plan"], "static": ["detect", "localise"]}
 
 
 wildcard_constraints:

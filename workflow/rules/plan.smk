@@ -39,6 +39,8 @@ rule plan_study:
     threads: 2
     log:
         str(LOGS / "plan_study.log"),
+    benchmark:
+        str(LOGS / "plan_study.benchmark.tsv")
     conda:
         "../../envs/calibrate.yaml"
     script:

@@ -27,3 +27,15 @@ properties:
           type: string
           pattern: "^[A-Za-z0-9_-]+$"
           description: the calibration session whose camera_in_base maps a static session into the base frame
+  plan:
+    type: object
+    additionalProperties: false
+    description: "next-best-pose planning (docs/planning.md)"
+    properties:
+      count: {type: [integer, "null"], minimum: 1, description: "poses to propose; null: until the stopping rule says enough"}
+      target_mm: {type: number, exclusiveMinimum: 0, description: "stopping rule: predicted 1 sigma of each translation component"}
+      target_deg: {type: number, exclusiveMinimum: 0, description: "stopping rule: predicted 1 sigma of each rotation component"}
+      seed: {type: integer}
+      candidates: {type: integer, minimum: 1}
+      study_seeds: {type: integer, minimum: 1}
+      criterion: {enum: [a, d]}
