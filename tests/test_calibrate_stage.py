@@ -123,3 +123,16 @@ def test_dot_search_maps_points_with_the_named_calibration(small_lab, make_sessi
     assert len(table) == 2
     assert (table["dp_m"] < 0.03).all()  # ruler ±0.5 cm, thesis Table 2: 1-2.5 cm
     assert json.loads((results / "dot_search_figures.json").read_text())[0]["file"] == "plots/table2_dot_search.png"
+
+
+def test_plate_in_effector_is_estimated_when_the_session_says_it_is_not_known(make_session, tmp_path):
+    session = make_session("lab", 8, poses=12, frames=2, plate_offset_m=0.005, plate_offset_deg=2.0)
+    doc = calibrated(session, tmp_path / "lab")
+    truth = load_truth(session)
+    assert doc["plate_in_effector_estimated"] is True
+    refined = Transform.from_matrix(doc["camera_in_base"], "camera", "base").distance_to(truth.camera_in_base)
+    thesis = Transform.from_matrix(doc["methods"]["method3_centres_pnp"]["camera_in_base"], "camera", "base")
+    plate = Transform.from_matrix(doc["plate_in_effector"], "plate", "effector").distance_to(truth.plate_in_effector)
+    assert refined[0] < 0.0015 and refined[1] < 0.1
+    assert plate[0] < 0.0015 and plate[1] < 0.2
+    assert thesis.distance_to(truth.camera_in_base)[0] > 2 * refined[0]  # the stated plate biases method 3
