@@ -8,6 +8,7 @@ import pandas as pd
 import pytest
 
 from spotcal import io
+from spotcal.session import SessionError
 
 
 def test_interrupted_write_leaves_the_old_file_and_no_debris(tmp_path):
@@ -57,3 +58,28 @@ def test_written_files_get_the_usual_permissions_not_mkstemp_private_ones(tmp_pa
     finally:
         os.umask(old)
     assert mode & 0o777 == 0o644
+
+
+def test_checked_csv_names_the_file_and_what_is_wrong(tmp_path):
+    path = tmp_path / "frames.csv"
+    with pytest.raises(SessionError, match=r"frames\.csv: file not found \(run detect\)$"):
+        io.read_csv_checked(path, ["frame"], "run detect")
+    path.write_text("frame,u1\n0,1\n")
+    with pytest.raises(SessionError, match=r"frames\.csv: missing column\(s\) v1, pose$"):
+        io.read_csv_checked(path, ["frame", "v1", "pose"])
+    path.write_bytes(b"frame\n\xff\xfe\n")
+    with pytest.raises(SessionError, match="malformed CSV"):
+        io.read_csv_checked(path, ["frame"])
+    path.write_text("frame, u1\n0, 1\n")
+    assert list(io.read_csv_checked(path, ["u1"], skipinitialspace=True)["u1"]) == [1]
+
+
+def test_bad_json_is_reported_with_its_line(tmp_path):
+    path = tmp_path / "calibration.json"
+    with pytest.raises(SessionError, match=r"calibration\.json: file not found$"):
+        io.read_json(path)
+    path.write_text('{\n  "a": 1,\n}\n')
+    with pytest.raises(SessionError, match=r"calibration\.json, row 3: not valid JSON"):
+        io.read_json(path)
+    io.write_json(path, {"a": [1.5, None]})
+    assert io.read_json(path) == {"a": [1.5, None]}

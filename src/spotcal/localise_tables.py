@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .io import read_csv_checked
 from .localise import Localised, localise, weighted_mean
 from .session import Session, SessionError
 
@@ -19,15 +20,7 @@ MIN_DOT_GAP_PX = 1.0
 def read_ok_frames(path) -> pd.DataFrame:
     """The frames of frames.csv with status ``ok``, sorted by frame; pixels checked to be numbers."""
     path = Path(path)
-    try:
-        table = pd.read_csv(path)
-    except FileNotFoundError:
-        raise SessionError(path, "file not found (run the detect stage first)") from None
-    except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
-        raise SessionError(path, f"malformed CSV ({str(exc).strip()})") from None
-    missing = [c for c in ["frame", "pose", "status", *PIXEL_COLUMNS] if c not in table.columns]
-    if missing:
-        raise SessionError(path, f"missing column(s) {', '.join(missing)}")
+    table = read_csv_checked(path, ["frame", "pose", "status", *PIXEL_COLUMNS], "run the detect stage first")
     table = table.reset_index(names="row")
     ok = table[table["status"] == "ok"].copy()
     for col in ["frame", "pose", *PIXEL_COLUMNS]:

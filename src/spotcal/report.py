@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from . import io
 from .session import SessionError, read_yaml
 from .transforms import Transform
 
@@ -70,13 +71,9 @@ def read_csv(path) -> pd.DataFrame | None:
 
 
 def read_json(path) -> dict | None:
+    """A results document, or None where the stage has not written it."""
     path = Path(path)
-    if not path.is_file():
-        return None
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise SessionError(path, f"not valid JSON ({exc.msg})", exc.lineno) from None
+    return io.read_json(path) if path.is_file() else None
 
 
 @dataclass

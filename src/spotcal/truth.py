@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from .io import read_csv_checked
 from .session import SessionError, read_yaml
 from .transforms import Transform
 
@@ -66,19 +67,6 @@ def _poses(doc: dict, path: Path) -> dict[int, PoseTruth]:
     return out
 
 
-def _dots(path: Path) -> pd.DataFrame:
-    try:
-        dots = pd.read_csv(path)
-    except FileNotFoundError:
-        raise SessionError(path, "file not found") from None
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise SessionError(path, f"malformed CSV ({str(exc).strip()})") from None
-    missing = [c for c in DOT_COLUMNS if c not in dots.columns]
-    if missing:
-        raise SessionError(path, f"missing column(s) {', '.join(missing)}")
-    return dots
-
-
 def load_truth(folder) -> Truth:
     """Read ``folder/truth.yaml`` and ``folder/truth_dots.csv`` of a simulated session."""
     folder = Path(folder)
@@ -91,5 +79,5 @@ def load_truth(folder) -> Truth:
         plate_in_effector=_transform(doc, "plate_in_effector", "plate", "effector", path),
         poses=_poses(doc, path),
         noise=dict(doc.get("noise") or {}),
-        dots=_dots(folder / "truth_dots.csv"),
+        dots=read_csv_checked(folder / "truth_dots.csv", DOT_COLUMNS),
     )

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..io import read_csv_checked
 from ..session import Session, SessionError
 from ..transforms import Transform
 
@@ -44,19 +45,6 @@ class PoseData:
         return Transform.from_matrix(self.effector_in_base[i], "effector", "base")
 
 
-def _read_csv(path: Path, required: list[str]) -> pd.DataFrame:
-    try:
-        table = pd.read_csv(path, skipinitialspace=True)
-    except FileNotFoundError:
-        raise SessionError(path, "file not found") from None
-    except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
-        raise SessionError(path, f"malformed CSV ({str(exc).strip()})") from None
-    missing = [c for c in required if c not in table.columns]
-    if missing:
-        raise SessionError(path, f"missing column(s) {', '.join(missing)}")
-    return table
-
-
 def _numeric(table: pd.DataFrame, columns: list[str], path: Path) -> np.ndarray:
     values = table[columns].apply(pd.to_numeric, errors="coerce").to_numpy(float)
     bad = ~np.isfinite(values)
@@ -70,7 +58,7 @@ def _numeric(table: pd.DataFrame, columns: list[str], path: Path) -> np.ndarray:
 def read_frames(path) -> pd.DataFrame:
     """The ``ok`` rows of frames.csv: frame, pose, dot and centre pixels (index = 0-based file row)."""
     path = Path(path)
-    table = _read_csv(path, ["frame", "pose", "status", *DOT_PX, *CENTRE_PX])
+    table = read_csv_checked(path, ["frame", "pose", "status", *DOT_PX, *CENTRE_PX], skipinitialspace=True)
     ok = table[table["status"].astype(str).str.strip() == "ok"]
     values = _numeric(ok, ["frame", "pose", *DOT_PX, *CENTRE_PX], path)
     out = pd.DataFrame(values, columns=["frame", "pose", *DOT_PX, *CENTRE_PX], index=ok.index)
@@ -80,7 +68,7 @@ def read_frames(path) -> pd.DataFrame:
 def read_pose_positions(path) -> pd.DataFrame:
     """pose_positions.csv indexed by pose id: dot and centre positions in the camera frame (metres)."""
     path = Path(path)
-    table = _read_csv(path, ["pose", *DOT_M, *CENTRE_M])
+    table = read_csv_checked(path, ["pose", *DOT_M, *CENTRE_M], skipinitialspace=True)
     values = _numeric(table, ["pose", *DOT_M, *CENTRE_M], path)
     out = pd.DataFrame(values[:, 1:], columns=[*DOT_M, *CENTRE_M], index=values[:, 0].astype(int))
     if out.index.duplicated().any():

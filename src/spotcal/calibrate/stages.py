@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from ..io import write_csv, write_json
+from ..io import read_json, write_csv, write_json
 from ..metrics import INCREMENTAL_COLUMNS, dot_search_table
 from ..problems import geometry_conditioning, guard, require_poses
 from ..session import SessionError, load_session, read_yaml
@@ -18,16 +17,7 @@ from .observations import first_effector_per_pose, pose_data, read_pose_position
 
 DEFAULT_BOOTSTRAP = 200
 DEFAULT_TRIALS = 200
-
-
-def read_json(path) -> dict:
-    try:
-        with open(path, encoding="utf-8") as fh:
-            return json.load(fh)
-    except FileNotFoundError:
-        raise SessionError(path, "file not found (run the calibrate stage first)") from None
-    except json.JSONDecodeError as exc:
-        raise SessionError(path, f"not valid JSON ({exc.msg})", exc.lineno) from None
+CALIBRATE_FIRST = "run the calibrate stage first"
 
 
 def calibrate_stage(session_dir, frames_csv, positions_csv, out_dir, bootstrap: int = DEFAULT_BOOTSTRAP) -> list[Path]:
@@ -54,7 +44,7 @@ def accuracy_stage(session_dir, frames_csv, out_dir, trials: int = DEFAULT_TRIAL
     out_dir = Path(out_dir)
     with guard("calibrate", out_dir / "problems.csv", Path(session_dir).name):
         session = load_session(session_dir)
-        calibration = read_json(out_dir / "calibration.json")
+        calibration = read_json(out_dir / "calibration.json", CALIBRATE_FIRST)
         document = accuracy_document(session, load_truth(session_dir), calibration, frames_csv, trials)
         return write_json(out_dir / "accuracy.json", document)
 
@@ -67,7 +57,7 @@ def figures_stage(session_dir, positions_csv, out_dir) -> Path:
     out_dir = Path(out_dir)
     with guard("calibrate", out_dir / "problems.csv", Path(session_dir).name):
         session = load_session(session_dir)
-        calibration = read_json(out_dir / "calibration.json")
+        calibration = read_json(out_dir / "calibration.json", CALIBRATE_FIRST)
         incremental = pd.read_csv(out_dir / "incremental.csv")[INCREMENTAL_COLUMNS]
         poses = sorted(calibration["methods"][calibration["method"]]["poses_used"])
         effector = first_effector_per_pose(session)
@@ -97,7 +87,7 @@ def dot_search_stage(session_dir, positions_csv, calibration_json, out_dir) -> P
     with guard("calibrate", out_dir / "problems.csv", Path(session_dir).name):
         session = load_session(session_dir)
         doc = read_yaml(session.folder / "session.yaml")
-        calibration = read_json(calibration_json)
+        calibration = read_json(calibration_json, CALIBRATE_FIRST)
         if calibration.get("session") != doc.get("calibration"):
             raise SessionError(calibration_json, f"is the calibration of {calibration.get('session')!r}, "
                                                  f"but session.yaml names {doc.get('calibration')!r}")
