@@ -83,3 +83,17 @@ def test_bad_json_is_reported_with_its_line(tmp_path):
         io.read_json(path)
     io.write_json(path, {"a": [1.5, None]})
     assert io.read_json(path) == {"a": [1.5, None]}
+
+
+def test_saved_figures_are_byte_stable_and_closed(tmp_path):
+    import matplotlib.pyplot as plt
+
+    from spotcal.plots import save_figure
+
+    for name in ("a.png", "b.png"):
+        fig, ax = plt.subplots()
+        ax.plot([0, 1], [1, 0])
+        save_figure(fig, tmp_path / "plots" / name)
+        assert not plt.fignum_exists(fig.number)
+    assert (tmp_path / "plots" / "a.png").read_bytes() == (tmp_path / "plots" / "b.png").read_bytes()
+    assert sorted(p.name for p in (tmp_path / "plots").iterdir()) == ["a.png", "b.png"]

@@ -4,25 +4,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from ..io import atomic_path, write_csv, write_json  # noqa: E402
-from ..metrics import RPY, TRANSLATION, ZYZ, drift, error_vs_position  # noqa: E402
-from ..transforms import Transform  # noqa: E402
+from ..io import write_csv, write_json
+from ..metrics import RPY, TRANSLATION, ZYZ, drift, error_vs_position
+from ..transforms import Transform
+from . import save_figure
 
 MM = 1e3
 THESIS_METHOD = "method3_centres_pnp"
-
-
-def _save(fig, path) -> None:
-    with atomic_path(path) as tmp:  # no timestamp metadata: reruns give the same bytes
-        fig.savefig(tmp, dpi=110, metadata={"Software": None})
-    plt.close(fig)
 
 
 def positions_plot(centres_in_base_m, camera_in_base: Transform, path) -> None:
@@ -38,7 +30,7 @@ def positions_plot(centres_in_base_m, camera_in_base: Transform, path) -> None:
     ax.plot([cam[0], cam[0] + axis[0]], [cam[1], cam[1] + axis[1]], [cam[2], cam[2] + axis[2]], "k-", lw=1)
     ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]", title="Measurement positions in the base frame")
     ax.legend()
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def drift_plot(incremental: pd.DataFrame, path) -> None:
@@ -54,7 +46,7 @@ def drift_plot(incremental: pd.DataFrame, path) -> None:
     axes[2].set_title("roll-pitch-yaw")
     axes[0].set_title("translation")
     axes[2].set(xlabel="poses used")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def errors_plot(incremental: pd.DataFrame, path) -> None:
@@ -64,7 +56,7 @@ def errors_plot(incremental: pd.DataFrame, path) -> None:
     ax.plot(incremental["step"], incremental["err_tot_m"] * MM, "x-", label="err_tot")
     ax.set(xlabel="step j", ylabel="mean Δp [mm]", title="Errors during the calibration (Table 1)")
     ax.legend()
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def error_vs_position_plot(table: pd.DataFrame, path) -> None:
@@ -75,7 +67,7 @@ def error_vs_position_plot(table: pd.DataFrame, path) -> None:
         ax = fig.add_subplot(spec)
         ax.plot(table[f"c{axis}_m"], table["dp_m"] * MM, "o")
         ax.set(xlabel=f"C_{axis} [m]", ylabel="Δp [mm]")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def figure_outputs(calibration: dict, incremental: pd.DataFrame, poses, centre_in_camera_m, centres_in_base_m, out) -> Path:
@@ -120,7 +112,7 @@ def dot_search_outputs(table: pd.DataFrame, calibration_session: str, out) -> Pa
     ax.axhline(0, color="k", lw=0.5)
     ax.set(ylabel="G_p measured − computed [mm]", title=f"Dot search with the calibration of '{calibration_session}'")
     ax.legend()
-    _save(fig, out / "plots" / "table2_dot_search.png")
+    save_figure(fig, out / "plots" / "table2_dot_search.png")
     manifest = [{"file": "plots/table2_dot_search.png", "title": "Table 2: dot search",
                  "caption": f"Points localised in the camera frame, mapped to base with camera_in_base of "
                             f"'{calibration_session}', against the same points measured in base (δp = measured − computed)."}]

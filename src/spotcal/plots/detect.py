@@ -4,10 +4,7 @@ from __future__ import annotations
 
 import textwrap
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
 ZOOMED = ("numbered dots",)  # a close-up of the plate: its dots are a few pixels wide
 

@@ -2,25 +2,15 @@
 
 from __future__ import annotations
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from ..io import atomic_path  # noqa: E402
-from ..localise_tables import DOTS  # noqa: E402
+from ..localise_tables import DOTS
+from . import save_figure
 
 MARKERS = dict(zip(DOTS, ("o", "s", "^", "x")))  # thesis: one symbol per dot
 MM = 1e3
-
-
-def _save(fig, path) -> None:
-    # no timestamps in the PNG metadata, so reruns give the same bytes
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, metadata={"Software": None})
-    plt.close(fig)
 
 
 def scatter_plot(table: pd.DataFrame, path, title: str) -> None:
@@ -35,7 +25,7 @@ def scatter_plot(table: pd.DataFrame, path, title: str) -> None:
         ax.set(xlabel="frame", ylabel=f"{axis} − mean [mm]")
     axes["z"].legend(ncol=4)
     axes["z"].set_title(title)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def running_mean_plot(table: pd.DataFrame, path, title: str) -> None:
@@ -47,7 +37,7 @@ def running_mean_plot(table: pd.DataFrame, path, title: str) -> None:
     ax.axhline(0, color="k", lw=0.5)
     ax.set(xlabel="frames averaged", ylabel="weighted mean z − final [mm]", title=title)
     ax.legend(ncol=5)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def height_plot(table: pd.DataFrame, path, title: str) -> None:
@@ -66,7 +56,7 @@ def height_plot(table: pd.DataFrame, path, title: str) -> None:
     left.legend()
     right.legend(ncol=2)
     fig.suptitle(title)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def tilt_plot(table: pd.DataFrame, path, title: str) -> None:
@@ -84,7 +74,7 @@ def tilt_plot(table: pd.DataFrame, path, title: str) -> None:
     right.set(xlabel="true tilt [deg]", ylabel="change of height difference [mm]")
     right.legend()
     fig.suptitle(title)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def accuracy_plot(pose_errors: pd.DataFrame, path, title: str) -> None:
@@ -97,4 +87,4 @@ def accuracy_plot(pose_errors: pd.DataFrame, path, title: str) -> None:
     right.set(xlabel="plate–camera distance [m]", ylabel="centre error [mm]", yscale="log")
     right.legend(fontsize="small")
     fig.suptitle(title)
-    _save(fig, path)
+    save_figure(fig, path)

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import matplotlib
+import matplotlib.pyplot as plt
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from . import save_figure  # noqa: F401  (plan_cli and plan.study_outputs import it from here)
 
 STRATEGY_STYLE = {"planner": ("tab:blue", "planner (greedy, predicted covariance)"),
                   "random": ("tab:orange", "random reachable poses"),
@@ -60,12 +59,3 @@ def plot_study(summary, planner_poses: int = 8, random_poses: int = 17) -> plt.F
     axes[1].set_title("rotation error angle", fontsize=9)
     fig.tight_layout()
     return fig
-
-
-def save_figure(fig: plt.Figure, path) -> None:
-    """PNG written atomically, without the matplotlib version in its metadata (byte-stable reruns)."""
-    from ..io import atomic_path
-
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, metadata={"Software": None})
-    plt.close(fig)
