@@ -448,9 +448,8 @@ def render_html(executed, html_path) -> None:
     notebook = nbformat.read(str(executed), as_version=4)
     session = notebook.metadata.get("papermill", {}).get("parameters", {}).get("session", "")
     body, _ = exporter.from_notebook_node(notebook, resources={"metadata": {"name": f"spotcal lab report {session}"}})
-    Path(html_path).write_text(body, encoding="utf-8")
+    io.write_text(html_path, body)
 
 
 def write_index(path, sessions: list[str], results_dir, raw_dir) -> None:
-    Path(path).write_text(index_html([SessionResults.of(n, results_dir, raw_dir) for n in sessions]),
-                          encoding="utf-8")
+    io.write_text(path, index_html([SessionResults.of(n, results_dir, raw_dir) for n in sessions]))
