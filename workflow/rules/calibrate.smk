@@ -5,8 +5,18 @@ rule calibrate_camera:
         frames=res("{session}", "frames.csv"),
         pose_positions=res("{session}", "pose_positions.csv"),
     output:
-        calibration=res("{session}", "calibration.json"),
-        incremental=res("{session}", "incremental.csv"),
+        calibration=report(
+            res("{session}", "calibration.json"),
+            caption="../report/calibration.rst",
+            category="Calibration",
+            labels={"session": "{session}", "table": "calibration.json"},
+        ),
+        incremental=report(
+            res("{session}", "incremental.csv"),
+            caption="../report/incremental.rst",
+            category="Calibration",
+            labels={"session": "{session}", "table": "incremental.csv"},
+        ),
         ros=res("{session}", "camera_in_base.ros.yaml"),
         matrix=res("{session}", "camera_in_base.txt"),
     log:

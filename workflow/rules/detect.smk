@@ -5,8 +5,18 @@ rule detect_dots:
     input:
         unpack(session_inputs),
     output:
-        frames=res("{session}", "frames.csv"),
-        poses=res("{session}", "detection_poses.csv"),
+        frames=report(
+            res("{session}", "frames.csv"),
+            caption="../report/frames.rst",
+            category="Detection",
+            labels={"session": "{session}", "table": "frames.csv"},
+        ),
+        poses=report(
+            res("{session}", "detection_poses.csv"),
+            caption="../report/detection_poses.rst",
+            category="Detection",
+            labels={"session": "{session}", "table": "detection_poses.csv"},
+        ),
         figures=res("{session}", "detect_figures.json"),
         steps=res("{session}", "plots/detect_steps.png"),
     log:

@@ -6,8 +6,18 @@ rule localise_dots:
         unpack(session_inputs),
         frames=res("{session}", "frames.csv"),
     output:
-        positions=res("{session}", "positions.csv"),
-        pose_positions=res("{session}", "pose_positions.csv"),
+        positions=report(
+            res("{session}", "positions.csv"),
+            caption="../report/positions.rst",
+            category="Localisation",
+            labels={"session": "{session}", "table": "positions.csv"},
+        ),
+        pose_positions=report(
+            res("{session}", "pose_positions.csv"),
+            caption="../report/positions.rst",
+            category="Localisation",
+            labels={"session": "{session}", "table": "pose_positions.csv"},
+        ),
     log:
         log_file("localise_dots"),
     benchmark:
