@@ -198,12 +198,12 @@ def test_a_broken_session_fails_alone_and_the_run_says_which(make_session, tmp_p
         shutil.copytree(make_session("lab", 3, poses=6, frames=2), raw / name)
     edit_csv(raw / "broken", 4, "q3", "twelve")
     before = snapshot(raw)
-    targets = [str(tmp_path / "results" / name / "frames.csv") for name in ("good", "broken")]
+    targets = [str(tmp_path / "results" / name / "report.html") for name in ("good", "broken")]
     config = [f"raw_dir={raw}", f"results_dir={tmp_path / 'results'}", f"logs_dir={tmp_path / 'logs'}", "simulate=false"]
     run = subprocess.run([str(Path(sys.executable).with_name("snakemake")), "--cores", "2", "--keep-going", *targets,
                           "--config", *config], cwd=root, capture_output=True, text=True, timeout=300)
     assert run.returncode != 0
-    assert (tmp_path / "results" / "good" / "frames.csv").is_file()
+    assert (tmp_path / "results" / "good" / "report.html").is_file()
     assert not (tmp_path / "results" / "broken" / "frames.csv").exists()
     assert read_problems(tmp_path / "results" / "good" / "problems.csv") == []
     [problem] = read_problems(tmp_path / "results" / "broken" / "problems.csv")
