@@ -26,3 +26,11 @@ rule all:
     input:
         all_targets(),
     default_target: True
+
+
+onsuccess:
+    print_problems()
+
+
+onerror:
+    print_problems()

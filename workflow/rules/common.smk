@@ -1,5 +1,6 @@
 # Session discovery, the per-kind output lists (docs/outputs.md) and paths shared by every stage.
 import os
+import sys
 from pathlib import Path
 
 from spotcal.session import SessionError, discover_sessions, read_yaml
@@ -120,3 +121,12 @@ def all_targets():
     """Every session's stage outputs (per its kind) and lab report, and the index page."""
     per_session = [path for s in SESSIONS for path in [*stage_outputs(s), res(s, "report.html")]]
     return per_session + [str(RESULTS / "index.html")]
+
+
+def print_problems():
+    """At the end of a run: which sessions had bad input, with file, row and message."""
+    from spotcal.problems import summary
+
+    text = summary(RESULTS, SESSIONS)
+    if text:
+        print(f"\nProblems found (also in results/<session>/problems.csv):\n{text}", file=sys.stderr)
