@@ -18,7 +18,8 @@ $(STAMP): requirements.lock pyproject.toml
 # Prints where the report is even when a session failed (the others go on: --keep-going).
 report: $(STAMP)
 	@$(BIN)/snakemake --cores $(CORES) --keep-going; status=$$?; \
-	  if [ -f results/index.html ]; then echo "Report: $(CURDIR)/results/index.html"; fi; \
+	  if [ -f results/index.html ]; then echo "Report: $(CURDIR)/results/index.html"; \
+	  else for r in results/*/report.html; do [ -f "$$r" ] && echo "Report: $(CURDIR)/$$r"; done; fi; \
 	  if [ $$status -ne 0 ]; then echo "Some jobs failed: see the 'Error in rule' lines above and logs/"; fi; \
 	  exit $$status
 
