@@ -39,8 +39,8 @@ COMPONENTS = ["rx", "ry", "rz", "tx", "ty", "tz"]
 POSE_COUNTS = (6, 8, 10, 12, 14, 17)
 
 
-def prepare(folder: Path, seed: int):
-    raw = simulate_session(folder / "raw" / "lab", "lab", seed)
+def prepare(folder: Path, seed: int, sim_options: dict):
+    raw = simulate_session(folder / "raw" / "lab", "lab", seed, **sim_options)
     results = folder / "results" / "lab"
     run_detect(raw, results, figures=False)
     localise_outputs(raw, results / "frames.csv", results)
@@ -67,9 +67,9 @@ def by_pose_count(session, truth, data, pixel_px) -> dict[int, tuple[float, floa
     return out
 
 
-def one_seed(seed: int, bootstrap: int, trials: int) -> dict:
+def one_seed(seed: int, bootstrap: int, trials: int, sim_options: dict) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
-        session, truth, results = prepare(Path(tmp), seed)
+        session, truth, results = prepare(Path(tmp), seed, sim_options)
         data, dropped, pixel_px = pose_data(session, results / "frames.csv", results / "pose_positions.csv")
         result = calibrate(session, data, dropped, pixel_px, results / "frames.csv", bootstrap)
         frames = read_frames(results / "frames.csv")
@@ -119,11 +119,14 @@ def main() -> None:
     parser.add_argument("--first-seed", type=int, default=1)
     parser.add_argument("--bootstrap", type=int, default=100)
     parser.add_argument("--trials", type=int, default=50, help="ideal-estimator Monte-Carlo trials per seed")
+    parser.add_argument("--supersample", type=int, help="simulator sub-samples per pixel side (default: the "
+                        "simulator's); its anti-aliasing error is a per-pose dot bias (docs/calibration.md)")
     args = parser.parse_args()
+    sim_options = {} if args.supersample is None else {"supersample": args.supersample}
     rows = []
     for seed in range(args.first_seed, args.first_seed + args.seeds):
         start = time.perf_counter()
-        rows.append(one_seed(seed, args.bootstrap, args.trials))
+        rows.append(one_seed(seed, args.bootstrap, args.trials, sim_options))
         e = rows[-1]["error"]
         print(f"seed {seed}: error rot {np.round(e[:3], 4)} deg, trans {np.round(e[3:], 3)} mm "
               f"rejected {rows[-1]['rejected']} ({time.perf_counter() - start:.0f} s)", flush=True)

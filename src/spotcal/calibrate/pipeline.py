@@ -7,16 +7,18 @@ from pathlib import Path
 
 import numpy as np
 
+from ..io import read_csv_checked
 from ..session import Session, SessionError
 from . import methods
 from .methods import MIN_POSES, Estimate
 from .observations import PoseData
-from .refine import Fit, dots_in_base, project
+from .refine import Fit, centred_on_dots, dots_in_base, project
 from .robust import reject_bad_poses
 from .uncertainty import bootstrap, covariance, sigma_components
 from .weighting import NoiseModel
 
 RECOMMENDED = "refined_all_dots"
+SIZES = [f"size{k}" for k in range(1, 5)]
 
 
 @dataclass(frozen=True)
@@ -32,6 +34,7 @@ class Calibration:
     rejected: list[dict]  # {pose, reason}
     estimate_plate: bool
     noise: NoiseModel  # the levels the recommended fit weighted the poses with
+    dot_radius_m: float  # recovered from the region sizes, for the centroid-to-centre move
 
     @property
     def recommended(self) -> Estimate:
@@ -42,6 +45,22 @@ def reprojection_rms_px(estimate: Estimate, data: PoseData, session: Session) ->
     used = np.isin(data.poses, estimate.poses_used)
     dots = dots_in_base(data.effector_in_base[used], estimate.plate_in_effector.matrix, session.plate.dots_in_plate_m)
     return float(np.sqrt(np.mean((project(estimate.camera_in_base.matrix, dots, session.camera) - data.dots_px[used]) ** 2)))
+
+
+def region_sizes_px(frames_csv, poses) -> np.ndarray:
+    """(N, 4) mean region size of each dot over a pose's ``ok`` frames (frames.csv ``size1..4``), px²."""
+    table = read_csv_checked(frames_csv, ["pose", "status", *SIZES], skipinitialspace=True)
+    ok = table[table["status"].astype(str).str.strip() == "ok"]
+    sizes = ok.groupby("pose")[SIZES].mean().reindex(poses)
+    if not np.isfinite(sizes.to_numpy(float)).all():
+        raise SessionError(Path(frames_csv), "columns size1..size4 must be numbers in every ok row")
+    return sizes.to_numpy(float)
+
+
+def image_centres(session: Session, data: PoseData, frames_csv, camera_in_base) -> tuple[PoseData, float]:
+    """The detected dots moved to the images of their centres (`refine.centred_on_dots`), and the radius."""
+    return centred_on_dots(data, session.camera, session.plate.dots_in_plate_m, camera_in_base,
+                           session.plate.in_effector, region_sizes_px(frames_csv, data.poses))
 
 
 def _comparison_methods(data: PoseData, session: Session, estimate_plate: bool) -> list[Estimate]:
@@ -65,6 +84,7 @@ def calibrate(session: Session, data: PoseData, dropped: list[dict], pixel_px: f
     plate, camera = session.plate, session.camera
     estimate_plate = not plate.in_effector_known
     start = methods.method3_centres_pnp(data, camera, plate.in_effector)
+    data, radius_m = image_centres(session, data, frames_csv, start.camera_in_base)
     kept, rejected, fit, noise = reject_bad_poses(data, camera, plate.dots_in_plate_m, start.camera_in_base,
                                                   plate.in_effector, estimate_plate, 0.0 if np.isnan(pixel_px) else pixel_px)
     used = data.subset(kept)
@@ -82,6 +102,7 @@ def calibrate(session: Session, data: PoseData, dropped: list[dict], pixel_px: f
         rejected=sorted(dropped + rejected, key=lambda r: r["pose"]),
         estimate_plate=estimate_plate,
         noise=noise,
+        dot_radius_m=radius_m,
     )
 
 

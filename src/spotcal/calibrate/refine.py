@@ -10,7 +10,7 @@ followed, when ``plate_in_effector`` is estimated jointly, by the same six for
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -22,6 +22,7 @@ from ..transforms import Transform
 from .observations import PoseData
 
 JACOBIAN_STEP = 1e-7  # rad / m: well above rounding, far below any real correction
+SMALL_RADIUS_M = 1e-3  # a disc this small images to an area ∝ radius² to ~1e-4
 
 
 def perturbed(matrix, x6) -> np.ndarray:
@@ -51,6 +52,65 @@ def project(camera_in_base, points_in_base_m, camera: Camera) -> np.ndarray:
     in_camera = points.reshape(-1, 3) @ base_in_camera[:3, :3].T + base_in_camera[:3, 3]
     pixels, _ = cv2.projectPoints(in_camera, np.zeros(3), np.zeros(3), camera.matrix, camera.dist_coeffs)
     return pixels.reshape(*points.shape[:-1], 2)
+
+
+def _disc_quadrature(rings: int = 8, spokes: int = 32) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes (M, 2) on the unit disc and their area weights (M,), summing to π: Gauss–Legendre in
+    the radius, uniform in the angle (both converge fast on the smooth projection)."""
+    x, w = np.polynomial.legendre.leggauss(rings)
+    r, wr = (x + 1) / 2, w / 2
+    t = (np.arange(spokes) + 0.5) / spokes * 2 * np.pi
+    rr, tt = (a.ravel() for a in np.meshgrid(r, t))
+    weights = np.meshgrid(wr * r, t)[0].ravel() * (2 * np.pi / spokes)
+    return np.stack([rr * np.cos(tt), rr * np.sin(tt)], axis=1), weights
+
+
+def dot_images(plate_in_camera, camera: Camera, dots_in_plate_m, radius_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Centroid of each dot's image minus the image of its centre (N, K, 2, px), and the image areas (N, K, px²).
+
+    A disc seen obliquely and through the lens does not image its centre at its image's centroid
+    (the nearer half looks larger): ~0.005–0.05 px for 1.5 cm dots at 1.2–0.4 m, a per-pose bias
+    that frames do not average away. ``plate_in_camera`` (N, 4, 4); dots are discs of ``radius_m``
+    in the plate's z = 0 plane. Areas let a radius be recovered from measured region sizes.
+    """
+    nodes, weights = _disc_quadrature()
+    step = 1e-6 * radius_m
+    centres = np.asarray(dots_in_plate_m, float)[:, None, :2]
+    offsets = [np.zeros(2), [step, 0.0], [0.0, step]]
+    planar = np.stack([centres + radius_m * nodes + o for o in offsets])  # (3, K, M, 2)
+    points = np.concatenate([planar, np.zeros((*planar.shape[:-1], 1))], axis=-1)
+    pose = np.asarray(plate_in_camera, float)
+    in_camera = np.einsum("nij,skmj->nskmi", pose[:, :3, :3], points) + pose[:, None, None, None, :3, 3]
+    px, _ = cv2.projectPoints(in_camera.reshape(-1, 3), np.zeros(3), np.zeros(3), camera.matrix, camera.dist_coeffs)
+    px = px.reshape(in_camera.shape[:-1] + (2,))
+    du, dv = (px[:, 1] - px[:, 0]) / step, (px[:, 2] - px[:, 0]) / step
+    area = np.abs(du[..., 0] * dv[..., 1] - du[..., 1] * dv[..., 0]) * weights * radius_m**2  # (N, K, M)
+    centroid = np.einsum("nkm,nkmc->nkc", area, px[:, 0]) / area.sum(axis=-1)[..., None]
+    centre_in_camera = np.einsum("nij,kj->nki", pose[:, :3, :3], dots_in_plate_m) + pose[:, None, :3, 3]
+    centre_px, _ = cv2.projectPoints(centre_in_camera.reshape(-1, 3), np.zeros(3), np.zeros(3), camera.matrix,
+                                     camera.dist_coeffs)
+    return centroid - centre_px.reshape(centroid.shape), area.sum(axis=-1)
+
+
+def plates_in_camera(data: PoseData, camera_in_base: Transform, plate_in_effector: Transform) -> np.ndarray:
+    """(N, 4, 4) each pose's plate in the camera frame, as the robot reading and the estimates put it."""
+    return np.linalg.inv(camera_in_base.matrix) @ data.effector_in_base @ plate_in_effector.matrix
+
+
+def centred_on_dots(data: PoseData, camera: Camera, dots_in_plate_m, camera_in_base: Transform,
+                    plate_in_effector: Transform, sizes_px) -> tuple[PoseData, float]:
+    """``data`` with each detected dot moved from its image's centroid to the image of its centre,
+    and the dot radius (m) this used, recovered from the region sizes (N, K, px², per pose mean).
+
+    The move depends on the plate's pose only through the geometry, so the rough pose of a first
+    estimate gives it to well below detection noise; the radius follows from the sizes because a
+    thresholded region covers the dot's image area to ~1 % (the move scales with radius²).
+    """
+    pose = plates_in_camera(data, camera_in_base, plate_in_effector)
+    _, small_area = dot_images(pose, camera, dots_in_plate_m, SMALL_RADIUS_M)
+    radius_m = SMALL_RADIUS_M * float(np.sqrt(np.median(np.asarray(sizes_px, float) / small_area)))
+    offsets, _ = dot_images(pose, camera, dots_in_plate_m, radius_m)
+    return replace(data, dots_px=data.dots_px - offsets), radius_m
 
 
 @dataclass(frozen=True)
