@@ -208,3 +208,34 @@ def test_ml_weighting_wins_when_robot_noise_dominates_and_finds_its_level():
         levels.append(noise.robot_translation_m)
     assert np.mean(ml_mm) < 0.6 * np.mean(plain_mm)
     assert 1e-4 < np.median(levels) < 4e-4
+
+
+def test_dot_image_centroid_is_the_polygon_centroid_of_its_projected_outline():
+    """Quadrature of the oblique, distorted disc against cv2.moments of its outline (4000 points)."""
+    import cv2
+    pose = np.eye(4)
+    pose[:3, :3] = Rotation.from_euler("xy", [35, 20], degrees=True).as_matrix()
+    pose[:3, 3] = [0.12, -0.08, 0.4]
+    radius = 0.0075
+    offsets, areas = refine.dot_images(pose[None], CAMERA, DOTS, radius)
+    angle = np.linspace(0, 2 * np.pi, 4000, endpoint=False)
+    for k, dot in enumerate(DOTS):
+        outline = np.stack([dot[0] + radius * np.cos(angle), dot[1] + radius * np.sin(angle), 0 * angle], axis=1)
+        px, _ = cv2.projectPoints(np.vstack([outline, dot]) @ pose[:3, :3].T + pose[:3, 3], np.zeros(3), np.zeros(3),
+                                  CAMERA.matrix, CAMERA.dist_coeffs)
+        px = px.reshape(-1, 2)
+        m = cv2.moments(px[:-1].astype(np.float32))
+        assert areas[0, k] == pytest.approx(m["m00"], rel=1e-5)
+        np.testing.assert_allclose(offsets[0, k], np.array([m["m10"], m["m01"]]) / m["m00"] - px[-1], atol=1e-4)
+    assert np.abs(offsets).max() > 0.1  # an oblique near dot: far beyond detection noise
+
+
+def test_centred_on_dots_recovers_the_radius_and_the_centre_images():
+    truth, _, data = session_data(3, NO_NOISE)
+    pose = refine.plates_in_camera(data, truth, PLATE.in_effector)
+    offsets, areas = refine.dot_images(pose, CAMERA, DOTS, 0.0075)
+    seen = replace(data, dots_px=data.dots_px + offsets)  # what a centroid detector measures
+    centred, radius_m = refine.centred_on_dots(seen, CAMERA, DOTS, truth, PLATE.in_effector, areas)
+    assert radius_m == pytest.approx(0.0075, rel=1e-3)
+    assert np.abs(offsets).max() > 0.005
+    np.testing.assert_allclose(centred.dots_px, data.dots_px, atol=1e-4)
