@@ -153,3 +153,31 @@ def test_testing_mode_shows_every_step_and_why_candidates_failed():
     assert any("accepted" in note for note in explanation.notes)
     assert explanation.result.status == "ok" and explanation.zoom is not None
     assert explain_frame(None, DETECTION, CAMERA, PLATE).notes[0].startswith("unreadable")
+
+
+def test_dot_centres_are_the_centroids_of_the_dot_images():
+    """The contract the calibration relies on (calibrate.refine.dot_images moves centroids to the
+    images of the dot centres): on the simulator's exact inverse rendering with fine anti-aliasing,
+    noise-free, the detected centre of every dot is its image's centroid, not its centre's image."""
+    from scipy.spatial.transform import Rotation
+
+    from spotcal.calibrate.refine import dot_images
+    from spotcal.sim import render, scene
+    from spotcal.transforms import Transform
+
+    rng = np.random.default_rng(5)
+    errors, moves = [], []
+    for _ in range(3):
+        turn = Rotation.from_rotvec([np.pi, 0, 0]) * Rotation.from_rotvec(np.r_[rng.normal(scale=0.25, size=2), rng.uniform(-3, 3)])
+        where = [rng.uniform(-0.2, 0.2), rng.uniform(-0.15, 0.15), rng.uniform(1.0, 1.2)]
+        plate_in_camera = Transform.from_rotation_translation(turn.as_matrix(), where, "plate", "camera")
+        image = np.full((CAMERA.height, CAMERA.width, 3), 60.0, np.float32)
+        render.draw_plate(image, CAMERA, PLATE, render.PoseView(plate_in_camera, None, (True,) * 4, None), 16, False)
+        result = detect_frame(cv2.convertScaleAbs(image), DETECTION, CAMERA, PLATE)
+        assert result.status == "ok"
+        move, _ = dot_images(plate_in_camera.matrix[None], CAMERA, PLATE.dots_in_plate_m, scene.DOT_RADIUS_M)
+        centres = scene.project_px(CAMERA, plate_in_camera.apply(PLATE.dots_in_plate_m))
+        errors.append(result.dots_px - centres - move[0])
+        moves.append(move[0])
+    assert np.sqrt(np.mean(np.square(errors))) < 0.006
+    assert np.sqrt(np.mean(np.square(errors))) < 0.5 * np.sqrt(np.mean(np.square(moves)))
