@@ -28,7 +28,8 @@ def plan_stage(session_dir, results_dir, out_csv, count, target, seed: int = 0, 
     """Plan inside the problems.csv guard; write plan.csv, the convergence plot and its manifest."""
     from .io import write_csv, write_json
     from .plan.stage import plan_session, plan_table
-    from .plots.plan import plot_convergence, save_figure
+    from .plots import save_figure
+    from .plots.plan import plot_convergence
     from .session import load_session
 
     results_dir = Path(results_dir)

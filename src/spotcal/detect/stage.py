@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from spotcal.io import atomic_path, write_csv, write_json
+from spotcal.io import write_csv, write_json
+from spotcal.plots import save_figure
 from spotcal.problems import guard
 from spotcal.session import Session, load_session
 
@@ -43,15 +44,7 @@ def _explain(session: Session, frames: pd.DataFrame, row: int, path: Path, title
     image = read_frame(session.folder / str(frame["file"]))
     explanation = explain_frame(image, session.detection, session.camera, session.plate)
     fig = plot_explanation(explanation, f"{title}: frame {frame['frame']} ({frame['file']}), pose {frame['pose']}")
-    _save(fig, path)
-
-
-def _save(fig, path: Path) -> None:
-    import matplotlib.pyplot as plt
-
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, metadata={"Software": None})
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def write_figures(session: Session, frames: pd.DataFrame, poses: pd.DataFrame, out: Path) -> list[dict]:
@@ -73,7 +66,7 @@ def write_figures(session: Session, frames: pd.DataFrame, poses: pd.DataFrame, o
         _explain(session, frames, rejected[0], out / REJECTED_PLOT, f"first rejected frame ({status})")
         manifest.append({"file": REJECTED_PLOT, "title": f"The first rejected frame: {status}",
                          "caption": "The same steps for the first frame that was not accepted, with the reason."})
-    _save(plot_status(frames), out / STATUS_PLOT)
+    save_figure(plot_status(frames), out / STATUS_PLOT)
     manifest.append({"file": STATUS_PLOT, "title": "Frame status per pose",
                      "caption": f"Every frame accounted for: {len(frames)} frames, {len(ok)} ok, "
                                 f"{int((poses['status'] == 'given_up').sum())} of {len(poses)} poses given up (§4.2 rule)."})

@@ -61,7 +61,8 @@ def write_study(out_dir, seeds: int = 20, jobs: int = 1, criterion: str = "a",
     write_csv(out / "study.csv", results)
     write_csv(out / "tables" / "plan_study.csv", summary)
     write_json(out / "headline.json", headline)
-    from ..plots.plan import plot_study, save_figure
+    from ..plots import save_figure
+    from ..plots.plan import plot_study
 
     save_figure(plot_study(summary), out / STUDY_PLOT)
     write_json(out / "plan_study_figures.json", [{

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 
-from . import save_figure  # noqa: F401  (plan_cli and plan.study_outputs import it from here)
 
 STRATEGY_STYLE = {"planner": ("tab:blue", "planner (greedy, predicted covariance)"),
                   "random": ("tab:orange", "random reachable poses"),
