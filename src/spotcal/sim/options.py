@@ -25,7 +25,7 @@ class Options:
         " but ~50 %% larger PNGs, so it is off by default (docs/simulator.md)"
     )
     lighting: bool = _opt(True, "brightness and colour of the plate change with distance; lamp fall-off over the image")
-    supersample: int = _opt(4, "sub-samples per pixel side for the anti-aliased plate and dots")
+    supersample: int = _opt(8, "sub-samples per pixel side for the anti-aliased plate and dots")
     stray_objects: int = _opt(0, "stray dot-sized green/red objects on the table and belt")
     glare: bool = _opt(False, "a specular highlight on the plate at every pose, sometimes over a dot")
     missing_dot: int = _opt(0, "dot 1..4 missing from the plate (0: none)")
