@@ -136,11 +136,16 @@ def test_a_clean_session_loses_no_pose(noise):
     assert rejected == [] and len(kept) == len(data)
 
 
+def predicted_sigma(effectors, camera_in_base, noise, frames=10):
+    """The Cramér–Rao 1σ the pose planner relies on (summed per-pose information, inverted)."""
+    info = uncertainty.pose_information(effectors, frames, camera_in_base, PLATE.in_effector, CAMERA, DOTS, noise)
+    return uncertainty.sigma_components(uncertainty.camera_covariance(info.sum(axis=0)))
+
+
 def test_predicted_covariance_matches_the_spread_of_pixel_noise_fits():
     pixel_only = NoiseModel(0.5)
     truth, effectors, data = session_data(14, NO_NOISE)
-    points = refine.dots_in_base(effectors, PLATE.in_effector.matrix, DOTS)
-    predicted = uncertainty.sigma_components(uncertainty.predicted_covariance(points, truth, CAMERA, 0.5, 10))
+    predicted = predicted_sigma(effectors, truth, pixel_only)
     bound = ideal_bound(truth, effectors, PLATE.in_effector, CAMERA, DOTS, np.full(17, 10), pixel_only, False, trials=150)
     assert np.allclose(bound.translation_sigma_mm, predicted["translation_mm"], rtol=0.3)
     assert np.allclose(bound.rotation_sigma_deg, predicted["rotation_deg"], rtol=0.3)
@@ -172,9 +177,7 @@ def test_predicted_covariance_with_robot_noise_matches_the_ml_spread():
     """What the pose planner relies on: the predicted σ of the ML fit when robot noise dominates."""
     robot = ROBOT_NOISE
     truth, effectors, _ = session_data(17, NO_NOISE)
-    points = refine.dots_in_base(effectors, PLATE.in_effector.matrix, DOTS)
-    predicted = uncertainty.sigma_components(uncertainty.predicted_covariance(
-        points, truth, CAMERA, robot.pixel_px, 10, robot.robot_translation_m, robot.robot_rotation_rad))
+    predicted = predicted_sigma(effectors, truth, robot)
     bound = ideal_bound(truth, effectors, PLATE.in_effector, CAMERA, DOTS, np.full(17, 10), robot, False, trials=100)
     assert np.allclose(bound.translation_sigma_mm, predicted["translation_mm"], rtol=0.35)
     assert np.allclose(bound.rotation_sigma_deg, predicted["rotation_deg"], rtol=0.35)

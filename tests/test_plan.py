@@ -7,7 +7,7 @@ import pytest
 from dataclasses import replace
 from scipy.spatial.transform import Rotation
 
-from spotcal.calibrate import refine, uncertainty
+from spotcal.calibrate import uncertainty
 from spotcal.calibrate.weighting import NoiseModel
 from spotcal.plan import candidates as C
 from spotcal.plan import information as I
@@ -32,7 +32,7 @@ def pool(cell):
 
 
 def information(cell, candidates):
-    return I.pose_information(C.effector_matrices(candidates), FRAMES, cell.camera_in_base, cell.plate.in_effector,
+    return uncertainty.pose_information(C.effector_matrices(candidates), FRAMES, cell.camera_in_base, cell.plate.in_effector,
                               cell.camera, cell.plate.dots_in_plate_m, NOISE)
 
 
@@ -83,17 +83,6 @@ def test_predicted_dot_area_matches_the_projected_disc(cell, pool):
         for dot, area in zip(cell.plate.dots_in_plate_m, predicted):
             px = scene.project_px(cell.camera, plate_in_camera.apply(rim + dot)).astype(np.float32)
             assert area == pytest.approx(cv2.contourArea(px), rel=0.08)
-
-
-def test_summed_information_is_the_calibrations_predicted_covariance(cell, pool):
-    """Independent route: spotcal.calibrate.uncertainty.predicted_covariance (no per-pose floor there)."""
-    noise = replace(NOISE, floor_px=0.0)
-    info = I.pose_information(C.effector_matrices(pool), FRAMES, cell.camera_in_base, cell.plate.in_effector,
-                              cell.camera, cell.plate.dots_in_plate_m, noise)
-    points = refine.dots_in_base(C.effector_matrices(pool), cell.plate.in_effector.matrix, cell.plate.dots_in_plate_m)
-    theirs = uncertainty.predicted_covariance(points, cell.camera_in_base, cell.camera, noise.pixel_px, FRAMES,
-                                              noise.robot_translation_m, noise.robot_rotation_rad)
-    assert np.allclose(I.camera_covariance(info.sum(axis=0)), theirs, rtol=1e-4, atol=0)
 
 
 def test_planner_pick_lowers_the_predicted_covariance_more_than_random_ones(cell, pool):

@@ -9,13 +9,12 @@ of the camera position in base coordinates (reported in millimetres). Covariance
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import approx_fprime
 
 from ..session import Camera
 from ..transforms import Transform
 from .observations import PoseData
-from .refine import JACOBIAN_STEP, Fit, local_error, perturbed, project, refine
-from .weighting import NoiseModel, pose_covariances, robot_jacobians, whitening
+from .refine import Fit, Model, local_error, refine
+from .weighting import NoiseModel, pose_covariances, reading_points, robot_jacobians
 
 
 def covariance(fit: Fit) -> np.ndarray:
@@ -61,21 +60,36 @@ def bootstrap(data: PoseData, camera: Camera, dots_in_plate_m, fit: Fit, samples
     return {"samples": len(errors), "rotation_deg": np.degrees(spread[:3]), "translation_mm": spread[3:] * 1e3}
 
 
-def predicted_covariance(plate_points_in_base_per_pose, camera_in_base: Transform, camera: Camera,
-                         pixel_sigma_px: float, frames_per_pose=1, robot_translation_m: float = 0.0,
-                         robot_rotation_rad: float = 0.0) -> np.ndarray:
-    """Predicted 6×6 covariance of camera_in_base (local parameters, see module doc) for a set of poses.
+def poses_only(effector_in_base, frames) -> PoseData:
+    """PoseData carrying arm poses and frame counts only: what a model of the pixels needs."""
+    e = np.asarray(effector_in_base, float).reshape(-1, 4, 4)
+    n = len(e)
+    return PoseData(np.arange(n), e, np.full((n, 4, 2), np.nan), np.full((n, 2), np.nan),
+                    np.broadcast_to(np.asarray(frames, int), (n,)).copy(), np.full((n, 3), np.nan),
+                    np.full((n, 4, 3), np.nan))
 
-    ``plate_points_in_base_per_pose``: (N, K, 3) points seen at each pose (e.g. the four dots),
-    metres, base frame; ``pixel_sigma_px``: detection noise per frame and coordinate;
-    ``frames_per_pose``: frames averaged per pose (scalar or (N,)); ``robot_*``: the reading noise
-    (per axis, 1σ; rotation about the base origin) of `spotcal.calibrate.weighting`. This is the
-    Cramér–Rao bound of the ML fit with ``plate_in_effector`` known: (Σ_i J_iᵀ Σ_i⁻¹ J_i)⁻¹.
+
+def pose_information(effector_in_base, frames, camera_in_base: Transform, plate_in_effector: Transform,
+                     camera: Camera, dots_in_plate_m, noise: NoiseModel, estimate_plate: bool = False) -> np.ndarray:
+    """(N, p, p) Fisher information each arm pose adds, p = 6 (12 with plate_in_effector); rad and m.
+
+    Per pose i the four dots' 8 pixel coordinates have the derivative J_i with respect to the local
+    parameters and the covariance Σ_i of the noise model (`spotcal.calibrate.weighting`: detection
+    averaged over the pose's ``frames``, a per-pose floor, the robot's reading error); the pose adds
+    J_iᵀ Σ_i⁻¹ J_i and independent poses add up. Summed and inverted (`camera_covariance`) it is
+    the Cramér–Rao bound of the ML fit: what the pose planner minimises.
     """
-    points = np.asarray(plate_points_in_base_per_pose, float)
-    reference = camera_in_base.matrix
-    jac = approx_fprime(np.zeros(6), lambda x: project(perturbed(reference, x), points, camera).ravel(), JACOBIAN_STEP)
-    noise = NoiseModel(pixel_sigma_px, 0.0, robot_translation_m, robot_rotation_rad)
-    covariances = pose_covariances(robot_jacobians(points, camera, camera_in_base), frames_per_pose, noise)
-    weighted = np.einsum("nij,njp->nip", whitening(covariances), jac.reshape(len(points), -1, 6)).reshape(-1, 6)
-    return np.linalg.inv(weighted.T @ weighted)
+    data = poses_only(effector_in_base, frames)
+    if not len(data):
+        size = 12 if estimate_plate else 6
+        return np.zeros((0, size, size))
+    model = Model(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector, estimate_plate)
+    jac = model.jacobian(np.zeros(model.size)).reshape(len(data), 8, model.size)
+    robot = robot_jacobians(reading_points(data, plate_in_effector, dots_in_plate_m), camera, camera_in_base)
+    cov = pose_covariances(robot, data.frames, noise)
+    return np.einsum("nji,njk->nik", jac, np.linalg.solve(cov, jac))
+
+
+def camera_covariance(information) -> np.ndarray:
+    """Covariance(s) of camera_in_base's six local parameters from total information (..., p, p)."""
+    return np.linalg.inv(information)[..., :6, :6]

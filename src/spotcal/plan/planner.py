@@ -19,7 +19,8 @@ import numpy as np
 import pandas as pd
 
 from ..calibrate.methods import MIN_POSES
-from .information import camera_covariance, predicted_sigma
+from ..calibrate.uncertainty import camera_covariance
+from .information import predicted_sigma
 
 CRITERIA = ("a", "d")
 MIN_CALIBRATION_POSES = MIN_POSES + 2  # the calibrate stage's minimum

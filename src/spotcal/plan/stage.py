@@ -27,7 +27,8 @@ from ..sim import scene
 from ..sim.options import Options
 from ..transforms import Transform
 from . import candidates as C
-from .information import pose_information, prior_information, simulator_noise
+from ..calibrate.uncertainty import pose_information
+from .information import prior_information, simulator_noise
 from .planner import MIN_CALIBRATION_POSES, Target, first_enough, greedy, sigma_curve
 
 DEFAULT_PIXEL_PX = 0.5  # per frame: a real PAL camera's dot jitter; the simulator's is far smaller

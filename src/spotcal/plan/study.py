@@ -31,7 +31,8 @@ from ..sim import arm
 from ..sim.scenarios import stream
 from ..transforms import Transform
 from . import candidates as C
-from .information import pose_information, predicted_sigma, prior_information
+from ..calibrate.uncertainty import pose_information
+from .information import predicted_sigma, prior_information
 from .planner import MIN_CALIBRATION_POSES, Target, greedy
 
 STRATEGIES = ("planner", "random", "hand")
