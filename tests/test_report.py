@@ -6,6 +6,7 @@ import re
 import pytest
 
 from spotcal import report
+from spotcal.problems import Problem, record_problems
 from spotcal.session import SessionError
 from test_report_fixtures import HOSTILE, make_results, rendered  # noqa: F401  (fixture)
 
@@ -58,6 +59,7 @@ def test_broken_manifest_json_is_a_session_error(mini):
 
 
 def test_index_escapes_input_text_and_links_reports(mini, tmp_path):
+    (mini.results_dir / "report.html").write_text("<html></html>")
     page = report.index_html([mini])
     assert 'href="mini/report.html"' in page and 'src="mini/plots/calibrate.png"' in page
     assert "<script" not in page
@@ -74,5 +76,34 @@ def test_rendered_report_shows_sections_without_code_and_escapes(rendered):
 
 def test_a_broken_results_file_is_named_on_the_index_not_a_crash(mini):
     (mini.results_dir / "detect_figures.json").write_text("{not json")
+    (mini.results_dir / "report.html").write_text("<html></html>")
     page = report.index_html([mini])
     assert "problem:" in page and "detect_figures.json" in page and 'href="mini/report.html"' in page
+
+
+def test_index_says_why_a_session_has_no_report(tmp_path):
+    """Good session linked; broken one: the stage it failed at and its problems, escaped; absent: not run yet."""
+    results, raw = make_results(tmp_path, "good")
+    (results / "good" / "report.html").write_text("<html></html>")
+    (results / "broken").mkdir()
+    record_problems(results / "broken" / "problems.csv", "detect",
+                    [Problem("raw/broken/poses.csv", 4, "detect", f"column 'q3' is {HOSTILE}")])
+    report.write_index(results / "index.html", ["absent", "broken", "good"], results, raw)
+    page = (results / "index.html").read_text()
+    assert 'href="good/report.html"' in page and "report.html" not in page.replace('href="good/report.html"', "")
+    broken = page[page.index("<td>broken</td>"):]
+    assert broken.startswith("<td>broken</td><td colspan")
+    assert "no report: failed at detect" in broken and "raw/broken/poses.csv</code>, row 4" in broken
+    assert HOSTILE not in page and "column &#x27;q3&#x27; is &lt;script&gt;" in page
+    assert "absent<br><em>not run yet</em>" in page
+
+
+def test_a_warning_keeps_the_report_a_failure_shows_over_an_old_one(mini):
+    (mini.results_dir / "report.html").write_text("<html></html>")
+    record_problems(mini.results_dir / "problems.csv", "detect", [Problem("poses.csv", 2, "detect", "frame 1: glare")])
+    page = report.index_html([mini])
+    assert '<a href="mini/report.html">mini</a>' in page and "failed" not in page  # detect finished: a warning
+    record_problems(mini.results_dir / "problems.csv", "localise", [Problem("frames.csv", None, "localise", "no frames")])
+    page = report.index_html([mini])
+    assert "no report: failed at localise" in page and '(<a href="mini/report.html">previous report</a>)' in page
+    assert "<code>frames.csv</code>: no frames" in page and "frame 1: glare" in page

@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from . import io
+from .problems import Problem, read_problems
 from .session import SessionError, read_yaml
 from .transforms import Transform
 
@@ -50,9 +51,14 @@ def load_manifest(path) -> list[dict]:
     return entries
 
 
+def manifest_paths(session_dir) -> dict[str, Path]:
+    """stage -> its ``<stage>_figures.json``, for the stages that have written one (i.e. finished)."""
+    return {p.name[: -len("_figures.json")]: p for p in Path(session_dir).glob("*_figures.json")}
+
+
 def manifests(session_dir) -> list[tuple[str, list[dict]]]:
     """Every ``*_figures.json`` of a session as (stage, entries), stages in thesis order."""
-    found = {p.name[: -len("_figures.json")]: p for p in Path(session_dir).glob("*_figures.json")}
+    found = manifest_paths(session_dir)
     order = sorted(found, key=lambda s: (STAGE_ORDER.index(s) if s in STAGE_ORDER else len(STAGE_ORDER), s))
     return [(stage, load_manifest(found[stage])) for stage in order]
 
@@ -383,25 +389,63 @@ def headline_figure(s: SessionResults) -> str | None:
     return None
 
 
-def index_html(sessions: list[SessionResults]) -> str:
-    """The page linking every session's report with its headline numbers and figure."""
+@dataclass
+class SessionState:
+    """What the index says of a session: ``failed`` (the stage) with its problems, else whether it has a report."""
+
+    failed: str | None
+    problems: list[Problem]
+    has_report: bool
+    has_results: bool
+
+
+def session_state(s: SessionResults) -> SessionState:
+    """A session failed at the first stage in problems.csv that has not written its manifest: a stage
+    that stops on bad input writes none, one that only warned does. A report.html left from an
+    earlier run does not hide a failure of this one."""
+    problems = read_problems(s.results_dir / "problems.csv")
+    finished = manifest_paths(s.results_dir)
+    failed = next((p.stage for p in problems if p.stage not in finished), None)
+    return SessionState(failed, problems, (s.results_dir / "report.html").is_file(), bool(problems or finished))
+
+
+def problems_html(problems: list[Problem]) -> str:
+    """The problems as a list: stage, file, row and message, all escaped."""
+    items = "".join(f"<li>[{escape(p.stage)}] <code>{escape(p.file)}</code>"
+                    f"{'' if p.row is None else f', row {p.row}'}: {escape(p.message)}</li>" for p in problems)
+    return f"<ul>{items}</ul>"
+
+
+def _index_row(s: SessionResults) -> str:
     from urllib.parse import quote
 
+    state = session_state(s)
+    link = f'<a href="{escape(quote(f"{s.name}/report.html"))}">'
+    if state.failed:
+        older = f" ({link}previous report</a>)" if state.has_report else ""
+        return (f"<tr><td>{escape(s.name)}</td><td colspan=\"{len(_INDEX_COLUMNS) + 1}\">"
+                f"no report: failed at {escape(state.failed)}{older}{problems_html(state.problems)}</td></tr>")
+    if state.has_report:
+        name = f"{link}{escape(s.name)}</a>"
+    else:
+        name = f"{escape(s.name)}<br><em>{'no report yet' if state.has_results else 'not run yet'}</em>"
+    try:
+        h, figure = headline(s), headline_figure(s)
+    except SessionError as exc:
+        return f'<tr><td>{name}</td><td colspan="{len(_INDEX_COLUMNS) + 1}">problem: {escape(exc)}</td></tr>'
+    cells = "".join(f"<td>{escape(_cell(h, key))}</td>" for key, _ in _INDEX_COLUMNS)
+    img = f'<img src="{escape(quote(f"{s.name}/{figure}"))}" alt="headline figure">' if figure else NOT_AVAILABLE
+    return f"<tr><td>{name}</td>{cells}<td>{img}</td></tr>"
+
+
+def index_html(sessions: list[SessionResults]) -> str:
+    """The page linking every session's report with its headline numbers and figure; a session
+    without a current report says why: the stage it failed at and its problems, or not run yet."""
     head = "".join(f"<th>{escape(label)}</th>" for _, label in _INDEX_COLUMNS)
-    rows = []
-    for s in sessions:
-        link = f'<td><a href="{escape(quote(f"{s.name}/report.html"))}">{escape(s.name)}</a></td>'
-        try:
-            h, figure = headline(s), headline_figure(s)
-        except SessionError as exc:
-            rows.append(f'<tr>{link}<td colspan="{len(_INDEX_COLUMNS) + 1}">problem: {escape(exc)}</td></tr>')
-            continue
-        cells = "".join(f"<td>{escape(_cell(h, key))}</td>" for key, _ in _INDEX_COLUMNS)
-        img = f'<img src="{escape(quote(f"{s.name}/{figure}"))}" alt="headline figure">' if figure else NOT_AVAILABLE
-        rows.append(f"<tr>{link}{cells}<td>{img}</td></tr>")
+    rows = "".join(_index_row(s) for s in sessions)
     return ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>spotcal results</title>"
             f"<style>{_STYLE}</style></head><body><h1>spotcal: calibration and validation sessions</h1>"
-            f"<table><tr><th>session</th>{head}<th>headline figure</th></tr>{''.join(rows)}</table>"
+            f"<table><tr><th>session</th>{head}<th>headline figure</th></tr>{rows}</table>"
             "</body></html>\n")
 
 
