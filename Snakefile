@@ -34,3 +34,4 @@ onsuccess:
 
 onerror:
     print_problems()
+    write_index_anyway()

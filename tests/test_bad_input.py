@@ -2,9 +2,12 @@
 
 Every case breaks one thing in a small valid session and states the problems.csv row it must
 produce: the file blamed, the row (of poses.csv from 1, of a YAML/cfg file: its line), and the
-message. All go through `validate_session` inside the stage `guard`, as a stage script would.
+message. Each runs through the stage entry points the workflow runs (`run_detect`, then
+`calibrate_stage`), so a check a stage skips or words differently fails here.
 """
 
+import json
+from dataclasses import replace
 from pathlib import Path
 
 import cv2
@@ -12,7 +15,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from spotcal.problems import EXIT_BAD_INPUT, guard, read_problems, validate_session
+from spotcal.calibrate.observations import CENTRE_M, CENTRE_PX, DOT_M, DOT_PX, first_effector_per_pose
+from spotcal.calibrate.refine import dots_in_base, project
+from spotcal.calibrate.stages import calibrate_stage, dot_search_stage
+from spotcal.detect.stage import run_detect
+from spotcal.problems import EXIT_BAD_INPUT, read_problems
+from spotcal.session import load_session, write_session
+from spotcal.transforms import Transform
 from test_reproducible import snapshot
 from test_session import write_small_session
 
@@ -78,6 +87,7 @@ def spots(text):
 
 
 S, P, C = "session.yaml", "poses.csv", "spots.cfg"
+BOOTSTRAP = 5  # calibrate's bootstrap samples: the cases check inputs, not the 1-sigma
 # id, how to break the session, (file blamed, row, message regex, whether the stage must stop)
 CASES = [
     ("corrupt-image", lambda f: image(f, 3, b"\x89PNG\r\n\x1a\n" + bytes(range(256)) * 4), (P, 3, r"frame 2 \(frames/0002.png\): unreadable: not a readable PNG or JPEG", False)),
@@ -127,23 +137,64 @@ CASES = [
 ]
 
 
-def problems_of(folder: Path, tmp_path: Path, statuses=None):
-    """Run the checks as a stage would; return (exit code or None, problems.csv rows)."""
-    csv = tmp_path / "results" / "problems.csv"
+def stopped(stage, *args, **options):
+    """Run a stage entry point; its exit code when the guard stopped it, else None."""
     try:
-        with guard("detect", csv) as found:
-            session = validate_session(folder, found)
-            if statuses:  # what the detection stage reports in frames.csv
-                found.add_bad_frames(session.frames.assign(status=statuses), folder / "poses.csv")
-        code = None
+        stage(*args, **options)
     except SystemExit as stop:
-        code = stop.code
-    return code, read_problems(csv)
+        return stop.code
+    return None
+
+
+CAMERA_IN_BASE = Transform.from_matrix([[1.0, 0, 0, 0], [0, -1, 0, 0], [0, 0, -1, 6], [0, 0, 0, 1]], "camera", "base")  # 6 m up, looking down
+
+
+def plate_where_the_arm_puts_it(folder, results, named_rows):
+    """frames.csv and pose_positions.csv as detect and localise would write them had the blank
+    frames shown the plate where each pose's first arm reading (what calibrate uses) puts it.
+
+    Pixels get 0.05 px of noise; frames the detect stage recorded as bad input stay as it left them.
+    """
+    session = load_session(folder)
+    effector = first_effector_per_pose(session)
+    frames = pd.read_csv(results / "frames.csv")
+    rows = pd.Series(range(1, len(session.frames) + 1), index=session.frames["frame"])
+    shown = ~rows.reindex(frames["frame"]).isin(named_rows).to_numpy()
+    effector_in_base, plate_in_effector = np.stack([effector[p] for p in frames["pose"]]), session.plate.in_effector.matrix
+    dots = dots_in_base(effector_in_base, plate_in_effector, session.plate.dots_in_plate_m)
+    centres = (effector_in_base @ plate_in_effector)[:, None, :3, 3]
+    points = np.concatenate([dots, centres], axis=1).reshape(-1, 3)  # dots 1-4, then the centre
+    pixels = project(CAMERA_IN_BASE.matrix, points, session.camera).reshape(len(frames), 10)
+    frames[DOT_PX + CENTRE_PX] = frames[DOT_PX + CENTRE_PX].astype(float)
+    frames.loc[shown, DOT_PX + CENTRE_PX] = (pixels + np.random.default_rng(1).normal(0, 0.05, pixels.shape))[shown]
+    frames.loc[shown, ["status", "size1", "size2", "size3", "size4"]] = ["ok", 30, 30, 30, 30]
+    frames.to_csv(results / "frames.csv", index=False)
+    in_camera = CAMERA_IN_BASE.inverse().apply(points).reshape(len(frames), 15)
+    located = pd.DataFrame(in_camera, columns=DOT_M + CENTRE_M).assign(pose=frames["pose"])
+    located[shown].groupby("pose").mean().reset_index().to_csv(results / "pose_positions.csv", index=False)
+
+
+def problems_of(folder: Path, tmp_path: Path):
+    """Run the stages as the workflow does: (exit code of the stage that stopped or None, problems.csv rows).
+
+    detect runs on the session itself; a calibration session it lets through then goes to
+    calibrate, on what detect and localise would have found had the blank frames shown the plate.
+    """
+    results = tmp_path / "results"
+    code = stopped(run_detect, folder, results, figures=False)
+    if code is None and load_session(folder).kind == "calibration":
+        named = {p.row for p in read_problems(results / "problems.csv")}
+        plate_where_the_arm_puts_it(folder, results, named)
+        code = stopped(calibrate_stage, folder, results / "frames.csv", results / "pose_positions.csv", results, BOOTSTRAP)
+    return code, read_problems(results / "problems.csv")
 
 
 def test_the_small_session_itself_has_no_problems(tmp_path):
     write_small_session(tmp_path / "s")
     assert problems_of(tmp_path / "s", tmp_path) == (None, [])
+    found = json.loads((tmp_path / "results" / "calibration.json").read_text())["camera_in_base"]
+    dt_m, da_deg = Transform.from_matrix(found, "camera", "base").distance_to(CAMERA_IN_BASE)
+    assert dt_m < 0.15 and da_deg < 2  # calibrate ran to the end on consistent data (1 px is ~7 cm at 6 m)
 
 
 @pytest.mark.parametrize("breakage, expected", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
@@ -156,21 +207,21 @@ def test_bad_input_gets_a_clear_message_naming_file_and_row(tmp_path, breakage, 
     assert len(problems) >= 1 and code in (None, EXIT_BAD_INPUT)
     match = [p for p in problems if p.file == (folder / file).as_posix() and p.row == row and pd.Series([p.message]).str.contains(message).all()]
     assert match, f"expected {expected}, got {problems}"
-    assert code == (EXIT_BAD_INPUT if stops else None)  # unusable frames alone do not stop the stage
+    assert code == (EXIT_BAD_INPUT if stops else None)  # unusable frames alone do not stop the stages
 
 
-def test_plate_upside_down_is_a_problem_of_its_frame(tmp_path):
-    folder = tmp_path / "s"
-    write_small_session(folder)
-    statuses = ["ok"] * 10
-    statuses[6] = "upside_down"
-    code, problems = problems_of(folder, tmp_path, statuses)
-    assert code is None and [(p.row, p.file) for p in problems] == [(7, (folder / P).as_posix())]
-    assert "frame 6 (frames/0006.png): the plate appears upside down" in problems[0].message
+def test_a_dot_search_with_another_sessions_calibration_is_refused(tmp_path):
+    folder = tmp_path / "d"
+    session = write_small_session(folder)
+    write_session(folder, replace(session, kind="static", effector_in_base=None, calibration="lab"))
+    (tmp_path / "calibration.json").write_text(json.dumps({"session": "other"}))
+    code = stopped(dot_search_stage, folder, tmp_path / "pose_positions.csv", tmp_path / "calibration.json", tmp_path)
+    [problem] = read_problems(tmp_path / "problems.csv")
+    assert code == EXIT_BAD_INPUT and problem.file == (tmp_path / "calibration.json").as_posix()
+    assert problem.message == "is the calibration of 'other', but session.yaml names 'lab'"
 
 
 def test_a_rendered_upside_down_plate_reaches_problems_csv_through_the_detect_stage(make_session, tmp_path):
-    from spotcal.detect.stage import run_detect
     from spotcal.truth import load_truth
 
     folder = make_session("lab", 34, upside_down_poses=2, poses=8, frames=2)  # the session test_detect_sim uses
@@ -199,6 +250,7 @@ def test_a_broken_session_fails_alone_and_the_run_says_which(make_session, tmp_p
     edit_csv(raw / "broken", 4, "q3", "twelve")
     before = snapshot(raw)
     targets = [str(tmp_path / "results" / name / "report.html") for name in ("good", "broken")]
+    targets.append(str(tmp_path / "results" / "index.html"))  # rule index never runs: onerror writes it
     config = [f"raw_dir={raw}", f"results_dir={tmp_path / 'results'}", f"logs_dir={tmp_path / 'logs'}", "simulate=false"]
     run = subprocess.run([str(Path(sys.executable).with_name("snakemake")), "--cores", "2", "--keep-going", *targets,
                           "--config", *config], cwd=root, capture_output=True, text=True, timeout=300)
@@ -212,3 +264,7 @@ def test_a_broken_session_fails_alone_and_the_run_says_which(make_session, tmp_p
     assert "Error in rule detect_dots" in run.stderr and "session=broken" in run.stderr
     assert "Traceback" not in run.stderr
     assert snapshot(raw) == before  # the workflow wrote nothing into the raw folder
+    index = (tmp_path / "results" / "index.html").read_text()
+    assert 'href="good/report.html"' in index and 'href="broken/report.html"' not in index
+    assert "no report: failed at detect" in index and "broken/poses.csv</code>, row 4" in index
+    assert "column &#x27;q3&#x27; is &#x27;twelve&#x27;, not a finite number" in index

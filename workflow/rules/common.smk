@@ -130,3 +130,17 @@ def print_problems():
     text = summary(RESULTS, SESSIONS)
     if text:
         print(f"\nProblems found (also in results/<session>/problems.csv):\n{text}", file=sys.stderr)
+
+
+def write_index_anyway():
+    """After a failed run: results/index.html from what exists (rule index waits for every report),
+    so each session shows its report or the stage it failed at and its problems."""
+    from spotcal.report import write_index
+
+    path = RESULTS / "index.html"
+    try:
+        write_index(path, SESSIONS, RESULTS, RAW)
+    except Exception as exc:  # the run has failed already: say so in one line, do not hide its error
+        print(f"\nCould not write {path}: {exc}", file=sys.stderr)
+        return
+    print(f"\nIndex of what was made: {path}", file=sys.stderr)
