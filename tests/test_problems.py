@@ -3,14 +3,19 @@
 import subprocess
 import sys
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 import pytest
 
+from spotcal.calibrate.observations import first_effector_per_pose
 from spotcal.problems import (
-    EXIT_BAD_INPUT, Problem, geometry_conditioning, guard, read_problems, record_problems, require_poses, summary,
+    EXIT_BAD_INPUT, Problem, Recorder, check_calibration_geometry, check_detected_frames, check_session_input,
+    geometry_conditioning, guard, read_problems, record_problems, require_poses, summary,
 )
-from spotcal.session import SessionError
+from spotcal.session import SessionError, load_session
+from test_session import small_session
 
 
 def test_guard_turns_a_session_error_into_a_row_a_message_and_an_exit_status(tmp_path, capsys):
@@ -50,14 +55,15 @@ def test_non_fatal_problems_are_kept_and_stages_stay_in_pipeline_order(tmp_path)
     ]
 
 
-def test_bad_frames_are_listed_against_their_row_ordinary_rejections_are_not(tmp_path):
-    frames = pd.DataFrame({"frame": [10, 11, 12, 13], "file": ["f/a.png", "f/b.png", "f/c.png", "f/d.png"],
-                           "status": ["ok", "upside_down", "missing_red", "unreadable"]})
-    with guard("detect", tmp_path / "p.csv") as found:
-        found.add_bad_frames(frames, "poses.csv")
-    got = read_problems(tmp_path / "p.csv")
-    assert [(p.row, p.message.split(":")[0]) for p in got] == [(2, "frame 11 (f/b.png)"), (4, "frame 13 (f/d.png)")]
-    assert "upside down" in got[0].message
+def test_bad_detection_statuses_are_listed_at_their_poses_csv_row_ordinary_rejections_are_not(tmp_path):
+    session = small_session(tmp_path / "s", poses=2)
+    session = replace(session, frames=session.frames.iloc[::-1])  # poses.csv need not be in frame order
+    frames = pd.DataFrame({"frame": [0, 1, 2, 3], "file": ["f/a.png", "f/b.png", "f/c.png", "f/d.png"],
+                           "status": ["unreadable", "upside_down", "missing_red", "unreadable"]})
+    found = Recorder("detect")
+    check_detected_frames(session, frames, found, named={4})  # frame 0: check_session_input gave its reason
+    assert [(p.row, p.message.split(":")[0]) for p in found.problems] == [(3, "frame 1 (f/b.png)"), (1, "frame 3 (f/d.png)")]
+    assert "upside down" in found.problems[0].message and found.problems[0].file.endswith("s/poses.csv")
 
 
 def test_guard_in_a_script_exits_cleanly_without_a_traceback(tmp_path):
@@ -135,14 +141,20 @@ def test_steps_recording_at_once_lose_nothing(tmp_path):
     assert sorted(p.row for p in read_problems(csv)) == list(range(16))
 
 
-def test_the_default_lab_session_passes_every_check_with_room_to_spare(lab_session, tmp_path):
-    from spotcal.problems import plate_centres_in_base_m, validate_session
-
-    with guard("detect", tmp_path / "problems.csv") as found:
-        session = validate_session(lab_session, found)
+def test_the_default_lab_session_passes_every_check_with_room_to_spare(lab_session):
+    session, found = load_session(lab_session), Recorder("calibrate")
+    centres = np.stack([(e @ session.plate.in_effector.matrix)[:3, 3] for e in first_effector_per_pose(session).values()])
+    assert check_session_input(session, found) == set()
+    check_calibration_geometry(session, centres, "frames.csv", found)
     assert found.problems == [] and len(session.poses) == 17
-    centres = plate_centres_in_base_m(session)
     assert geometry_conditioning(centres)[0] < 3  # warn at 10
+
+
+def test_too_few_poses_with_detected_dots_blames_frames_csv(tmp_path):
+    session = small_session(tmp_path / "s")  # 5 poses in poses.csv
+    with pytest.raises(SessionError, match="only 3 usable pose") as refused:
+        check_calibration_geometry(session, _cloud([0.4, 0.6, 0.3], n=3), tmp_path / "frames.csv", Recorder("calibrate"))
+    assert refused.value.path.name == "frames.csv"
 
 
 def test_two_scripts_of_one_stage_keep_each_others_rows(tmp_path):

@@ -72,6 +72,16 @@ def test_rewriting_a_loaded_session_gives_the_same_bytes(tmp_path):
         assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
 
 
+def test_a_static_session_names_its_calibration_and_keeps_it_on_rewriting(tmp_path):
+    base = small_session(tmp_path / "d")
+    write_session(tmp_path / "d", replace(base, kind="static", effector_in_base=None, calibration="lab"))
+    loaded = load_session(tmp_path / "d")
+    assert (loaded.kind, loaded.calibration) == ("static", "lab")
+    assert load_session(write_small_session(tmp_path / "c").folder).calibration is None
+    write_session(tmp_path / "d2", loaded)
+    assert (tmp_path / "d2" / "session.yaml").read_bytes() == (tmp_path / "d" / "session.yaml").read_bytes()
+
+
 @pytest.mark.parametrize("urdf, dof", [("irp6p", 6), ("irp6ot", 7)])
 def test_joint_angle_session_goes_through_the_robot_model(tmp_path, urdf, dof):
     robot = load_robot(str(urdf_path(urdf)))

@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from .io import write_csv
-from .session import Session, SessionError, check_frames, load_session
+from .session import Session, SessionError, check_frames
 
 COLUMNS = ["file", "row", "stage", "message"]
 STAGES = ("simulate", "detect", "localise", "calibrate", "plan", "report")  # order of rows in the file
@@ -103,13 +103,6 @@ class Recorder:
 
     def add_error(self, exc: SessionError) -> None:
         self.problems.append(Problem.from_error(exc, self.stage))
-
-    def add_bad_frames(self, frames: pd.DataFrame, poses_csv) -> None:
-        """One problem per frame whose status (frames.csv) says the input is at fault."""
-        for row, status in enumerate(frames["status"], start=1):
-            if status in BAD_FRAME_STATUSES:
-                file = frames["file"].iloc[row - 1]
-                self.add(poses_csv, f"frame {frames['frame'].iloc[row - 1]} ({file}): {BAD_FRAME_STATUSES[status]}", row)
 
 
 def guard(stage: str, problems_csv, session: str = "", step: str | None = None):
@@ -195,26 +188,41 @@ def geometry_conditioning(points_in_base_m, path="poses.csv") -> tuple[float, st
     return condition, ""
 
 
-def plate_centres_in_base_m(session: Session) -> np.ndarray:
-    """Per pose (sorted by id): the nominal plate centre in the base frame, metres (poses x 3)."""
-    origin = np.array([t.apply(session.plate.in_effector.translation_m)[0] for t in session.effector_in_base])
-    return pd.DataFrame(origin).groupby(session.frames["pose"].to_numpy()).mean().sort_index().to_numpy()
+def check_session_input(session: Session, found: Recorder) -> set[int]:
+    """Record every frame whose image cannot be used, at its poses.csv row; returns those rows.
 
-
-def validate_session(folder, found: Recorder) -> Session:
-    """Load a session and record what is wrong with its frames and arm poses before any stage runs.
-
-    Fatal problems raise `SessionError` (the guard records them); unusable frames and weak
-    geometry are added to ``found`` and the session is returned.
+    The detect stage calls this on loading: `check_frames` reads only headers and last bytes, so
+    it names every bad frame, also those the §4.2 rule never decodes (``not_needed``).
     """
-    session = load_session(folder)
     poses_csv = session.folder / "poses.csv"
-    for r in check_frames(session).itertuples():
+    bad = check_frames(session)
+    for r in bad.itertuples():
         found.add(poses_csv, f"frame {r.frame} ({r.file}): {r.status}: {r.message}", r.row)
-    if session.kind == "calibration":
-        centres = plate_centres_in_base_m(session)
-        require_poses(len(centres), poses_csv)
-        _, warning = geometry_conditioning(centres, poses_csv)
-        if warning:
-            found.add(poses_csv, warning)
-    return session
+    return set(bad["row"])
+
+
+def check_detected_frames(session: Session, frames: pd.DataFrame, found: Recorder, named: set[int]) -> None:
+    """One problem per frame whose detection status (frames.csv) says the input is at fault.
+
+    Blamed on the frame's poses.csv row (frames.csv is sorted by frame id, poses.csv need not
+    be); rows in ``named`` (`check_session_input` already gave their reason) are left out.
+    """
+    row_of = {int(f): i for i, f in enumerate(session.frames["frame"], start=1)}
+    for frame, file, status in zip(frames["frame"], frames["file"], frames["status"]):
+        row = row_of[int(frame)]
+        if status in BAD_FRAME_STATUSES and row not in named:
+            found.add(session.folder / "poses.csv", f"frame {frame} ({file}): {BAD_FRAME_STATUSES[status]}", row)
+
+
+def check_calibration_geometry(session: Session, centres_in_base_m, frames_csv, found: Recorder) -> None:
+    """The calibrate stage's checks of the poses it will use (plate centres in base, metres).
+
+    Too few poses in poses.csv is the session's fault; too few with detected dots, frames.csv's.
+    Degenerate geometry raises; weak geometry is recorded as a warning.
+    """
+    poses_csv = session.folder / "poses.csv"
+    require_poses(len(session.poses), poses_csv)
+    require_poses(len(centres_in_base_m), frames_csv)
+    _, warning = geometry_conditioning(centres_in_base_m, poses_csv)
+    if warning:
+        found.add(poses_csv, warning)

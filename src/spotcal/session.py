@@ -130,6 +130,7 @@ class Session:
     robot: RobotRef | None
     frames: pd.DataFrame
     effector_in_base: list[Transform] | None = None  # one per row of ``frames``; None for static
+    calibration: str | None = None  # static sessions: the calibration session that maps them to base
 
     def frame_path(self, row: int) -> Path:
         return self.folder / str(self.frames["file"].iloc[row])
@@ -374,7 +375,8 @@ def load_session(folder) -> Session:
     effector = _effector_poses(table, poses_path, robot, folder)
     if kind == "calibration" and effector is None:
         raise SessionError(poses_path, "a calibration session needs x,y,z,qx,qy,qz,qw or q1..qN columns")
-    return Session(folder.absolute().name, folder, kind, camera, plate, detection, capture, robot, table, effector)
+    return Session(folder.absolute().name, folder, kind, camera, plate, detection, capture, robot, table, effector,
+                   doc.get("calibration"))
 
 
 def _legacy_settings(folder: Path) -> dict:
@@ -464,6 +466,8 @@ def session_document(session: Session) -> dict:
     }
     if session.robot is not None:
         doc["robot"] = vars(session.robot).copy()
+    if session.calibration is not None:
+        doc["calibration"] = session.calibration
     return doc
 
 

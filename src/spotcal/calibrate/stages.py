@@ -9,8 +9,8 @@ import pandas as pd
 
 from ..io import read_json, write_csv, write_json
 from ..metrics import INCREMENTAL_COLUMNS, dot_search_table
-from ..problems import geometry_conditioning, guard, require_poses
-from ..session import SessionError, load_session, read_yaml
+from ..problems import check_calibration_geometry, guard
+from ..session import SessionError, load_session
 from ..transforms import Transform
 from .methods import centres_in_base
 from .observations import first_effector_per_pose, pose_data, read_pose_positions
@@ -29,10 +29,7 @@ def calibrate_stage(session_dir, frames_csv, positions_csv, out_dir, bootstrap: 
     with guard("calibrate", out_dir / "problems.csv", Path(session_dir).name) as recorder:
         session = load_session(session_dir)
         data, dropped, pixel_px = pose_data(session, frames_csv, positions_csv)
-        require_poses(len(data), frames_csv)
-        _, warning = geometry_conditioning(centres_in_base(data, session.plate.in_effector), session.folder / "poses.csv")
-        if warning:
-            recorder.add(session.folder / "poses.csv", warning)
+        check_calibration_geometry(session, centres_in_base(data, session.plate.in_effector), frames_csv, recorder)
         return write_outputs(calibrate(session, data, dropped, pixel_px, frames_csv, bootstrap), out_dir)
 
 
@@ -86,11 +83,10 @@ def dot_search_stage(session_dir, positions_csv, calibration_json, out_dir) -> P
     out_dir = Path(out_dir)
     with guard("calibrate", out_dir / "problems.csv", Path(session_dir).name):
         session = load_session(session_dir)
-        doc = read_yaml(session.folder / "session.yaml")
         calibration = read_json(calibration_json, CALIBRATE_FIRST)
-        if calibration.get("session") != doc.get("calibration"):
+        if calibration.get("session") != session.calibration:
             raise SessionError(calibration_json, f"is the calibration of {calibration.get('session')!r}, "
-                                                 f"but session.yaml names {doc.get('calibration')!r}")
+                                                 f"but session.yaml names {session.calibration!r}")
         measured = measured_points(session)
         located = read_pose_positions(positions_csv)
         poses = sorted(set(measured.index) & set(located.index))

@@ -9,7 +9,7 @@ import pandas as pd
 
 from spotcal.io import write_csv, write_json
 from spotcal.plots import save_figure
-from spotcal.problems import guard
+from spotcal.problems import check_detected_frames, check_session_input, guard
 from spotcal.session import Session, load_session
 
 from .pipeline import detect_session, read_frame
@@ -26,10 +26,11 @@ def run_detect(session_dir, results_dir, figures: bool = True) -> tuple[pd.DataF
     out = Path(results_dir)
     with guard("detect", out / "problems.csv", Path(session_dir).name) as recorder:
         session = load_session(session_dir)
+        named = check_session_input(session, recorder)
         frames, poses = detect_session(session)
         write_csv(out / "frames.csv", frames)
         write_csv(out / "detection_poses.csv", poses)
-        recorder.add_bad_frames(frames, session.folder / "poses.csv")
+        check_detected_frames(session, frames, recorder, named)
         counts = frames["status"].value_counts().sort_index()
         log.info("%s: %s", session.name, ", ".join(f"{s} {n}" for s, n in counts.items()))
         if figures:
