@@ -90,10 +90,10 @@ S, P, C = "session.yaml", "poses.csv", "spots.cfg"
 BOOTSTRAP = 5  # calibrate's bootstrap samples: the cases check inputs, not the 1-sigma
 # id, how to break the session, (file blamed, row, message regex, whether the stage must stop)
 CASES = [
-    ("corrupt-image", lambda f: image(f, 3, b"\x89PNG\r\n\x1a\n" + bytes(range(256)) * 4), (P, 3, r"frame 2 \(frames/0002.png\): unreadable: not a readable PNG or JPEG", False)),
+    ("corrupt-image", lambda f: image(f, 3, b"\x89PNG\r\n\x1a\n" + bytes(range(256)) * 4), (P, 3, r"frame 2 \(frames/0002.png\): the image cannot be read \(unreadable: not a readable PNG or JPEG", False)),
     ("truncated-image", lambda f: truncate(f, 4), (P, 4, r"unreadable: truncated PNG file \(no end marker\)", False)),
     ("truncated-jpeg", lambda f: image(f, 6, jpeg(64, 48)[:-300]), (P, 6, r"unreadable: truncated JPEG file \(no end marker\)", False)),
-    ("missing-frame-file", lambda f: (f / "frames/0000.png").unlink(), (P, 1, r"frame 0 \(frames/0000.png\): unreadable: image file not found", False)),
+    ("missing-frame-file", lambda f: (f / "frames/0000.png").unlink(), (P, 1, r"frame 0 \(frames/0000.png\): the image cannot be read \(unreadable: image file not found\)", False)),
     ("wrong-image-size", lambda f: image(f, 2, png(32, 24)), (P, 2, r"wrong_size: image is 32x24, session.yaml camera is 64x48", False)),
     ("grey-image", lambda f: image(f, 5, png(64, 48, 1)), (P, 5, r"unreadable: not an 8-bit colour image \(mode L\)", False)),
     ("poses-is-a-folder", lambda f: ((f / P).unlink(), (f / P).mkdir()), (P, None, r"cannot read \(Is a directory\)", True)),

@@ -197,7 +197,7 @@ def check_session_input(session: Session, found: Recorder) -> set[int]:
     poses_csv = session.folder / "poses.csv"
     bad = check_frames(session)
     for r in bad.itertuples():
-        found.add(poses_csv, f"frame {r.frame} ({r.file}): {r.status}: {r.message}", r.row)
+        found.add(poses_csv, _frame_message(r.frame, r.file, r.status, r.message), r.row)
     return set(bad["row"])
 
 
@@ -211,7 +211,13 @@ def check_detected_frames(session: Session, frames: pd.DataFrame, found: Recorde
     for frame, file, status in zip(frames["frame"], frames["file"], frames["status"]):
         row = row_of[int(frame)]
         if status in BAD_FRAME_STATUSES and row not in named:
-            found.add(session.folder / "poses.csv", f"frame {frame} ({file}): {BAD_FRAME_STATUSES[status]}", row)
+            found.add(session.folder / "poses.csv", _frame_message(frame, file, status), row)
+
+
+def _frame_message(frame, file, status: str, detail: str = "") -> str:
+    """What is wrong with a frame in plain words, then its frames.csv status and, where known, why."""
+    why = f" ({status}: {detail})" if detail else ""
+    return f"frame {frame} ({file}): {BAD_FRAME_STATUSES[status]}{why}"
 
 
 def check_calibration_geometry(session: Session, centres_in_base_m, frames_csv, found: Recorder) -> None:
