@@ -198,7 +198,7 @@ def test_measured_noise_recovers_the_simulated_levels():
 
 
 def test_ml_weighting_wins_when_robot_noise_dominates_and_finds_its_level():
-    """The sim-like regime: sharp dots (0.05 px), robot readings off by 0.2 mm and 0.02° about the base."""
+    """The sim-like regime: sharp dots (0.05 px), robot readings off by 0.2 mm and 0.02° about the effector."""
     robot = ROBOT_NOISE
     plain_mm, ml_mm, levels = [], [], []
     for seed in range(60, 64):

@@ -22,9 +22,9 @@ from .weighting import NoiseModel, fit_with_noise, reading_error
 
 
 def noisy_readings(effector_in_base, noise: NoiseModel, rng) -> np.ndarray:
-    """Robot readings: the true poses behind a random base-frame reading error each."""
+    """Robot readings: the true poses with a random effector-frame reading error each (`reading_error`)."""
     steps = rng.normal(size=(len(effector_in_base), 6)) * ([noise.robot_rotation_rad] * 3 + [noise.robot_translation_m] * 3)
-    return np.stack([reading_error(s) @ e for e, s in zip(effector_in_base, steps)])
+    return np.stack([e @ reading_error(s) for e, s in zip(effector_in_base, steps)])
 
 
 def synthetic_pose_data(camera_in_base: Transform, effector_in_base, plate_in_effector: Transform,
@@ -52,10 +52,10 @@ def synthetic_pose_data(camera_in_base: Transform, effector_in_base, plate_in_ef
 def measured_noise(detected_px, true_px, pose_of_frame, reported_in_base, true_in_base) -> NoiseModel:
     """The session's noise from the truth: within-pose scatter of detected − true dot pixels (a
     per-pose bias is not noise an ideal detector must suffer) and the reading errors
-    ``reported @ true⁻¹`` of the arm poses (RMS per axis)."""
+    ``true⁻¹ @ reported`` of the arm poses (effector frame, RMS per axis)."""
     deviation = np.asarray(detected_px, float) - np.asarray(true_px, float)
     pixel = pooled_scatter_px(deviation, pose_of_frame)
-    errors = np.array([reported @ np.linalg.inv(true) for reported, true in zip(reported_in_base, true_in_base)])
+    errors = np.array([np.linalg.inv(true) @ reported for reported, true in zip(reported_in_base, true_in_base)])
     rotation = Rotation.from_matrix(errors[:, :3, :3]).as_rotvec()
     return NoiseModel(pixel, 0.0, float(np.sqrt(np.mean(errors[:, :3, 3] ** 2))), float(np.sqrt(np.mean(rotation**2))))
 

@@ -14,7 +14,7 @@ from ..session import Camera
 from ..transforms import Transform
 from .observations import PoseData
 from .refine import Fit, Model, local_error, refine
-from .weighting import NoiseModel, pose_covariances, reading_points, robot_jacobians
+from .weighting import NoiseModel, dot_jacobians, pose_covariances
 
 
 def covariance(fit: Fit) -> np.ndarray:
@@ -85,7 +85,7 @@ def pose_information(effector_in_base, frames, camera_in_base: Transform, plate_
         return np.zeros((0, size, size))
     model = Model(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector, estimate_plate)
     jac = model.jacobian(np.zeros(model.size)).reshape(len(data), 8, model.size)
-    robot = robot_jacobians(reading_points(data, plate_in_effector, dots_in_plate_m), camera, camera_in_base)
+    robot = dot_jacobians(data.effector_in_base, camera, camera_in_base, plate_in_effector, dots_in_plate_m)
     cov = pose_covariances(robot, data.frames, noise)
     return np.einsum("nji,njk->nik", jac, np.linalg.solve(cov, jac))
 

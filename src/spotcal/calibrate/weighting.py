@@ -2,9 +2,12 @@
 
 The four dots of a pose are measured with detection noise (per frame, ``pixel_px`` per
 coordinate, averaged over the pose's frames) plus a per-pose floor that frames do not average
-away (``floor_px``: detection bias, settling); the robot reading is wrong by a small base-frame
-transform, ``reported = error @ true`` with ``error`` a rotation about the base axes through the
-base origin (``robot_rotation_rad`` per axis) and a shift (``robot_translation_m`` per axis).
+away (``floor_px``: detection bias, settling); the robot reading is wrong by a small transform
+in the effector frame, ``reported = true @ error`` with ``error`` a rotation about the effector
+origin (``robot_rotation_rad`` per axis) and a shift (``robot_translation_m`` per axis): the
+repeatability an arm is specified by at its flange, and the error the simulator's arm makes
+(`spotcal.sim.arm.perturb`). A rotation about the base origin instead would move a plate a metre
+from the base by the rotation times a metre, a lever the arm's own error does not have.
 Linearised, a pose's 8 pixel residuals then have covariance
 
     Σ_i = (pixel_px² / n_i + floor_px²) I + J_i diag(σ_r², σ_r², σ_r², σ_t², σ_t², σ_t²) J_iᵀ,
@@ -34,35 +37,41 @@ class NoiseModel:
     pixel_px: float  # per frame, per coordinate, 1σ
     floor_px: float = 0.0  # per pose, per coordinate, 1σ
     robot_translation_m: float = 0.0  # per axis, 1σ
-    robot_rotation_rad: float = 0.0  # per axis, 1σ, about the base origin
+    robot_rotation_rad: float = 0.0  # per axis, 1σ, about the effector origin
 
     def to_dict(self) -> dict:
         return asdict(self)
 
 
 def reading_error(y6) -> np.ndarray:
-    """The base-frame error transform of a robot reading: rotation vector y6[:3], shift y6[3:] (m)."""
+    """The effector-frame error transform of a robot reading: rotation vector y6[:3], shift y6[3:] (m)."""
     error = np.eye(4)
     error[:3, :3] = Rotation.from_rotvec(y6[:3]).as_matrix()
     error[:3, 3] = y6[3:]
     return error
 
 
-def robot_jacobians(points_in_base_m, camera: Camera, camera_in_base) -> np.ndarray:
-    """(N, 2K, 6): each pose's pixels of its K points (metres, base frame, as the reading puts them)
-    against the error of its own reading. The same error applied to every pose at once moves each
-    pose's pixels by its own derivative only, so one finite-difference pass gives them all."""
-    points = np.asarray(points_in_base_m, float)
+def robot_jacobians(effector_in_base, points_in_effector_m, camera: Camera, camera_in_base) -> np.ndarray:
+    """(N, 2K, 6): each pose's pixels of its K points (metres, effector frame) against the error
+    of its own reading (`reading_error`, at the reported ``effector_in_base`` (N, 4, 4)). The same
+    error applied to every pose at once moves each pose's pixels by its own derivative only, so
+    one finite-difference pass gives them all."""
+    effector = np.asarray(effector_in_base, float)
+    points = np.asarray(points_in_effector_m, float)
 
     def pixels(y):
         error = reading_error(y)
-        return project(camera_in_base.matrix, points @ error[:3, :3].T + error[:3, 3], camera).ravel()
+        moved = points @ error[:3, :3].T + error[:3, 3]
+        in_base = np.einsum("nij,kj->nki", effector[:, :3, :3], moved) + effector[:, None, :3, 3]
+        return project(camera_in_base.matrix, in_base, camera).ravel()
 
-    return approx_fprime(np.zeros(6), pixels, JACOBIAN_STEP).reshape(len(points), -1, 6)
+    return approx_fprime(np.zeros(6), pixels, JACOBIAN_STEP).reshape(len(effector), -1, 6)
 
 
-def reading_points(data: PoseData, plate_in_effector, dots_in_plate_m) -> np.ndarray:
-    return dots_in_base(data.effector_in_base, plate_in_effector.matrix, dots_in_plate_m)
+def dot_jacobians(effector_in_base, camera: Camera, camera_in_base, plate_in_effector, dots_in_plate_m) -> np.ndarray:
+    """`robot_jacobians` of the plate's dots (N, 8, 6)."""
+    dots_in_effector = dots_in_base(np.eye(4)[None], np.asarray(plate_in_effector.matrix), dots_in_plate_m)[0]
+    return robot_jacobians(effector_in_base, dots_in_effector, camera, camera_in_base)
 
 
 def pose_covariances(jacobians, frames, noise: NoiseModel) -> np.ndarray:
@@ -84,14 +93,14 @@ def _levels(noise: NoiseModel) -> np.ndarray:
 def fit_with_noise(data: PoseData, camera: Camera, dots_in_plate_m, camera_in_base, plate_in_effector,
                    estimate_plate: bool, noise: NoiseModel) -> Fit:
     """The weighted (ML) fit for known noise levels, linearised at the given start."""
-    jac = robot_jacobians(reading_points(data, plate_in_effector, dots_in_plate_m), camera, camera_in_base)
+    jac = dot_jacobians(data.effector_in_base, camera, camera_in_base, plate_in_effector, dots_in_plate_m)
     weights = whitening(pose_covariances(jac, data.frames, noise))
     return refine(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector, estimate_plate, weights=weights)
 
 
 def estimate_noise(data: PoseData, camera: Camera, dots_in_plate_m, start: Fit, pixel_px: float) -> tuple[Fit, NoiseModel]:
     """ML fit with the floor and robot levels chosen by the profile likelihood (``pixel_px`` given)."""
-    jac = robot_jacobians(reading_points(data, start.plate_in_effector, dots_in_plate_m), camera, start.camera_in_base)
+    jac = dot_jacobians(data.effector_in_base, camera, start.camera_in_base, start.plate_in_effector, dots_in_plate_m)
     names = list(LEVEL_BOUNDS)
 
     def model(log_levels) -> NoiseModel:
