@@ -183,6 +183,25 @@ def test_predicted_covariance_with_robot_noise_matches_the_ml_spread():
     assert np.allclose(bound.rotation_sigma_deg, predicted["rotation_deg"], rtol=0.35)
 
 
+def test_the_noise_model_reads_the_robot_error_as_the_simulated_arm_makes_it():
+    """The calibration's reading error (`weighting.reading_error`, reported = true @ error) is the
+    twin's (`sim.arm.perturb`): the same rotation about the effector origin and shift along its axes."""
+    from spotcal.calibrate.weighting import reading_error, robot_jacobians
+    from spotcal.sim import arm
+
+    true = Transform.from_rotation_translation(Rotation.random(random_state=3).as_matrix(), [0.8, 0.1, 0.3], "effector", "base")
+    reported = arm.perturb(true, np.random.default_rng(9), 2e-3, 0.5)
+    replay = np.random.default_rng(9)  # perturb draws the rotation vector, then the shift
+    rotvec, shift = replay.normal(0, np.radians(0.5), 3), replay.normal(0, 2e-3, 3)
+    assert np.allclose(reported.matrix, true.matrix @ reading_error(np.r_[rotvec, shift]), atol=1e-12)
+    # and the model's users share it: a pure rotation error leaves the effector origin in place
+    turned = noisy_readings(true.matrix[None], NoiseModel(0.0, 0.0, 0.0, 1e-2), np.random.default_rng(1))[0]
+    assert np.allclose(turned[:3, 3], true.translation_m) and not np.allclose(turned, true.matrix)
+    camera_in_base, _ = lab_like(1, np.random.default_rng(2))
+    origin_px = robot_jacobians(true.matrix[None], np.zeros((1, 3)), CAMERA, camera_in_base)
+    assert np.allclose(origin_px[..., :3], 0, atol=1e-6) and np.abs(origin_px[..., 3:]).max() > 100
+
+
 def test_measured_noise_recovers_the_simulated_levels():
     rng = np.random.default_rng(16)
     true_px = rng.uniform(0, 500, size=(200, 8))

@@ -16,11 +16,10 @@ import cv2
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ..problems import MIN_POSES
 from ..session import Camera
 from ..transforms import Transform
 from .observations import PoseData
-
-MIN_POSES = 4  # §4.2: the first matrix is computed at the 4th stored pose
 
 
 @dataclass(frozen=True)

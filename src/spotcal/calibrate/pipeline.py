@@ -10,7 +10,8 @@ import numpy as np
 from ..io import read_csv_checked
 from ..session import Session, SessionError
 from . import methods
-from .methods import MIN_POSES, Estimate
+from ..problems import require_poses
+from .methods import Estimate
 from .observations import PoseData
 from .refine import Fit, centred_on_dots, dots_in_base, project
 from .robust import reject_bad_poses
@@ -79,8 +80,7 @@ def calibrate(session: Session, data: PoseData, dropped: list[dict], pixel_px: f
     ``pixel_px``: the detection noise per frame (NaN when no pose has two frames: then the
     per-pose floor of the noise model carries it).
     """
-    if len(data) < MIN_POSES:
-        raise SessionError(Path(frames_csv), f"{len(data)} poses with detected dots; calibration needs at least {MIN_POSES}")
+    require_poses(len(data), frames_csv)
     plate, camera = session.plate, session.camera
     estimate_plate = not plate.in_effector_known
     start = methods.method3_centres_pnp(data, camera, plate.in_effector)

@@ -18,12 +18,12 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ..calibrate.methods import MIN_POSES
+from ..calibrate.robust import MIN_KEPT
 from ..calibrate.uncertainty import camera_covariance
 from .information import predicted_sigma
 
 CRITERIA = ("a", "d")
-MIN_CALIBRATION_POSES = MIN_POSES + 2  # the calibrate stage's minimum
+MIN_CALIBRATION_POSES = MIN_KEPT  # below it the calibration cannot drop a bad pose, so no rule says enough
 SIGMA_COLUMNS = ["rx_deg", "ry_deg", "rz_deg", "tx_mm", "ty_mm", "tz_mm"]
 
 
