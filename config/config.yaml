@@ -14,3 +14,9 @@ simulated_sessions:
   height: {scenario: height, seed: 17}          # Fig. 17
   tilt: {scenario: tilt, seed: 18}              # Fig. 18
   dot_search: {scenario: dot_search, seed: 22, calibration: lab}   # Table 2
+# Next-best-pose planning (docs/planning.md); every key optional.
+plan:
+  target_mm: 1.0            # stopping rule: predicted 1 sigma of each translation component
+  target_deg: 0.1           # ... and of each rotation component
+  study: true               # the simulated planner study (results/plan_study/) in calibration reports
+  study_seeds: 20

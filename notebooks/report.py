@@ -78,6 +78,15 @@ report.show_figures(s, "plan", "pose planning (calibration sessions)")
 report.show_table(s.table("plan.csv"), "Proposed next poses and predicted 1σ (plan.csv)")
 
 # %% [markdown]
+# ### How many poses, and which: the simulated study
+# Planner-chosen poses against random reachable ones and a thesis-like hand spread, true error
+# against the number of poses over many seeds (`results/plan_study/`, docs/planning.md).
+
+# %%
+if s.kind == "calibration":
+    report.show_study(s)
+
+# %% [markdown]
 # ## Tables
 
 # %%

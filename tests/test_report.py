@@ -107,3 +107,34 @@ def test_a_warning_keeps_the_report_a_failure_shows_over_an_old_one(mini):
     page = report.index_html([mini])
     assert "no report: failed at localise" in page and '(<a href="mini/report.html">previous report</a>)' in page
     assert "<code>frames.csv</code>: no frames" in page and "frame 1: glare" in page
+
+
+def _study_folder(results, planner_8: float) -> None:
+    from test_report_fixtures import _png
+
+    folder = results / report.STUDY_DIR
+    _png(folder / "plots" / "plan_study.png", 3)
+    (folder / "plan_study_figures.json").write_text(json.dumps([{"file": "plots/plan_study.png", "title": "study figure"}]))
+    check = {"planner_8": planner_8, "random_17": 0.3, "no_worse": planner_8 <= 0.3}
+    (folder / "headline.json").write_text(json.dumps({"seeds": 20, "check": {"translation_error_mm": check}}))
+    (folder / "tables").mkdir()
+    (folder / "tables" / "plan_study.csv").write_text("strategy,poses,translation_error_mm_median\nplanner,8,0.25\n")
+
+
+@pytest.mark.parametrize("planner_8, verdict", [(0.24, "yes"), (0.36, "NO")])
+def test_the_planning_study_shows_its_figure_check_and_table(mini, monkeypatch, planner_8, verdict):
+    shown = []
+    monkeypatch.setattr(report, "_display_html", shown.append)
+    _study_folder(mini.results_dir.parent, planner_8)
+    report.show_study(mini)
+    page = "".join(shown)
+    assert 'alt="study figure"' in page and "base64" in page
+    assert "median over 20 seeds" in page and f"<td>{verdict}</td>" in page
+    assert f"<td>{planner_8 / 0.3:.4g}</td>" in page and "tables/plan_study.csv" in page
+
+
+def test_a_missing_planning_study_is_said_not_a_crash(mini, monkeypatch):
+    shown = []
+    monkeypatch.setattr(report, "_display_html", shown.append)
+    report.show_study(mini)
+    assert "planning study" in shown[0] and report.NOT_AVAILABLE in shown[0]

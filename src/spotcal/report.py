@@ -294,6 +294,36 @@ def figure_html(path: Path, entry: dict) -> str:
             f"<figcaption>{caption}</figcaption></figure>")
 
 
+STUDY_DIR = "plan_study"  # results/plan_study/: the simulated planner study (docs/planning.md)
+
+
+def study_check_table(headline: dict) -> pd.DataFrame:
+    """The study's check (``headline.json``): planner after 8 poses against random after 17, medians."""
+    rows = []
+    for error, check in headline["check"].items():
+        planner, random = check["planner_8"], check["random_17"]
+        rows.append({"true error": error, "planner, 8 poses": planner, "random, 17 poses": random,
+                     "ratio": planner / random, "planner no worse": "yes" if check["no_worse"] else "NO"})
+    return pd.DataFrame(rows)
+
+
+@_shows_problems
+def show_study(s: SessionResults) -> None:
+    """The simulated planning study beside the session's own plan: figure, check and table."""
+    folder = s.results_dir.parent / STUDY_DIR
+    manifest = folder / "plan_study_figures.json"
+    if not manifest.is_file():
+        show_missing(f"the simulated planning study ({STUDY_DIR}/, rule plan_study)")
+        return
+    for entry in load_manifest(manifest):
+        _display_html(figure_html(folder / entry["file"], entry))
+    headline = read_json(folder / "headline.json")
+    show_table(None if headline is None else study_check_table(headline),
+               f"Planner after 8 poses against random after 17, median over {headline['seeds'] if headline else '?'} seeds")
+    show_table(read_csv(folder / "tables" / "plan_study.csv"),
+               "True error of camera_in_base by strategy and number of poses (tables/plan_study.csv)", folded=True)
+
+
 @_shows_problems
 def show_headline(s: SessionResults) -> None:
     h = headline(s)

@@ -32,6 +32,9 @@ STAGE_OUTPUTS = {
 }
 TRUTH_OUTPUTS = {"calibrate": ["accuracy.json"]}  # simulated sessions only: errors against truth
 KIND_STAGES = {"calibration": ["detect", "localise", "calibrate", "plan"], "static": ["detect", "localise"]}
+# The simulated planner study (results/plan_study/), shown in every calibration session's report.
+STUDY = config.get("plan", {}).get("study", True)
+STUDY_OUTPUTS = ["plan_study_figures.json", "plots/plan_study.png", "tables/plan_study.csv", "headline.json"]
 
 
 wildcard_constraints:
@@ -109,11 +112,17 @@ def truth_inputs(session):
     return [p for p in paths if on_disk_or_simulated(session, p)]
 
 
+def study_inputs(session):
+    calibration = "plan" in session_stages(session)
+    return [str(RESULTS / "plan_study" / name) for name in STUDY_OUTPUTS] if STUDY and calibration else []
+
+
 def report_inputs(wildcards):
     return {
         "notebook": "notebooks/report.py",
         "stages": stage_outputs(wildcards.session),
         "truth": truth_inputs(wildcards.session),
+        "study": study_inputs(wildcards.session),
     }
 
 

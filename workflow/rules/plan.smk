@@ -27,10 +27,12 @@ rule plan_poses:
         "../scripts/plan_poses.py"
 
 
-# Planner vs random vs hand-chosen poses over many seeds (several minutes on 2 cores).
+# Planner vs random vs hand-chosen poses over many seeds (a few minutes on 2 cores); shown in the
+# calibration sessions' reports unless config plan: {study: false}.
 rule plan_study:
     output:
         manifest=str(RESULTS / "plan_study" / "plan_study_figures.json"),
+        plot=str(RESULTS / "plan_study" / "plots" / "plan_study.png"),
         table=str(RESULTS / "plan_study" / "tables" / "plan_study.csv"),
         headline=str(RESULTS / "plan_study" / "headline.json"),
     params:
