@@ -6,7 +6,7 @@ the dot-pixel level, the calibration's recommended estimator), writes results/pl
 (`spotcal.plan.study_outputs`) and prints the table and the check "planner after 8 poses is no
 worse than random after 17" (medians), whatever it says.
 
-Usage: .venv/bin/python benchmarks/plan.py [--seeds 20] [--jobs 2] [--criterion a|d] [--out results/plan_study]
+Usage: .venv/bin/python benchmarks/plan.py [--seeds 20] [--first-seed 0] [--jobs 2] [--criterion a|d] [--out results/plan_study]
        [--detection-px FRAME FLOOR]   (e.g. 0.5 0.1: a real camera's dot jitter instead of the simulator's)
 """
 
@@ -25,6 +25,7 @@ from spotcal.plan.study_outputs import write_study
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=20)
+    parser.add_argument("--first-seed", type=int, default=0, help="seeds first-seed .. first-seed+seeds-1")
     parser.add_argument("--jobs", type=int, default=1)
     parser.add_argument("--criterion", default="a", choices=("a", "d"))
     parser.add_argument("--out", type=Path, default=Path("results/plan_study"))
@@ -33,7 +34,7 @@ def main() -> None:
     args = parser.parse_args()
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     start = time.perf_counter()
-    summary, headline = write_study(args.out, args.seeds, args.jobs, args.criterion, args.detection_px)
+    summary, headline = write_study(args.out, args.seeds, args.jobs, args.criterion, args.detection_px, args.first_seed)
     print(f"study noise: {headline['noise']}")
     pd.set_option("display.width", 220)
     print(summary.to_string(index=False, float_format=lambda v: f"{v:.4f}"))

@@ -5,7 +5,7 @@ It works at the level of dot pixels, not images, to stay cheap: the true dots of
 projected (`spotcal.calibrate.ideal.synthetic_pose_data`, cv2.projectPoints through the lens
 model), detection noise is added per pose (frame noise averaged over the pose's frames plus a
 per-pose floor, levels measured from the renderer and detector by benchmarks/plan.py), the robot
-reports its pose with a base-frame reading error of the simulator's repeatability, and the
+reports its pose with an effector-frame reading error of the simulator's repeatability, and the
 calibration's recommended estimator (method 3 start, bad-pose test around the ML fit) fits.
 
 Every seed draws its own candidate pool from one sampled workspace (poses usable under the true
@@ -51,6 +51,7 @@ HAND_SPIN_DEG = 20.0
 class Study:
     noise: NoiseModel
     seeds: int = 20
+    first_seed: int = 0
     poses: int = 17
     pool: int = 250  # candidates the planner (and the random draw) chooses from, per seed
     frames: int = 10  # per pose, thesis pic_count
@@ -133,7 +134,7 @@ def run_seed(workspace, truth: C.Cell, study: Study, seed: int) -> pd.DataFrame:
 def run_study(truth: C.Cell, study: Study, workspace_size: int = 600, workspace_seed: int = 0, jobs: int = 1) -> pd.DataFrame:
     """All seeds, one row per (seed, strategy, poses); ``jobs`` processes share the seeds."""
     workspace = C.sample_candidates(truth, workspace_size, stream(workspace_seed, "workspace"))
-    seeds = range(study.seeds)
+    seeds = range(study.first_seed, study.first_seed + study.seeds)
     if jobs > 1:
         with ProcessPoolExecutor(jobs) as pool:
             parts = list(pool.map(run_seed, repeat(workspace), repeat(truth), repeat(study), seeds))

@@ -16,13 +16,18 @@ import pandas as pd
 from ..io import write_csv, write_json
 from ..session import Camera, Detection, Plate, load_session
 from ..sim import arm, scene, simulate_session
+from ..sim.render import THESIS_CHROMA_NOISE_SIGMA
 from . import candidates as C
 from . import study as S
 from .information import simulator_noise
 
 log = logging.getLogger("spotcal.plan")
-# The lab at 1.0-1.2 m, and a still plate at 0.45 m where the planner likes to go.
-NOISE_SESSIONS = (("lab", {"poses": 6, "frames": 10}), ("still", {"poses": 4, "frames": 10, "distance_m": 0.45}))
+# The lab at 1.0-1.2 m, and a still plate at 0.45 m where the planner likes to go, both with the
+# colour noise that gives the thesis camera's jitter: the default lab session leaves it out only to
+# keep its frames within the disk budget (docs/simulator.md), and without it the dots are a hundred
+# times steadier than a real PAL camera's.
+_CAMERA = {"frames": 10, "chroma_noise_sigma": THESIS_CHROMA_NOISE_SIGMA}
+NOISE_SESSIONS = (("lab", {"poses": 6, **_CAMERA}), ("still", {"poses": 4, "distance_m": 0.45, **_CAMERA}))
 STUDY_PLOT = "plots/plan_study.png"
 
 
@@ -41,7 +46,7 @@ def measure_noise(folder: Path) -> list[dict]:
 
 
 def write_study(out_dir, seeds: int = 20, jobs: int = 1, criterion: str = "a",
-                detection_px: tuple[float, float] | None = None) -> tuple[pd.DataFrame, dict]:
+                detection_px: tuple[float, float] | None = None, first_seed: int = 0) -> tuple[pd.DataFrame, dict]:
     """Run the study and write its files. Detection noise: ``detection_px`` (per frame, floor) if
     given (a sensitivity run), else measured, the larger level of each kind."""
     out = Path(out_dir)
@@ -54,9 +59,9 @@ def write_study(out_dir, seeds: int = 20, jobs: int = 1, criterion: str = "a",
         origin = "measured from rendered and detected frames"
     noise = simulator_noise(*detection_px)
     truth = C.Cell(arm.lab_robot(), Camera(), Plate(), Detection(), scene.LAB_CAMERA_IN_BASE)
-    results = S.run_study(truth, S.Study(noise=noise, seeds=seeds, criterion=criterion), jobs=jobs)
+    results = S.run_study(truth, S.Study(noise=noise, seeds=seeds, first_seed=first_seed, criterion=criterion), jobs=jobs)
     summary = S.summarise(results)
-    headline = {"noise": noise.to_dict(), "measured": levels, "seeds": seeds, "criterion": criterion,
+    headline = {"noise": noise.to_dict(), "measured": levels, "seeds": seeds, "first_seed": first_seed, "criterion": criterion,
                 "check": S.headline(summary)}
     write_csv(out / "study.csv", results)
     write_csv(out / "tables" / "plan_study.csv", summary)

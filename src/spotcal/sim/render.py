@@ -194,6 +194,9 @@ _LINE_KERNEL = np.array([[0.25, 0.5, 0.25]], np.float32) / np.sqrt(0.375)
 # PAL chroma: ~1.3 MHz (a quarter of the luminance bandwidth) and averaged over two lines by the
 # delay line, so colour noise comes in smooth horizontal streaks. BT.601 U, V to B, G, R:
 _UV_TO_BGR = np.array([[2.032, 0.0], [-0.395, -0.581], [0.0, 1.140]], np.float32)
+# The colour noise (grey levels) at which a still plate jitters as the thesis's camera did (Fig. 13:
+# a 30-frame z range of about 1 cm at 1.1 m; docs/simulator.md): the twin's real-camera level.
+THESIS_CHROMA_NOISE_SIGMA = 4.0
 
 
 def _chroma_noise(shape, rng: np.random.Generator, sigma: float) -> np.ndarray:
