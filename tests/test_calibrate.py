@@ -183,6 +183,28 @@ def test_predicted_covariance_with_robot_noise_matches_the_ml_spread():
     assert np.allclose(bound.rotation_sigma_deg, predicted["rotation_deg"], rtol=0.35)
 
 
+def test_a_per_pose_detection_bias_costs_the_tilt_coupled_components_not_rz():
+    """Why the simulated lab's recommended estimate sits ≈1.5× above its ideal bound
+    (docs/calibration.md, "Estimator against its bound"): with the robot dominating, its reading
+    error absorbs each pose's image shift, scale and spin; what still tells camera from arm is the
+    plate's tilt seen in perspective, a signal of thousandths of a pixel. A per-pose detection
+    bias of 0.006 px, which the bound leaves out, then widens rx, ry, tx, ty, hardly rz; the ML
+    fit's Monte-Carlo spread and the Cramér–Rao σ agree on it."""
+    sim_like = NoiseModel(0.0016, 0.0, 2e-4, np.radians(0.02))  # per-frame detection of the twin's renders
+    biased = replace(sim_like, floor_px=0.006)
+    truth, effectors, _ = session_data(17, NO_NOISE)
+    frames = np.full(17, 10)
+    spread = [ideal_bound(truth, effectors, PLATE.in_effector, CAMERA, DOTS, frames, n, False, trials=120, seed=5)
+              for n in (sim_like, biased)]
+    widened = np.r_[spread[1].rotation_sigma_deg, spread[1].translation_sigma_mm] / np.r_[
+        spread[0].rotation_sigma_deg, spread[0].translation_sigma_mm]
+    cr = [predicted_sigma(effectors, truth, n) for n in (sim_like, biased)]
+    predicted = np.r_[cr[1]["rotation_deg"], cr[1]["translation_mm"]] / np.r_[cr[0]["rotation_deg"], cr[0]["translation_mm"]]
+    for ratios in (widened, predicted):
+        assert np.all(ratios[[0, 1, 3, 4]] > 1.2) and ratios[2] < 1.15, ratios
+    assert np.allclose(widened, predicted, rtol=0.2)
+
+
 def test_the_noise_model_reads_the_robot_error_as_the_simulated_arm_makes_it():
     """The calibration's reading error (`weighting.reading_error`, reported = true @ error) is the
     twin's (`sim.arm.perturb`): the same rotation about the effector origin and shift along its axes."""
