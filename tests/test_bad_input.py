@@ -251,7 +251,8 @@ def test_a_broken_session_fails_alone_and_the_run_says_which(make_session, tmp_p
     before = snapshot(raw)
     targets = [str(tmp_path / "results" / name / "report.html") for name in ("good", "broken")]
     targets.append(str(tmp_path / "results" / "index.html"))  # rule index never runs: onerror writes it
-    config = [f"raw_dir={raw}", f"results_dir={tmp_path / 'results'}", f"logs_dir={tmp_path / 'logs'}", "simulate=false"]
+    config = [f"raw_dir={raw}", f"results_dir={tmp_path / 'results'}", f"logs_dir={tmp_path / 'logs'}", "simulate=false",
+              "plan={study: false}"]  # the planning study takes minutes
     run = subprocess.run([str(Path(sys.executable).with_name("snakemake")), "--cores", "2", "--keep-going", *targets,
                           "--config", *config], cwd=root, capture_output=True, text=True, timeout=300)
     assert run.returncode != 0

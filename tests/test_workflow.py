@@ -68,7 +68,8 @@ def test_one_small_simulated_session_end_to_end(tmp_path):
     if "rule " not in (ROOT / "workflow" / "rules" / "detect.smk").read_text():
         pytest.skip("the detect stage has no rules yet (workflow/rules/detect.smk)")
     configfile = tmp_path / "config.yaml"
-    configfile.write_text(yaml.safe_dump({"simulated_sessions": {"tiny": {"scenario": "lab", "seed": 5, "poses": 6, "frames": 4}}}))
+    configfile.write_text(yaml.safe_dump({"simulated_sessions": {"tiny": {"scenario": "lab", "seed": 5, "poses": 6, "frames": 4}},
+                                          "plan": {"study": False}}))  # the 20-seed study takes minutes
     config = elsewhere(tmp_path, f"raw_dir={tmp_path / 'raw'}")
     target = str(tmp_path / "results" / "tiny" / "report.html")
     run = snakemake(target, "--configfile", str(configfile), "--config", *config)

@@ -33,7 +33,7 @@ STAGE_OUTPUTS = {
 TRUTH_OUTPUTS = {"calibrate": ["accuracy.json"]}  # simulated sessions only: errors against truth
 KIND_STAGES = {"calibration": ["detect", "localise", "calibrate", "plan"], "static": ["detect", "localise"]}
 # The simulated planner study (results/plan_study/), shown in every calibration session's report.
-STUDY = config.get("plan", {}).get("study", True)
+STUDY = config.get("plan", {}).get("study", True) in (True, "true")
 STUDY_OUTPUTS = ["plan_study_figures.json", "plots/plan_study.png", "tables/plan_study.csv", "headline.json"]
 
 

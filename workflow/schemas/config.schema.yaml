@@ -38,5 +38,7 @@ properties:
       seed: {type: integer}
       candidates: {type: integer, minimum: 1}
       study_seeds: {type: integer, minimum: 1}
-      study: {type: boolean, description: "run the simulated planner study (results/plan_study/) and show it in calibration reports"}
+      study:  # `--config plan="{study: false}"` arrives as the string "false"
+        enum: [true, false, "true", "false"]
+        description: "run the simulated planner study (results/plan_study/) and show it in calibration reports"
       criterion: {enum: [a, d]}
