@@ -254,6 +254,32 @@ def test_ml_weighting_wins_when_robot_noise_dominates_and_finds_its_level():
     assert 1e-4 < np.median(levels) < 4e-4
 
 
+@pytest.mark.parametrize("seed", [31, 44])
+def test_the_noise_levels_are_not_left_at_the_floor_only_optimum(seed):
+    """The twin's lab scenarios 31 and 44 (exact dot pixels, the controller's reported readings):
+    started from the floor's explanation alone, the profile likelihood settled with the robot's
+    rotation level at its lower bound and a 0.01 px floor (docs/calibration.md, "Estimator
+    against its bound"); the rotation actually is ≈0.02° and there is no floor."""
+    from spotcal.sim import arm
+    from spotcal.sim.options import Options
+    from spotcal.sim.scenarios import lab
+
+    scenario = lab(CAMERA, seed, Options())
+    true_effectors = np.stack([p.effector_in_base.matrix for p in scenario.poses])
+    robot = arm.lab_robot()
+    reported = np.stack([robot.effector_in_base(p.q_reported_rad).matrix for p in scenario.poses])
+    exact = synthetic_pose_data(scenario.camera_in_base, true_effectors, scenario.plate_in_effector, CAMERA, DOTS,
+                                np.full(len(reported), 10), NO_NOISE, np.random.default_rng(0))
+    data = replace(exact, effector_in_base=reported)
+    start = methods.method3_centres_pnp(data, CAMERA, scenario.plate_in_effector).camera_in_base
+    plain = refine.refine(data, CAMERA, DOTS, start, scenario.plate_in_effector)
+    _, noise = estimate_noise(data, CAMERA, DOTS, plain, 0.0016)
+    errors = np.linalg.inv(true_effectors) @ reported
+    true_rotation_rad = np.sqrt(np.mean(Rotation.from_matrix(errors[:, :3, :3]).as_rotvec() ** 2))
+    assert noise.robot_rotation_rad == pytest.approx(true_rotation_rad, rel=0.4)
+    assert noise.floor_px < 0.002
+
+
 def test_dot_image_centroid_is_the_polygon_centroid_of_its_projected_outline():
     """Quadrature of the oblique, distorted disc against cv2.moments of its outline (4000 points)."""
     import cv2

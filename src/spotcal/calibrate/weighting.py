@@ -15,6 +15,11 @@ Linearised, a pose's 8 pixel residuals then have covariance
 J_i the pixels' derivative with respect to the reading error. Whitening each pose with Σ_i⁻¹ᐟ²
 gives the weighted least squares that is the ML fit; the three unknown levels (floor and robot)
 are estimated by maximising the profile likelihood, ``pixel_px`` comes from the frames' scatter.
+The floor and the robot's rotation can both account for a pose's scatter, so the likelihood has a
+local optimum with the rotation level at its lower bound and the floor twice the detector's bias;
+started from the floor's side alone, Nelder–Mead stopped there in 2 of 50 rendered lab sessions
+and 1 of 50 more with exact pixels (docs/calibration.md, "Estimator against its bound"). It is
+started from both explanations and keeps the likelier.
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ from .observations import PoseData
 from .refine import JACOBIAN_STEP, Fit, dots_in_base, project, refine
 
 LEVEL_BOUNDS = {"floor_px": (1e-4, 20.0), "robot_translation_m": (1e-7, 0.02), "robot_rotation_rad": (1e-7, 0.02)}
+SMALL_FLOOR_PX = 1e-3  # below the per-pose bias of any detector measured here (the twin's: 0.006 px)
 
 
 @dataclass(frozen=True)
@@ -87,7 +93,17 @@ def whitening(covariances) -> np.ndarray:
 
 
 def _levels(noise: NoiseModel) -> np.ndarray:
-    return np.log([max(getattr(noise, k), lo) for k, (lo, _) in LEVEL_BOUNDS.items()])
+    return np.log([np.clip(getattr(noise, k), lo, hi) for k, (lo, hi) in LEVEL_BOUNDS.items()])
+
+
+def _starting_levels(jacobians, pixel_px: float, rms_px: float) -> list[NoiseModel]:
+    """Two explanations of the unweighted fit's scatter ``rms_px``: all of it a per-pose floor,
+    or all of it the robot's, half from the rotation and half from the shift (levels that give
+    that pixel variance on average over the poses' `dot_jacobians`)."""
+    rms_px = max(rms_px, SMALL_FLOOR_PX)
+    per_level = np.mean(np.sum(jacobians[..., :3] ** 2, axis=-1)), np.mean(np.sum(jacobians[..., 3:] ** 2, axis=-1))
+    rotation, translation = (rms_px / np.sqrt(2 * g) for g in per_level)
+    return [NoiseModel(pixel_px, rms_px, 1e-4, 1e-4), NoiseModel(pixel_px, SMALL_FLOOR_PX, translation, rotation)]
 
 
 def fit_with_noise(data: PoseData, camera: Camera, dots_in_plate_m, camera_in_base, plate_in_effector,
@@ -112,10 +128,10 @@ def estimate_noise(data: PoseData, camera: Camera, dots_in_plate_m, start: Fit, 
                      start.estimate_plate, weights=whitening(cov), jacobian=False)
         return float(np.sum(fit.weighted_residuals**2) + np.sum(np.linalg.slogdet(cov)[1]))
 
-    initial = _levels(NoiseModel(pixel_px, max(start.rms_px, 1e-3), 1e-4, 1e-4))
     bounds = [tuple(np.log(b)) for b in LEVEL_BOUNDS.values()]
-    best = minimize(negative_log_likelihood, initial, method="Nelder-Mead", bounds=bounds,
-                    options={"xatol": 0.05, "fatol": 0.01, "maxfev": 400})
-    noise = model(best.x)
+    runs = [minimize(negative_log_likelihood, _levels(initial), method="Nelder-Mead", bounds=bounds,
+                     options={"xatol": 0.05, "fatol": 0.01, "maxfev": 400})
+            for initial in _starting_levels(jac, pixel_px, start.rms_px)]
+    noise = model(min(runs, key=lambda run: run.fun).x)
     return fit_with_noise(data, camera, dots_in_plate_m, start.camera_in_base, start.plate_in_effector,
                           start.estimate_plate, noise), noise
