@@ -309,3 +309,21 @@ def test_centred_on_dots_recovers_the_radius_and_the_centre_images():
     assert radius_m == pytest.approx(0.0075, rel=1e-3)
     assert np.abs(offsets).max() > 0.005
     np.testing.assert_allclose(centred.dots_px, data.dots_px, atol=1e-4)
+
+
+@pytest.mark.parametrize("noise", [LAB_NOISE, ROBOT_NOISE], ids=["pixel-dominated", "robot-dominated"])
+def test_the_profile_likelihood_steps_once_where_the_iterated_fit_agrees(noise):
+    """`weighting.profile_deviance` profiles the calibration out with one Gauss–Newton step from the
+    plain fit; at levels across the bounds it equals the deviance of the iterated weighted fit."""
+    from spotcal.calibrate.weighting import dot_jacobians, pose_covariances, profile_deviance, whitening
+
+    truth, _, data = session_data(21, noise)
+    start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).camera_in_base
+    plain = refine.refine(data, CAMERA, DOTS, start, PLATE.in_effector)
+    deviance, model, robot = profile_deviance(data, CAMERA, DOTS, plain, noise.pixel_px)
+    assert np.allclose(robot, dot_jacobians(data.effector_in_base, CAMERA, plain.camera_in_base, PLATE.in_effector, DOTS))
+    for levels in ([1e-3, 2e-4, 3e-4], [0.3, 1e-6, 1e-6], [1e-4, 2e-3, 1e-5]):
+        cov = pose_covariances(robot, data.frames, model(np.log(levels)))
+        iterated = refine.refine(data, CAMERA, DOTS, plain.camera_in_base, PLATE.in_effector, weights=whitening(cov), jacobian=False)
+        exact = np.sum(iterated.weighted_residuals**2) + np.sum(np.linalg.slogdet(cov)[1])
+        assert deviance(np.log(levels)) == pytest.approx(exact, abs=2e-3)  # without the step: 7-230 off

@@ -32,7 +32,7 @@ from scipy.spatial.transform import Rotation
 
 from ..session import Camera
 from .observations import PoseData
-from .refine import JACOBIAN_STEP, Fit, dots_in_base, project, refine
+from .refine import JACOBIAN_STEP, Fit, Model, dots_in_base, project, refine
 
 LEVEL_BOUNDS = {"floor_px": (1e-4, 20.0), "robot_translation_m": (1e-7, 0.02), "robot_rotation_rad": (1e-7, 0.02)}
 SMALL_FLOOR_PX = 1e-3  # below the per-pose bias of any detector measured here (the twin's: 0.006 px)
@@ -114,20 +114,40 @@ def fit_with_noise(data: PoseData, camera: Camera, dots_in_plate_m, camera_in_ba
     return refine(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector, estimate_plate, weights=weights)
 
 
-def estimate_noise(data: PoseData, camera: Camera, dots_in_plate_m, start: Fit, pixel_px: float) -> tuple[Fit, NoiseModel]:
-    """ML fit with the floor and robot levels chosen by the profile likelihood (``pixel_px`` given)."""
-    jac = dot_jacobians(data.effector_in_base, camera, start.camera_in_base, start.plate_in_effector, dots_in_plate_m)
+def profile_deviance(data: PoseData, camera: Camera, dots_in_plate_m, start: Fit, pixel_px: float):
+    """−2 log-likelihood (up to a constant) of the noise levels as a function of their logarithms
+    (`LEVEL_BOUNDS` order), the calibration profiled out, and the `NoiseModel` of such levels.
+
+    The weighted fit at each trial level is one Gauss–Newton step from ``start``, the plain fit,
+    with the residuals then computed exactly: the two fits differ by ~1e-4 rad and m, where the
+    model is linear to far below the detection noise (tests/test_calibrate.py compares it with the
+    iterated fit), and one step with one projection replaces Levenberg–Marquardt's iterations at
+    each level tried.
+    """
+    robot = dot_jacobians(data.effector_in_base, camera, start.camera_in_base, start.plate_in_effector, dots_in_plate_m)
+    model = Model(data, camera, dots_in_plate_m, start.camera_in_base, start.plate_in_effector, start.estimate_plate)
+    pixels = model.jacobian(np.zeros(model.size)).reshape(len(data), 8, model.size)
+    residuals = start.residuals_px.reshape(len(data), 8)
     names = list(LEVEL_BOUNDS)
 
-    def model(log_levels) -> NoiseModel:
+    def noise(log_levels) -> NoiseModel:
         return NoiseModel(pixel_px, **dict(zip(names, np.exp(log_levels))))
 
-    def negative_log_likelihood(log_levels) -> float:
-        cov = pose_covariances(jac, data.frames, model(log_levels))
-        fit = refine(data, camera, dots_in_plate_m, start.camera_in_base, start.plate_in_effector,
-                     start.estimate_plate, weights=whitening(cov), jacobian=False)
-        return float(np.sum(fit.weighted_residuals**2) + np.sum(np.linalg.slogdet(cov)[1]))
+    def deviance(log_levels) -> float:
+        cov = pose_covariances(robot, data.frames, noise(log_levels))
+        weights = whitening(cov)
+        weighted = np.einsum("nij,nj->ni", weights, residuals).ravel()
+        design = np.einsum("nij,njk->nik", weights, pixels).reshape(weighted.size, -1)
+        step = np.linalg.lstsq(design, weighted, rcond=None)[0]
+        stepped = np.einsum("nij,nj->ni", weights, model.residuals(step))
+        return float(np.sum(stepped**2) + np.sum(np.linalg.slogdet(cov)[1]))
 
+    return deviance, noise, robot
+
+
+def estimate_noise(data: PoseData, camera: Camera, dots_in_plate_m, start: Fit, pixel_px: float) -> tuple[Fit, NoiseModel]:
+    """ML fit with the floor and robot levels chosen by the profile likelihood (``pixel_px`` given)."""
+    negative_log_likelihood, model, jac = profile_deviance(data, camera, dots_in_plate_m, start, pixel_px)
     bounds = [tuple(np.log(b)) for b in LEVEL_BOUNDS.values()]
     runs = [minimize(negative_log_likelihood, _levels(initial), method="Nelder-Mead", bounds=bounds,
                      options={"xatol": 0.05, "fatol": 0.01, "maxfev": 400})
