@@ -40,7 +40,9 @@ def main() -> None:
     print(summary.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
     for column, check in headline["check"].items():
         print(f"{column}: planner after 8 poses {check['planner_8']:.4f}, random after 17 {check['random_17']:.4f}, "
-              f"ratio {check['planner_8'] / check['random_17']:.2f}: {'no worse' if check['no_worse'] else 'WORSE'}")
+              f"ratio {check['planner_8'] / check['random_17']:.2f}: {'no worse' if check['no_worse'] else 'WORSE'}; "
+              f"95 % over seeds {check['ratio_95'][0]:.2f}-{check['ratio_95'][1]:.2f}, "
+              f"planner better in {check['seeds_planner_better']:.0%} of seeds")
     print(f"wrote {args.out}; {time.perf_counter() - start:.0f} s")
 
 

@@ -138,3 +138,18 @@ def test_study_seed_gives_true_errors_for_every_strategy(cell, pool):
     assert np.all(result["translation_error_mm"] < 5) and np.all(result["rotation_error_deg"] < 0.5)
     summary = S.summarise(result)
     assert set(S.headline(summary, 6, 7)) == {"translation_error_mm", "rotation_error_deg"}
+
+
+def test_seed_spread_brackets_the_ratio_and_counts_the_seeds_the_planner_wins():
+    rng = np.random.default_rng(4)
+    rows = []
+    for seed in range(30):
+        random = rng.uniform(0.2, 0.4)
+        for strategy, poses, error in (("random", 17, random), ("planner", 8, random * (0.5 if seed < 24 else 1.5))):
+            rows.append({"seed": seed, "strategy": strategy, "poses": poses,
+                         "translation_error_mm": error, "rotation_error_deg": error / 10})
+    spread = S.seed_spread(pd.DataFrame(rows), draws=500)
+    for column in ("translation_error_mm", "rotation_error_deg"):
+        low, high = spread[column]["ratio_95"]
+        assert 0.3 < low < high < 1.0
+        assert spread[column]["seeds_planner_better"] == pytest.approx(0.8)

@@ -115,7 +115,8 @@ def _study_folder(results, planner_8: float) -> None:
     folder = results / report.STUDY_DIR
     _png(folder / "plots" / "plan_study.png", 3)
     (folder / "plan_study_figures.json").write_text(json.dumps([{"file": "plots/plan_study.png", "title": "study figure"}]))
-    check = {"planner_8": planner_8, "random_17": 0.3, "no_worse": planner_8 <= 0.3}
+    check = {"planner_8": planner_8, "random_17": 0.3, "no_worse": planner_8 <= 0.3, "ratio_95": [0.61, 1.27],
+             "seeds_planner_better": 0.55}
     (folder / "headline.json").write_text(json.dumps({"seeds": 20, "check": {"translation_error_mm": check}}))
     (folder / "tables").mkdir()
     (folder / "tables" / "plan_study.csv").write_text("strategy,poses,translation_error_mm_median\nplanner,8,0.25\n")
@@ -131,6 +132,7 @@ def test_the_planning_study_shows_its_figure_check_and_table(mini, monkeypatch, 
     assert 'alt="study figure"' in page and "base64" in page
     assert "median over 20 seeds" in page and f"<td>{verdict}</td>" in page
     assert f"<td>{planner_8 / 0.3:.4g}</td>" in page and "tables/plan_study.csv" in page
+    assert "<td>0.61–1.27</td>" in page and "<td>0.55</td>" in page
 
 
 def test_a_missing_planning_study_is_said_not_a_crash(mini, monkeypatch):

@@ -302,8 +302,11 @@ def study_check_table(headline: dict) -> pd.DataFrame:
     rows = []
     for error, check in headline["check"].items():
         planner, random = check["planner_8"], check["random_17"]
+        low, high = check.get("ratio_95", (np.nan, np.nan))
         rows.append({"true error": error, "planner, 8 poses": planner, "random, 17 poses": random,
-                     "ratio": planner / random, "planner no worse": "yes" if check["no_worse"] else "NO"})
+                     "ratio": planner / random, "ratio, 95 % over seeds": f"{low:.2f}–{high:.2f}",
+                     "seeds where the planner is better": check.get("seeds_planner_better", np.nan),
+                     "planner no worse": "yes" if check["no_worse"] else "NO"})
     return pd.DataFrame(rows)
 
 

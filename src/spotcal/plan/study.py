@@ -168,6 +168,27 @@ def headline(summary: pd.DataFrame, planner_poses: int = 8, random_poses: int = 
     return out
 
 
+def seed_spread(results: pd.DataFrame, planner_poses: int = 8, random_poses: int = 17, draws: int = 2000) -> dict:
+    """How sure the check is, per error column: the 95 % interval of the ratio of medians (planner
+    after ``planner_poses`` over random after ``random_poses``) when the seeds are resampled
+    (bootstrap), and the fraction of seeds in which the planner's error is the smaller."""
+    def errors(strategy, poses, column):
+        rows = results[(results["strategy"] == strategy) & (results["poses"] == poses)]
+        return rows.set_index("seed")[column].sort_index()
+
+    rng = np.random.default_rng(0)
+    out = {}
+    for column in ("translation_error_mm", "rotation_error_deg"):
+        planner, random = errors("planner", planner_poses, column), errors("random", random_poses, column)
+        seeds = planner.index.intersection(random.index).to_numpy()
+        samples = rng.choice(seeds, (draws, len(seeds)))
+        ratios = np.median(planner.loc[samples.ravel()].to_numpy().reshape(samples.shape), axis=1) / np.median(
+            random.loc[samples.ravel()].to_numpy().reshape(samples.shape), axis=1)
+        out[column] = {"ratio_95": [float(v) for v in np.percentile(ratios, [2.5, 97.5])],
+                       "seeds_planner_better": float(np.mean(planner.loc[seeds] < random.loc[seeds]))}
+    return out
+
+
 def measured_detection_noise(frames: pd.DataFrame, truth_dots: pd.DataFrame) -> tuple[float, float]:
     """(per-frame scatter, per-pose floor) of detected − true dot pixels, px per coordinate.
 

@@ -61,8 +61,11 @@ def write_study(out_dir, seeds: int = 20, jobs: int = 1, criterion: str = "a",
     truth = C.Cell(arm.lab_robot(), Camera(), Plate(), Detection(), scene.LAB_CAMERA_IN_BASE)
     results = S.run_study(truth, S.Study(noise=noise, seeds=seeds, first_seed=first_seed, criterion=criterion), jobs=jobs)
     summary = S.summarise(results)
+    check = S.headline(summary)
+    for column, spread in S.seed_spread(results).items():
+        check[column].update(spread)
     headline = {"noise": noise.to_dict(), "measured": levels, "seeds": seeds, "first_seed": first_seed, "criterion": criterion,
-                "check": S.headline(summary)}
+                "check": check}
     write_csv(out / "study.csv", results)
     write_csv(out / "tables" / "plan_study.csv", summary)
     write_json(out / "headline.json", headline)
