@@ -3,6 +3,7 @@
 from dataclasses import replace
 
 import numpy as np
+import pandas as pd
 import pytest
 from scipy.spatial.transform import Rotation
 
@@ -327,3 +328,50 @@ def test_the_profile_likelihood_steps_once_where_the_iterated_fit_agrees(noise):
         iterated = refine.refine(data, CAMERA, DOTS, plain.camera_in_base, PLATE.in_effector, weights=whitening(cov), jacobian=False)
         exact = np.sum(iterated.weighted_residuals**2) + np.sum(np.linalg.slogdet(cov)[1])
         assert deviance(np.log(levels)) == pytest.approx(exact, abs=2e-3)  # without the step: 7-230 off
+
+
+def frames_with_bias(bias_px, poses=17, frames=10, seed=3):
+    """frames.csv-like ok rows, the calibration's per-pose centroid-to-centre move and truth_dots.csv:
+    detected = truth + move + a per-pose bias of ``bias_px`` + frame noise of 0.0016 px whose
+    per-pose mean is exactly zero (so no bias comes from chance)."""
+    from spotcal.calibrate.observations import DOT_PX
+
+    rng = np.random.default_rng(seed)
+    truth = pd.DataFrame(rng.uniform(0, 1000, (poses * frames, 8)), columns=DOT_PX)
+    truth.insert(0, "frame", np.arange(poses * frames))
+    noise = rng.normal(0, 0.0016, (poses, frames, 8))
+    noise -= noise.mean(axis=1, keepdims=True)
+    moves = pd.DataFrame(rng.normal(0, 0.006, (poses, 8)), columns=DOT_PX)
+    per_pose = moves.to_numpy() + rng.normal(0, 1, (poses, 8)) * bias_px
+    detected = truth.copy()
+    detected[DOT_PX] = truth[DOT_PX].to_numpy() + np.repeat(per_pose, frames, axis=0) + noise.reshape(-1, 8)
+    detected["pose"] = np.repeat(np.arange(poses), frames)
+    return detected, moves, truth
+
+
+SIM_LIKE = NoiseModel(0.0016, 0.0, 2e-4, np.radians(0.02))  # per-frame detection of the twin's renders
+
+
+def test_without_a_detector_bias_the_second_bound_is_the_first():
+    """The floor of `accuracy.detector_bias_px` is exactly 0 when the fitted dots' pose means are
+    the truth (the move undone, frame noise not counted), and the same draws give the same bound."""
+    from spotcal.calibrate.accuracy import detector_bias_px
+
+    floor = detector_bias_px(*frames_with_bias(0.0))
+    assert floor == 0.0
+    truth, effectors, _ = session_data(17, NO_NOISE)
+    first, second = (ideal_bound(truth, effectors, PLATE.in_effector, CAMERA, DOTS, np.full(17, 10), n, False,
+                                 trials=15, seed=2) for n in (SIM_LIKE, replace(SIM_LIKE, floor_px=floor)))
+    assert first.to_dict() == second.to_dict()
+
+
+def test_a_known_per_pose_bias_is_measured_and_widens_the_bound():
+    from spotcal.calibrate.accuracy import detector_bias_px
+
+    floor = detector_bias_px(*frames_with_bias(0.006))
+    assert floor == pytest.approx(0.006, rel=0.2)
+    truth, effectors, _ = session_data(17, NO_NOISE)
+    free, biased = (ideal_bound(truth, effectors, PLATE.in_effector, CAMERA, DOTS, np.full(17, 10), n, False,
+                                trials=40, seed=2) for n in (SIM_LIKE, replace(SIM_LIKE, floor_px=floor)))
+    assert biased.translation_rms_mm > 1.1 * free.translation_rms_mm
+    assert biased.rotation_rms_deg > 1.1 * free.rotation_rms_deg

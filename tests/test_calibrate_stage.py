@@ -79,11 +79,18 @@ def test_figures_and_accuracy(small_lab):
     accuracy_stage(session, results / "frames.csv", results, trials=10)
     accuracy = json.loads((results / "accuracy.json").read_text())
     assert accuracy["ideal"]["translation_rms_mm"] > 0 and "refined_all_dots" in accuracy["methods"]
+    biased = accuracy["ideal_with_detector_bias"]
+    assert accuracy["ideal"]["noise"]["floor_px"] == 0 and biased["noise"]["floor_px"] > 0
+    assert biased["trials"] == accuracy["ideal"]["trials"] == 10
+    error = accuracy["methods"]["refined_all_dots"]["translation_error_mm"]
+    assert accuracy["recommended_over_ideal_with_detector_bias"]["translation"] == pytest.approx(
+        error / biased["translation_rms_mm"])
     manifest = json.loads(figures_stage(session, results / "pose_positions.csv", results).read_text())
     assert [m["file"] for m in manifest] == ["plots/fig22_positions.png", "plots/fig23_drift.png",
                                             "plots/fig24_errors.png", "plots/fig25_error_vs_position.png"]
     assert all((results / m["file"]).stat().st_size > 0 for m in manifest)
-    assert (results / "tables" / "calibration_accuracy.csv").is_file()
+    table = (results / "tables" / "calibration_accuracy.csv").read_text()
+    assert "ideal, bias-free" in table and "ideal with the detector's per-pose bias" in table
 
 
 def test_a_wrong_robot_reading_is_rejected_and_named(make_session, tmp_path):

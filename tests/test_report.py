@@ -140,3 +140,25 @@ def test_a_missing_planning_study_is_said_not_a_crash(mini, monkeypatch):
     monkeypatch.setattr(report, "_display_html", shown.append)
     report.show_study(mini)
     assert "planning study" in shown[0] and report.NOT_AVAILABLE in shown[0]
+
+
+def _accuracy_json(folder, with_bias: bool) -> None:
+    bound = {"trials": 200, "translation_rms_mm": 0.2, "rotation_rms_deg": 0.01, "noise": {"floor_px": 0.0}}
+    doc = {"methods": {"refined_all_dots": {"translation_error_mm": 0.3, "rotation_error_deg": 0.02}},
+           "ideal": bound, "recommended_over_ideal": {"translation": 1.5, "rotation": 2.0}}
+    if with_bias:
+        doc["ideal_with_detector_bias"] = {**bound, "translation_rms_mm": 0.25, "noise": {"floor_px": 0.006}}
+        doc["recommended_over_ideal_with_detector_bias"] = {"translation": 1.2, "rotation": 1.25}
+    (folder / "accuracy.json").write_text(json.dumps(doc))
+
+
+@pytest.mark.parametrize("with_bias", [True, False], ids=["both bounds", "accuracy.json from before the second"])
+def test_the_accuracy_section_shows_both_ideal_bounds_labelled(mini, monkeypatch, with_bias):
+    shown = []
+    monkeypatch.setattr(report, "_display_html", shown.append)
+    _accuracy_json(mini.results_dir, with_bias)
+    report.show_truth(mini)
+    page = "".join(shown)
+    assert "<td>ideal, bias-free (ML Monte-Carlo RMS)</td>" in page and "translation 1.5, rotation 2." in page
+    assert ("per-pose bias (ML Monte-Carlo RMS)</td>" in page) == with_bias
+    assert ("floor 0.006 px): translation 1.2, rotation 1.25." in page) == with_bias

@@ -372,13 +372,22 @@ def show_tables(s: SessionResults) -> None:
 def show_truth(s: SessionResults) -> None:
     accuracy = read_json(s.results_dir / "accuracy.json")
     if accuracy:
-        from .calibrate.accuracy import accuracy_table
+        from .calibrate.accuracy import BOUNDS, accuracy_table
 
-        ratio = accuracy.get("recommended_over_ideal", {})
-        show_table(accuracy_table(accuracy), "camera_in_base against truth, beside the ideal estimator (accuracy.json)")
-        _display_html(f"<p>Recommended estimate over the ideal: translation {escape(_fmt(ratio.get('translation')))}, "
-                      f"rotation {escape(_fmt(ratio.get('rotation')))}.</p>")
+        show_table(accuracy_table(accuracy), "camera_in_base against truth, beside the ideal estimators (accuracy.json)")
+        _display_html("".join(_ratio_html(accuracy, name, label) for name, label in BOUNDS.items()))
     show_table(truth_accuracy(s, with_pose=not accuracy), "Accuracy against the simulator's truth")
+
+
+def _ratio_html(accuracy: dict, name: str, label: str) -> str:
+    """The recommended estimate's true error over one ideal bound's RMS; nothing for a bound the
+    document lacks (accuracy.json written before the bound existed)."""
+    ratio = accuracy.get(f"recommended_over_{name}")
+    if ratio is None:
+        return ""
+    floor = accuracy.get(name, {}).get("noise", {}).get("floor_px")
+    return (f"<p>Recommended estimate over the {escape(label)} bound (per-pose floor {escape(_fmt(floor))} px): "
+            f"translation {escape(_fmt(ratio.get('translation')))}, rotation {escape(_fmt(ratio.get('rotation')))}.</p>")
 
 
 def _fmt(value) -> str:

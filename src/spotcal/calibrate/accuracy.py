@@ -1,20 +1,35 @@
-"""Where truth exists (simulated sessions): the true error of every method and the ideal bound.
+"""Where truth exists (simulated sessions): the true error of every method and two ideal bounds.
 
 Only this module reads the truth; the calibration itself never does.
+
+Two bounds, the same Monte-Carlo (same trials, same draws) with two per-pose floors:
+``ideal`` is bias-free by definition (floor 0): what an estimator reaches whose only errors are
+frame noise and the arm's readings; the issue's accuracy goal is stated against it.
+``ideal_with_detector_bias`` adds the floor the session's detector actually has, the per-pose
+bias of the dots the calibration fitted (docs/calibration.md, "Estimator against its bound"):
+no estimator can average that away, so the ratio to it says how close the fit is to what these
+detections allow, while the ratio to the first says how far detection is from ideal too.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 
+from ..plan.study import measured_detection_noise
 from ..session import Session
 from ..transforms import Transform
 from ..truth import Truth
-from .ideal import ideal_bound, measured_noise
-from .observations import DOT_PX, first_effector_per_pose, read_frames
+from .ideal import Bound, ideal_bound, measured_noise
+from .methods import method3_centres_pnp
+from .observations import DOT_PX, first_effector_per_pose, pose_data, read_frames
+from .pipeline import image_centres
 from .refine import local_error
 from .weighting import NoiseModel
+
+BOUNDS = {"ideal": "ideal, bias-free", "ideal_with_detector_bias": "ideal with the detector's per-pose bias"}
 
 
 def true_errors(camera_in_base: Transform, truth: Truth) -> dict:
@@ -33,39 +48,68 @@ def session_noise(session: Session, truth: Truth, frames: pd.DataFrame, poses) -
                           [reported[p] for p in poses], [truth.poses[p].effector_in_base.matrix for p in poses])
 
 
-def accuracy_document(session: Session, truth: Truth, calibration: dict, frames_csv, trials: int = 200) -> dict:
-    """accuracy.json: true errors per method, the ideal-estimator bound, and the recommended's ratio to it."""
+def centring_offsets_px(session: Session, frames_csv) -> pd.DataFrame:
+    """Per pose (index), the calibration's centroid-to-centre move of each dot (DOT_PX columns, px):
+    the same move `pipeline.calibrate` makes, from the same method-3 start on all detected poses."""
+    data, _, _ = pose_data(session, frames_csv)
+    start = method3_centres_pnp(data, session.camera, session.plate.in_effector)
+    moved, _ = image_centres(session, data, frames_csv, start.camera_in_base)
+    return pd.DataFrame((data.dots_px - moved.dots_px).reshape(len(data), -1), index=data.poses, columns=DOT_PX)
+
+
+def detector_bias_px(frames: pd.DataFrame, offsets_px: pd.DataFrame, truth_dots: pd.DataFrame) -> float:
+    """The per-pose detection bias of the dots the calibration fits, px per coordinate: frames
+    (frames.csv ``ok`` rows) moved by their pose's ``offsets_px``, against truth_dots.csv, less
+    the part the frame scatter explains (`plan.study.measured_detection_noise`)."""
+    moved = frames.assign(status="ok")
+    moved[DOT_PX] = frames[DOT_PX].to_numpy(float) - offsets_px.loc[frames["pose"], DOT_PX].to_numpy(float)
+    return measured_detection_noise(moved, truth_dots)[1]
+
+
+def session_bounds(session: Session, truth: Truth, frames_csv, poses, trials: int, seed: int = 0) -> dict:
+    """`BOUNDS` name -> (noise, Bound) on the given poses; one seed, so both share their draws."""
     frames = read_frames(frames_csv)
-    best = calibration["method"]
-    poses = sorted(calibration["methods"][best]["poses_used"])
     frames = frames[frames["pose"].isin(poses)]
     noise = session_noise(session, truth, frames, poses)
+    biased = replace(noise, floor_px=detector_bias_px(frames, centring_offsets_px(session, frames_csv), truth.dots))
     counts = frames.groupby("pose").size().reindex(poses).to_numpy()
-    bound = ideal_bound(truth.camera_in_base, [truth.poses[p].effector_in_base.matrix for p in poses],
-                        truth.plate_in_effector, session.camera, session.plate.dots_in_plate_m, counts, noise,
-                        not session.plate.in_effector_known, trials=trials)
+    effectors = [truth.poses[p].effector_in_base.matrix for p in poses]
+    return {name: (n, ideal_bound(truth.camera_in_base, effectors, truth.plate_in_effector, session.camera,
+                                  session.plate.dots_in_plate_m, counts, n, not session.plate.in_effector_known,
+                                  trials=trials, seed=seed))
+            for name, n in zip(BOUNDS, (noise, biased))}
+
+
+def ratio_to(errors: dict, bound: Bound) -> dict:
+    """An estimate's true error over a bound's RMS (translation, rotation)."""
+    return {"translation": errors["translation_error_mm"] / bound.translation_rms_mm,
+            "rotation": errors["rotation_error_deg"] / bound.rotation_rms_deg}
+
+
+def accuracy_document(session: Session, truth: Truth, calibration: dict, frames_csv, trials: int = 200) -> dict:
+    """accuracy.json: true errors per method, both ideal bounds, and the recommended's ratio to each."""
+    best = calibration["method"]
+    bounds = session_bounds(session, truth, frames_csv, sorted(calibration["methods"][best]["poses_used"]), trials)
     errors = {name: true_errors(Transform.from_matrix(m["camera_in_base"], "camera", "base"), truth)
               for name, m in sorted(calibration["methods"].items())}
     sigma = calibration["uncertainty"]
     recommended = errors[best]
-    return {
-        "session": session.name,
-        "method": best,
-        "methods": errors,
-        "ideal": {**bound.to_dict(), "noise": noise.to_dict()},
-        "recommended_over_ideal": {"translation": recommended["translation_error_mm"] / bound.translation_rms_mm,
-                                   "rotation": recommended["rotation_error_deg"] / bound.rotation_rms_deg},
-        "recommended_error_in_sigma": {
-            "translation": np.abs(recommended["translation_mm"]) / np.asarray(sigma["translation_mm"]),
-            "rotation": np.abs(recommended["rotation_deg"]) / np.asarray(sigma["rotation_deg"])},
-    }
+    document = {"session": session.name, "method": best, "methods": errors}
+    for name, (noise, bound) in bounds.items():
+        document[name] = {**bound.to_dict(), "noise": noise.to_dict()}
+        document[f"recommended_over_{name}"] = ratio_to(recommended, bound)
+    document["recommended_error_in_sigma"] = {
+        "translation": np.abs(recommended["translation_mm"]) / np.asarray(sigma["translation_mm"]),
+        "rotation": np.abs(recommended["rotation_deg"]) / np.asarray(sigma["rotation_deg"])}
+    return document
 
 
 def accuracy_table(document: dict) -> pd.DataFrame:
-    """One row per method plus the ideal estimator's RMS: true error of camera_in_base."""
+    """One row per method plus each ideal bound's RMS (those the document has): true error of camera_in_base."""
     rows = [{"estimator": name, "translation_error_mm": e["translation_error_mm"], "rotation_error_deg": e["rotation_error_deg"]}
             for name, e in document["methods"].items()]
-    ideal = document["ideal"]
-    rows.append({"estimator": "ideal (ML Monte-Carlo RMS)", "translation_error_mm": ideal["translation_rms_mm"],
-                 "rotation_error_deg": ideal["rotation_rms_deg"]})
+    for name, label in BOUNDS.items():
+        if name in document:
+            rows.append({"estimator": f"{label} (ML Monte-Carlo RMS)", "translation_error_mm": document[name]["translation_rms_mm"],
+                         "rotation_error_deg": document[name]["rotation_rms_deg"]})
     return pd.DataFrame(rows)

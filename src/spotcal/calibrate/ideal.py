@@ -4,7 +4,9 @@ A Monte-Carlo of the maximum-likelihood fit (`spotcal.calibrate.weighting`, with
 levels) on the true projections: every trial perturbs the true dot pixels with the session's
 detection noise (per frame, averaged over the pose's frames) and the true arm poses with the
 robot's reading noise, fits, and records the true error. Its RMS is what an estimator without
-detection bias, model error or unknown noise levels would reach.
+detection bias, model error or unknown noise levels would reach. With ``noise.floor_px`` set to a
+detector's measured per-pose bias the same Monte-Carlo gives the bound for that detector
+(`spotcal.calibrate.accuracy` writes both); the same ``seed`` gives both the same draws.
 """
 
 from __future__ import annotations
