@@ -7,7 +7,8 @@ then compare with the truth. Prints, all measured in this run:
     Jacobian (sandwich) σ and for the bootstrap σ;
   * the true error of method 3 (thesis) and of the recommended estimate against the number of
     poses used (the first k poses, as an operator stopping early);
-  * the recommended estimate's error relative to the ideal-estimator bound.
+  * the recommended estimate's error relative to both ideal-estimator bounds (bias-free, and with
+    the detector's measured per-pose bias as floor; spotcal.calibrate.accuracy).
 
     .venv/bin/python benchmarks/calibrate.py --seeds 20
 """
@@ -21,10 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from spotcal.calibrate.accuracy import session_noise
-from spotcal.calibrate.ideal import ideal_bound
+from spotcal.calibrate.accuracy import BOUNDS, ratio_to, session_bounds, true_errors
 from spotcal.calibrate.methods import method3_centres_pnp
-from spotcal.calibrate.observations import pose_data, read_frames
+from spotcal.calibrate.observations import pose_data
 from spotcal.calibrate.pipeline import calibrate
 from spotcal.calibrate.refine import local_error, refine
 from spotcal.calibrate.uncertainty import sigma_components
@@ -72,22 +72,17 @@ def one_seed(seed: int, bootstrap: int, trials: int, sim_options: dict) -> dict:
         session, truth, results = prepare(Path(tmp), seed, sim_options)
         data, dropped, pixel_px = pose_data(session, results / "frames.csv", results / "pose_positions.csv")
         result = calibrate(session, data, dropped, pixel_px, results / "frames.csv", bootstrap)
-        frames = read_frames(results / "frames.csv")
-        poses = result.data.poses.tolist()
-        frames = frames[frames["pose"].isin(poses)]
-        noise = session_noise(session, truth, frames, poses)
-        bound = ideal_bound(truth.camera_in_base, [truth.poses[p].effector_in_base.matrix for p in poses],
-                            truth.plate_in_effector, session.camera, session.plate.dots_in_plate_m,
-                            frames.groupby("pose").size().reindex(poses).to_numpy(), noise,
-                            not session.plate.in_effector_known, trials=trials, seed=seed)
+        bounds = session_bounds(session, truth, results / "frames.csv", result.data.poses.tolist(), trials, seed)
         sigma = sigma_components(result.covariance)
         boot = result.bootstrap
         best = result.recommended.camera_in_base
-        dt, da = best.distance_to(truth.camera_in_base)
+        errors = true_errors(best, truth)
         return {"error": error_vector(best, truth),
                 "sigma": np.r_[sigma["rotation_deg"], sigma["translation_mm"]],
                 "boot": np.r_[boot["rotation_deg"], boot["translation_mm"]],
-                "ratio": (dt * 1e3 / bound.translation_rms_mm, da / bound.rotation_rms_deg),
+                "ratio": {name: [ratio_to(errors, bound)[k] for k in ("translation", "rotation")]
+                          for name, (_, bound) in bounds.items()},
+                "floor_px": bounds["ideal_with_detector_bias"][0].floor_px,
                 "by_k": by_pose_count(session, truth, result.data, 0.0 if np.isnan(pixel_px) else pixel_px),
                 "rejected": [r["pose"] for r in result.rejected]}
 
@@ -101,10 +96,15 @@ def report(rows: list[dict]) -> None:
         inside = error < np.array([r[name] for r in rows])
         label = "jacobian (CR3)" if name == "sigma" else "bootstrap     "
         print(f"  {label} " + "  ".join(f"{v:5.2f}" for v in inside.mean(axis=0)) + f"  {inside.mean():5.2f}")
-    ratios = np.array([r["ratio"] for r in rows])
-    print("recommended true error / ideal-estimator RMS (translation, rotation): "
-          f"median {np.median(ratios[:, 0]):.2f}, {np.median(ratios[:, 1]):.2f}; "
-          f"seeds within 1.5x: {np.mean(ratios[:, 0] <= 1.5):.2f}, {np.mean(ratios[:, 1] <= 1.5):.2f}")
+    print("recommended true error / ideal-estimator RMS (translation, rotation); an ideal estimator has a "
+          "median of 0.87-0.89 (one draw of an error norm against its RMS) and an RMS of 1.00:")
+    for name, label in BOUNDS.items():
+        ratios = np.array([r["ratio"][name] for r in rows])
+        median, rms = np.median(ratios, axis=0), np.sqrt(np.mean(ratios**2, axis=0))
+        print(f"  {label:40s} median {median[0]:.2f}, {median[1]:.2f}; RMS {rms[0]:.2f}, {rms[1]:.2f}; "
+              f"seeds within 1.5x: {np.mean(ratios[:, 0] <= 1.5):.2f}, {np.mean(ratios[:, 1] <= 1.5):.2f}")
+    floors = [r["floor_px"] for r in rows]
+    print(f"  detector per-pose bias (floor): median {np.median(floors):.4f} px, range {min(floors):.4f}-{max(floors):.4f}")
     print("true error against poses used (RMS over seeds):")
     print("  poses  method3_mm  method3_deg  recommended_mm  recommended_deg")
     for k in POSE_COUNTS:
