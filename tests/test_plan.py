@@ -8,6 +8,8 @@ from dataclasses import replace
 from scipy.spatial.transform import Rotation
 
 from spotcal.calibrate import uncertainty
+from spotcal.calibrate.ideal import measured_detection_noise
+from spotcal.calibrate.observations import DOT_PX
 from spotcal.calibrate.weighting import NoiseModel
 from spotcal.plan import candidates as C
 from spotcal.plan import information as I
@@ -118,14 +120,14 @@ def test_sigma_curve_shrinks_and_the_stopping_rule_triggers_at_the_target(cell, 
 def test_detection_noise_levels_are_recovered_from_detected_and_true_dots():
     rng = np.random.default_rng(4)
     poses, frames = 40, 10
-    truth = pd.DataFrame(rng.uniform(0, 500, (poses * frames, 8)), columns=S.DOT_PX)
+    truth = pd.DataFrame(rng.uniform(0, 500, (poses * frames, 8)), columns=DOT_PX)
     truth.insert(0, "frame", np.arange(poses * frames))
     bias = np.repeat(rng.normal(0, 0.05, (poses, 8)), frames, axis=0)
     detected = truth.copy()
-    detected[S.DOT_PX] = truth[S.DOT_PX].to_numpy() + bias + rng.normal(0, 0.2, (poses * frames, 8))
+    detected[DOT_PX] = truth[DOT_PX].to_numpy() + bias + rng.normal(0, 0.2, (poses * frames, 8))
     detected["pose"] = np.repeat(np.arange(poses), frames)
     detected["status"] = "ok"
-    pixel, floor = S.measured_detection_noise(detected, truth)
+    pixel, floor = measured_detection_noise(detected, truth)
     assert pixel == pytest.approx(0.2, rel=0.05)
     assert floor == pytest.approx(0.05, rel=0.3)
 

@@ -18,14 +18,12 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 
-from ..plan.study import measured_detection_noise
 from ..session import Session
 from ..transforms import Transform
 from ..truth import Truth
-from .ideal import Bound, ideal_bound, measured_noise
-from .methods import method3_centres_pnp
+from .ideal import Bound, ideal_bound, measured_detection_noise, measured_noise
 from .observations import DOT_PX, first_effector_per_pose, pose_data, read_frames
-from .pipeline import image_centres
+from .pipeline import centred_start
 from .refine import local_error
 from .weighting import NoiseModel
 
@@ -52,15 +50,14 @@ def centring_offsets_px(session: Session, frames_csv) -> pd.DataFrame:
     """Per pose (index), the calibration's centroid-to-centre move of each dot (DOT_PX columns, px):
     the same move `pipeline.calibrate` makes, from the same method-3 start on all detected poses."""
     data, _, _ = pose_data(session, frames_csv)
-    start = method3_centres_pnp(data, session.camera, session.plate.in_effector)
-    moved, _ = image_centres(session, data, frames_csv, start.camera_in_base)
+    _, moved, _ = centred_start(session, data, frames_csv)
     return pd.DataFrame((data.dots_px - moved.dots_px).reshape(len(data), -1), index=data.poses, columns=DOT_PX)
 
 
 def detector_bias_px(frames: pd.DataFrame, offsets_px: pd.DataFrame, truth_dots: pd.DataFrame) -> float:
     """The per-pose detection bias of the dots the calibration fits, px per coordinate: frames
     (frames.csv ``ok`` rows) moved by their pose's ``offsets_px``, against truth_dots.csv, less
-    the part the frame scatter explains (`plan.study.measured_detection_noise`)."""
+    the part the frame scatter explains (`ideal.measured_detection_noise`)."""
     moved = frames.assign(status="ok")
     moved[DOT_PX] = frames[DOT_PX].to_numpy(float) - offsets_px.loc[frames["pose"], DOT_PX].to_numpy(float)
     return measured_detection_noise(moved, truth_dots)[1]

@@ -14,11 +14,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 from scipy.spatial.transform import Rotation
 
 from ..session import Camera
 from ..transforms import Transform
-from .observations import PoseData, pooled_scatter_px
+from .observations import DOT_PX, PoseData, pooled_scatter_px
 from .refine import dots_in_base, local_error, project
 from .weighting import NoiseModel, fit_with_noise, reading_error
 
@@ -60,6 +61,23 @@ def measured_noise(detected_px, true_px, pose_of_frame, reported_in_base, true_i
     errors = np.array([np.linalg.inv(true) @ reported for reported, true in zip(reported_in_base, true_in_base)])
     rotation = Rotation.from_matrix(errors[:, :3, :3]).as_rotvec()
     return NoiseModel(pixel, 0.0, float(np.sqrt(np.mean(errors[:, :3, 3] ** 2))), float(np.sqrt(np.mean(rotation**2))))
+
+
+def measured_detection_noise(frames: pd.DataFrame, truth_dots: pd.DataFrame) -> tuple[float, float]:
+    """(per-frame scatter, per-pose floor) of detected − true dot pixels, px per coordinate.
+
+    ``frames``: the detect stage's frames.csv; ``truth_dots``: the session's truth_dots.csv. The
+    floor is what averaging frames cannot remove: the RMS of each pose's mean deviation less
+    the part the frame scatter explains.
+    """
+    ok = frames[frames["status"] == "ok"]
+    truth = truth_dots.set_index("frame").loc[ok["frame"], DOT_PX].to_numpy(float)
+    deviation = ok[DOT_PX].to_numpy(float) - truth
+    pose = ok["pose"].to_numpy()
+    pixel = pooled_scatter_px(deviation, pose)
+    by_pose = pd.DataFrame(deviation).groupby(pose)
+    excess = by_pose.mean().pow(2).mean(axis=1) - pixel**2 / by_pose.size()
+    return pixel, float(np.sqrt(max(float(excess.mean()), 0.0)))
 
 
 @dataclass(frozen=True)

@@ -58,10 +58,13 @@ def region_sizes_px(frames_csv, poses) -> np.ndarray:
     return sizes.to_numpy(float)
 
 
-def image_centres(session: Session, data: PoseData, frames_csv, camera_in_base) -> tuple[PoseData, float]:
-    """The detected dots moved to the images of their centres (`refine.centred_on_dots`), and the radius."""
-    return centred_on_dots(data, session.camera, session.plate.dots_in_plate_m, camera_in_base,
-                           session.plate.in_effector, region_sizes_px(frames_csv, data.poses))
+def centred_start(session: Session, data: PoseData, frames_csv) -> tuple[Estimate, PoseData, float]:
+    """Method 3 on all detected poses, and from it the detected dots moved to the images of their
+    centres (`refine.centred_on_dots`) with the dot radius (m): what every fit starts from."""
+    start = methods.method3_centres_pnp(data, session.camera, session.plate.in_effector)
+    centred, radius_m = centred_on_dots(data, session.camera, session.plate.dots_in_plate_m, start.camera_in_base,
+                                        session.plate.in_effector, region_sizes_px(frames_csv, data.poses))
+    return start, centred, radius_m
 
 
 def _comparison_methods(data: PoseData, session: Session, estimate_plate: bool) -> list[Estimate]:
@@ -83,8 +86,7 @@ def calibrate(session: Session, data: PoseData, dropped: list[dict], pixel_px: f
     require_poses(len(data), frames_csv)
     plate, camera = session.plate, session.camera
     estimate_plate = not plate.in_effector_known
-    start = methods.method3_centres_pnp(data, camera, plate.in_effector)
-    data, radius_m = image_centres(session, data, frames_csv, start.camera_in_base)
+    start, data, radius_m = centred_start(session, data, frames_csv)
     kept, rejected, fit, noise = reject_bad_poses(data, camera, plate.dots_in_plate_m, start.camera_in_base,
                                                   plate.in_effector, estimate_plate, 0.0 if np.isnan(pixel_px) else pixel_px)
     used = data.subset(kept)

@@ -24,7 +24,7 @@ import pandas as pd
 
 from ..calibrate.ideal import synthetic_pose_data
 from ..calibrate.methods import method3_centres_pnp
-from ..calibrate.observations import DOT_PX, PoseData, pooled_scatter_px
+from ..calibrate.observations import PoseData
 from ..calibrate.robust import reject_bad_poses
 from ..calibrate.weighting import NoiseModel
 from ..sim import arm
@@ -187,20 +187,3 @@ def seed_spread(results: pd.DataFrame, planner_poses: int = 8, random_poses: int
         out[column] = {"ratio_95": [float(v) for v in np.percentile(ratios, [2.5, 97.5])],
                        "seeds_planner_better": float(np.mean(planner.loc[seeds] < random.loc[seeds]))}
     return out
-
-
-def measured_detection_noise(frames: pd.DataFrame, truth_dots: pd.DataFrame) -> tuple[float, float]:
-    """(per-frame scatter, per-pose floor) of detected − true dot pixels, px per coordinate.
-
-    ``frames``: the detect stage's frames.csv; ``truth_dots``: the session's truth_dots.csv. The
-    floor is what averaging frames cannot remove: the RMS of each pose's mean deviation less
-    the part the frame scatter explains.
-    """
-    ok = frames[frames["status"] == "ok"]
-    truth = truth_dots.set_index("frame").loc[ok["frame"], DOT_PX].to_numpy(float)
-    deviation = ok[DOT_PX].to_numpy(float) - truth
-    pose = ok["pose"].to_numpy()
-    pixel = pooled_scatter_px(deviation, pose)
-    by_pose = pd.DataFrame(deviation).groupby(pose)
-    excess = by_pose.mean().pow(2).mean(axis=1) - pixel**2 / by_pose.size()
-    return pixel, float(np.sqrt(max(float(excess.mean()), 0.0)))

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..calibrate.ideal import measured_detection_noise
 from ..io import write_csv, write_json
 from ..session import Camera, Detection, Plate, load_session
 from ..sim import arm, scene, simulate_session
@@ -39,7 +40,7 @@ def measure_noise(folder: Path) -> list[dict]:
     for scenario, options in NOISE_SESSIONS:
         session_dir = simulate_session(folder / scenario, scenario, 1, **options)
         frames, _ = detect_session(load_session(session_dir), every_frame=True)
-        pixel, floor = S.measured_detection_noise(frames, pd.read_csv(session_dir / "truth_dots.csv"))
+        pixel, floor = measured_detection_noise(frames, pd.read_csv(session_dir / "truth_dots.csv"))
         levels.append({"scenario": scenario, **options, "pixel_px": pixel, "floor_px": floor})
         log.info("detection noise %s %s: per frame %.4f px, floor %.4f px", scenario, options, pixel, floor)
     return levels
