@@ -143,13 +143,15 @@ def predicted_sigma(effectors, camera_in_base, noise, frames=10):
     return uncertainty.sigma_components(uncertainty.camera_covariance(info.sum(axis=0)))
 
 
-def test_predicted_covariance_matches_the_spread_of_pixel_noise_fits():
-    pixel_only = NoiseModel(0.5)
-    truth, effectors, data = session_data(14, NO_NOISE)
-    predicted = predicted_sigma(effectors, truth, pixel_only)
-    bound = ideal_bound(truth, effectors, PLATE.in_effector, CAMERA, DOTS, np.full(17, 10), pixel_only, False, trials=150)
-    assert np.allclose(bound.translation_sigma_mm, predicted["translation_mm"], rtol=0.3)
-    assert np.allclose(bound.rotation_sigma_deg, predicted["rotation_deg"], rtol=0.3)
+@pytest.mark.parametrize("seed, noise, trials, rtol", [(14, NoiseModel(0.5), 150, 0.3), (17, ROBOT_NOISE, 100, 0.35)],
+                         ids=["pixel-noise", "robot-dominated"])
+def test_predicted_covariance_matches_the_ml_spread(seed, noise, trials, rtol):
+    """What the pose planner relies on: the Cramér–Rao σ against the ML fit's Monte-Carlo spread."""
+    truth, effectors, _ = session_data(seed, NO_NOISE)
+    predicted = predicted_sigma(effectors, truth, noise)
+    bound = ideal_bound(truth, effectors, PLATE.in_effector, CAMERA, DOTS, np.full(17, 10), noise, False, trials=trials)
+    assert np.allclose(bound.translation_sigma_mm, predicted["translation_mm"], rtol=rtol)
+    assert np.allclose(bound.rotation_sigma_deg, predicted["rotation_deg"], rtol=rtol)
 
 
 def test_reported_sigma_tracks_the_true_error_with_robot_noise():
@@ -172,16 +174,6 @@ def test_bootstrap_agrees_with_the_jacobian_sigma_in_scale():
     boot = uncertainty.bootstrap(data, CAMERA, DOTS, fit, samples=60)
     ratio = np.r_[boot["translation_mm"] / jac["translation_mm"], boot["rotation_deg"] / jac["rotation_deg"]]
     assert np.all((ratio > 0.4) & (ratio < 2.5))
-
-
-def test_predicted_covariance_with_robot_noise_matches_the_ml_spread():
-    """What the pose planner relies on: the predicted σ of the ML fit when robot noise dominates."""
-    robot = ROBOT_NOISE
-    truth, effectors, _ = session_data(17, NO_NOISE)
-    predicted = predicted_sigma(effectors, truth, robot)
-    bound = ideal_bound(truth, effectors, PLATE.in_effector, CAMERA, DOTS, np.full(17, 10), robot, False, trials=100)
-    assert np.allclose(bound.translation_sigma_mm, predicted["translation_mm"], rtol=0.35)
-    assert np.allclose(bound.rotation_sigma_deg, predicted["rotation_deg"], rtol=0.35)
 
 
 def test_a_per_pose_detection_bias_costs_the_tilt_coupled_components_not_rz():
