@@ -23,10 +23,13 @@ report: $(STAMP)
 	  if [ $$status -ne 0 ]; then echo "Some jobs failed: see the 'Error in rule' lines above and logs/"; fi; \
 	  exit $$status
 
-test: $(STAMP)
+test: lint
 	$(BIN)/python -m pytest
 
+# ruff (pinned in requirements.lock, configured in pyproject.toml) and Snakemake's own linter
 lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
 	$(BIN)/snakemake --lint
 
 # Snakemake's own self-contained report (categories and captions: workflow/report/), after `make report`.

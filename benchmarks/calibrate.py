@@ -29,11 +29,12 @@ from spotcal.calibrate.pipeline import calibrate
 from spotcal.calibrate.refine import local_error, refine
 from spotcal.calibrate.uncertainty import sigma_components
 from spotcal.calibrate.weighting import estimate_noise
-from spotcal.detect.stage import run_detect
-from spotcal.localise_cli import localise_outputs
-from spotcal.session import load_session
+from spotcal.detect.stage import detect_dots
+from spotcal.localise.stage import localise_dots
+from spotcal.paths import rule_files
+from spotcal.session.load import load_session
+from spotcal.session.truth import load_truth
 from spotcal.sim import simulate_session
-from spotcal.truth import load_truth
 
 COMPONENTS = ["rx", "ry", "rz", "tx", "ty", "tz"]
 POSE_COUNTS = (6, 8, 10, 12, 14, 17)
@@ -42,8 +43,8 @@ POSE_COUNTS = (6, 8, 10, 12, 14, 17)
 def prepare(folder: Path, seed: int, sim_options: dict):
     raw = simulate_session(folder / "raw" / "lab", "lab", seed, **sim_options)
     results = folder / "results" / "lab"
-    run_detect(raw, results, figures=False)
-    localise_outputs(raw, results / "frames.csv", results)
+    detect_dots(**{**rule_files("detect_dots", raw, results), "figures": None})
+    localise_dots(**rule_files("localise_dots", raw, results))
     return load_session(raw), load_truth(raw), results
 
 
@@ -62,8 +63,10 @@ def by_pose_count(session, truth, data, pixel_px) -> dict[int, tuple[float, floa
         m3 = method3_centres_pnp(first, camera, plate.in_effector).camera_in_base
         plain = refine(first, camera, dots, m3, plate.in_effector, not plate.in_effector_known)
         ml, _ = estimate_noise(first, camera, dots, plain, pixel_px)
-        out[k] = (*np.multiply(m3.distance_to(truth.camera_in_base), (1e3, 1)),
-                  *np.multiply(ml.camera_in_base.distance_to(truth.camera_in_base), (1e3, 1)))
+        out[k] = (
+            *np.multiply(m3.distance_to(truth.camera_in_base), (1e3, 1)),
+            *np.multiply(ml.camera_in_base.distance_to(truth.camera_in_base), (1e3, 1)),
+        )
     return out
 
 
@@ -77,14 +80,18 @@ def one_seed(seed: int, bootstrap: int, trials: int, sim_options: dict) -> dict:
         boot = result.bootstrap
         best = result.recommended.camera_in_base
         errors = true_errors(best, truth)
-        return {"error": error_vector(best, truth),
-                "sigma": np.r_[sigma["rotation_deg"], sigma["translation_mm"]],
-                "boot": np.r_[boot["rotation_deg"], boot["translation_mm"]],
-                "ratio": {name: [ratio_to(errors, bound)[k] for k in ("translation", "rotation")]
-                          for name, (_, bound) in bounds.items()},
-                "floor_px": bounds["ideal_with_detector_bias"][0].floor_px,
-                "by_k": by_pose_count(session, truth, result.data, 0.0 if np.isnan(pixel_px) else pixel_px),
-                "rejected": [r["pose"] for r in result.rejected]}
+        return {
+            "error": error_vector(best, truth),
+            "sigma": np.r_[sigma["rotation_deg"], sigma["translation_mm"]],
+            "boot": np.r_[boot["rotation_deg"], boot["translation_mm"]],
+            "ratio": {
+                name: [ratio_to(errors, bound)[k] for k in ("translation", "rotation")]
+                for name, (_, bound) in bounds.items()
+            },
+            "floor_px": bounds["ideal_with_detector_bias"][0].floor_px,
+            "by_k": by_pose_count(session, truth, result.data, 0.0 if np.isnan(pixel_px) else pixel_px),
+            "rejected": [r["pose"] for r in result.rejected],
+        }
 
 
 def report(rows: list[dict]) -> None:
@@ -96,15 +103,22 @@ def report(rows: list[dict]) -> None:
         inside = error < np.array([r[name] for r in rows])
         label = "jacobian (CR3)" if name == "sigma" else "bootstrap     "
         print(f"  {label} " + "  ".join(f"{v:5.2f}" for v in inside.mean(axis=0)) + f"  {inside.mean():5.2f}")
-    print("recommended true error / ideal-estimator RMS (translation, rotation); an ideal estimator has a "
-          "median of 0.87-0.89 (one draw of an error norm against its RMS) and an RMS of 1.00:")
+    print(
+        "recommended true error / ideal-estimator RMS (translation, rotation); an ideal estimator has a "
+        "median of 0.87-0.89 (one draw of an error norm against its RMS) and an RMS of 1.00:"
+    )
     for name, label in BOUNDS.items():
         ratios = np.array([r["ratio"][name] for r in rows])
         median, rms = np.median(ratios, axis=0), np.sqrt(np.mean(ratios**2, axis=0))
-        print(f"  {label:40s} median {median[0]:.2f}, {median[1]:.2f}; RMS {rms[0]:.2f}, {rms[1]:.2f}; "
-              f"seeds within 1.5x: {np.mean(ratios[:, 0] <= 1.5):.2f}, {np.mean(ratios[:, 1] <= 1.5):.2f}")
+        print(
+            f"  {label:40s} median {median[0]:.2f}, {median[1]:.2f}; RMS {rms[0]:.2f}, {rms[1]:.2f}; "
+            f"seeds within 1.5x: {np.mean(ratios[:, 0] <= 1.5):.2f}, {np.mean(ratios[:, 1] <= 1.5):.2f}"
+        )
     floors = [r["floor_px"] for r in rows]
-    print(f"  detector per-pose bias (floor): median {np.median(floors):.4f} px, range {min(floors):.4f}-{max(floors):.4f}")
+    print(
+        f"  detector per-pose bias (floor): median {np.median(floors):.4f} px, "
+        f"range {min(floors):.4f}-{max(floors):.4f}"
+    )
     print("true error against poses used (RMS over seeds):")
     print("  poses  method3_mm  method3_deg  recommended_mm  recommended_deg")
     for k in POSE_COUNTS:
@@ -119,8 +133,12 @@ def main() -> None:
     parser.add_argument("--first-seed", type=int, default=1)
     parser.add_argument("--bootstrap", type=int, default=100)
     parser.add_argument("--trials", type=int, default=50, help="ideal-estimator Monte-Carlo trials per seed")
-    parser.add_argument("--supersample", type=int, help="simulator sub-samples per pixel side (default: the "
-                        "simulator's); its anti-aliasing error is a per-pose dot bias (docs/calibration.md)")
+    parser.add_argument(
+        "--supersample",
+        type=int,
+        help="simulator sub-samples per pixel side (default: the "
+        "simulator's); its anti-aliasing error is a per-pose dot bias (docs/calibration.md)",
+    )
     args = parser.parse_args()
     sim_options = {} if args.supersample is None else {"supersample": args.supersample}
     rows = []
@@ -128,8 +146,11 @@ def main() -> None:
         start = time.perf_counter()
         rows.append(one_seed(seed, args.bootstrap, args.trials, sim_options))
         e = rows[-1]["error"]
-        print(f"seed {seed}: error rot {np.round(e[:3], 4)} deg, trans {np.round(e[3:], 3)} mm "
-              f"rejected {rows[-1]['rejected']} ({time.perf_counter() - start:.0f} s)", flush=True)
+        print(
+            f"seed {seed}: error rot {np.round(e[:3], 4)} deg, trans {np.round(e[3:], 3)} mm "
+            f"rejected {rows[-1]['rejected']} ({time.perf_counter() - start:.0f} s)",
+            flush=True,
+        )
     report(rows)
 
 

@@ -32,7 +32,7 @@ from spotcal.detect.accuracy import WRONG_DOT_PX, read_truth_dots
 from spotcal.detect.frame import detect_frame
 from spotcal.detect.recognise import number_dots, thesis_pick
 from spotcal.detect.threshold import box_mask, to_hsv
-from spotcal.session import load_session
+from spotcal.session.load import load_session
 
 ROOT = Path(__file__).resolve().parents[1]
 HARD = {"stray_objects": 8, "glare": True, "occluded_frames": 0.3, "motion_blur_px": 4.0}
@@ -55,6 +55,7 @@ def blob_method(detector_for):
             points = detector_for(det).detect(box_mask(hsv, box))
             found.append((np.array([k.pt for k in points]).reshape(-1, 2), [np.pi * (k.size / 2) ** 2 for k in points]))
         return thesis_dots(*found[0], *found[1])
+
     return run
 
 
@@ -70,7 +71,11 @@ def skimage_method(image, session):
     hsv, det = to_hsv(image), session.detection
     found = []
     for box in (det.green, det.red):
-        props = [p for p in regionprops(label(box_mask(hsv, box) > 0, connectivity=1)) if det.min_size <= p.area <= det.max_size]
+        props = [
+            p
+            for p in regionprops(label(box_mask(hsv, box) > 0, connectivity=1))
+            if det.min_size <= p.area <= det.max_size
+        ]
         found.append((np.array([p.centroid[::-1] for p in props]).reshape(-1, 2), [p.area for p in props]))
     return thesis_dots(*found[0], *found[1])
 
@@ -97,8 +102,12 @@ def accuracy(found, truth: pd.DataFrame) -> dict:
     accepted = sum(d is not None for d in found) / len(found)
     if not len(e):
         return {"accepted": accepted, "median_px": np.nan, "p95_px": np.nan, "wrong_dot_rate": np.nan}
-    return {"accepted": accepted, "median_px": np.median(e), "p95_px": np.percentile(e, 95),
-            "wrong_dot_rate": np.mean(e > WRONG_DOT_PX)}
+    return {
+        "accepted": accepted,
+        "median_px": np.median(e),
+        "p95_px": np.percentile(e, 95),
+        "wrong_dot_rate": np.mean(e > WRONG_DOT_PX),
+    }
 
 
 def session_folder(name: str, spec: dict, scratch: Path) -> Path:
@@ -123,8 +132,15 @@ def bench_session(folder: Path) -> list[dict]:
     methods = {"spotcal": spotcal_method, "blob": blob_method(make_blob_detector), "skimage": skimage_method}
     for name, method in methods.items():
         seconds, found = measure(images, session, method)
-        rows.append({"session": folder.name, "method": name, "frames": len(images), "seconds": seconds,
-                     **accuracy(found, truth)})
+        rows.append(
+            {
+                "session": folder.name,
+                "method": name,
+                "frames": len(images),
+                "seconds": seconds,
+                **accuracy(found, truth),
+            }
+        )
     return rows
 
 
@@ -132,7 +148,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["simulated_sessions"]
     parser.add_argument("--sessions", nargs="*", default=list(config), help="default: every declared session")
-    parser.add_argument("--extra-hard", action="store_true", help="add a lab session with stray objects, glare, occlusions, blur")
+    parser.add_argument(
+        "--extra-hard", action="store_true", help="add a lab session with stray objects, glare, occlusions, blur"
+    )
     args = parser.parse_args()
     cv2.setNumThreads(1)
     specs = {name: config[name] for name in args.sessions}
@@ -155,7 +173,9 @@ def report(table: pd.DataFrame) -> None:
     total["fps_per_core"] = total["frames"] / total["seconds"]
     total["time_vs_decode"] = total["seconds"] / total.loc["decode", "seconds"]
     print("\nall sessions:\n" + total.round(3).to_string())
-    print(f"\ngoal: spotcal detection time / decode time = {total.loc['spotcal', 'time_vs_decode']:.2f} (<= 1 meets it)")
+    print(
+        f"\ngoal: spotcal detection time / decode time = {total.loc['spotcal', 'time_vs_decode']:.2f} (<= 1 meets it)"
+    )
 
 
 if __name__ == "__main__":

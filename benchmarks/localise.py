@@ -1,4 +1,4 @@
-"""Batched Nelder–Mead (spotcal.nelder_mead) against scipy's, frame by frame, on §3.2 frames.
+"""Batched Nelder–Mead (spotcal.core.nelder_mead) against scipy's, frame by frame, on §3.2 frames.
 
 Prints the time per frame of each, measured in this run, their ratio (goal ≥ 20×), and the
 largest difference of the minima found; then, on the same kind of frames, the error of §3.2
@@ -14,10 +14,10 @@ import numpy as np
 from scipy.optimize import minimize
 from scipy.spatial.transform import Rotation
 
-from spotcal import localise as L
-from spotcal import nelder_mead
-from spotcal.localise_pnp import ippe_square, project_dots
-from spotcal.session import Camera
+from spotcal.core import nelder_mead
+from spotcal.core.camera import Camera, pinhole_rays, undistort_px
+from spotcal.localise import thesis as L
+from spotcal.localise.pnp import ippe_square, project_dots
 
 SIDE = 0.07
 
@@ -52,8 +52,8 @@ def best_of(repeats, fn):
 
 def main(n=1000):
     camera = Camera()
-    ideal = L.undistorted_pixels(frames(n)[0], camera)
-    ray = L.rays(ideal, camera)
+    ideal = undistort_px(camera, frames(n)[0])
+    ray = pinhole_rays(camera, ideal)
     x0 = L.start_depths(ideal, camera, SIDE)[:, :3]
     side = np.full(n, SIDE)
     options = L.NM_OPTIONS
@@ -61,8 +61,10 @@ def main(n=1000):
     t_batch, batched = best_of(3, lambda: nelder_mead.minimize(L.cost, x0, (ray, side), options))
 
     def per_frame(cost):
-        return [minimize(cost, z0, args=(r,), method="Nelder-Mead", options=options.scipy_options(3))
-                for r, z0 in zip(ray, x0)]
+        return [
+            minimize(cost, z0, args=(r,), method="Nelder-Mead", options=options.scipy_options(3))
+            for r, z0 in zip(ray, x0)
+        ]
 
     baselines = {
         "scipy, frame by frame, spotcal.localise.cost": lambda z, r: L.cost(z[None], r[None], SIDE)[0],
@@ -70,13 +72,15 @@ def main(n=1000):
     }
     per_batch = t_batch / n * 1e6
     print(f"frames: {n}")
-    print(f"{'batched (spotcal.nelder_mead)':46s} {per_batch:9.1f} µs/frame")
+    print(f"{'batched (spotcal.core.nelder_mead)':46s} {per_batch:9.1f} µs/frame")
     for name, cost in baselines.items():
-        t_scipy, reference = best_of(1, lambda: per_frame(cost))
+        t_scipy, reference = best_of(1, lambda cost=cost: per_frame(cost))
         dx = np.abs(batched.x - np.array([r.x for r in reference])).max()
         per_scipy = t_scipy / n * 1e6
-        print(f"{name:46s} {per_scipy:9.1f} µs/frame  speed-up {per_scipy / per_batch:5.1f}x (goal >= 20x)"
-              f"  largest difference of the minima {dx:.1e} m")
+        print(
+            f"{name:46s} {per_scipy:9.1f} µs/frame  speed-up {per_scipy / per_batch:5.1f}x (goal >= 20x)"
+            f"  largest difference of the minima {dx:.1e} m"
+        )
 
 
 def accuracy(n, noise_px):
@@ -97,8 +101,11 @@ def accuracy(n, noise_px):
     for lo in (0.4, 0.6, 0.8, 1.0):
         m = (z >= lo) & (z < lo + 0.2)
         errs = [np.median(np.linalg.norm(c[m] - true_centre[m], axis=1)) * 1e3 for c in centres.values()]
-        print(f"{lo:5.1f}-{lo + 0.2:3.1f}     " + " ".join(f"{e:20.2f}" for e in errs)
-              + f"   {np.median(error[m]):12.3f}  {np.mean(error[m] > 3.9):5.1%}")
+        print(
+            f"{lo:5.1f}-{lo + 0.2:3.1f}     "
+            + " ".join(f"{e:20.2f}" for e in errs)
+            + f"   {np.median(error[m]):12.3f}  {np.mean(error[m] > 3.9):5.1%}"
+        )
 
 
 if __name__ == "__main__":

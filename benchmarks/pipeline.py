@@ -35,8 +35,9 @@ def run(work: Path, cores: int) -> tuple[float, float, str]:
     """Wall seconds, CPU seconds (snakemake and every job it ran) and the log of one run."""
     config = [f"raw_dir={work / 'raw'}", f"results_dir={work / 'results'}", f"logs_dir={work / 'logs'}"]
     start, cpu_before = time.perf_counter(), _children_cpu_s()
-    done = subprocess.run([SNAKEMAKE, "--cores", str(cores), "--config", *config], cwd=ROOT,
-                          capture_output=True, text=True)
+    done = subprocess.run(
+        [SNAKEMAKE, "--cores", str(cores), "--config", *config], cwd=ROOT, capture_output=True, text=True
+    )
     elapsed, cpu = time.perf_counter() - start, _children_cpu_s() - cpu_before
     if done.returncode != 0:
         sys.exit(f"snakemake failed ({done.returncode}):\n{done.stderr[-3000:]}")
@@ -45,8 +46,10 @@ def run(work: Path, cores: int) -> tuple[float, float, str]:
 
 def time_per_rule(logs: Path) -> pd.DataFrame:
     """Wall seconds per rule from the jobs' benchmark files (their sampled cpu_time misses short jobs)."""
-    rows = [(p.name.removesuffix(".benchmark.tsv"), pd.read_csv(p, sep="\t")["s"].iloc[0])
-            for p in logs.rglob("*.benchmark.tsv")]
+    rows = [
+        (p.name.removesuffix(".benchmark.tsv"), pd.read_csv(p, sep="\t")["s"].iloc[0])
+        for p in logs.rglob("*.benchmark.tsv")
+    ]
     table = pd.DataFrame(rows, columns=["rule", "wall_s"])
     return table.groupby("rule")["wall_s"].agg(["count", "sum", "max"]).sort_values("sum", ascending=False)
 
@@ -62,14 +65,20 @@ def main() -> int:
         rerun_s, _, log = run(work, args.cores)
         reports = sorted(p.parent.name for p in (work / "results").glob("*/report.html"))
         print(f"sessions reported: {len(reports)} ({', '.join(reports)})")
-        print(f"fresh run: {fresh_s:7.1f} s on {args.cores} cores; goal {GOALS_S['fresh']:.0f} s; "
-              f"ratio {fresh_s / GOALS_S['fresh']:.2f}")
-        print(f"rerun:     {rerun_s:7.1f} s; goal {GOALS_S['rerun']:.0f} s; ratio {rerun_s / GOALS_S['rerun']:.2f}; "
-              f"{'did no work' if 'Nothing to be done' in log else 'DID WORK'}")
+        print(
+            f"fresh run: {fresh_s:7.1f} s on {args.cores} cores; goal {GOALS_S['fresh']:.0f} s; "
+            f"ratio {fresh_s / GOALS_S['fresh']:.2f}"
+        )
+        print(
+            f"rerun:     {rerun_s:7.1f} s; goal {GOALS_S['rerun']:.0f} s; ratio {rerun_s / GOALS_S['rerun']:.2f}; "
+            f"{'did no work' if 'Nothing to be done' in log else 'DID WORK'}"
+        )
         print(f"fresh / rerun: {fresh_s / rerun_s:.0f}x")
         floor_s = fresh_cpu_s / args.cores
-        print(f"fresh run CPU: {fresh_cpu_s:.0f} s; / {args.cores} cores = {floor_s:.0f} s, its floor on idle "
-              f"cores; ratio to the goal {floor_s / GOALS_S['fresh']:.2f}")
+        print(
+            f"fresh run CPU: {fresh_cpu_s:.0f} s; / {args.cores} cores = {floor_s:.0f} s, its floor on idle "
+            f"cores; ratio to the goal {floor_s / GOALS_S['fresh']:.2f}"
+        )
         if fresh_s > 1.5 * floor_s:
             print(f"  wall is {fresh_s / floor_s:.1f}x the floor: the cores were shared with other work")
         print("\nper rule in the fresh run (s; jobs overlap on the cores):")

@@ -3,10 +3,11 @@
 Measures the detection noise from rendered and detected simulated sessions, runs
 `spotcal.plan.study` over the seeds (true camera_in_base error against the number of poses, at
 the dot-pixel level, the calibration's recommended estimator), writes results/plan_study/
-(`spotcal.plan.study_outputs`) and prints the table and the check "planner after 8 poses is no
+(`spotcal.plan.stage`) and prints the table and the check "planner after 8 poses is no
 worse than random after 17" (medians), whatever it says.
 
-Usage: .venv/bin/python benchmarks/plan.py [--seeds 20] [--first-seed 0] [--jobs 2] [--criterion a|d] [--out results/plan_study]
+Usage: .venv/bin/python benchmarks/plan.py [--seeds 20] [--first-seed 0] [--jobs 2] [--criterion a|d]
+                                          [--out results/plan_study]
        [--detection-px FRAME FLOOR]   (e.g. 0.5 0.1: a real camera's dot jitter instead of the simulator's)
 """
 
@@ -19,7 +20,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from spotcal.plan.study_outputs import write_study
+from spotcal.plan.stage import plan_study
 
 
 def main() -> None:
@@ -29,20 +30,39 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=1)
     parser.add_argument("--criterion", default="a", choices=("a", "d"))
     parser.add_argument("--out", type=Path, default=Path("results/plan_study"))
-    parser.add_argument("--detection-px", type=float, nargs=2, metavar=("FRAME", "FLOOR"),
-                        help="use these detection levels instead of measuring them (a sensitivity run)")
+    parser.add_argument(
+        "--detection-px",
+        type=float,
+        nargs=2,
+        metavar=("FRAME", "FLOOR"),
+        help="use these detection levels instead of measuring them (a sensitivity run)",
+    )
     args = parser.parse_args()
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     start = time.perf_counter()
-    summary, headline = write_study(args.out, args.seeds, args.jobs, args.criterion, args.detection_px, args.first_seed)
+    out = args.out
+    headline = plan_study(
+        out / "plan_study_figures.json",
+        out / "plots" / "plan_study.png",
+        out / "tables" / "plan_study.csv",
+        out / "headline.json",
+        args.seeds,
+        args.criterion,
+        args.jobs,
+        args.detection_px,
+        args.first_seed,
+    )
+    summary = pd.read_csv(out / "tables" / "plan_study.csv")
     print(f"study noise: {headline['noise']}")
     pd.set_option("display.width", 220)
     print(summary.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
     for column, check in headline["check"].items():
-        print(f"{column}: planner after 8 poses {check['planner_8']:.4f}, random after 17 {check['random_17']:.4f}, "
-              f"ratio {check['planner_8'] / check['random_17']:.2f}: {'no worse' if check['no_worse'] else 'WORSE'}; "
-              f"95 % over seeds {check['ratio_95'][0]:.2f}-{check['ratio_95'][1]:.2f}, "
-              f"planner better in {check['seeds_planner_better']:.0%} of seeds")
+        print(
+            f"{column}: planner after 8 poses {check['planner_8']:.4f}, random after 17 {check['random_17']:.4f}, "
+            f"ratio {check['planner_8'] / check['random_17']:.2f}: {'no worse' if check['no_worse'] else 'WORSE'}; "
+            f"95 % over seeds {check['ratio_95'][0]:.2f}-{check['ratio_95'][1]:.2f}, "
+            f"planner better in {check['seeds_planner_better']:.0%} of seeds"
+        )
     print(f"wrote {args.out}; {time.perf_counter() - start:.0f} s")
 
 

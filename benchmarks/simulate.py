@@ -52,9 +52,13 @@ def main() -> None:
         if name == "lab":
             lab = (wall, cpu)
     total = sum(sizes.values())
-    print(f"lab render, one core: {lab[0]:.2f} s wall, {lab[1]:.2f} s cpu; ratio to the {LAB_GOAL_S:.0f} s goal: "
-          f"{lab[0] / LAB_GOAL_S:.2f} (wall), {lab[1] / LAB_GOAL_S:.2f} (cpu)")
-    print(f"default sessions on disk: {total:.1f} MB; ratio to the {DISK_GOAL_MB:.0f} MB goal: {total / DISK_GOAL_MB:.2f}")
+    print(
+        f"lab render, one core: {lab[0]:.2f} s wall, {lab[1]:.2f} s cpu; ratio to the {LAB_GOAL_S:.0f} s goal: "
+        f"{lab[0] / LAB_GOAL_S:.2f} (wall), {lab[1] / LAB_GOAL_S:.2f} (cpu)"
+    )
+    print(
+        f"default sessions on disk: {total:.1f} MB; ratio to the {DISK_GOAL_MB:.0f} MB goal: {total / DISK_GOAL_MB:.2f}"
+    )
     # wall time on one pinned core counts other processes' time slices too; cpu time does not
     print(f"load average during the run: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
 

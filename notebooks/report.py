@@ -24,9 +24,10 @@ results_dir = "../results"
 raw_dir = "../data/raw"
 
 # %%
-from spotcal import report
+from spotcal.report import notebook as report
+from spotcal.report.results import SessionResults
 
-s = report.SessionResults.of(session, results_dir, raw_dir)
+s = SessionResults.of(session, results_dir, raw_dir)
 report.show_headline(s)
 
 # %% [markdown]

@@ -7,8 +7,8 @@ import nbformat
 import numpy as np
 import pytest
 
-from spotcal.report import execute_notebook
-from spotcal.session import Detection
+from spotcal.report.render import execute_notebook
+from spotcal.session.model import Detection
 
 EXERCISES = Path(__file__).resolve().parents[1] / "notebooks" / "exercises"
 sys.path.insert(0, str(EXERCISES))
@@ -41,7 +41,7 @@ def clockwise(red_px, greens_px):
 
 def inverted(dots_px, camera, plate):
     """The classic hand-eye confusion: camera_in_plate labelled as plate_in_camera."""
-    from spotcal.transforms import Transform
+    from spotcal.core.transforms import Transform
 
     return Transform.from_matrix(pnp.plate_in_camera(dots_px, camera, plate).inverse().matrix, "plate", "camera")
 
@@ -49,22 +49,29 @@ def inverted(dots_px, camera, plate):
 def ignores_distortion(dots_px, camera, plate):
     import cv2
 
-    from spotcal.transforms import Transform
+    from spotcal.core.transforms import Transform
 
     ok, rvec, tvec = cv2.solvePnP(plate.dots_in_plate_m, dots_px, camera.matrix, None, flags=cv2.SOLVEPNP_IPPE)
     return Transform.from_rvec_tvec(rvec, tvec, "plate", "camera")
 
 
-@pytest.mark.parametrize("check, wrong", [
-    (checks.check_thresholds, Detection()),  # the thesis's Table 3 boxes under the dim light
-    (checks.check_numbering, lambda red, greens: np.arange(3)),
-    (checks.check_numbering, clockwise),
-    (checks.check_weighted_average, lambda xyz, g: (np.mean(xyz, axis=0), np.max(g))),
-    (checks.check_weighted_average, lambda xyz, g: (np.average(xyz, axis=0, weights=1 / np.asarray(g)), np.mean(g))),
-    (checks.check_plate_pose, inverted),
-    (checks.check_plate_pose, ignores_distortion),
-    (checks.check_numbering, lambda red, greens: 1 / 0),  # a crash is a verdict, not a traceback
-], ids=["table3-boxes", "unsorted", "clockwise", "plain-mean", "mean-g", "inverted", "no-distortion", "crash"])
+@pytest.mark.parametrize(
+    "check, wrong",
+    [
+        (checks.check_thresholds, Detection()),  # the thesis's Table 3 boxes under the dim light
+        (checks.check_numbering, lambda red, greens: np.arange(3)),
+        (checks.check_numbering, clockwise),
+        (checks.check_weighted_average, lambda xyz, g: (np.mean(xyz, axis=0), np.max(g))),
+        (
+            checks.check_weighted_average,
+            lambda xyz, g: (np.average(xyz, axis=0, weights=1 / np.asarray(g)), np.mean(g)),
+        ),
+        (checks.check_plate_pose, inverted),
+        (checks.check_plate_pose, ignores_distortion),
+        (checks.check_numbering, lambda red, greens: 1 / 0),  # a crash is a verdict, not a traceback
+    ],
+    ids=["table3-boxes", "unsorted", "clockwise", "plain-mean", "mean-g", "inverted", "no-distortion", "crash"],
+)
 def test_wrong_answers_fail_the_check(check, wrong):
     verdict = check(wrong)
     assert not verdict.passed and repr(verdict).startswith("Not yet:"), verdict

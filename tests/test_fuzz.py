@@ -8,9 +8,10 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from spotcal.legacy import KEYS, read_legacy_config
-from spotcal.session import SessionError, load_session
-from test_session import write_small_session
+from fixtures.small import write_small_session
+from spotcal.core.errors import SessionError
+from spotcal.session.legacy import KEYS, read_legacy_config
+from spotcal.session.load import load_session
 
 FUZZ = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 
@@ -41,22 +42,72 @@ def load_with(folder, name, data: bytes):
 
 
 # Text that looks like the real thing, to get past the first checks, mixed with arbitrary text.
-number = st.one_of(st.integers(-10**6, 10**6).map(str), st.floats(allow_nan=True).map(repr),
-                   st.sampled_from(["", "nan", "inf", "-0", "1e999", "0x10", "7.0 cm", "1,5", "\x00", "١٢"]))
-cfg_line = st.one_of(st.builds(lambda k, v, t: f"{k}={v}{t}", st.sampled_from([*KEYS, "foo", "", " a "]), number,
-                               st.sampled_from(["", " cm", " # c", "=3", "\t"])),
-                     st.sampled_from(["", "#", "# zażółć", "[section]", "=", "==", "a"]), st.text(max_size=20))
+number = st.one_of(
+    st.integers(-(10**6), 10**6).map(str),
+    st.floats(allow_nan=True).map(repr),
+    st.sampled_from(["", "nan", "inf", "-0", "1e999", "0x10", "7.0 cm", "1,5", "\x00", "١٢"]),
+)
+cfg_line = st.one_of(
+    st.builds(
+        lambda k, v, t: f"{k}={v}{t}",
+        st.sampled_from([*KEYS, "foo", "", " a "]),
+        number,
+        st.sampled_from(["", " cm", " # c", "=3", "\t"]),
+    ),
+    st.sampled_from(["", "#", "# zażółć", "[section]", "=", "==", "a"]),
+    st.text(max_size=20),
+)
 csv_cell = st.one_of(number, st.sampled_from(["frames/0000.png", "../x.png", "/etc/passwd", "", '"', "a\nb", "q1"]))
 csv_row = st.lists(csv_cell, min_size=0, max_size=12).map(",".join)
 VALID_HEADER = "frame,pose,file,x,y,z,qx,qy,qz,qw"
-csv_header = st.one_of(st.just(VALID_HEADER), st.just("frame,pose,file,q1,q2,q3,q4,q5,q6"), st.lists(st.sampled_from(["frame", "pose", "file", "x", "y", "z", "qx", "qy", "qz", "qw", "q1", "q7", "height", "frame"]),
-                      max_size=12).map(",".join))
-yaml_scalar = st.one_of(st.none(), st.booleans(), st.integers(), st.floats(), st.text(max_size=8),
-                        st.sampled_from(["spotcal-session/1", "calibration", "static", "irp6p", "irp6ot", "../x.urdf"]))
-yaml_keys = st.sampled_from(["format", "kind", "camera", "plate", "robot", "detection", "capture", "width", "fx", "cx",
-                             "dist", "side", "in_effector", "urdf", "frame", "green", "red", "h", "s", "min_size", "max_pic"])
-yaml_doc = st.recursive(yaml_scalar, lambda inner: st.one_of(st.lists(inner, max_size=5), st.dictionaries(yaml_keys, inner, max_size=6)),
-                        max_leaves=25)
+csv_header = st.one_of(
+    st.just(VALID_HEADER),
+    st.just("frame,pose,file,q1,q2,q3,q4,q5,q6"),
+    st.lists(
+        st.sampled_from(
+            ["frame", "pose", "file", "x", "y", "z", "qx", "qy", "qz", "qw", "q1", "q7", "height", "frame"]
+        ),
+        max_size=12,
+    ).map(",".join),
+)
+yaml_scalar = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(),
+    st.floats(),
+    st.text(max_size=8),
+    st.sampled_from(["spotcal-session/1", "calibration", "static", "irp6p", "irp6ot", "../x.urdf"]),
+)
+yaml_keys = st.sampled_from(
+    [
+        "format",
+        "kind",
+        "camera",
+        "plate",
+        "robot",
+        "detection",
+        "capture",
+        "width",
+        "fx",
+        "cx",
+        "dist",
+        "side",
+        "in_effector",
+        "urdf",
+        "frame",
+        "green",
+        "red",
+        "h",
+        "s",
+        "min_size",
+        "max_pic",
+    ]
+)
+yaml_doc = st.recursive(
+    yaml_scalar,
+    lambda inner: st.one_of(st.lists(inner, max_size=5), st.dictionaries(yaml_keys, inner, max_size=6)),
+    max_leaves=25,
+)
 
 
 @FUZZ
@@ -108,6 +159,11 @@ def test_loader_on_a_valid_session_yaml_with_one_value_changed(folder, data):
 
 
 @FUZZ
-@given(st.one_of(st.binary(max_size=300), st.builds(lambda h, rows: "\n".join([h, *rows]), csv_header, st.lists(csv_row, max_size=6)).map(str.encode)))
+@given(
+    st.one_of(
+        st.binary(max_size=300),
+        st.builds(lambda h, rows: "\n".join([h, *rows]), csv_header, st.lists(csv_row, max_size=6)).map(str.encode),
+    )
+)
 def test_loader_on_arbitrary_poses_csv(folder, data):
     load_with(folder, "poses.csv", data)

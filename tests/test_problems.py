@@ -2,20 +2,30 @@
 
 import subprocess
 import sys
-
 from dataclasses import replace
 
 import numpy as np
 import pandas as pd
 import pytest
 
+from fixtures.small import small_session
 from spotcal.calibrate.observations import first_effector_per_pose
+from spotcal.core.errors import SessionError
 from spotcal.problems import (
-    EXIT_BAD_INPUT, Problem, Recorder, check_calibration_geometry, check_detected_frames, check_session_input,
-    geometry_conditioning, guard, read_problems, record_problems, require_poses, summary,
+    EXIT_BAD_INPUT,
+    Problem,
+    Recorder,
+    check_calibration_geometry,
+    check_detected_frames,
+    check_session_input,
+    geometry_conditioning,
+    guard,
+    read_problems,
+    record_problems,
+    require_poses,
+    summary,
 )
-from spotcal.session import SessionError, load_session
-from test_session import small_session
+from spotcal.session.load import load_session
 
 
 def test_guard_turns_a_session_error_into_a_row_a_message_and_an_exit_status(tmp_path, capsys):
@@ -58,18 +68,27 @@ def test_non_fatal_problems_are_kept_and_stages_stay_in_pipeline_order(tmp_path)
 def test_bad_detection_statuses_are_listed_at_their_poses_csv_row_ordinary_rejections_are_not(tmp_path):
     session = small_session(tmp_path / "s", poses=2)
     session = replace(session, frames=session.frames.iloc[::-1])  # poses.csv need not be in frame order
-    frames = pd.DataFrame({"frame": [0, 1, 2, 3], "file": ["f/a.png", "f/b.png", "f/c.png", "f/d.png"],
-                           "status": ["unreadable", "upside_down", "missing_red", "unreadable"]})
+    frames = pd.DataFrame(
+        {
+            "frame": [0, 1, 2, 3],
+            "file": ["f/a.png", "f/b.png", "f/c.png", "f/d.png"],
+            "status": ["unreadable", "upside_down", "missing_red", "unreadable"],
+        }
+    )
     found = Recorder("detect")
     check_detected_frames(session, frames, found, named={4})  # frame 0: check_session_input gave its reason
-    assert [(p.row, p.message.split(":")[0]) for p in found.problems] == [(3, "frame 1 (f/b.png)"), (1, "frame 3 (f/d.png)")]
+    assert [(p.row, p.message.split(":")[0]) for p in found.problems] == [
+        (3, "frame 1 (f/b.png)"),
+        (1, "frame 3 (f/d.png)"),
+    ]
     assert "upside down" in found.problems[0].message and found.problems[0].file.endswith("s/poses.csv")
 
 
 def test_guard_in_a_script_exits_cleanly_without_a_traceback(tmp_path):
     script = (
-        "from spotcal.problems import guard\nfrom spotcal.session import load_session\n"
-        f"with guard('detect', {str(tmp_path / 'p.csv')!r}, 'nosuch'):\n    load_session({str(tmp_path / 'nosuch')!r})\n"
+        "from spotcal.problems import guard\nfrom spotcal.session.load import load_session\n"
+        f"with guard('detect', {str(tmp_path / 'p.csv')!r}, 'nosuch'):\n"
+        f"    load_session({str(tmp_path / 'nosuch')!r})\n"
     )
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
     assert run.returncode == EXIT_BAD_INPUT
@@ -100,7 +119,9 @@ def test_thin_spread_warns_with_the_numbers():
     assert message.startswith("warning:") and "mm" in message and 5 < condition < 100
 
 
-@pytest.mark.parametrize("extent, shape", [([0.6, 0.004, 0.004], "nearly collinear"), ([0.005, 0.005, 0.005], "nearly coincide")])
+@pytest.mark.parametrize(
+    "extent, shape", [([0.6, 0.004, 0.004], "nearly collinear"), ([0.005, 0.005, 0.005], "nearly coincide")]
+)
 def test_degenerate_centres_are_refused(extent, shape):
     with pytest.raises(SessionError, match=shape):
         geometry_conditioning(_cloud(extent), path="poses.csv")
@@ -137,13 +158,19 @@ def test_steps_recording_at_once_lose_nothing(tmp_path):
 
     csv = tmp_path / "problems.csv"
     with ThreadPoolExecutor(8) as pool:
-        list(pool.map(lambda i: record_problems(csv, "detect", [Problem("f", i, "detect", "m")], step=f"s{i}"), range(16)))
+        list(
+            pool.map(
+                lambda i: record_problems(csv, "detect", [Problem("f", i, "detect", "m")], step=f"s{i}"), range(16)
+            )
+        )
     assert sorted(p.row for p in read_problems(csv)) == list(range(16))
 
 
 def test_the_default_lab_session_passes_every_check_with_room_to_spare(lab_session):
     session, found = load_session(lab_session), Recorder("calibrate")
-    centres = np.stack([(e @ session.plate.in_effector.matrix)[:3, 3] for e in first_effector_per_pose(session).values()])
+    centres = np.stack(
+        [(e @ session.plate.in_effector.matrix)[:3, 3] for e in first_effector_per_pose(session).values()]
+    )
     assert check_session_input(session, found) == set()
     check_calibration_geometry(session, centres, "frames.csv", found)
     assert found.problems == [] and len(session.poses) == 17
@@ -153,7 +180,9 @@ def test_the_default_lab_session_passes_every_check_with_room_to_spare(lab_sessi
 def test_too_few_poses_with_detected_dots_blames_frames_csv(tmp_path):
     session = small_session(tmp_path / "s")  # 5 poses in poses.csv
     with pytest.raises(SessionError, match="only 3 usable pose") as refused:
-        check_calibration_geometry(session, _cloud([0.4, 0.6, 0.3], n=3), tmp_path / "frames.csv", Recorder("calibrate"))
+        check_calibration_geometry(
+            session, _cloud([0.4, 0.6, 0.3], n=3), tmp_path / "frames.csv", Recorder("calibrate")
+        )
     assert refused.value.path.name == "frames.csv"
 
 
@@ -161,14 +190,22 @@ def test_two_scripts_of_one_stage_keep_each_others_rows(tmp_path):
     script = "tmpab12_x.localise_figures.py"  # as Snakemake names the copy it runs
     csv = tmp_path / "problems.csv"
     record_problems(csv, "localise", [Problem("f", 1, "localise", "from the other script")], step="other")
-    (tmp_path / script).write_text(f"from spotcal.problems import guard\nwith guard('localise', {str(csv)!r}):\n    pass\n")
+    (tmp_path / script).write_text(
+        f"from spotcal.problems import guard\nwith guard('localise', {str(csv)!r}):\n    pass\n"
+    )
     subprocess.run([sys.executable, str(tmp_path / script)], check=True, timeout=60)
     assert [p.message for p in read_problems(csv)] == ["from the other script"]
     assert (tmp_path / ".problems" / f"localise.{script.split('.')[-2]}.csv").is_file()
 
 
-@pytest.mark.parametrize("filename, step", [("workflow/scripts/localise_dots.py", "localise_dots"),
-                                            (".snakemake/scripts/tmpk2_x.detect.py", "detect"), ("<string>", "localise")])
+@pytest.mark.parametrize(
+    "filename, step",
+    [
+        ("workflow/scripts/localise_dots.py", "localise_dots"),
+        (".snakemake/scripts/tmpk2_x.detect.py", "detect"),
+        ("<string>", "localise"),
+    ],
+)
 def test_a_scripts_top_level_step_is_named_after_the_script(filename, step):
     from spotcal.problems import _calling_step
 

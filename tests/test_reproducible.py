@@ -4,34 +4,31 @@ The Snakemake end-to-end run (tests/test_workflow.py) goes through the same func
 run directly so that the whole chain stays fast.
 """
 
-import hashlib
 import shutil
 from pathlib import Path
 
 import pytest
 
-from spotcal import io
-from spotcal.calibrate.stages import calibrate_stage
-from spotcal.detect.stage import run_detect
-from spotcal.localise_cli import localise_outputs
+from fixtures.files import snapshot
+from spotcal.calibrate.stage import calibrate_camera
+from spotcal.core import io
+from spotcal.detect.stage import detect_dots
+from spotcal.localise.stage import localise_dots
+from spotcal.paths import rule_files
 
 DATA_SUFFIXES = (".csv", ".json", ".yaml", ".txt")
 
 
 def run_stages(session: Path, out: Path) -> None:
-    run_detect(session, out, figures=False)
-    localise_outputs(session, out / "frames.csv", out)
-    calibrate_stage(session, out / "frames.csv", out / "pose_positions.csv", out, bootstrap=10)
-
-
-def snapshot(folder: Path) -> dict:
-    """Every file's bytes hash and modification time (ns), keyed by relative path."""
-    return {p.relative_to(folder).as_posix(): (hashlib.sha256(p.read_bytes()).hexdigest(), p.stat().st_mtime_ns)
-            for p in sorted(folder.rglob("*")) if p.is_file()}
+    detect_dots(**{**rule_files("detect_dots", session, out), "figures": None})
+    localise_dots(**rule_files("localise_dots", session, out))
+    calibrate_camera(**rule_files("calibrate_camera", session, out), bootstrap=10)
 
 
 def data_files(folder: Path) -> dict:
-    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*")) if p.suffix in DATA_SUFFIXES}
+    return {
+        p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*")) if p.suffix in DATA_SUFFIXES
+    }
 
 
 @pytest.fixture(scope="module")

@@ -10,10 +10,17 @@ from pathlib import Path
 import pytest
 import yaml
 
-from spotcal.report import SessionResults, figure_html, index_html
+from spotcal.report.index import index_html
+from spotcal.report.notebook import figure_html
+from spotcal.report.results import SessionResults
 
 ROOT = Path(__file__).resolve().parents[1]
-SOURCES = sorted(p for d in ("src", "workflow", "benchmarks", "notebooks") for p in (ROOT / d).rglob("*") if p.suffix in (".py", ".smk"))
+SOURCES = sorted(
+    p
+    for d in ("src", "workflow", "benchmarks", "notebooks")
+    for p in (ROOT / d).rglob("*")
+    if p.suffix in (".py", ".smk")
+)
 SOURCES.append(ROOT / "Snakefile")
 
 # Each pattern can run code or build arbitrary objects from input text.
@@ -33,20 +40,31 @@ def _code(path: Path) -> str:
 
 @pytest.mark.parametrize("what", UNSAFE)
 def test_no_unsafe_loading_or_evaluation_in_the_source_tree(what):
-    found = [f"{p.relative_to(ROOT)}:{i}" for p in SOURCES for i, line in enumerate(_code(p).splitlines(), 1) if UNSAFE[what].search(line)]
+    found = [
+        f"{p.relative_to(ROOT)}:{i}"
+        for p in SOURCES
+        for i, line in enumerate(_code(p).splitlines(), 1)
+        if UNSAFE[what].search(line)
+    ]
     assert not found, f"{what}: {found}"
 
 
 def test_the_scan_would_catch_each_pattern():
-    samples = {"yaml.load without the safe loader": "yaml.load(fh)", "unsafe yaml loader": "yaml.unsafe_load(s)",
-               "eval/exec": "x = eval(text)", "pickle": "pickle.load(fh)", "a shell command line": "run(cmd, shell=True)"}
+    samples = {
+        "yaml.load without the safe loader": "yaml.load(fh)",
+        "unsafe yaml loader": "yaml.unsafe_load(s)",
+        "eval/exec": "x = eval(text)",
+        "pickle": "pickle.load(fh)",
+        "a shell command line": "run(cmd, shell=True)",
+    }
     assert all(UNSAFE[k].search(v) for k, v in samples.items())
     assert not UNSAFE["yaml.load without the safe loader"].search("yaml.safe_load(fh)")
     assert not UNSAFE["eval/exec"].search("model.eval()")
 
 
 def test_yaml_tags_that_build_python_objects_are_refused(tmp_path):
-    from spotcal.session import SessionError, load_session
+    from spotcal.core.errors import SessionError
+    from spotcal.session.load import load_session
 
     folder = tmp_path / "tagged"
     folder.mkdir()
@@ -63,7 +81,11 @@ def test_rule_shell_commands_quote_every_input_derived_placeholder():
     unquoted = []
     for path in [*(ROOT / "workflow" / "rules").glob("*.smk"), ROOT / "Snakefile"]:
         for block in SHELL_BLOCK.findall(path.read_text()):
-            unquoted += [f"{path.name}: {{{m.group(1)}{m.group(2)}}}" for m in PLACEHOLDER.finditer(block) if not m.group(2).endswith(":q")]
+            unquoted += [
+                f"{path.name}: {{{m.group(1)}{m.group(2)}}}"
+                for m in PLACEHOLDER.finditer(block)
+                if not m.group(2).endswith(":q")
+            ]
     assert not unquoted, f"use {{...:q}} in shell commands: {unquoted}"
 
 

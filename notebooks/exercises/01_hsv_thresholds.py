@@ -26,11 +26,11 @@
 solution = False
 
 # %%
+import checks
 import cv2
 import matplotlib.pyplot as plt
 
-import checks
-from spotcal.session import Detection, HSVBox
+from spotcal.session.model import Detection, HSVBox
 
 frame = checks.dim_lab_frame()
 hsv = cv2.cvtColor(frame, cv2.COLOR_BGR2HSV)
@@ -38,7 +38,7 @@ fig, axes = plt.subplots(1, 4, figsize=(14, 3))
 axes[0].imshow(frame[..., ::-1]), axes[0].set_title("the frame")
 for ax, channel, name in zip(axes[1:], range(3), ["H (deg/2)", "S", "V"]):
     ax.imshow(hsv[..., channel]), ax.set_title(name)
-for (u, v) in checks.DIM_DOTS_PX:
+for u, v in checks.DIM_DOTS_PX:
     print(f"dot at ({u:.0f}, {v:.0f}): H, S, V =", hsv[int(v), int(u)])
 
 # %% [markdown]

@@ -26,12 +26,12 @@
 solution = False
 
 # %%
-import numpy as np
-
 import checks
+import numpy as np
 
 # %% [markdown]
 # ## Your answer
+
 
 # %%
 def number(red_px, greens_px):

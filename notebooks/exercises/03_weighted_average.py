@@ -25,12 +25,12 @@
 solution = False
 
 # %%
-import numpy as np
-
 import checks
+import numpy as np
 
 # %% [markdown]
 # ## Your answer
+
 
 # %%
 def average(xyz_m, g):

@@ -26,13 +26,14 @@
 solution = False
 
 # %%
+import checks
 import cv2
 
-import checks
-from spotcal.transforms import Transform
+from spotcal.core.transforms import Transform
 
 # %% [markdown]
 # ## Your answer
+
 
 # %%
 def solve(dots_px, camera, plate):
@@ -55,5 +56,11 @@ checks.check_plate_pose(solve)
 # the pixel noise suggests, and what does that say about the thesis's method 1?
 
 # %%
-checks.pnp_error_table({"ITERATIVE": cv2.SOLVEPNP_ITERATIVE, "IPPE": cv2.SOLVEPNP_IPPE,
-                        "SQPNP": cv2.SOLVEPNP_SQPNP, "EPNP": cv2.SOLVEPNP_EPNP})
+checks.pnp_error_table(
+    {
+        "ITERATIVE": cv2.SOLVEPNP_ITERATIVE,
+        "IPPE": cv2.SOLVEPNP_IPPE,
+        "SQPNP": cv2.SOLVEPNP_SQPNP,
+        "EPNP": cv2.SOLVEPNP_EPNP,
+    }
+)

@@ -1,7 +1,7 @@
 """Check cells of the lab exercises: each check runs the student's answer on made-up data whose
 right answer is known, and says what is wrong when it is not right.
 
-The data come from the library's own models (spotcal.session Camera/Plate, spotcal.transforms,
+The data come from the library's own models (spotcal.session Camera/Plate, spotcal.core.transforms,
 cv2.projectPoints), so a check is only as strict as the thesis's geometry.
 """
 
@@ -13,11 +13,12 @@ import cv2
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from spotcal.core.camera import Camera
+from spotcal.core.transforms import Transform
 from spotcal.detect.segment import find_regions
 from spotcal.detect.threshold import box_mask, to_hsv
-from spotcal.localise import weighted_mean
-from spotcal.session import Camera, Detection, Plate
-from spotcal.transforms import Transform
+from spotcal.localise.thesis import weighted_mean
+from spotcal.session.model import Detection, Plate
 
 CAMERA, PLATE = Camera(), Plate()
 
@@ -62,8 +63,9 @@ def random_plate_in_camera(rng, distance_m=(0.4, 1.2), tilt_deg=35.0) -> Transfo
 
 def project_dots(plate_in_camera: Transform, camera: Camera = CAMERA, plate: Plate = PLATE) -> np.ndarray:
     """Dots 1..4 in distorted image pixels (4 x 2)."""
-    px, _ = cv2.projectPoints(plate.dots_in_plate_m, plate_in_camera.rvec, plate_in_camera.translation_m,
-                              camera.matrix, camera.dist_coeffs)
+    px, _ = cv2.projectPoints(
+        plate.dots_in_plate_m, plate_in_camera.rvec, plate_in_camera.translation_m, camera.matrix, camera.dist_coeffs
+    )
     return px.reshape(4, 2)
 
 
@@ -94,8 +96,10 @@ def dim_lab_frame(seed: int = 0) -> np.ndarray:
 def regions_found(detection: Detection, image_bgr: np.ndarray):
     """(green, red) regions after thresholding and the size filter, as the detect stage finds them."""
     hsv = to_hsv(image_bgr)
-    return tuple(find_regions(box_mask(hsv, getattr(detection, c)), detection.min_size, detection.max_size)
-                 for c in ("green", "red"))
+    return tuple(
+        find_regions(box_mask(hsv, getattr(detection, c)), detection.min_size, detection.max_size)
+        for c in ("green", "red")
+    )
 
 
 @_guarded
@@ -131,8 +135,11 @@ def check_numbering(number, trials: int = 200) -> Verdict:
         order = np.asarray(number(dots[0], dots[1:][shuffle])).astype(int).ravel()
         got = shuffle[order] + 2 if order.shape == (3,) else order
         if not np.array_equal(got, [2, 3, 4]):
-            return Verdict(False, f"view {trial}: your order gives dots {got.tolist()} where 2, 3, 4 was right. "
-                                  "Counter-clockwise is seen from the camera, and image v points down.")
+            return Verdict(
+                False,
+                f"view {trial}: your order gives dots {got.tolist()} where 2, 3, 4 was right. "
+                "Counter-clockwise is seen from the camera, and image v points down.",
+            )
     return Verdict(True, f"all {trials} random views numbered as the plate frame (Fig. 7) numbers them.")
 
 
@@ -150,7 +157,9 @@ def check_weighted_average(average) -> Verdict:
         got_xyz, got_error = average(xyz, g)
         want_xyz = weighted_mean(xyz, g)
         if not np.allclose(np.asarray(got_xyz, float).ravel(), want_xyz, atol=1e-12):
-            return Verdict(False, f"trial {trial}: X, Y, Z = {np.round(got_xyz, 6)}, eq. 34 gives {np.round(want_xyz, 6)}.")
+            return Verdict(
+                False, f"trial {trial}: X, Y, Z = {np.round(got_xyz, 6)}, eq. 34 gives {np.round(want_xyz, 6)}."
+            )
         if not np.isclose(float(got_error), g.max()):
             return Verdict(False, f"trial {trial}: the error is {got_error}, the thesis takes max g = {g.max():.4f}.")
     return Verdict(True, "eq. 34 with q = 1/g, and the pose's error max g.")
@@ -171,8 +180,11 @@ def check_plate_pose(solve, trials: int = 50) -> Verdict:
             return Verdict(False, f"return a Transform named plate_in_camera, not {name}.")
         dt_m, da_deg = truth.distance_to(got)
         if dt_m > 1e-4 or da_deg > 0.01:
-            return Verdict(False, f"view {trial}: {dt_m * 1000:.2f} mm and {da_deg:.3f}° from the true pose "
-                                  "(distortion? an inverted pose? a mirrored solution?).")
+            return Verdict(
+                False,
+                f"view {trial}: {dt_m * 1000:.2f} mm and {da_deg:.3f}° from the true pose "
+                "(distortion? an inverted pose? a mirrored solution?).",
+            )
     return Verdict(True, f"{trials} random views within 0.1 mm and 0.01° of the true plate_in_camera.")
 
 
@@ -190,6 +202,13 @@ def pnp_error_table(methods: dict, noise_px: float = 0.3, views: int = 200, seed
             ok, rvec, tvec = cv2.solvePnP(PLATE.dots_in_plate_m, px, CAMERA.matrix, CAMERA.dist_coeffs, flags=flag)
             errors.append(truth.distance_to(Transform.from_rvec_tvec(rvec, tvec, "plate", "camera")))
         t_mm, a_deg = np.array(errors).T * [[1000], [1]]
-        rows.append({"method": name, "median_mm": np.median(t_mm), "p95_mm": np.percentile(t_mm, 95),
-                     "median_deg": np.median(a_deg), "p95_deg": np.percentile(a_deg, 95)})
+        rows.append(
+            {
+                "method": name,
+                "median_mm": np.median(t_mm),
+                "p95_mm": np.percentile(t_mm, 95),
+                "median_deg": np.median(a_deg),
+                "p95_deg": np.percentile(a_deg, 95),
+            }
+        )
     return pd.DataFrame(rows)

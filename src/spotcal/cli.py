@@ -1,30 +1,39 @@
-"""The `spotcal` console command: one sub-command per stage, each owned by its module."""
+"""The `spotcal` console command: ``spotcal <stage> SESSION [--results-dir DIR]``, one sub-command
+per stage, each with its own arguments in ``spotcal/<stage>/cli.py``."""
 
 from __future__ import annotations
 
+import argparse
 import importlib
 import sys
+from pathlib import Path
 
-# sub-command -> module with `add_arguments(parser)` and `run(args) -> int`
+# sub-command -> (module with `add_arguments(parser)` and `run(args) -> int`, help, reads and writes results)
 COMMANDS = {
-    "simulate": ("spotcal.sim.cli", "render a simulated session with ground truth"),
-    "detect": ("spotcal.detect.cli", "find the four numbered dots in every frame of a session"),
-    "localise": ("spotcal.localise_cli", "dot positions in the camera frame (thesis §3.2)"),
-    "calibrate": ("spotcal.calibrate_cli", "camera_in_base from a detected session (thesis §4.1)"),
-    "plan": ("spotcal.plan_cli", "propose the next arm poses and say when to stop"),
+    "simulate": ("spotcal.sim.cli", "render a simulated session with ground truth into the folder SESSION", False),
+    "detect": ("spotcal.detect.cli", "find the four numbered dots in every frame of a session", True),
+    "localise": ("spotcal.localise.cli", "dot positions in the camera frame (thesis §3.2)", True),
+    "calibrate": ("spotcal.calibrate.cli", "camera_in_base from a detected session (thesis §4.1)", True),
+    "plan": ("spotcal.plan.cli", "propose the next arm poses and say when to stop", True),
 }
 
 
 def main(argv: list[str] | None = None) -> int:
-    import argparse
-
     parser = argparse.ArgumentParser(prog="spotcal", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     argv = sys.argv[1:] if argv is None else argv
     wanted = argv[0] if argv and argv[0] in COMMANDS else None
     modules = {}
-    for name, (module_name, help_text) in COMMANDS.items():
+    for name, (module_name, help_text, results) in COMMANDS.items():
         sp = sub.add_parser(name, help=help_text, description=help_text)
+        sp.add_argument("session", type=Path, metavar="SESSION", help="the session folder (data/raw/<name>)")
+        if results:
+            sp.add_argument(
+                "--results-dir",
+                type=Path,
+                default=Path("results"),
+                help="results root: the session's results are DIR/<name>/ (default: results)",
+            )
         # import only the module asked for: each stage pulls in heavy libraries of its own
         if name == wanted:
             modules[name] = importlib.import_module(module_name)

@@ -18,8 +18,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .io import write_csv
-from .session import Session, SessionError, check_frames
+from .core.errors import SessionError
+from .core.io import write_csv
+from .session.frames import check_frames
+from .session.model import Session
 
 COLUMNS = ["file", "row", "stage", "message"]
 STAGES = ("simulate", "detect", "localise", "calibrate", "plan", "report")  # order of rows in the file
@@ -62,7 +64,10 @@ def read_problems(path) -> list[Problem]:
         return []
     table = pd.read_csv(path, dtype={"file": str, "stage": str, "message": str}, keep_default_na=False)
     rows = pd.to_numeric(table["row"], errors="coerce")
-    return [Problem(f, None if np.isnan(r) else int(r), s, m) for f, r, s, m in zip(table["file"], rows, table["stage"], table["message"])]
+    return [
+        Problem(f, None if np.isnan(r) else int(r), s, m)
+        for f, r, s, m in zip(table["file"], rows, table["stage"], table["message"])
+    ]
 
 
 def record_problems(path, stage: str, problems: list[Problem], step: str | None = None) -> Path:
@@ -150,7 +155,10 @@ def summary(results_dir, sessions) -> str:
     for name in sessions:
         problems = read_problems(Path(results_dir) / name / "problems.csv")
         if problems:
-            rows = [f"  [{p.stage}] {p.file}" + (f", row {p.row}" if p.row is not None else "") + f": {p.message}" for p in problems]
+            rows = [
+                f"  [{p.stage}] {p.file}" + (f", row {p.row}" if p.row is not None else "") + f": {p.message}"
+                for p in problems
+            ]
             parts.append(f"session {name}: {len(problems)} problem(s)\n" + "\n".join(rows))
     return "\n".join(parts)
 
@@ -182,9 +190,14 @@ def geometry_conditioning(points_in_base_m, path="poses.csv") -> tuple[float, st
     what = f"rms distance from their best-fit line {weakest_m * 1000:.1f} mm, condition number {condition:.3g}"
     if weakest_m < REFUSE_SPREAD_M or condition > REFUSE_CONDITION:
         shape = "nearly coincide" if np.sqrt(scatter[0]) < REFUSE_SPREAD_M else "are nearly collinear"
-        raise SessionError(path, f"the {len(points)} plate centres {shape} ({what}); move the arm to poses off that line")
+        raise SessionError(
+            path, f"the {len(points)} plate centres {shape} ({what}); move the arm to poses off that line"
+        )
     if weakest_m < WARN_SPREAD_M or condition > WARN_CONDITION:
-        return condition, f"warning: plate centres spread little off a line ({what}); the camera rotation will be uncertain"
+        return (
+            condition,
+            f"warning: plate centres spread little off a line ({what}); the camera rotation will be uncertain",
+        )
     return condition, ""
 
 

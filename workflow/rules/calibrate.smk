@@ -38,7 +38,7 @@ rule calibrate_accuracy:
         truth=raw("{session}", "truth.yaml"),
         truth_dots=raw("{session}", "truth_dots.csv"),
     output:
-        res("{session}", "accuracy.json"),
+        accuracy=res("{session}", "accuracy.json"),
     log:
         log_file("calibrate_accuracy"),
     benchmark:
@@ -58,7 +58,7 @@ rule calibrate_figures:
         incremental=res("{session}", "incremental.csv"),
         accuracy=lambda w: [res(w.session, "accuracy.json")] if truth_inputs(w.session) else [],
     output:
-        res("{session}", "calibrate_figures.json"),
+        figures=res("{session}", "calibrate_figures.json"),
     log:
         log_file("calibrate_figures"),
     benchmark:
@@ -76,7 +76,7 @@ rule calibrate_dot_search:
         pose_positions=res("{session}", "pose_positions.csv"),
         calibration=lambda w: res(session_settings(w.session).get("calibration", "MISSING"), "calibration.json"),
     output:
-        res("{session}", "dot_search_figures.json"),
+        figures=res("{session}", "dot_search_figures.json"),
     log:
         log_file("calibrate_dot_search"),
     benchmark:

@@ -3,7 +3,9 @@ import os
 import sys
 from pathlib import Path
 
-from spotcal.session import SessionError, discover_sessions, read_yaml
+from spotcal.core.errors import SessionError
+from spotcal.core.io import read_yaml
+from spotcal.session.load import discover_sessions
 
 RAW = Path(config["raw_dir"])
 RESULTS = Path(config["results_dir"])
@@ -144,7 +146,7 @@ def print_problems():
 def write_index_anyway():
     """After a failed run: results/index.html from what exists (rule index waits for every report),
     so each session shows its report or the stage it failed at and its problems."""
-    from spotcal.report import write_index
+    from spotcal.report.index import write_index
 
     path = RESULTS / "index.html"
     try:

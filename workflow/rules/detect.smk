@@ -11,7 +11,7 @@ rule detect_dots:
             category="Detection",
             labels={"session": "{session}", "table": "frames.csv"},
         ),
-        poses=report(
+        detection_poses=report(
             res("{session}", "detection_poses.csv"),
             caption="../report/detection_poses.rst",
             category="Detection",
@@ -20,10 +20,10 @@ rule detect_dots:
         figures=res("{session}", "detect_figures.json"),
         steps=res("{session}", "plots/detect_steps.png"),
     log:
-        log_file("detect"),
+        log_file("detect_dots"),
     benchmark:
-        bench_file("detect")
+        bench_file("detect_dots")
     conda:
         "../../envs/detect.yaml"
     script:
-        "../scripts/detect.py"
+        "../scripts/detect_dots.py"

@@ -38,7 +38,7 @@ rule localise_figures:
         pose_positions=res("{session}", "pose_positions.csv"),
         truth=lambda w: truth_inputs(w.session),
     output:
-        res("{session}", "localise_figures.json"),
+        figures=res("{session}", "localise_figures.json"),
     log:
         log_file("localise_figures"),
     benchmark:

@@ -10,9 +10,9 @@ rule plan_poses:
         calibration=res("{session}", "calibration.json"),
     output:
         plan=res("{session}", "plan.csv"),
-        manifest=res("{session}", "plan_figures.json"),
+        figures=res("{session}", "plan_figures.json"),
     params:
-        poses=PLAN.get("count"),
+        planned=PLAN.get("count"),
         target_mm=PLAN.get("target_mm", 1.0),
         target_deg=PLAN.get("target_deg", 0.1),
         seed=PLAN.get("seed", 0),
@@ -31,7 +31,7 @@ rule plan_poses:
 # calibration sessions' reports unless config plan: {study: false}.
 rule plan_study:
     output:
-        manifest=str(RESULTS / "plan_study" / "plan_study_figures.json"),
+        figures=str(RESULTS / "plan_study" / "plan_study_figures.json"),
         plot=str(RESULTS / "plan_study" / "plots" / "plan_study.png"),
         table=str(RESULTS / "plan_study" / "tables" / "plan_study.csv"),
         headline=str(RESULTS / "plan_study" / "headline.json"),

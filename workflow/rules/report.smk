@@ -5,10 +5,10 @@ rule report_notebook:
     input:
         unpack(report_inputs),
     output:
-        res("{session}", "report.ipynb"),
+        executed=res("{session}", "report.ipynb"),
     params:
         session="{session}",
-        results_dir=lambda w, output: Path(output[0]).parents[1],
+        results_dir=lambda w, output: Path(output.executed).parents[1],
         raw_dir=str(RAW),
     log:
         log_file("report_notebook"),
@@ -22,9 +22,9 @@ rule report_notebook:
 
 rule report_html:
     input:
-        res("{session}", "report.ipynb"),
+        executed=res("{session}", "report.ipynb"),
     output:
-        report(
+        html=report(
             res("{session}", "report.html"),
             caption="../report/session_report.rst",
             category="Lab reports",
@@ -42,13 +42,17 @@ rule report_html:
 
 rule index:
     input:
-        [res(s, "report.html") for s in SESSIONS],
+        reports=[res(s, "report.html") for s in SESSIONS],
     output:
-        report(str(RESULTS / "index.html"), caption="../report/index.rst", category="Lab reports",
-               labels={"session": "all"}),
+        page=report(
+            str(RESULTS / "index.html"),
+            caption="../report/index.rst",
+            category="Lab reports",
+            labels={"session": "all"},
+        ),
     params:
         sessions=SESSIONS,
-        results_dir=lambda w, output: Path(output[0]).parent,
+        results_dir=lambda w, output: Path(output.page).parent,
         raw_dir=str(RAW),
     log:
         str(LOGS / "index.log"),

@@ -21,4 +21,4 @@ rule simulate_session:
     conda:
         "../../envs/simulate.yaml"
     script:
-        "../scripts/simulate.py"
+        "../scripts/simulate_session.py"

@@ -1,1 +1,1 @@
-../../src/spotcal/schemas/session.schema.yaml
+../../src/spotcal/session/session.schema.yaml

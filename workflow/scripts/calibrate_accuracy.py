@@ -1,10 +1,7 @@
-"""accuracy.json of a simulated session: true error of every method, ideal bound (snakemake `script:`)."""
+"""accuracy.json of a session with truth: true error of every method, ideal bounds
+(snakemake `script:` of rule calibrate_accuracy)."""
 
-import logging
-from pathlib import Path
+from spotcal.calibrate.stage import calibrate_accuracy
+from spotcal.rule import run
 
-from spotcal.calibrate.stages import accuracy_stage
-
-logging.basicConfig(filename=snakemake.log[0], filemode="w", level=logging.INFO)  # noqa: F821
-inp, out = snakemake.input, snakemake.output  # noqa: F821
-logging.info("wrote %s", accuracy_stage(Path(inp.session_yaml).parent, inp.frames, Path(out[0]).parent))
+run(calibrate_accuracy, snakemake)  # noqa: F821

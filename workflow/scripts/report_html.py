@@ -1,9 +1,6 @@
-"""Render one executed report notebook to results/<session>/report.html (snakemake `script:`)."""
+"""One executed report notebook as results/<session>/report.html (snakemake `script:` of rule report_html)."""
 
-import logging
+from spotcal.report.stage import report_html
+from spotcal.rule import run
 
-from spotcal.report import render_html
-
-logging.basicConfig(filename=snakemake.log[0], filemode="w", level=logging.INFO)  # noqa: F821
-render_html(snakemake.input[0], snakemake.output[0])  # noqa: F821
-logging.info("wrote %s", snakemake.output[0])  # noqa: F821
+run(report_html, snakemake)  # noqa: F821

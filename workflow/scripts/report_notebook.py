@@ -1,13 +1,7 @@
-"""Execute the report notebook for one session (snakemake `script:`; progress goes to the log)."""
+"""The report notebook of one session, executed (progress goes to the log)
+(snakemake `script:` of rule report_notebook)."""
 
-import logging
-from pathlib import Path
+from spotcal.report.stage import report_notebook
+from spotcal.rule import run
 
-from spotcal.report import execute_notebook
-
-logging.basicConfig(filename=snakemake.log[0], filemode="w", level=logging.INFO,  # noqa: F821
-                    format="%(asctime)s %(name)s %(message)s")
-params = snakemake.params  # noqa: F821
-execute_notebook(snakemake.input.notebook, snakemake.output[0],  # noqa: F821
-                 {"session": params.session, "results_dir": str(Path(params.results_dir).resolve()),
-                  "raw_dir": str(Path(params.raw_dir).resolve())})
+run(report_notebook, snakemake)  # noqa: F821

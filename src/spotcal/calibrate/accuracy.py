@@ -18,9 +18,9 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 
-from ..session import Session
-from ..transforms import Transform
-from ..truth import Truth
+from ..core.transforms import Transform
+from ..session.model import Session
+from ..session.truth import Truth
 from .ideal import Bound, ideal_bound, measured_detection_noise, measured_noise
 from .observations import DOT_PX, first_effector_per_pose, pose_data, read_frames
 from .pipeline import centred_start
@@ -34,23 +34,32 @@ def true_errors(camera_in_base: Transform, truth: Truth) -> dict:
     """Error of an estimate: norm (mm, deg) and components (local parameters, base axes)."""
     dt, da = camera_in_base.distance_to(truth.camera_in_base)
     x = local_error(camera_in_base, truth.camera_in_base)
-    return {"translation_error_mm": dt * 1e3, "rotation_error_deg": da,
-            "translation_mm": x[3:] * 1e3, "rotation_deg": np.degrees(x[:3])}
+    return {
+        "translation_error_mm": dt * 1e3,
+        "rotation_error_deg": da,
+        "translation_mm": x[3:] * 1e3,
+        "rotation_deg": np.degrees(x[:3]),
+    }
 
 
 def session_noise(session: Session, truth: Truth, frames: pd.DataFrame, poses) -> NoiseModel:
     """Detection and robot noise of the session, measured against the truth on the given poses."""
     true_dots = truth.dots.set_index("frame").loc[frames["frame"], DOT_PX].to_numpy(float)
     reported = first_effector_per_pose(session)
-    return measured_noise(frames[DOT_PX].to_numpy(float), true_dots, frames["pose"].to_numpy(),
-                          [reported[p] for p in poses], [truth.poses[p].effector_in_base.matrix for p in poses])
+    return measured_noise(
+        frames[DOT_PX].to_numpy(float),
+        true_dots,
+        frames["pose"].to_numpy(),
+        [reported[p] for p in poses],
+        [truth.poses[p].effector_in_base.matrix for p in poses],
+    )
 
 
-def centring_offsets_px(session: Session, frames_csv) -> pd.DataFrame:
+def centring_offsets_px(session: Session, frames_csv, frames: pd.DataFrame) -> pd.DataFrame:
     """Per pose (index), the calibration's centroid-to-centre move of each dot (DOT_PX columns, px):
     the same move `pipeline.calibrate` makes, from the same method-3 start on all detected poses."""
-    data, _, _ = pose_data(session, frames_csv)
-    _, moved, _ = centred_start(session, data, frames_csv)
+    data, _, _ = pose_data(session, frames_csv, frames=frames)
+    _, moved, _ = centred_start(session, data)
     return pd.DataFrame((data.dots_px - moved.dots_px).reshape(len(data), -1), index=data.poses, columns=DOT_PX)
 
 
@@ -65,30 +74,49 @@ def detector_bias_px(frames: pd.DataFrame, offsets_px: pd.DataFrame, truth_dots:
 
 def session_bounds(session: Session, truth: Truth, frames_csv, poses, trials: int, seed: int = 0) -> dict:
     """`BOUNDS` name -> (noise, Bound) on the given poses; one seed, so both share their draws."""
-    frames = read_frames(frames_csv)
-    frames = frames[frames["pose"].isin(poses)]
+    detected = read_frames(frames_csv, sizes=True)
+    frames = detected[detected["pose"].isin(poses)]
     noise = session_noise(session, truth, frames, poses)
-    biased = replace(noise, floor_px=detector_bias_px(frames, centring_offsets_px(session, frames_csv), truth.dots))
+    offsets = centring_offsets_px(session, frames_csv, detected)
+    biased = replace(noise, floor_px=detector_bias_px(frames, offsets, truth.dots))
     counts = frames.groupby("pose").size().reindex(poses).to_numpy()
     effectors = [truth.poses[p].effector_in_base.matrix for p in poses]
-    return {name: (n, ideal_bound(truth.camera_in_base, effectors, truth.plate_in_effector, session.camera,
-                                  session.plate.dots_in_plate_m, counts, n, not session.plate.in_effector_known,
-                                  trials=trials, seed=seed))
-            for name, n in zip(BOUNDS, (noise, biased))}
+    return {
+        name: (
+            n,
+            ideal_bound(
+                truth.camera_in_base,
+                effectors,
+                truth.plate_in_effector,
+                session.camera,
+                session.plate.dots_in_plate_m,
+                counts,
+                n,
+                not session.plate.in_effector_known,
+                trials=trials,
+                seed=seed,
+            ),
+        )
+        for name, n in zip(BOUNDS, (noise, biased))
+    }
 
 
 def ratio_to(errors: dict, bound: Bound) -> dict:
     """An estimate's true error over a bound's RMS (translation, rotation)."""
-    return {"translation": errors["translation_error_mm"] / bound.translation_rms_mm,
-            "rotation": errors["rotation_error_deg"] / bound.rotation_rms_deg}
+    return {
+        "translation": errors["translation_error_mm"] / bound.translation_rms_mm,
+        "rotation": errors["rotation_error_deg"] / bound.rotation_rms_deg,
+    }
 
 
 def accuracy_document(session: Session, truth: Truth, calibration: dict, frames_csv, trials: int = 200) -> dict:
     """accuracy.json: true errors per method, both ideal bounds, and the recommended's ratio to each."""
     best = calibration["method"]
     bounds = session_bounds(session, truth, frames_csv, sorted(calibration["methods"][best]["poses_used"]), trials)
-    errors = {name: true_errors(Transform.from_matrix(m["camera_in_base"], "camera", "base"), truth)
-              for name, m in sorted(calibration["methods"].items())}
+    errors = {
+        name: true_errors(Transform.from_matrix(m["camera_in_base"], "camera", "base"), truth)
+        for name, m in sorted(calibration["methods"].items())
+    }
     sigma = calibration["uncertainty"]
     recommended = errors[best]
     document = {"session": session.name, "method": best, "methods": errors}
@@ -97,16 +125,28 @@ def accuracy_document(session: Session, truth: Truth, calibration: dict, frames_
         document[f"recommended_over_{name}"] = ratio_to(recommended, bound)
     document["recommended_error_in_sigma"] = {
         "translation": np.abs(recommended["translation_mm"]) / np.asarray(sigma["translation_mm"]),
-        "rotation": np.abs(recommended["rotation_deg"]) / np.asarray(sigma["rotation_deg"])}
+        "rotation": np.abs(recommended["rotation_deg"]) / np.asarray(sigma["rotation_deg"]),
+    }
     return document
 
 
 def accuracy_table(document: dict) -> pd.DataFrame:
     """One row per method plus each ideal bound's RMS (those the document has): true error of camera_in_base."""
-    rows = [{"estimator": name, "translation_error_mm": e["translation_error_mm"], "rotation_error_deg": e["rotation_error_deg"]}
-            for name, e in document["methods"].items()]
+    rows = [
+        {
+            "estimator": name,
+            "translation_error_mm": e["translation_error_mm"],
+            "rotation_error_deg": e["rotation_error_deg"],
+        }
+        for name, e in document["methods"].items()
+    ]
     for name, label in BOUNDS.items():
         if name in document:
-            rows.append({"estimator": f"{label} (ML Monte-Carlo RMS)", "translation_error_mm": document[name]["translation_rms_mm"],
-                         "rotation_error_deg": document[name]["rotation_rms_deg"]})
+            rows.append(
+                {
+                    "estimator": f"{label} (ML Monte-Carlo RMS)",
+                    "translation_error_mm": document[name]["translation_rms_mm"],
+                    "rotation_error_deg": document[name]["rotation_rms_deg"],
+                }
+            )
     return pd.DataFrame(rows)

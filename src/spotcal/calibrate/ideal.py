@@ -17,8 +17,8 @@ import numpy as np
 import pandas as pd
 from scipy.spatial.transform import Rotation
 
-from ..session import Camera
-from ..transforms import Transform
+from ..core.camera import Camera
+from ..core.transforms import Transform
 from .observations import DOT_PX, PoseData, pooled_scatter_px
 from .refine import dots_in_base, local_error, project
 from .weighting import NoiseModel, fit_with_noise, reading_error
@@ -26,12 +26,22 @@ from .weighting import NoiseModel, fit_with_noise, reading_error
 
 def noisy_readings(effector_in_base, noise: NoiseModel, rng) -> np.ndarray:
     """Robot readings: the true poses with a random effector-frame reading error each (`reading_error`)."""
-    steps = rng.normal(size=(len(effector_in_base), 6)) * ([noise.robot_rotation_rad] * 3 + [noise.robot_translation_m] * 3)
+    steps = rng.normal(size=(len(effector_in_base), 6)) * (
+        [noise.robot_rotation_rad] * 3 + [noise.robot_translation_m] * 3
+    )
     return np.stack([e @ reading_error(s) for e, s in zip(effector_in_base, steps)])
 
 
-def synthetic_pose_data(camera_in_base: Transform, effector_in_base, plate_in_effector: Transform,
-                        camera: Camera, dots_in_plate_m, frames, noise: NoiseModel, rng) -> PoseData:
+def synthetic_pose_data(
+    camera_in_base: Transform,
+    effector_in_base,
+    plate_in_effector: Transform,
+    camera: Camera,
+    dots_in_plate_m,
+    frames,
+    noise: NoiseModel,
+    rng,
+) -> PoseData:
     """Per-pose observations of a known geometry: true projections plus noise (mean of ``frames``)."""
     effector_in_base = np.asarray(effector_in_base, float)
     frames = np.asarray(frames, int)
@@ -89,26 +99,42 @@ class Bound:
     rotation_sigma_deg: np.ndarray  # (3,) per component, base axes
 
     def to_dict(self) -> dict:
-        return {"trials": self.trials, "translation_rms_mm": self.translation_rms_mm,
-                "rotation_rms_deg": self.rotation_rms_deg,
-                "translation_sigma_mm": self.translation_sigma_mm.tolist(),
-                "rotation_sigma_deg": self.rotation_sigma_deg.tolist()}
+        return {
+            "trials": self.trials,
+            "translation_rms_mm": self.translation_rms_mm,
+            "rotation_rms_deg": self.rotation_rms_deg,
+            "translation_sigma_mm": self.translation_sigma_mm.tolist(),
+            "rotation_sigma_deg": self.rotation_sigma_deg.tolist(),
+        }
 
 
-def ideal_bound(camera_in_base: Transform, effector_in_base, plate_in_effector: Transform, camera: Camera,
-                dots_in_plate_m, frames, noise: NoiseModel, estimate_plate: bool, trials: int = 200,
-                seed: int = 0) -> Bound:
+def ideal_bound(
+    camera_in_base: Transform,
+    effector_in_base,
+    plate_in_effector: Transform,
+    camera: Camera,
+    dots_in_plate_m,
+    frames,
+    noise: NoiseModel,
+    estimate_plate: bool,
+    trials: int = 200,
+    seed: int = 0,
+) -> Bound:
     """Monte-Carlo RMS true error of the ML fit (known noise levels) started at the truth."""
     rng = np.random.default_rng(seed)
     errors = []
     for _ in range(trials):
-        data = synthetic_pose_data(camera_in_base, effector_in_base, plate_in_effector, camera,
-                                   dots_in_plate_m, frames, noise, rng)
+        data = synthetic_pose_data(
+            camera_in_base, effector_in_base, plate_in_effector, camera, dots_in_plate_m, frames, noise, rng
+        )
         fit = fit_with_noise(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector, estimate_plate, noise)
         errors.append(local_error(fit.camera_in_base, camera_in_base))
     errors = np.array(errors)
     angle_deg = np.degrees(np.linalg.norm(errors[:, :3], axis=1))
-    return Bound(trials, float(np.sqrt(np.mean(np.sum(errors[:, 3:] ** 2, axis=1)))) * 1e3,
-                 float(np.sqrt(np.mean(angle_deg**2))),
-                 np.sqrt(np.mean(errors[:, 3:] ** 2, axis=0)) * 1e3,
-                 np.degrees(np.sqrt(np.mean(errors[:, :3] ** 2, axis=0))))
+    return Bound(
+        trials,
+        float(np.sqrt(np.mean(np.sum(errors[:, 3:] ** 2, axis=1)))) * 1e3,
+        float(np.sqrt(np.mean(angle_deg**2))),
+        np.sqrt(np.mean(errors[:, 3:] ** 2, axis=0)) * 1e3,
+        np.degrees(np.sqrt(np.mean(errors[:, :3] ** 2, axis=0))),
+    )

@@ -16,9 +16,9 @@ import cv2
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ..core.camera import Camera
+from ..core.transforms import Transform
 from ..problems import MIN_POSES
-from ..session import Camera
-from ..transforms import Transform
 from .observations import PoseData
 
 
@@ -63,24 +63,32 @@ def method3_centres_pnp(data: PoseData, camera: Camera, plate_in_effector: Trans
 
 def incremental(data: PoseData, camera: Camera, plate_in_effector: Transform) -> list[Estimate]:
     """Method 3 after every stored pose from the 4th on (§4.2): one estimate per step."""
-    return [method3_centres_pnp(data.subset(np.arange(k)), camera, plate_in_effector)
-            for k in range(MIN_POSES, len(data) + 1)]
+    return [
+        method3_centres_pnp(data.subset(np.arange(k)), camera, plate_in_effector)
+        for k in range(MIN_POSES, len(data) + 1)
+    ]
 
 
 def plates_in_camera(data: PoseData, camera: Camera, dots_in_plate_m) -> list[Transform]:
     """Per-pose PnP on the four dots (planar: IPPE)."""
     out = []
     for pixels in data.dots_px:
-        ok, rvec, tvec = cv2.solvePnP(np.asarray(dots_in_plate_m, float), np.ascontiguousarray(pixels),
-                                      camera.matrix, camera.dist_coeffs, flags=cv2.SOLVEPNP_IPPE)
+        ok, rvec, tvec = cv2.solvePnP(
+            np.asarray(dots_in_plate_m, float),
+            np.ascontiguousarray(pixels),
+            camera.matrix,
+            camera.dist_coeffs,
+            flags=cv2.SOLVEPNP_IPPE,
+        )
         if not ok:
             raise ValueError("solvePnP found no plate pose")
         out.append(pnp_pose(rvec, tvec, "plate"))
     return out
 
 
-def method1_pose_based(data: PoseData, camera: Camera, dots_in_plate_m, plate_in_effector: Transform,
-                       estimate_plate: bool) -> Estimate:
+def method1_pose_based(
+    data: PoseData, camera: Camera, dots_in_plate_m, plate_in_effector: Transform, estimate_plate: bool
+) -> Estimate:
     """Pose-based. With a known plate each pose gives plate_in_base · plate_in_camera⁻¹ and the
     estimate is their chordal rotation mean and mean translation; otherwise OpenCV's
     robot-world/hand-eye solver (AX = ZB) estimates ``plate_in_effector`` too."""
@@ -91,7 +99,9 @@ def method1_pose_based(data: PoseData, camera: Camera, dots_in_plate_m, plate_in
         plate_in_base = [data.effector(i) @ plate_in_effector for i in range(len(data))]
         rotations = Rotation.from_matrix([(b @ c.inverse()).rotation for b, c in zip(plate_in_base, in_camera)])
         rotation = rotations.mean().as_matrix()
-        translation = np.mean([b.translation_m - rotation @ c.translation_m for b, c in zip(plate_in_base, in_camera)], axis=0)
+        translation = np.mean(
+            [b.translation_m - rotation @ c.translation_m for b, c in zip(plate_in_base, in_camera)], axis=0
+        )
         camera_in_base = Transform.from_rotation_translation(rotation, translation, "camera", "base")
     return Estimate("method1_pose_based", camera_in_base, plate_in_effector, data.poses.tolist())
 
@@ -104,8 +114,11 @@ def _robot_world_hand_eye(data: PoseData, plate_in_camera: list[Transform]) -> t
     camera_in_plate = [t.inverse() for t in plate_in_camera]
     base_in_effector = [data.effector(i).inverse() for i in range(len(data))]
     r_bw, t_bw, r_gc, t_gc = cv2.calibrateRobotWorldHandEye(
-        [t.rotation for t in camera_in_plate], [t.translation_m.reshape(3, 1) for t in camera_in_plate],
-        [t.rotation for t in base_in_effector], [t.translation_m.reshape(3, 1) for t in base_in_effector])
+        [t.rotation for t in camera_in_plate],
+        [t.translation_m.reshape(3, 1) for t in camera_in_plate],
+        [t.rotation for t in base_in_effector],
+        [t.translation_m.reshape(3, 1) for t in base_in_effector],
+    )
     base_in_camera = Transform.from_rotation_translation(r_bw, t_bw.ravel(), "base", "camera")
     effector_in_plate = Transform.from_rotation_translation(r_gc, t_gc.ravel(), "effector", "plate")
     return base_in_camera.inverse(), effector_in_plate.inverse()

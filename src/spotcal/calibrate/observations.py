@@ -12,14 +12,16 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..io import read_csv_checked
-from ..session import Session, SessionError
-from ..transforms import Transform
+from ..core.errors import SessionError
+from ..core.io import read_csv_checked
+from ..core.transforms import Transform
+from ..session.model import Session
 
 DOT_PX = [f"{a}{k}" for k in range(1, 5) for a in ("u", "v")]
 CENTRE_PX = ["uc", "vc"]
 DOT_M = [f"{a}{k}" for k in range(1, 5) for a in ("x", "y", "z")]
 CENTRE_M = ["X", "Y", "Z"]
+SIZES = [f"size{k}" for k in range(1, 5)]
 
 
 @dataclass(frozen=True)
@@ -33,13 +35,15 @@ class PoseData:
     frames: np.ndarray  # (N,) number of ok frames averaged
     centre_in_camera_m: np.ndarray  # (N, 3) localise stage's centre (NaN where missing)
     dots_in_camera_m: np.ndarray  # (N, 4, 3) localise stage's dots (NaN where missing)
+    sizes_px: np.ndarray | None = None  # (N, 4) mean region size of each dot, px² (None: not detected)
 
     def __len__(self) -> int:
         return len(self.poses)
 
     def subset(self, index) -> "PoseData":
         index = np.asarray(index)
-        return PoseData(*(getattr(self, f)[index] for f in self.__dataclass_fields__))
+        values = (getattr(self, f) for f in self.__dataclass_fields__)
+        return PoseData(*(None if v is None else v[index] for v in values))
 
     def effector(self, i: int) -> Transform:
         return Transform.from_matrix(self.effector_in_base[i], "effector", "base")
@@ -51,17 +55,24 @@ def _numeric(table: pd.DataFrame, columns: list[str], path: Path) -> np.ndarray:
     if bad.any():
         row, col = np.argwhere(bad)[0]
         raw_value = table[columns[col]].iloc[row]
-        raise SessionError(path, f"column '{columns[col]}' is {raw_value!r}, not a finite number", int(table.index[row]) + 1)
+        raise SessionError(
+            path, f"column '{columns[col]}' is {raw_value!r}, not a finite number", int(table.index[row]) + 1
+        )
     return values
 
 
-def read_frames(path) -> pd.DataFrame:
-    """The ``ok`` rows of frames.csv: frame, pose, dot and centre pixels (index = 0-based file row)."""
+def read_frames(path, sizes: bool = False) -> pd.DataFrame:
+    """The ``ok`` rows of frames.csv: frame, pose, dot and centre pixels, and with ``sizes`` the
+    dots' region sizes (NaN where not a number; `pose_data` refuses those) (index = 0-based file row)."""
     path = Path(path)
-    table = read_csv_checked(path, ["frame", "pose", "status", *DOT_PX, *CENTRE_PX], skipinitialspace=True)
+    table = read_csv_checked(
+        path, ["frame", "pose", "status", *DOT_PX, *CENTRE_PX, *(SIZES if sizes else [])], skipinitialspace=True
+    )
     ok = table[table["status"].astype(str).str.strip() == "ok"]
     values = _numeric(ok, ["frame", "pose", *DOT_PX, *CENTRE_PX], path)
     out = pd.DataFrame(values, columns=["frame", "pose", *DOT_PX, *CENTRE_PX], index=ok.index)
+    if sizes:
+        out[SIZES] = ok[SIZES].apply(pd.to_numeric, errors="coerce")
     return out.astype({"frame": int, "pose": int})
 
 
@@ -92,23 +103,36 @@ def first_effector_per_pose(session: Session) -> dict[int, np.ndarray]:
     return {int(p): session.effector_in_base[i].matrix for i, p in zip(first.index, first["pose"])}
 
 
-def pose_data(session: Session, frames_csv, pose_positions_csv=None) -> tuple[PoseData, list[dict], float]:
-    """Per-pose observations, the poses dropped for want of a detected frame (never silently) and
-    the detection noise measured as the frames' scatter about their pose mean (px, per coordinate)."""
+def pose_data(
+    session: Session, frames_csv, pose_positions_csv=None, frames: pd.DataFrame | None = None
+) -> tuple[PoseData, list[dict], float]:
+    """Per-pose observations from frames.csv (``frames``: its `read_frames` table where the caller has
+    read it already), the poses dropped for want of a detected frame (never silently) and the
+    detection noise measured as the frames' scatter about their pose mean (px, per coordinate)."""
     if session.effector_in_base is None:
         raise SessionError(session.folder / "session.yaml", "calibration needs a 'calibration' session with arm poses")
     effector = first_effector_per_pose(session)
-    frames = read_frames(frames_csv)
+    frames = read_frames(frames_csv, sizes=True) if frames is None else frames
     unknown = sorted(set(frames["pose"]) - set(effector))
     if unknown:
         row = int(frames.index[frames["pose"] == unknown[0]][0]) + 1
         raise SessionError(frames_csv, f"pose {unknown[0]} is not in {session.folder / 'poses.csv'}", row)
     means = frames.drop(columns="frame").groupby("pose", sort=True).mean()
     counts = frames.groupby("pose", sort=True).size()
-    dropped = [{"pose": int(p), "reason": "no frame with all four dots detected"} for p in sorted(set(effector) - set(means.index))]
+    dropped = [
+        {"pose": int(p), "reason": "no frame with all four dots detected"}
+        for p in sorted(set(effector) - set(means.index))
+    ]
     poses = means.index.to_numpy(int)
-    positions = read_pose_positions(pose_positions_csv) if pose_positions_csv is not None else pd.DataFrame(columns=[*DOT_M, *CENTRE_M])
+    positions = (
+        read_pose_positions(pose_positions_csv)
+        if pose_positions_csv is not None
+        else pd.DataFrame(columns=[*DOT_M, *CENTRE_M])
+    )
     located = positions.reindex(poses)
+    sizes = means[SIZES].to_numpy(float)
+    if not np.isfinite(sizes).all():
+        raise SessionError(Path(frames_csv), "columns size1..size4 must be numbers in every ok row")
     data = PoseData(
         poses=poses,
         effector_in_base=np.stack([effector[p] for p in poses]) if len(poses) else np.zeros((0, 4, 4)),
@@ -117,5 +141,6 @@ def pose_data(session: Session, frames_csv, pose_positions_csv=None) -> tuple[Po
         frames=counts.to_numpy(int),
         centre_in_camera_m=located[CENTRE_M].to_numpy(float),
         dots_in_camera_m=located[DOT_M].to_numpy(float).reshape(-1, 4, 3),
+        sizes_px=sizes,
     )
     return data, dropped, pooled_scatter_px(frames[DOT_PX].to_numpy(float), frames["pose"].to_numpy())

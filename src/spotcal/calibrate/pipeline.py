@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from ..io import read_csv_checked
-from ..session import Session, SessionError
-from . import methods
 from ..problems import require_poses
+from ..session.model import Session
+from . import methods
 from .methods import Estimate
 from .observations import PoseData
 from .refine import Fit, centred_on_dots, dots_in_base, project
@@ -19,7 +17,6 @@ from .uncertainty import bootstrap, covariance, sigma_components
 from .weighting import NoiseModel
 
 RECOMMENDED = "refined_all_dots"
-SIZES = [f"size{k}" for k in range(1, 5)]
 
 
 @dataclass(frozen=True)
@@ -45,39 +42,40 @@ class Calibration:
 def reprojection_rms_px(estimate: Estimate, data: PoseData, session: Session) -> float:
     used = np.isin(data.poses, estimate.poses_used)
     dots = dots_in_base(data.effector_in_base[used], estimate.plate_in_effector.matrix, session.plate.dots_in_plate_m)
-    return float(np.sqrt(np.mean((project(estimate.camera_in_base.matrix, dots, session.camera) - data.dots_px[used]) ** 2)))
+    return float(
+        np.sqrt(np.mean((project(estimate.camera_in_base.matrix, dots, session.camera) - data.dots_px[used]) ** 2))
+    )
 
 
-def region_sizes_px(frames_csv, poses) -> np.ndarray:
-    """(N, 4) mean region size of each dot over a pose's ``ok`` frames (frames.csv ``size1..4``), px²."""
-    table = read_csv_checked(frames_csv, ["pose", "status", *SIZES], skipinitialspace=True)
-    ok = table[table["status"].astype(str).str.strip() == "ok"]
-    sizes = ok.groupby("pose")[SIZES].mean().reindex(poses)
-    if not np.isfinite(sizes.to_numpy(float)).all():
-        raise SessionError(Path(frames_csv), "columns size1..size4 must be numbers in every ok row")
-    return sizes.to_numpy(float)
-
-
-def centred_start(session: Session, data: PoseData, frames_csv) -> tuple[Estimate, PoseData, float]:
+def centred_start(session: Session, data: PoseData) -> tuple[Estimate, PoseData, float]:
     """Method 3 on all detected poses, and from it the detected dots moved to the images of their
     centres (`refine.centred_on_dots`) with the dot radius (m): what every fit starts from."""
     start = methods.method3_centres_pnp(data, session.camera, session.plate.in_effector)
-    centred, radius_m = centred_on_dots(data, session.camera, session.plate.dots_in_plate_m, start.camera_in_base,
-                                        session.plate.in_effector, region_sizes_px(frames_csv, data.poses))
+    centred, radius_m = centred_on_dots(
+        data,
+        session.camera,
+        session.plate.dots_in_plate_m,
+        start.camera_in_base,
+        session.plate.in_effector,
+        data.sizes_px,
+    )
     return start, centred, radius_m
 
 
 def _comparison_methods(data: PoseData, session: Session, estimate_plate: bool) -> list[Estimate]:
     plate, camera = session.plate, session.camera
-    found = [methods.method1_pose_based(data, camera, plate.dots_in_plate_m, plate.in_effector, estimate_plate),
-             methods.method3_centres_pnp(data, camera, plate.in_effector)]
+    found = [
+        methods.method1_pose_based(data, camera, plate.dots_in_plate_m, plate.in_effector, estimate_plate),
+        methods.method3_centres_pnp(data, camera, plate.in_effector),
+    ]
     if np.isfinite(data.centre_in_camera_m).all(axis=1).sum() >= 3:
         found.append(methods.method2_point_pairs(data, plate.in_effector))
     return found
 
 
-def calibrate(session: Session, data: PoseData, dropped: list[dict], pixel_px: float, frames_csv,
-              bootstrap_samples: int = 200) -> Calibration:
+def calibrate(
+    session: Session, data: PoseData, dropped: list[dict], pixel_px: float, frames_csv, bootstrap_samples: int = 200
+) -> Calibration:
     """Reject bad poses, run every method on the rest, refine all dots by ML, and estimate the 1σ.
 
     ``pixel_px``: the detection noise per frame (NaN when no pose has two frames: then the
@@ -86,9 +84,16 @@ def calibrate(session: Session, data: PoseData, dropped: list[dict], pixel_px: f
     require_poses(len(data), frames_csv)
     plate, camera = session.plate, session.camera
     estimate_plate = not plate.in_effector_known
-    start, data, radius_m = centred_start(session, data, frames_csv)
-    kept, rejected, fit, noise = reject_bad_poses(data, camera, plate.dots_in_plate_m, start.camera_in_base,
-                                                  plate.in_effector, estimate_plate, 0.0 if np.isnan(pixel_px) else pixel_px)
+    start, data, radius_m = centred_start(session, data)
+    kept, rejected, fit, noise = reject_bad_poses(
+        data,
+        camera,
+        plate.dots_in_plate_m,
+        start.camera_in_base,
+        plate.in_effector,
+        estimate_plate,
+        0.0 if np.isnan(pixel_px) else pixel_px,
+    )
     used = data.subset(kept)
     refined = Estimate(RECOMMENDED, fit.camera_in_base, fit.plate_in_effector, used.poses.tolist())
     estimates = {e.name: e for e in [*_comparison_methods(used, session, estimate_plate), refined]}
@@ -111,5 +116,9 @@ def calibrate(session: Session, data: PoseData, dropped: list[dict], pixel_px: f
 def uncertainty_summary(calibration: Calibration) -> dict:
     """The 1σ reported next to the result, with its bootstrap check."""
     sigma = sigma_components(calibration.covariance)
-    return {**sigma, "model": "cluster-robust Jacobian sandwich (per pose, CR3); rotation about base axes",
-            "bootstrap": calibration.bootstrap, "noise_model": calibration.noise.to_dict()}
+    return {
+        **sigma,
+        "model": "cluster-robust Jacobian sandwich (per pose, CR3); rotation about base axes",
+        "bootstrap": calibration.bootstrap,
+        "noise_model": calibration.noise.to_dict(),
+    }

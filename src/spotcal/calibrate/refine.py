@@ -12,13 +12,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-import cv2
 import numpy as np
 from scipy.optimize import approx_fprime, least_squares
 from scipy.spatial.transform import Rotation
 
-from ..session import Camera
-from ..transforms import Transform
+from ..core.camera import Camera, project_px
+from ..core.transforms import Transform
 from .observations import PoseData
 
 JACOBIAN_STEP = 1e-7  # rad / m: well above rounding, far below any real correction
@@ -50,8 +49,7 @@ def project(camera_in_base, points_in_base_m, camera: Camera) -> np.ndarray:
     points = np.asarray(points_in_base_m, float)
     base_in_camera = np.linalg.inv(camera_in_base)
     in_camera = points.reshape(-1, 3) @ base_in_camera[:3, :3].T + base_in_camera[:3, 3]
-    pixels, _ = cv2.projectPoints(in_camera, np.zeros(3), np.zeros(3), camera.matrix, camera.dist_coeffs)
-    return pixels.reshape(*points.shape[:-1], 2)
+    return project_px(camera, in_camera).reshape(*points.shape[:-1], 2)
 
 
 def _disc_quadrature(rings: int = 8, spokes: int = 32) -> tuple[np.ndarray, np.ndarray]:
@@ -81,15 +79,12 @@ def dot_images(plate_in_camera, camera: Camera, dots_in_plate_m, radius_m: float
     points = np.concatenate([planar, np.zeros((*planar.shape[:-1], 1))], axis=-1)
     pose = np.asarray(plate_in_camera, float)
     in_camera = np.einsum("nij,skmj->nskmi", pose[:, :3, :3], points) + pose[:, None, None, None, :3, 3]
-    px, _ = cv2.projectPoints(in_camera.reshape(-1, 3), np.zeros(3), np.zeros(3), camera.matrix, camera.dist_coeffs)
-    px = px.reshape(in_camera.shape[:-1] + (2,))
+    px = project_px(camera, in_camera)
     du, dv = (px[:, 1] - px[:, 0]) / step, (px[:, 2] - px[:, 0]) / step
     area = np.abs(du[..., 0] * dv[..., 1] - du[..., 1] * dv[..., 0]) * weights * radius_m**2  # (N, K, M)
     centroid = np.einsum("nkm,nkmc->nkc", area, px[:, 0]) / area.sum(axis=-1)[..., None]
     centre_in_camera = np.einsum("nij,kj->nki", pose[:, :3, :3], dots_in_plate_m) + pose[:, None, :3, 3]
-    centre_px, _ = cv2.projectPoints(centre_in_camera.reshape(-1, 3), np.zeros(3), np.zeros(3), camera.matrix,
-                                     camera.dist_coeffs)
-    return centroid - centre_px.reshape(centroid.shape), area.sum(axis=-1)
+    return centroid - project_px(camera, centre_in_camera), area.sum(axis=-1)
 
 
 def plates_in_camera(data: PoseData, camera_in_base: Transform, plate_in_effector: Transform) -> np.ndarray:
@@ -97,8 +92,9 @@ def plates_in_camera(data: PoseData, camera_in_base: Transform, plate_in_effecto
     return np.linalg.inv(camera_in_base.matrix) @ data.effector_in_base @ plate_in_effector.matrix
 
 
-def centred_on_dots(data: PoseData, camera: Camera, dots_in_plate_m, camera_in_base: Transform,
-                    plate_in_effector: Transform, sizes_px) -> tuple[PoseData, float]:
+def centred_on_dots(
+    data: PoseData, camera: Camera, dots_in_plate_m, camera_in_base: Transform, plate_in_effector: Transform, sizes_px
+) -> tuple[PoseData, float]:
     """``data`` with each detected dot moved from its image's centroid to the image of its centre,
     and the dot radius (m) this used, recovered from the region sizes (N, K, px², per pose mean).
 
@@ -135,8 +131,15 @@ class Fit:
 class Model:
     """Modelled dot pixels of ``data`` as a function of the local parameters around a reference."""
 
-    def __init__(self, data: PoseData, camera: Camera, dots_in_plate_m, camera_in_base: Transform,
-                 plate_in_effector: Transform, estimate_plate: bool):
+    def __init__(
+        self,
+        data: PoseData,
+        camera: Camera,
+        dots_in_plate_m,
+        camera_in_base: Transform,
+        plate_in_effector: Transform,
+        estimate_plate: bool,
+    ):
         self.data, self.camera, self.dots = data, camera, np.asarray(dots_in_plate_m, float)
         self.camera_ref, self.plate_ref = camera_in_base, plate_in_effector
         self.estimate_plate = estimate_plate
@@ -171,9 +174,18 @@ def _whiten(weights, per_pose) -> np.ndarray:
     return np.einsum("nij,nj...->ni...", weights, per_pose)
 
 
-def refine(data: PoseData, camera: Camera, dots_in_plate_m, camera_in_base: Transform,
-           plate_in_effector: Transform, estimate_plate: bool = False, loss: str = "linear",
-           scale_px: float = 1.0, weights=None, jacobian: bool = True) -> Fit:
+def refine(
+    data: PoseData,
+    camera: Camera,
+    dots_in_plate_m,
+    camera_in_base: Transform,
+    plate_in_effector: Transform,
+    estimate_plate: bool = False,
+    loss: str = "linear",
+    scale_px: float = 1.0,
+    weights=None,
+    jacobian: bool = True,
+) -> Fit:
     """Least-squares (``loss='linear'``: Levenberg–Marquardt) fit starting from the given poses.
 
     ``weights`` (N, 8, 8) whiten each pose's residuals (see `spotcal.calibrate.weighting`). A
@@ -182,8 +194,14 @@ def refine(data: PoseData, camera: Camera, dots_in_plate_m, camera_in_base: Tran
     """
     model = Model(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector, estimate_plate)
     for _ in range(2 if jacobian else 1):
-        solution = least_squares(lambda x: _whiten(weights, model.residuals(x)).ravel(), np.zeros(model.size),
-                                 method="lm" if loss == "linear" else "trf", loss=loss, f_scale=scale_px, x_scale=1e-3)
+        solution = least_squares(
+            lambda x, model=model: _whiten(weights, model.residuals(x)).ravel(),
+            np.zeros(model.size),
+            method="lm" if loss == "linear" else "trf",
+            loss=loss,
+            f_scale=scale_px,
+            x_scale=1e-3,
+        )
         cam, plate = model.transforms(solution.x)
         model = Model(data, camera, dots_in_plate_m, cam, plate, estimate_plate)
     zero = np.zeros(model.size)
@@ -191,5 +209,6 @@ def refine(data: PoseData, camera: Camera, dots_in_plate_m, camera_in_base: Tran
     weighted_jacobian = None
     if jacobian:
         weighted_jacobian = _whiten(weights, model.jacobian(zero).reshape(len(data), 8, -1)).reshape(8 * len(data), -1)
-    return Fit(cam, plate, residuals.reshape(-1, 4, 2), _whiten(weights, residuals), weighted_jacobian,
-               estimate_plate, weights)
+    return Fit(
+        cam, plate, residuals.reshape(-1, 4, 2), _whiten(weights, residuals), weighted_jacobian, estimate_plate, weights
+    )

@@ -15,8 +15,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.stats import chi2
 
-from ..session import Camera
-from ..transforms import Transform
+from ..core.camera import Camera
+from ..core.transforms import Transform
 from .observations import PoseData
 from .refine import Fit, refine
 from .weighting import NoiseModel, estimate_noise
@@ -36,14 +36,28 @@ def robust_fit(data: PoseData, camera: Camera, dots_in_plate_m, start: Fit, roun
     reading, which inflates the first scale, loses its pull as the scale shrinks."""
     for _ in range(rounds):
         scale = max(float(np.median(start.pose_rms_px)), 1e-3)
-        start = refine(data, camera, dots_in_plate_m, start.camera_in_base, start.plate_in_effector,
-                       start.estimate_plate, loss="cauchy", scale_px=3 * scale)
+        start = refine(
+            data,
+            camera,
+            dots_in_plate_m,
+            start.camera_in_base,
+            start.plate_in_effector,
+            start.estimate_plate,
+            loss="cauchy",
+            scale_px=3 * scale,
+        )
     return start
 
 
-def reject_bad_poses(data: PoseData, camera: Camera, dots_in_plate_m, camera_in_base: Transform,
-                     plate_in_effector: Transform, estimate_plate: bool,
-                     pixel_px: float = 0.0) -> tuple[np.ndarray, list[dict], Fit, NoiseModel]:
+def reject_bad_poses(
+    data: PoseData,
+    camera: Camera,
+    dots_in_plate_m,
+    camera_in_base: Transform,
+    plate_in_effector: Transform,
+    estimate_plate: bool,
+    pixel_px: float = 0.0,
+) -> tuple[np.ndarray, list[dict], Fit, NoiseModel]:
     """Indices of the kept poses, the rejected ``{pose, reason}``, and the ML fit and noise levels on the kept."""
     kept, rejected = np.arange(len(data)), []
     limit = rejection_limit(len(data))
@@ -57,8 +71,12 @@ def reject_bad_poses(data: PoseData, camera: Camera, dots_in_plate_m, camera_in_
         worst = int(np.argmax(ratio))
         if ratio[worst] <= limit or len(kept) <= MIN_KEPT:
             return kept, rejected, fit, noise
-        rejected.append({"pose": int(data.poses[kept[worst]]),
-                         "reason": f"reprojection rms {fit.pose_rms_px[worst]:.2f} px (median pose "
-                                   f"{np.median(fit.pose_rms_px):.2f} px); weighted residual {ratio[worst]:.0f}x "
-                                   f"the median pose's, limit {limit:.1f}x: wrong robot reading or misdetected dots"})
+        rejected.append(
+            {
+                "pose": int(data.poses[kept[worst]]),
+                "reason": f"reprojection rms {fit.pose_rms_px[worst]:.2f} px (median pose "
+                f"{np.median(fit.pose_rms_px):.2f} px); weighted residual {ratio[worst]:.0f}x "
+                f"the median pose's, limit {limit:.1f}x: wrong robot reading or misdetected dots",
+            }
+        )
         kept = np.delete(kept, worst)

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..session import Camera
-from ..transforms import Transform
+from ..core.camera import Camera
+from ..core.transforms import Transform
 from .observations import PoseData
 from .refine import Fit, Model, local_error, refine
 from .weighting import NoiseModel, dot_jacobians, pose_covariances
@@ -43,8 +43,7 @@ def sigma_components(cov) -> dict:
     return {"rotation_deg": np.degrees(sigma[:3]), "translation_mm": sigma[3:] * 1e3}
 
 
-def bootstrap(data: PoseData, camera: Camera, dots_in_plate_m, fit: Fit, samples: int = 200,
-              seed: int = 0) -> dict:
+def bootstrap(data: PoseData, camera: Camera, dots_in_plate_m, fit: Fit, samples: int = 200, seed: int = 0) -> dict:
     """1σ from refitting on poses resampled with replacement (a check of the Jacobian's 1σ)."""
     rng = np.random.default_rng(seed)
     errors = []
@@ -53,8 +52,16 @@ def bootstrap(data: PoseData, camera: Camera, dots_in_plate_m, fit: Fit, samples
         if len(np.unique(pick)) < 4:
             continue
         weights = None if fit.weights is None else fit.weights[pick]
-        again = refine(data.subset(pick), camera, dots_in_plate_m, fit.camera_in_base, fit.plate_in_effector,
-                       fit.estimate_plate, weights=weights, jacobian=False)
+        again = refine(
+            data.subset(pick),
+            camera,
+            dots_in_plate_m,
+            fit.camera_in_base,
+            fit.plate_in_effector,
+            fit.estimate_plate,
+            weights=weights,
+            jacobian=False,
+        )
         errors.append(local_error(again.camera_in_base, fit.camera_in_base))
     spread = np.std(np.array(errors), axis=0, ddof=1) if len(errors) > 1 else np.full(6, np.nan)
     return {"samples": len(errors), "rotation_deg": np.degrees(spread[:3]), "translation_mm": spread[3:] * 1e3}
@@ -64,13 +71,27 @@ def poses_only(effector_in_base, frames) -> PoseData:
     """PoseData carrying arm poses and frame counts only: what a model of the pixels needs."""
     e = np.asarray(effector_in_base, float).reshape(-1, 4, 4)
     n = len(e)
-    return PoseData(np.arange(n), e, np.full((n, 4, 2), np.nan), np.full((n, 2), np.nan),
-                    np.broadcast_to(np.asarray(frames, int), (n,)).copy(), np.full((n, 3), np.nan),
-                    np.full((n, 4, 3), np.nan))
+    return PoseData(
+        np.arange(n),
+        e,
+        np.full((n, 4, 2), np.nan),
+        np.full((n, 2), np.nan),
+        np.broadcast_to(np.asarray(frames, int), (n,)).copy(),
+        np.full((n, 3), np.nan),
+        np.full((n, 4, 3), np.nan),
+    )
 
 
-def pose_information(effector_in_base, frames, camera_in_base: Transform, plate_in_effector: Transform,
-                     camera: Camera, dots_in_plate_m, noise: NoiseModel, estimate_plate: bool = False) -> np.ndarray:
+def pose_information(
+    effector_in_base,
+    frames,
+    camera_in_base: Transform,
+    plate_in_effector: Transform,
+    camera: Camera,
+    dots_in_plate_m,
+    noise: NoiseModel,
+    estimate_plate: bool = False,
+) -> np.ndarray:
     """(N, p, p) Fisher information each arm pose adds, p = 6 (12 with plate_in_effector); rad and m.
 
     Per pose i the four dots' 8 pixel coordinates have the derivative J_i with respect to the local

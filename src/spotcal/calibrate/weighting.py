@@ -30,7 +30,7 @@ import numpy as np
 from scipy.optimize import approx_fprime, minimize
 from scipy.spatial.transform import Rotation
 
-from ..session import Camera
+from ..core.camera import Camera
 from .observations import PoseData
 from .refine import JACOBIAN_STEP, Fit, Model, dots_in_base, project, refine
 
@@ -106,8 +106,15 @@ def _starting_levels(jacobians, pixel_px: float, rms_px: float) -> list[NoiseMod
     return [NoiseModel(pixel_px, rms_px, 1e-4, 1e-4), NoiseModel(pixel_px, SMALL_FLOOR_PX, translation, rotation)]
 
 
-def fit_with_noise(data: PoseData, camera: Camera, dots_in_plate_m, camera_in_base, plate_in_effector,
-                   estimate_plate: bool, noise: NoiseModel) -> Fit:
+def fit_with_noise(
+    data: PoseData,
+    camera: Camera,
+    dots_in_plate_m,
+    camera_in_base,
+    plate_in_effector,
+    estimate_plate: bool,
+    noise: NoiseModel,
+) -> Fit:
     """The weighted (ML) fit for known noise levels, linearised at the given start."""
     jac = dot_jacobians(data.effector_in_base, camera, camera_in_base, plate_in_effector, dots_in_plate_m)
     weights = whitening(pose_covariances(jac, data.frames, noise))
@@ -145,13 +152,23 @@ def profile_deviance(data: PoseData, camera: Camera, dots_in_plate_m, start: Fit
     return deviance, noise, robot
 
 
-def estimate_noise(data: PoseData, camera: Camera, dots_in_plate_m, start: Fit, pixel_px: float) -> tuple[Fit, NoiseModel]:
+def estimate_noise(
+    data: PoseData, camera: Camera, dots_in_plate_m, start: Fit, pixel_px: float
+) -> tuple[Fit, NoiseModel]:
     """ML fit with the floor and robot levels chosen by the profile likelihood (``pixel_px`` given)."""
     negative_log_likelihood, model, jac = profile_deviance(data, camera, dots_in_plate_m, start, pixel_px)
     bounds = [tuple(np.log(b)) for b in LEVEL_BOUNDS.values()]
-    runs = [minimize(negative_log_likelihood, _levels(initial), method="Nelder-Mead", bounds=bounds,
-                     options={"xatol": 0.05, "fatol": 0.01, "maxfev": 400})
-            for initial in _starting_levels(jac, pixel_px, start.rms_px)]
+    runs = [
+        minimize(
+            negative_log_likelihood,
+            _levels(initial),
+            method="Nelder-Mead",
+            bounds=bounds,
+            options={"xatol": 0.05, "fatol": 0.01, "maxfev": 400},
+        )
+        for initial in _starting_levels(jac, pixel_px, start.rms_px)
+    ]
     noise = model(min(runs, key=lambda run: run.fun).x)
-    return fit_with_noise(data, camera, dots_in_plate_m, start.camera_in_base, start.plate_in_effector,
-                          start.estimate_plate, noise), noise
+    return fit_with_noise(
+        data, camera, dots_in_plate_m, start.camera_in_base, start.plate_in_effector, start.estimate_plate, noise
+    ), noise

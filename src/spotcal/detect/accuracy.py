@@ -35,5 +35,10 @@ def summary(errors: pd.DataFrame) -> dict:
     e = errors["error_px"].to_numpy()
     if not len(e):
         return {"dots": 0, "median_px": np.nan, "p95_px": np.nan, "max_px": np.nan, "wrong_dot_rate": np.nan}
-    return {"dots": len(e), "median_px": float(np.median(e)), "p95_px": float(np.percentile(e, 95)),
-            "max_px": float(e.max()), "wrong_dot_rate": float(np.mean(e > WRONG_DOT_PX))}
+    return {
+        "dots": len(e),
+        "median_px": float(np.median(e)),
+        "p95_px": float(np.percentile(e, 95)),
+        "max_px": float(e.max()),
+        "wrong_dot_rate": float(np.mean(e > WRONG_DOT_PX)),
+    }

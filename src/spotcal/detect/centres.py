@@ -28,7 +28,9 @@ def _own_mask(regions: Regions, k: int, x0: int, y0: int, x1: int, y1: int) -> n
     h, w = regions.labels.shape
     ax0, ay0, ax1, ay1 = max(x0, ox), max(y0, oy), min(x1, ox + w), min(y1, oy + h)
     own = np.zeros((y1 - y0, x1 - x0), np.uint8)
-    own[ay0 - y0:ay1 - y0, ax0 - x0:ax1 - x0] = regions.labels[ay0 - oy:ay1 - oy, ax0 - ox:ax1 - ox] == regions.ids[k]
+    own[ay0 - y0 : ay1 - y0, ax0 - x0 : ax1 - x0] = (
+        regions.labels[ay0 - oy : ay1 - oy, ax0 - ox : ax1 - ox] == regions.ids[k]
+    )
     return own
 
 

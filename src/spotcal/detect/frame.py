@@ -6,10 +6,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from spotcal.session import Camera, Detection, Plate
-
+from ..core.camera import Camera, distort_px
+from ..session.model import Detection, Plate
 from .centres import region_centre_px
-from .geometry import diagonal_intersection_px, distort_px
+from .geometry import diagonal_intersection_px
 from .recognise import Candidate, closest, recognise
 from .segment import Regions, find_regions
 from .threshold import box_mask, to_hsv
@@ -75,8 +75,14 @@ def detect_frame(image_bgr, detection: Detection, camera: Camera, plate: Plate) 
     if early:
         result.status, result.reason = early
         return result
-    steps.candidates = recognise(steps.greens, LazyCentres(image_bgr, steps.greens),
-                                 steps.reds, LazyCentres(image_bgr, steps.reds), camera, plate)
+    steps.candidates = recognise(
+        steps.greens,
+        LazyCentres(image_bgr, steps.greens),
+        steps.reds,
+        LazyCentres(image_bgr, steps.reds),
+        camera,
+        plate,
+    )
     return _finish(result, steps, camera)
 
 
@@ -85,7 +91,10 @@ def _count_problem(steps: Steps, detection: Detection) -> tuple[str, str] | None
     if total > detection.max_count:
         return "too_many_regions", f"{total} regions after the size filter > max_count {detection.max_count}"
     if len(steps.greens) < 3:
-        return "missing_green", f"{len(steps.greens)} green regions of {detection.min_size}..{detection.max_size} px, need 3"
+        return (
+            "missing_green",
+            f"{len(steps.greens)} green regions of {detection.min_size}..{detection.max_size} px, need 3",
+        )
     if len(steps.reds) < 1:
         return "missing_red", f"no red region of {detection.min_size}..{detection.max_size} px"
     return None
@@ -99,7 +108,7 @@ def _finish(result: FrameResult, steps: Steps, camera: Camera) -> FrameResult:
         return result
     dots = best.dots_px
     result.dots_px = dots
-    result.centre_px = distort_px(diagonal_intersection_px(best.fit.dots_undistorted_px), camera)[0]
+    result.centre_px = distort_px(camera, diagonal_intersection_px(best.fit.dots_undistorted_px))
     result.centre_mean_px = dots.mean(axis=0)
     result.sizes = np.concatenate([steps.reds.sizes[[best.red]], steps.greens.sizes[list(best.greens)]])
     return result

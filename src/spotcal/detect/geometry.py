@@ -1,7 +1,6 @@
-"""Geometry of the four dots through the session's camera: undistortion, square fit, centre.
+"""Geometry of the four dots through the session's camera: square fit and centre.
 
-Everything here works on undistorted pixels (``cv2.undistortPoints(..., P=K)``) except
-`distort_px`, which maps a point back to where it appears in the image.
+Everything here works on undistorted (ideal) pixels, `spotcal.core.camera.undistort_px`.
 """
 
 from __future__ import annotations
@@ -11,23 +10,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from spotcal.session import Camera, Plate
-
-# undistortPoints runs a fixed 5 iterations by default, too few for the thesis's k2 near the corners
-_UNDISTORT = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 20, 1e-6)
-
-
-def undistort_px(points_px: np.ndarray, camera: Camera) -> np.ndarray:
-    pts = np.asarray(points_px, dtype=np.float64).reshape(-1, 1, 2)
-    out = cv2.undistortPoints(pts, camera.matrix, camera.dist_coeffs, P=camera.matrix, criteria=_UNDISTORT)
-    return out.reshape(-1, 2)
-
-
-def distort_px(points_undistorted_px: np.ndarray, camera: Camera) -> np.ndarray:
-    pts = np.asarray(points_undistorted_px, dtype=np.float64).reshape(-1, 2)
-    rays = np.column_stack([(pts[:, 0] - camera.cx) / camera.fx, (pts[:, 1] - camera.cy) / camera.fy, np.ones(len(pts))])
-    out, _ = cv2.projectPoints(rays, np.zeros(3), np.zeros(3), camera.matrix, camera.dist_coeffs)
-    return out.reshape(-1, 2)
+from ..core.camera import Camera
+from ..session.model import Plate
 
 
 @dataclass(frozen=True)

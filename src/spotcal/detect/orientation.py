@@ -18,9 +18,9 @@ import numpy as np
 import pandas as pd
 from scipy.spatial.transform import Rotation
 
-from spotcal.session import Session
-
-from .geometry import fit_square, undistort_px
+from ..core.camera import undistort_px
+from ..session.model import Session
+from .geometry import fit_square
 
 TOLERANCE_DEG = 15.0  # IPPE rotation of a 7 cm plate at ~1 m is good to a few degrees
 MIN_POSES = 3  # a majority needs at least three voices
@@ -37,7 +37,7 @@ def _camera_rotations(session: Session, frames: pd.DataFrame, dot_columns: list[
         plate_in_base = (session.effector_in_base[first_row[pose]] @ session.plate.in_effector).rotation
         readings = []
         for order in (slice(None), RED_OPPOSITE):
-            plate_in_camera = fit_square(undistort_px(dots[order], session.camera), session.camera, session.plate)
+            plate_in_camera = fit_square(undistort_px(session.camera, dots[order]), session.camera, session.plate)
             readings.append(Rotation.from_matrix(plate_in_base @ plate_in_camera.plate_in_camera[:3, :3].T))
         out[int(pose)] = readings
     return out
@@ -64,6 +64,8 @@ def upside_down_poses(session: Session, frames: pd.DataFrame, dot_columns: list[
     for pose, (as_numbered, renumbered) in readings.items():
         off, back = _apart_deg(reference, as_numbered), _apart_deg(reference, renumbered)
         if off >= TOLERANCE_DEG and back < TOLERANCE_DEG:
-            flipped[pose] = (f"plate upside down: the red dot is where the arm pose puts dot 3 (the camera of "
-                             f"the other poses is {back:.0f} deg away when renumbered, {off:.0f} deg as seen)")
+            flipped[pose] = (
+                f"plate upside down: the red dot is where the arm pose puts dot 3 (the camera of "
+                f"the other poses is {back:.0f} deg away when renumbered, {off:.0f} deg as seen)"
+            )
     return flipped

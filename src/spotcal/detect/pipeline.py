@@ -19,8 +19,8 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from spotcal.session import Session, frame_problem
-
+from ..session.frames import frame_problem
+from ..session.model import Session
 from .frame import FrameResult, detect_frame
 from .orientation import upside_down_poses
 
@@ -28,7 +28,19 @@ log = logging.getLogger("spotcal.detect")
 
 DOT_COLUMNS = [f"{c}{i}" for i in range(1, 5) for c in ("u", "v")]
 SIZE_COLUMNS = [f"size{i}" for i in range(1, 5)]
-FRAME_COLUMNS = ["frame", "pose", "file", "status", *DOT_COLUMNS, "uc", "vc", "uc_mean", "vc_mean", *SIZE_COLUMNS, "regions"]
+FRAME_COLUMNS = [
+    "frame",
+    "pose",
+    "file",
+    "status",
+    *DOT_COLUMNS,
+    "uc",
+    "vc",
+    "uc_mean",
+    "vc_mean",
+    *SIZE_COLUMNS,
+    "regions",
+]
 POSE_COLUMNS = ["pose", "status", "good_frames", "tried_frames", "reason"]
 JPEG = (".jpg", ".jpeg")
 DECIMALS_PX = 4  # 1e-4 px: far below any centre noise, and stable across platforms
@@ -72,7 +84,9 @@ class PoseTally:
         worst = ", ".join(f"{s} {n}" for s, n in sorted(self.failures.items(), key=lambda kv: (-kv[1], kv[0])))
         rejected = f"; rejected: {worst}" if worst else ""
         if self.given_up:
-            return f"{self.good} good of {self.tried} tried (pic_count {self.pic_count}, max_pic {self.max_pic}){rejected}"
+            return (
+                f"{self.good} good of {self.tried} tried (pic_count {self.pic_count}, max_pic {self.max_pic}){rejected}"
+            )
         if self.limit and self.good < self.pic_count:
             return f"only {self.good} good of pic_count {self.pic_count}: no more frames{rejected}"
         return rejected.lstrip("; ")
@@ -80,7 +94,7 @@ class PoseTally:
 
 def frame_row(result: FrameResult) -> dict:
     """The detection columns of frames.csv for one frame (NaN where the step did not get that far)."""
-    row = dict.fromkeys(FRAME_COLUMNS[FRAME_COLUMNS.index("status") + 1:], np.nan)
+    row = dict.fromkeys(FRAME_COLUMNS[FRAME_COLUMNS.index("status") + 1 :], np.nan)
     row["status"], row["regions"] = result.status, result.regions if result.regions is not None else np.nan
     if result.dots_px is not None:
         row.update(zip(DOT_COLUMNS, result.dots_px.ravel()))

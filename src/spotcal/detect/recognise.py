@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from spotcal.session import Camera, Plate
-
-from .geometry import SquareFit, fit_square, undistort_px
+from ..core.camera import Camera, undistort_px
+from ..session.model import Plate
+from .geometry import SquareFit, fit_square
 from .segment import Regions
 
 MAX_CANDIDATES = 40  # bounds the work on a cluttered frame (each costs one IPPE solve)
@@ -123,8 +123,10 @@ def _size_check(fit: SquareFit, sizes, clipped, plate: Plate) -> str:
     worst = int(np.argmax(np.abs(np.log(ratios))))
     if 1 / SIZE_TOLERANCE <= ratios[worst] <= SIZE_TOLERANCE:
         return ""
-    return (f"not_a_square: dot {worst + 1} is x{ratios[worst]:.2f} the others' size "
-            f"(limit x/÷{SIZE_TOLERANCE}): glare, an occluder or another object")
+    return (
+        f"not_a_square: dot {worst + 1} is x{ratios[worst]:.2f} the others' size "
+        f"(limit x/÷{SIZE_TOLERANCE}): glare, an occluder or another object"
+    )
 
 
 def _glare_check(fit: SquareFit, sizes, clipped, plate: Plate) -> str:
@@ -138,7 +140,7 @@ CHECKS = (_residual_check, _tilt_check, _size_check, _glare_check)
 
 def judge(dots_px, sizes, clipped, camera: Camera, plate: Plate) -> tuple[SquareFit, str, int]:
     """Fit the numbered dots (distorted px); the first failed check's reason ('' if none) and how many passed."""
-    fit = fit_square(undistort_px(dots_px, camera), camera, plate)
+    fit = fit_square(undistort_px(camera, dots_px), camera, plate)
     for passed, check in enumerate(CHECKS):
         reason = check(fit, sizes, clipped, plate)
         if reason:

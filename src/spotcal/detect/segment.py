@@ -32,7 +32,7 @@ class Regions:
         full = np.zeros(shape[:2], np.int32)
         x, y = self.origin
         h, w = self.labels.shape
-        full[y:y + h, x:x + w] = np.where(np.isin(self.labels, self.ids), self.labels, 0)
+        full[y : y + h, x : x + w] = np.where(np.isin(self.labels, self.ids), self.labels, 0)
         return full
 
 
@@ -41,8 +41,10 @@ def find_regions(mask: np.ndarray, min_size: int, max_size: int) -> Regions:
     x, y, w, h = cv2.boundingRect(mask)
     if w == 0:
         empty = np.zeros((0, 4), np.int32)
-        return Regions(np.zeros((0, 0), np.int32), (0, 0), np.zeros(0, int), np.zeros(0, np.int32), empty, np.zeros((0, 2)))
-    roi = np.ascontiguousarray(mask[y:y + h, x:x + w])
+        return Regions(
+            np.zeros((0, 0), np.int32), (0, 0), np.zeros(0, int), np.zeros(0, np.int32), empty, np.zeros((0, 2))
+        )
+    roi = np.ascontiguousarray(mask[y : y + h, x : x + w])
     count, labels, stats, centroids = cv2.connectedComponentsWithStats(roi, connectivity=4, ltype=cv2.CV_32S)
     sizes = stats[1:count, cv2.CC_STAT_AREA]
     keep = np.flatnonzero((sizes >= min_size) & (sizes <= max_size)) + 1

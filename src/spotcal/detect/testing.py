@@ -1,7 +1,7 @@
 """FraDIA's testing mode (thesis §4.3): every step of the detection of one frame, as images.
 
 `explain_frame` runs the same `detect_frame` the pipeline runs and draws what each step saw;
-`spotcal.plots.detect.plot_explanation` lays the images out as one figure.
+`spotcal.detect.plots.plot_explanation` lays the images out as one figure.
 """
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from spotcal.session import Camera, Detection, Plate
-
+from ..core.camera import Camera
+from ..session.model import Detection, Plate
 from .frame import FrameResult, Steps, detect_frame
 from .recognise import closest
 from .segment import Regions
@@ -60,7 +60,8 @@ def _threshold_notes(steps: Steps, detection: Detection) -> list[str]:
     return [
         f"green box h {g.h[0]:g}..{g.h[1]:g} deg, s {g.s[0]:g}..{g.s[1]:g}, v {g.v[0]:g}..{g.v[1]:g}: "
         f"{int(np.count_nonzero(steps.green_mask))} px; red box h {r.h[0]:g}..{r.h[1]:g} deg"
-        + (" (through 0)" if r.h[0] > r.h[1] else "") + f": {int(np.count_nonzero(steps.red_mask))} px",
+        + (" (through 0)" if r.h[0] > r.h[1] else "")
+        + f": {int(np.count_nonzero(steps.red_mask))} px",
         f"regions of {detection.min_size}..{detection.max_size} px: green sizes {steps.greens.sizes.tolist()}, "
         f"red sizes {steps.reds.sizes.tolist()} (max_count {detection.max_count})",
     ]
@@ -70,13 +71,13 @@ def _candidate_notes(steps: Steps) -> list[str]:
     notes = [f"candidate {k + 1}: {c.reason or 'accepted'}" for k, c in enumerate(steps.candidates)]
     if len(notes) <= NOTED_CANDIDATES:
         return notes
-    return [*notes[:NOTED_CANDIDATES - 1], f"... {len(notes) - NOTED_CANDIDATES} more ...", notes[-1]]
+    return [*notes[: NOTED_CANDIDATES - 1], f"... {len(notes) - NOTED_CANDIDATES} more ...", notes[-1]]
 
 
 def _paint(canvas: np.ndarray, regions: Regions, colour) -> None:
     x, y = regions.origin
     h, w = regions.labels.shape
-    window = canvas[y:y + h, x:x + w]
+    window = canvas[y : y + h, x : x + w]
     window[regions.labels > 0] = DROPPED
     window[np.isin(regions.labels, regions.ids)] = colour
 
@@ -95,7 +96,9 @@ def _candidates_image(rgb: np.ndarray, steps: Steps) -> np.ndarray:
         pts = np.round(cand.dots_px[[0, 1, 2, 3, 0]]).astype(np.int32)
         cv2.polylines(canvas, [pts], False, colour, 1, cv2.LINE_AA)
         u, v = pts[0]
-        cv2.putText(canvas, str(k + 1), (int(u) + 6, int(v) - 6), cv2.FONT_HERSHEY_SIMPLEX, 0.45, colour, 1, cv2.LINE_AA)
+        cv2.putText(
+            canvas, str(k + 1), (int(u) + 6, int(v) - 6), cv2.FONT_HERSHEY_SIMPLEX, 0.45, colour, 1, cv2.LINE_AA
+        )
     return canvas
 
 
@@ -105,8 +108,19 @@ def _numbered_image(rgb: np.ndarray, result: FrameResult) -> np.ndarray:
         return canvas
     for i, (u, v) in enumerate(result.dots_px):
         cv2.drawMarker(canvas, (round(u), round(v)), (255, 255, 255), cv2.MARKER_CROSS, 9, 1)
-        cv2.putText(canvas, str(i + 1), (round(u) + 7, round(v) - 7), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 0), 1, cv2.LINE_AA)
-    cv2.drawMarker(canvas, tuple(int(c) for c in np.round(result.centre_px)), (0, 255, 255), cv2.MARKER_TILTED_CROSS, 9, 1)
+        cv2.putText(
+            canvas,
+            str(i + 1),
+            (round(u) + 7, round(v) - 7),
+            cv2.FONT_HERSHEY_SIMPLEX,
+            0.5,
+            (255, 255, 0),
+            1,
+            cv2.LINE_AA,
+        )
+    cv2.drawMarker(
+        canvas, tuple(int(c) for c in np.round(result.centre_px)), (0, 255, 255), cv2.MARKER_TILTED_CROSS, 9, 1
+    )
     return canvas
 
 

@@ -7,7 +7,7 @@ import math
 import cv2
 import numpy as np
 
-from spotcal.session import HSVBox
+from ..session.model import HSVBox
 
 HUE_STEPS = 180  # cv2.COLOR_BGR2HSV stores hue as degrees / 2 in 0..179
 

@@ -15,11 +15,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..robot import Robot
-from ..session import Camera, Detection, Plate
+from ..core.camera import Camera, project_px
+from ..core.robot import Robot
+from ..core.transforms import Transform
+from ..session.model import Detection, Plate
 from ..sim import arm, render, scene
 from ..sim.scenarios import IMAGE_MARGIN_PX, MAX_FACING_DEG
-from ..transforms import Transform
 
 SIZE_MARGIN = 1.25  # predicted dot area this far inside [min_size, max_size]: thresholding trims edges
 TABLE_CLEARANCE_M = 0.03  # the plate's lowest corner stays this far above the table
@@ -91,7 +92,7 @@ def view_problem(cell: Cell, effector_in_base: Transform) -> str | None:
     if scene.facing_angle_deg(plate_in_camera) > r.max_facing_deg:
         return f"plate turned more than {r.max_facing_deg:g} degrees away from the camera"
     outline = np.vstack([scene.plate_outline_in_plate_m(), cell.plate.dots_in_plate_m])
-    if not scene.inside_image(cell.camera, scene.project_px(cell.camera, plate_in_camera.apply(outline)), r.margin_px):
+    if not scene.inside_image(cell.camera, project_px(cell.camera, plate_in_camera.apply(outline)), r.margin_px):
         return f"plate not inside the image with a {r.margin_px:g} px margin"
     if plate_in_base.apply(scene.plate_outline_in_plate_m())[:, 2].min() < r.table_z_m + TABLE_CLEARANCE_M:
         return "plate too close to the table"

@@ -40,8 +40,10 @@ class Target:
         return 1.0 / scale**2
 
     def met(self, sigma: dict) -> bool:
-        return bool(np.max(sigma["translation_mm"]) <= self.translation_mm
-                    and np.max(sigma["rotation_deg"]) <= self.rotation_deg)
+        return bool(
+            np.max(sigma["translation_mm"]) <= self.translation_mm
+            and np.max(sigma["rotation_deg"]) <= self.rotation_deg
+        )
 
 
 def criterion(information, kind: str, target: Target) -> np.ndarray:
@@ -82,7 +84,10 @@ def sigma_curve(prior, pose_information) -> pd.DataFrame:
 def first_enough(curve: pd.DataFrame, target: Target, minimum: int = 1) -> int | None:
     """The stopping rule: the smallest number of poses (≥ ``minimum``) meeting ``target``, or None."""
     for _, row in curve.iterrows():
-        sigma = {"rotation_deg": row[SIGMA_COLUMNS[:3]].to_numpy(float), "translation_mm": row[SIGMA_COLUMNS[3:]].to_numpy(float)}
+        sigma = {
+            "rotation_deg": row[SIGMA_COLUMNS[:3]].to_numpy(float),
+            "translation_mm": row[SIGMA_COLUMNS[3:]].to_numpy(float),
+        }
         if row["poses"] >= minimum and target.met(sigma):
             return int(row["poses"])
     return None

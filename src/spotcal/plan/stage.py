@@ -1,173 +1,76 @@
-"""`spotcal plan` on a session: its poses so far, the current camera_in_base, the next poses.
-
-Inputs, each from the best source there is (the table printed and docs/planning.md say which):
-
-* camera_in_base (and plate_in_effector when it was estimated): ``calibration.json`` of the
-  session's results if present, else the simulated lab's rig (thesis Table 2) as the prior guess;
-* noise levels: the calibration's ML ``noise_model`` if present; else the frames' scatter from
-  ``frames.csv`` for the detection and the simulator's repeatability (``session.yaml``
-  ``simulation.options`` or its defaults) for the robot; else `DEFAULT_PIXEL_PX`;
-* the robot: the session's URDF, else ``irp6p``; frames per pose: ``capture.pic_count``.
-"""
+"""What the plan rules call (workflow/rules/plan.smk): exactly their inputs and outputs."""
 
 from __future__ import annotations
 
-import json
-from dataclasses import dataclass, replace
 from pathlib import Path
 
-import numpy as np
-import pandas as pd
-
-from ..calibrate.observations import DOT_PX, first_effector_per_pose, pooled_scatter_px, read_frames
-from ..calibrate.weighting import NoiseModel
-from ..robot import load_robot, urdf_path
-from ..session import Session, SessionError, joint_columns, read_yaml
-from ..sim import scene
-from ..sim.options import Options
-from ..transforms import Transform
-from . import candidates as C
-from ..calibrate.uncertainty import pose_information
-from .information import prior_information, simulator_noise
-from .planner import MIN_CALIBRATION_POSES, Target, first_enough, greedy, sigma_curve
-
-DEFAULT_PIXEL_PX = 0.5  # per frame: a real PAL camera's dot jitter; the simulator's is far smaller
-MAX_PLANNED = 20  # poses proposed when no count is given and the target is never met
+from ..core.io import write_csv
+from ..problems import guard
+from ..session.load import load_session
+from .figures import write_plan_figures, write_study
+from .next_poses import Plan, plan_session, plan_table
+from .planner import Target
+from .study import study_results
 
 
-@dataclass(frozen=True)
-class Plan:
-    cell: C.Cell
-    session_effector_in_base: np.ndarray  # (N, 4, 4), pose order
-    planned: list[C.Candidate]
-    curve: pd.DataFrame  # predicted 1σ after each pose, session poses first
-    enough_at: int | None
-    noise: NoiseModel
-    sources: dict  # where camera_in_base and the noise levels came from
+def plan_poses(
+    session_yaml,
+    frames,
+    calibration,
+    plan,
+    figures,
+    poses=None,
+    planned: int | None = None,
+    target_mm: float = 1.0,
+    target_deg: float = 0.1,
+    seed: int = 0,
+    candidates: int = 150,
+    criterion: str = "a",
+) -> list[str]:
+    """plan.csv (the next poses and the predicted 1σ after each), the convergence plot and
+    plan_figures.json; returns the summary lines `spotcal plan` prints. ``planned``: how many poses
+    to propose (None: until the predicted 1σ meets the target).
+
+    ``frames``, ``calibration``: the session's frames.csv and calibration.json, used where they exist.
+    """
+    folder = Path(session_yaml).parent
+    target = Target(target_mm, target_deg)
+    with guard("plan", Path(plan).parent / "problems.csv", folder.name):
+        session = load_session(folder)
+        proposal = plan_session(session, calibration, frames, planned, target, seed, candidates, criterion)
+        write_csv(plan, plan_table(proposal, session))
+        write_plan_figures(proposal, target, figures)
+    return summary_lines(proposal, target)
 
 
-def _matrix(value, path: Path, key: str, child: str, parent: str) -> Transform:
-    try:
-        return Transform.from_matrix(value, child, parent)
-    except (ValueError, TypeError) as exc:
-        raise SessionError(path, f"{key}: {exc}") from None
+def summary_lines(plan: Plan, target: Target) -> list[str]:
+    last = plan.curve.iloc[-1]
+    lines = [
+        f"camera_in_base from {plan.sources['camera_in_base']}; noise: {plan.sources['noise']}",
+        f"{len(plan.session_effector_in_base)} session poses, {len(plan.planned)} planned; predicted 1σ after "
+        f"{int(last['poses'])}: translation {max(last['tx_mm'], last['ty_mm'], last['tz_mm']):.3f} mm, "
+        f"rotation {max(last['rx_deg'], last['ry_deg'], last['rz_deg']):.4f} deg (largest component)",
+    ]
+    if plan.enough_at is None:
+        lines.append(f"target {target.translation_mm:g} mm / {target.rotation_deg:g} deg not met yet: take more poses")
+    else:
+        lines.append(f"enough: the target is met after {plan.enough_at} poses")
+    return lines
 
 
-def read_calibration(path: Path) -> dict | None:
-    """calibration.json as a dict, None when absent; a broken file is a `SessionError`."""
-    if not path.is_file():
-        return None
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise SessionError(path, f"not valid JSON ({exc})") from None
-    if not isinstance(doc, dict) or "camera_in_base" not in doc:
-        raise SessionError(path, "expected a mapping with 'camera_in_base'")
-    return doc
-
-
-def _camera_and_plate(session: Session, calibration: dict | None, path: Path) -> tuple[Transform, C.Plate, str]:
-    if calibration is None:
-        return scene.LAB_CAMERA_IN_BASE, session.plate, "prior: the simulated lab's rig (thesis Table 2)"
-    camera_in_base = _matrix(calibration["camera_in_base"], path, "camera_in_base", "camera", "base")
-    plate = session.plate
-    if calibration.get("plate_in_effector_estimated") and "plate_in_effector" in calibration:
-        plate = replace(plate, in_effector=_matrix(calibration["plate_in_effector"], path, "plate_in_effector", "plate", "effector"))
-    return camera_in_base, plate, f"{path}"
-
-
-def _robot_noise(session: Session) -> Options:
-    """The simulator's settings recorded in session.yaml (its defaults for a real session)."""
-    recorded = ((read_yaml(session.folder / "session.yaml") or {}).get("simulation") or {}).get("options") or {}
-    known = {k: v for k, v in recorded.items() if k in Options.__dataclass_fields__}
-    try:
-        return Options.from_keywords(**known)
-    except (TypeError, ValueError):
-        return Options()
-
-
-def _noise(session: Session, calibration: dict | None, results_dir: Path) -> tuple[NoiseModel, str]:
-    model = ((calibration or {}).get("uncertainty") or {}).get("noise_model")
-    if isinstance(model, dict) and all(k in model for k in NoiseModel.__dataclass_fields__):
-        try:
-            levels = {k: float(model[k]) for k in NoiseModel.__dataclass_fields__}
-        except (TypeError, ValueError):
-            raise SessionError(results_dir / "calibration.json", f"uncertainty/noise_model: {model} is not numbers") from None
-        return NoiseModel(**levels), "calibration.json noise_model"
-    pixel, source = DEFAULT_PIXEL_PX, f"default {DEFAULT_PIXEL_PX} px per frame"
-    frames_csv = results_dir / "frames.csv"
-    if frames_csv.is_file():
-        frames = read_frames(frames_csv)
-        scatter = pooled_scatter_px(frames[DOT_PX].to_numpy(float), frames["pose"].to_numpy()) if len(frames) else np.nan
-        if np.isfinite(scatter):
-            pixel, source = scatter, f"frame scatter in {frames_csv}"
-    return simulator_noise(pixel, 0.0, _robot_noise(session)), f"detection {source}; robot: simulator repeatability"
-
-
-def _robot(session: Session):
-    ref = session.robot
-    urdf = urdf_path(ref.urdf if ref else "irp6p", session.folder)
-    if not urdf.is_file():
-        raise SessionError(session.folder / "session.yaml", f"robot/urdf: {urdf} not found")
-    return load_robot(str(urdf), ref.frame if ref else "effector")
-
-
-def plan_session(session: Session, results_dir, count: int | None, target: Target, seed: int = 0,
-                 candidates: int = 150, criterion: str = "a") -> Plan:
-    """The next poses for ``session`` (``count`` of them, or until ``target`` is met)."""
-    results_dir = Path(results_dir)
-    if session.kind != "calibration" or session.effector_in_base is None:
-        raise SessionError(session.folder / "session.yaml", "planning needs a calibration session (kind: calibration, arm poses)")
-    calibration = read_calibration(results_dir / "calibration.json")
-    camera_in_base, plate, camera_source = _camera_and_plate(session, calibration, results_dir / "calibration.json")
-    noise, noise_source = _noise(session, calibration, results_dir)
-    cell = C.Cell(_robot(session), session.camera, plate, session.detection, camera_in_base)
-    existing = np.stack(list(first_effector_per_pose(session).values()))
-    frames = session.capture.pic_count
-    estimate_plate = not plate.in_effector_known
-
-    def information(effector):
-        return pose_information(effector, frames, camera_in_base, plate.in_effector, session.camera,
-                                plate.dots_in_plate_m, noise, estimate_plate)
-
-    pool = C.sample_candidates(cell, candidates, np.random.default_rng(seed))
-    if not pool:
-        raise SessionError(session.folder / "session.yaml", "no reachable pose shows the plate usably; check camera and robot")
-    prior = prior_information(12 if estimate_plate else 6)
-    have, offer = information(existing), information(C.effector_matrices(pool))
-    chosen = greedy(prior + have.sum(axis=0), offer, count or MAX_PLANNED, criterion, target)
-    if count is None:
-        curve = sigma_curve(prior, np.concatenate([have, offer[chosen]]))
-        enough = first_enough(curve, target, MIN_CALIBRATION_POSES)
-        chosen = chosen[: max(enough - len(existing), 0)] if enough is not None else chosen
-    curve = sigma_curve(prior, np.concatenate([have, offer[chosen]]))
-    return Plan(cell, existing, [pool[i] for i in chosen], curve, first_enough(curve, target, MIN_CALIBRATION_POSES),
-                noise, {"camera_in_base": camera_source, "noise": noise_source})
-
-
-def _pose_columns(effector_in_base: Transform) -> dict:
-    x, y, z = effector_in_base.translation_m
-    qx, qy, qz, qw = effector_in_base.quat_xyzw
-    return {"x": x, "y": y, "z": z, "qx": qx, "qy": qy, "qz": qz, "qw": qw}
-
-
-def plan_table(plan: Plan, session: Session) -> pd.DataFrame:
-    """plan.csv: one row per pose, the session's first (``source`` session), then the planned ones;
-    joint angles (rad), effector_in_base (m, quaternion xyzw), the plate centre pixel predicted
-    under the camera estimate, and the predicted 1σ of camera_in_base after that pose."""
-    first = session.frames.groupby("pose", sort=True).head(1)
-    joints = joint_columns(session.frames.columns)
-    rows = []
-    for (_, frame), matrix in zip(first.iterrows(), plan.session_effector_in_base):
-        rows.append({"source": "session", "pose": int(frame["pose"]), **{j: frame[j] for j in joints},
-                     **_pose_columns(Transform.from_matrix(matrix, "effector", "base"))})
-    next_pose = int(first["pose"].max()) + 1
-    for k, c in enumerate(plan.planned):
-        rows.append({"source": "plan", "pose": next_pose + k, **{f"q{j + 1}": q for j, q in enumerate(c.q_rad)},
-                     **_pose_columns(c.effector_in_base), "u_px": c.centre_px[0], "v_px": c.centre_px[1],
-                     "depth_m": c.depth_m})
-    table = pd.DataFrame(rows)
-    curve = plan.curve.drop(columns="poses")
-    table = pd.concat([plan.curve[["poses"]], table, curve.add_prefix("sigma_")], axis=1)
-    table["enough"] = [int(plan.enough_at is not None and k >= plan.enough_at) for k in plan.curve["poses"]]
-    return table
+def plan_study(
+    figures,
+    plot,
+    table,
+    headline,
+    seeds: int = 20,
+    criterion: str = "a",
+    threads: int = 1,
+    detection_px: tuple[float, float] | None = None,
+    first_seed: int = 0,
+) -> dict:
+    """The simulated planner study (results/plan_study/): its table, headline, figure and manifest,
+    on ``threads`` processes; returns the headline."""
+    results, summary, document = study_results(seeds, threads, criterion, detection_px, first_seed)
+    write_study(results, summary, document, table, headline, plot, figures)
+    return document

@@ -15,33 +15,59 @@ random poses, hand-placement jitter and noise. The planner starts from no poses.
 
 from __future__ import annotations
 
+import logging
+import tempfile
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from itertools import repeat
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from ..calibrate.ideal import synthetic_pose_data
+from ..calibrate.ideal import measured_detection_noise, synthetic_pose_data
 from ..calibrate.methods import method3_centres_pnp
 from ..calibrate.observations import PoseData
 from ..calibrate.robust import reject_bad_poses
-from ..calibrate.weighting import NoiseModel
-from ..sim import arm
-from ..sim.scenarios import stream
-from ..transforms import Transform
-from . import candidates as C
 from ..calibrate.uncertainty import pose_information
-from .information import predicted_sigma, prior_information
+from ..calibrate.weighting import NoiseModel
+from ..core.camera import Camera
+from ..core.transforms import Transform
+from ..detect.pipeline import detect_session
+from ..session.load import load_session
+from ..session.model import Detection, Plate
+from ..sim import arm, scene
+from ..sim.render import THESIS_CHROMA_NOISE_SIGMA
+from ..sim.scenarios import stream
+from ..sim.simulate import simulate_session
+from . import candidates as C
+from .information import predicted_sigma, prior_information, simulator_noise
 from .planner import MIN_CALIBRATION_POSES, Target, greedy
 
+log = logging.getLogger("spotcal.plan")
 STRATEGIES = ("planner", "random", "hand")
 # The thesis-like spread: an operator sends the plate to the corners, the centre, the edge
 # middles and then the gaps of the image (fractions of width, height), alternating the depth
 # over the lab's 1.0-1.2 m and turning the plate a little each time.
-HAND_SPOTS = ((0.2, 0.2), (0.8, 0.2), (0.8, 0.8), (0.2, 0.8), (0.5, 0.5), (0.5, 0.2), (0.8, 0.5), (0.5, 0.8),
-              (0.2, 0.5), (0.35, 0.35), (0.65, 0.35), (0.65, 0.65), (0.35, 0.65), (0.35, 0.2), (0.65, 0.8),
-              (0.2, 0.65), (0.8, 0.35))
+HAND_SPOTS = (
+    (0.2, 0.2),
+    (0.8, 0.2),
+    (0.8, 0.8),
+    (0.2, 0.8),
+    (0.5, 0.5),
+    (0.5, 0.2),
+    (0.8, 0.5),
+    (0.5, 0.8),
+    (0.2, 0.5),
+    (0.35, 0.35),
+    (0.65, 0.35),
+    (0.65, 0.65),
+    (0.35, 0.65),
+    (0.35, 0.2),
+    (0.65, 0.8),
+    (0.2, 0.65),
+    (0.8, 0.35),
+)
 HAND_DEPTHS_M = (1.0, 1.15)  # the lab's 1.0-1.2 m (sim.scenarios.LAB_DISTANCE_M), clear of the table
 HAND_JITTER_PX = 15.0
 HAND_SPIN_DEG = 20.0
@@ -80,8 +106,16 @@ def hand_spread(cell: C.Cell, count: int, known: list[C.Candidate], rng) -> list
 
 def observe(effector_in_base, truth: C.Cell, noise: NoiseModel, frames: int, rng) -> PoseData:
     """Per-pose mean dot pixels and the robot's readings for true arm poses (N, 4, 4)."""
-    return synthetic_pose_data(truth.camera_in_base, effector_in_base, truth.plate.in_effector, truth.camera,
-                               truth.plate.dots_in_plate_m, np.full(len(effector_in_base), frames), noise, rng)
+    return synthetic_pose_data(
+        truth.camera_in_base,
+        effector_in_base,
+        truth.plate.in_effector,
+        truth.camera,
+        truth.plate.dots_in_plate_m,
+        np.full(len(effector_in_base), frames),
+        noise,
+        rng,
+    )
 
 
 def recommended_estimate(data: PoseData, truth: C.Cell, pixel_px: float) -> Transform:
@@ -89,7 +123,9 @@ def recommended_estimate(data: PoseData, truth: C.Cell, pixel_px: float) -> Tran
     start, then the bad-pose test around the ML all-dots fit), known plate_in_effector."""
     plate, camera = truth.plate, truth.camera
     start = method3_centres_pnp(data, camera, plate.in_effector)
-    fit = reject_bad_poses(data, camera, plate.dots_in_plate_m, start.camera_in_base, plate.in_effector, False, pixel_px)[2]
+    fit = reject_bad_poses(
+        data, camera, plate.dots_in_plate_m, start.camera_in_base, plate.in_effector, False, pixel_px
+    )[2]
     return fit.camera_in_base
 
 
@@ -97,28 +133,51 @@ def _strategy_poses(workspace, truth: C.Cell, study: Study, seed: int) -> dict[s
     rng = stream(seed, "pool")
     pool = [workspace[i] for i in rng.choice(len(workspace), min(study.pool, len(workspace)), replace=False)]
     guess = arm.offset_by(truth.camera_in_base, stream(seed, "prior"), *study.prior_error)
-    info = pose_information(C.effector_matrices(pool), study.frames, guess, truth.plate.in_effector, truth.camera,
-                            truth.plate.dots_in_plate_m, study.noise)
+    info = pose_information(
+        C.effector_matrices(pool),
+        study.frames,
+        guess,
+        truth.plate.in_effector,
+        truth.camera,
+        truth.plate.dots_in_plate_m,
+        study.noise,
+    )
     planned = greedy(prior_information(6), info, study.poses, study.criterion, study.target)
     randomly = stream(seed, "random").choice(len(pool), study.poses, replace=False)
-    return {"planner": [pool[i] for i in planned], "random": [pool[i] for i in randomly],
-            "hand": hand_spread(truth, study.poses, workspace, stream(seed, "hand"))}
+    return {
+        "planner": [pool[i] for i in planned],
+        "random": [pool[i] for i in randomly],
+        "hand": hand_spread(truth, study.poses, workspace, stream(seed, "hand")),
+    }
 
 
 def _errors(poses: list[C.Candidate], truth: C.Cell, study: Study, rng) -> list[dict]:
     """True and predicted error after each number of poses in ``study.evaluate`` (nested prefixes)."""
     effector = C.effector_matrices(poses)
     data = observe(effector, truth, study.noise, study.frames, rng)
-    info = pose_information(effector, study.frames, truth.camera_in_base, truth.plate.in_effector, truth.camera,
-                            truth.plate.dots_in_plate_m, study.noise)
+    info = pose_information(
+        effector,
+        study.frames,
+        truth.camera_in_base,
+        truth.plate.in_effector,
+        truth.camera,
+        truth.plate.dots_in_plate_m,
+        study.noise,
+    )
     rows = []
     for k in (k for k in study.evaluate if MIN_CALIBRATION_POSES <= k <= len(poses)):
         estimate = recommended_estimate(data.subset(np.arange(k)), truth, study.noise.pixel_px)
         error_m, error_deg = estimate.distance_to(truth.camera_in_base)
         sigma = predicted_sigma(prior_information(6) + info[:k].sum(axis=0))
-        rows.append({"poses": k, "translation_error_mm": error_m * 1e3, "rotation_error_deg": error_deg,
-                     "predicted_translation_mm": float(np.linalg.norm(sigma["translation_mm"])),
-                     "predicted_rotation_deg": float(np.linalg.norm(sigma["rotation_deg"]))})
+        rows.append(
+            {
+                "poses": k,
+                "translation_error_mm": error_m * 1e3,
+                "rotation_error_deg": error_deg,
+                "predicted_translation_mm": float(np.linalg.norm(sigma["translation_mm"])),
+                "predicted_rotation_deg": float(np.linalg.norm(sigma["rotation_deg"])),
+            }
+        )
     return rows
 
 
@@ -131,7 +190,9 @@ def run_seed(workspace, truth: C.Cell, study: Study, seed: int) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def run_study(truth: C.Cell, study: Study, workspace_size: int = 600, workspace_seed: int = 0, jobs: int = 1) -> pd.DataFrame:
+def run_study(
+    truth: C.Cell, study: Study, workspace_size: int = 600, workspace_seed: int = 0, jobs: int = 1
+) -> pd.DataFrame:
     """All seeds, one row per (seed, strategy, poses); ``jobs`` processes share the seeds."""
     workspace = C.sample_candidates(truth, workspace_size, stream(workspace_seed, "workspace"))
     seeds = range(study.first_seed, study.first_seed + study.seeds)
@@ -156,6 +217,7 @@ def summarise(results: pd.DataFrame) -> pd.DataFrame:
 
 def headline(summary: pd.DataFrame, planner_poses: int = 8, random_poses: int = 17) -> dict:
     """The issue's check: planner after ``planner_poses`` against random after ``random_poses`` (medians)."""
+
     def median(strategy, poses, column):
         row = summary[(summary["strategy"] == strategy) & (summary["poses"] == poses)]
         return float(row[f"{column}_median"].iloc[0])
@@ -163,8 +225,11 @@ def headline(summary: pd.DataFrame, planner_poses: int = 8, random_poses: int = 
     out = {}
     for column in ("translation_error_mm", "rotation_error_deg"):
         planner, random = median("planner", planner_poses, column), median("random", random_poses, column)
-        out[column] = {f"planner_{planner_poses}": planner, f"random_{random_poses}": random,
-                       "no_worse": bool(planner <= random)}
+        out[column] = {
+            f"planner_{planner_poses}": planner,
+            f"random_{random_poses}": random,
+            "no_worse": bool(planner <= random),
+        }
     return out
 
 
@@ -172,6 +237,7 @@ def seed_spread(results: pd.DataFrame, planner_poses: int = 8, random_poses: int
     """How sure the check is, per error column: the 95 % interval of the ratio of medians (planner
     after ``planner_poses`` over random after ``random_poses``) when the seeds are resampled
     (bootstrap), and the fraction of seeds in which the planner's error is the smaller."""
+
     def errors(strategy, poses, column):
         rows = results[(results["strategy"] == strategy) & (results["poses"] == poses)]
         return rows.set_index("seed")[column].sort_index()
@@ -183,7 +249,63 @@ def seed_spread(results: pd.DataFrame, planner_poses: int = 8, random_poses: int
         seeds = planner.index.intersection(random.index).to_numpy()
         samples = rng.choice(seeds, (draws, len(seeds)))
         ratios = np.median(planner.loc[samples.ravel()].to_numpy().reshape(samples.shape), axis=1) / np.median(
-            random.loc[samples.ravel()].to_numpy().reshape(samples.shape), axis=1)
-        out[column] = {"ratio_95": [float(v) for v in np.percentile(ratios, [2.5, 97.5])],
-                       "seeds_planner_better": float(np.mean(planner.loc[seeds] < random.loc[seeds]))}
+            random.loc[samples.ravel()].to_numpy().reshape(samples.shape), axis=1
+        )
+        out[column] = {
+            "ratio_95": [float(v) for v in np.percentile(ratios, [2.5, 97.5])],
+            "seeds_planner_better": float(np.mean(planner.loc[seeds] < random.loc[seeds])),
+        }
     return out
+
+
+# The lab at 1.0-1.2 m, and a still plate at 0.45 m where the planner likes to go, both with the
+# colour noise that gives the thesis camera's jitter: the default lab session leaves it out only to
+# keep its frames within the disk budget (docs/simulator.md), and without it the dots are a hundred
+# times steadier than a real PAL camera's.
+_CAMERA = {"frames": 10, "chroma_noise_sigma": THESIS_CHROMA_NOISE_SIGMA}
+NOISE_SESSIONS = (("lab", {"poses": 6, **_CAMERA}), ("still", {"poses": 4, "distance_m": 0.45, **_CAMERA}))
+
+
+def measure_noise(folder: Path) -> list[dict]:
+    """Render and detect the `NOISE_SESSIONS`: per-frame scatter and per-pose floor of each, px."""
+    levels = []
+    for scenario, options in NOISE_SESSIONS:
+        session_dir = simulate_session(folder / scenario, scenario, 1, **options)
+        frames, _ = detect_session(load_session(session_dir), every_frame=True)
+        pixel, floor = measured_detection_noise(frames, pd.read_csv(session_dir / "truth_dots.csv"))
+        levels.append({"scenario": scenario, **options, "pixel_px": pixel, "floor_px": floor})
+        log.info("detection noise %s %s: per frame %.4f px, floor %.4f px", scenario, options, pixel, floor)
+    return levels
+
+
+def study_results(
+    seeds: int = 20,
+    jobs: int = 1,
+    criterion: str = "a",
+    detection_px: tuple[float, float] | None = None,
+    first_seed: int = 0,
+) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
+    """Run the study on the simulated lab: (every seed's rows, the summary, the headline with the
+    noise used and the planner-8 vs random-17 check). Detection noise: ``detection_px`` (per frame,
+    floor) if given (a sensitivity run), else measured, the larger level of each kind."""
+    levels = []
+    if detection_px is None:
+        with tempfile.TemporaryDirectory() as tmp:
+            levels = measure_noise(Path(tmp))
+        detection_px = (max(m["pixel_px"] for m in levels), max(m["floor_px"] for m in levels))
+    noise = simulator_noise(*detection_px)
+    truth = C.Cell(arm.lab_robot(), Camera(), Plate(), Detection(), scene.LAB_CAMERA_IN_BASE)
+    results = run_study(truth, Study(noise=noise, seeds=seeds, first_seed=first_seed, criterion=criterion), jobs=jobs)
+    summary = summarise(results)
+    check = headline(summary)
+    for column, spread in seed_spread(results).items():
+        check[column].update(spread)
+    document = {
+        "noise": noise.to_dict(),
+        "measured": levels,
+        "seeds": seeds,
+        "first_seed": first_seed,
+        "criterion": criterion,
+        "check": check,
+    }
+    return results, summary, document

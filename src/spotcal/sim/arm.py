@@ -7,8 +7,8 @@ import pinocchio as pin
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
-from ..robot import Robot, load_robot, urdf_path
-from ..transforms import Transform
+from ..core.robot import Robot, load_robot, urdf_path
+from ..core.transforms import Transform
 
 URDF = "irp6p"
 # The wrist roll (wrist_v) is unlimited in the URDF; one turn either way is all the planner needs.
@@ -66,7 +66,9 @@ def perturb(pose: Transform, rng: np.random.Generator, sigma_m: float, sigma_deg
 def offset_by(pose: Transform, rng: np.random.Generator, distance_m: float, angle_deg: float) -> Transform:
     """``pose`` moved by exactly ``distance_m`` and turned by exactly ``angle_deg`` in random directions."""
     direction, axis = rng.normal(size=3), rng.normal(size=3)
-    return _moved(pose, np.radians(angle_deg) * axis / np.linalg.norm(axis), distance_m * direction / np.linalg.norm(direction))
+    return _moved(
+        pose, np.radians(angle_deg) * axis / np.linalg.norm(axis), distance_m * direction / np.linalg.norm(direction)
+    )
 
 
 GRIPPER_LENGTH_M = 0.06

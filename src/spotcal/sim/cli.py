@@ -1,4 +1,5 @@
-"""`spotcal simulate`: render a simulated session with ground truth (docs/simulator.md)."""
+"""``spotcal simulate SESSION``: render a simulated session with ground truth into the folder SESSION
+(created; old frames replaced; docs/simulator.md)."""
 
 from __future__ import annotations
 
@@ -9,15 +10,21 @@ import typing
 
 from .options import Options
 from .scenarios import SCENARIOS
+from .simulate import simulate_session
 
-_TYPES = {"int": int, "float": float, "str": str, "int | None": int, "float | None": float,
-          "tuple[float, ...] | None": float}
+_TYPES = {
+    "int": int,
+    "float": float,
+    "str": str,
+    "int | None": int,
+    "float | None": float,
+    "tuple[float, ...] | None": float,
+}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="which experiment to render")
     parser.add_argument("--seed", type=int, default=0, help="random seed; the same seed gives byte-identical files")
-    parser.add_argument("--out", required=True, help="session folder to write (created; old frames replaced)")
     hints = typing.get_type_hints(Options)
     for f in dataclasses.fields(Options):
         flag = "--" + f.name.replace("_", "-")
@@ -27,16 +34,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         else:
             kind = _TYPES[str(f.type)]
             nargs = f.metadata.get("nargs")
-            parser.add_argument(flag, type=kind, default=f.default, nargs=nargs, metavar="DEG" if nargs else None,
-                                help=help_text)
+            parser.add_argument(
+                flag, type=kind, default=f.default, nargs=nargs, metavar="DEG" if nargs else None, help=help_text
+            )
 
 
 def run(args: argparse.Namespace) -> int:
-    from .simulate import simulate_session
-
     options = {f.name: getattr(args, f.name) for f in dataclasses.fields(Options)}
     try:
-        folder = simulate_session(args.out, args.scenario, args.seed, **options)
+        folder = simulate_session(args.session, args.scenario, args.seed, **options)
     except (ValueError, RuntimeError) as exc:
         print(f"spotcal simulate: {exc}", file=sys.stderr)
         return 2

@@ -21,8 +21,9 @@ class Options:
     # image formation
     noise_sigma: float = _opt(1.5, "sensor noise, grey levels (1 sigma, luminance, PAL-like horizontal correlation)")
     chroma_noise_sigma: float = _opt(
-        0.0, "colour noise, grey levels (1 sigma of the U, V samples at PAL chroma resolution); 4 gives thesis-like jitter"
-        " but ~50 %% larger PNGs, so it is off by default (docs/simulator.md)"
+        0.0,
+        "colour noise, grey levels (1 sigma of the U, V samples at PAL chroma resolution); 4 gives thesis-like jitter"
+        " but ~50 %% larger PNGs, so it is off by default (docs/simulator.md)",
     )
     lighting: bool = _opt(True, "brightness and colour of the plate change with distance; lamp fall-off over the image")
     supersample: int = _opt(8, "sub-samples per pixel side for the anti-aliased plate and dots")
@@ -39,9 +40,12 @@ class Options:
     )
     corrupt_pose: int | None = _opt(None, "pose whose reported reading is wrong by 5 cm and 5 degrees")
     upside_down_poses: int = _opt(
-        0, "poses at which the plate went back in upside down (turned 180 deg in its plane: red dot where dot 3 belongs)"
+        0,
+        "poses at which the plate went back in upside down (turned 180 deg in its plane: red dot where dot 3 belongs)",
     )
-    plate_offset_m: float = _opt(0.0, "true plate_in_effector is off the session.yaml one by this much (then in_effector_known: false)")
+    plate_offset_m: float = _opt(
+        0.0, "true plate_in_effector is off the session.yaml one by this much (then in_effector_known: false)"
+    )
     plate_offset_deg: float = _opt(0.0, "rotation part of that offset, degrees")
 
     def __post_init__(self):

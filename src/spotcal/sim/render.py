@@ -11,8 +11,9 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from ..session import Camera, Plate
-from ..transforms import Transform
+from ..core.camera import Camera, project_px
+from ..core.transforms import Transform
+from ..session.model import Plate
 from . import scene
 
 # (hue deg, S, V): green and red inside the Table 3 boxes, the rest outside both.
@@ -126,14 +127,14 @@ def draw_arm(image, camera: Camera, points_in_camera_m: np.ndarray) -> None:
         keep = (samples[:, 2] > 0.05) & np.all(np.abs(normalised) < 0.6, axis=1)
         if keep.sum() < 2:
             continue
-        px = scene.project_px(camera, samples[keep])
+        px = project_px(camera, samples[keep])
         width = 2 * radius * camera.fx / samples[keep, 2].mean()
         colour = tuple(float(c) for c in shade * (0.9 + 0.05 * i))
         cv2.polylines(image, [np.round(px * 16).astype(np.int32)], False, colour, max(1, int(width)), cv2.LINE_AA, 4)
 
 
 def _plate_box(camera: Camera, plate_in_camera: Transform) -> tuple[int, int, int, int]:
-    outline = scene.project_px(camera, plate_in_camera.apply(scene.plate_outline_in_plate_m()))
+    outline = project_px(camera, plate_in_camera.apply(scene.plate_outline_in_plate_m()))
     lo = np.floor(outline.min(axis=0)).astype(int) - 2
     hi = np.ceil(outline.max(axis=0)).astype(int) + 3
     lo = np.maximum(lo, 0)
@@ -172,7 +173,7 @@ def draw_plate(image, camera: Camera, plate: Plate, view: PoseView, factor: int,
 def draw_occluder(image, camera: Camera, plate: Plate, plate_in_camera: Transform, dot: int) -> None:
     """A grey finger-tip over dot ``dot`` (0-based), 1.8 dot radii across."""
     centre_m = plate_in_camera.apply(plate.dots_in_plate_m[dot])[0]
-    centre = scene.project_px(camera, centre_m)[0]
+    centre = project_px(camera, centre_m)
     radius_px = 1.8 * scene.DOT_RADIUS_M * camera.fx / centre_m[2]
     _disc(image, centre, radius_px, bgr(OCCLUDER))
 

@@ -12,8 +12,9 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..session import Camera, Plate
-from ..transforms import Transform
+from ..core.camera import Camera, project_px
+from ..core.transforms import Transform
+from ..session.model import Plate
 from . import arm, scene
 from .options import Options
 
@@ -90,7 +91,7 @@ def _turn_upside_down(poses: list, seed: int, opts: Options) -> None:
 
 def _fits(camera: Camera, plate: Plate, plate_in_camera: Transform) -> bool:
     corners = np.vstack([scene.plate_outline_in_plate_m(), plate.dots_in_plate_m])
-    return scene.inside_image(camera, scene.project_px(camera, plate_in_camera.apply(corners)), IMAGE_MARGIN_PX)
+    return scene.inside_image(camera, project_px(camera, plate_in_camera.apply(corners)), IMAGE_MARGIN_PX)
 
 
 def _lab_candidate(camera: Camera, rng) -> tuple[np.ndarray, np.ndarray]:
@@ -198,7 +199,9 @@ def _static(name: str, camera: Camera, seed: int, opts: Options, placements) -> 
         poses.append(SimPose(i, in_camera, plate_in_base, known=known))
     _turn_upside_down(poses, seed, opts)
     extra = {"calibration": opts.calibration} if name == "dot_search" else {}
-    return Scenario(name, "static", camera, Plate(), scene.LAB_CAMERA_IN_BASE, None, poses, _shape(name, opts)[1], extra)
+    return Scenario(
+        name, "static", camera, Plate(), scene.LAB_CAMERA_IN_BASE, None, poses, _shape(name, opts)[1], extra
+    )
 
 
 def still(camera: Camera, seed: int, opts: Options) -> Scenario:
@@ -207,8 +210,9 @@ def still(camera: Camera, seed: int, opts: Options) -> Scenario:
     n_poses, _ = _shape("still", opts)
     placements = []
     for _ in range(n_poses):
-        centre = _below_image_point(camera, camera.width / 2 + rng.normal(0, 8), camera.height / 2 + rng.normal(0, 8),
-                                    opts.distance_m)
+        centre = _below_image_point(
+            camera, camera.width / 2 + rng.normal(0, 8), camera.height / 2 + rng.normal(0, 8), opts.distance_m
+        )
         placements.append((_flat_plate(centre, rng.uniform(-np.pi, np.pi)), {}))
     return _static("still", camera, seed, opts, placements)
 
@@ -254,8 +258,9 @@ def dot_search(camera: Camera, seed: int, opts: Options) -> Scenario:
     n_points, _ = _shape("dot_search", opts)
     points = [np.array(p) for p in TABLE2_POINTS_M[:n_points]]
     while len(points) < n_points:
-        point = _below_image_point(camera, rng.uniform(120, camera.width - 120), rng.uniform(110, camera.height - 110),
-                                   rng.uniform(1.05, 1.19))
+        point = _below_image_point(
+            camera, rng.uniform(120, camera.width - 120), rng.uniform(110, camera.height - 110), rng.uniform(1.05, 1.19)
+        )
         if all(np.linalg.norm(point - p) > 0.12 for p in points):
             points.append(point)
     placements = []

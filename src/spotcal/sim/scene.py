@@ -10,12 +10,13 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
-import cv2
 import numpy as np
 from scipy.ndimage import map_coordinates
 
-from ..session import Camera, Plate
-from ..transforms import Transform
+from ..core import camera as lens
+from ..core.camera import Camera
+from ..core.transforms import Transform
+from ..session.model import Plate
 
 CAMERA_HEIGHT_M = 1.19
 CAMERA_AHEAD_M = 0.77
@@ -28,23 +29,15 @@ DOT_RADIUS_M = 0.0075  # 1.5 cm dots: 35..2000 px areas from 0.4 m to 1.2 m (the
 PLATE_HALF_DIAGONAL_M = 0.0707
 
 
-def project_px(camera: Camera, points_in_camera_m) -> np.ndarray:
-    """Distorted pixel positions (N x 2) of points given in the camera frame (metres)."""
-    pts = np.atleast_2d(np.asarray(points_in_camera_m, float)).reshape(-1, 1, 3)
-    px, _ = cv2.projectPoints(pts, np.zeros(3), np.zeros(3), camera.matrix, camera.dist_coeffs)
-    return px.reshape(-1, 2)
-
-
 @lru_cache(maxsize=4)
 def _ray_map(camera: Camera) -> np.ndarray:
     """Normalised undistorted (x, y) of every pixel centre, shape (2, height, width).
 
-    Iterated to 1e-12 so that inverse rendering and cv2.projectPoints agree far below 0.01 px.
+    The lens model's own iteration (`spotcal.core.camera`), so that inverse rendering and
+    cv2.projectPoints agree far below 0.01 px.
     """
     v, u = np.mgrid[0 : camera.height, 0 : camera.width].astype(np.float64)
-    pts = np.stack([u.ravel(), v.ravel()], axis=1).reshape(-1, 1, 2)
-    criteria = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 100, 1e-14)
-    xy = cv2.undistortPoints(pts, camera.matrix, camera.dist_coeffs, criteria=criteria)
+    xy = lens.rays(camera, np.stack([u.ravel(), v.ravel()], axis=1))[:, :2]
     return xy.reshape(camera.height, camera.width, 2).transpose(2, 0, 1).copy()
 
 

@@ -10,12 +10,12 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from ..session import FORMAT, Camera
+from ..core.camera import Camera, project_px
+from ..session.model import FORMAT
 from . import render, scene
 from .arm import URDF
 from .options import Options
 from .scenarios import SCENARIOS, Scenario, stream
-
 
 # The sensor noise is correlated along lines, which PNG's "sub" filter predicts best: 7 % smaller
 # files than OpenCV's default at the same speed (default sessions must stay under 200 MB).
@@ -115,8 +115,9 @@ def _render_frames(sc: Scenario, seed: int, opts: Options, folder: Path) -> pd.D
         truth = _dot_pixels(sc, view.plate_in_camera)
         for _ in range(sc.frames_per_pose):
             event, frame = next(events), len(rows)
-            image = render.sensor(_frame_image(sc, still, view, event, opts), noise_rng, opts.noise_sigma,
-                                  opts.chroma_noise_sigma)
+            image = render.sensor(
+                _frame_image(sc, still, view, event, opts), noise_rng, opts.noise_sigma, opts.chroma_noise_sigma
+            )
             cv2.imwrite(str(folder / frame_file(frame)), image, PNG_PARAMS)
             visible = {f"visible{k + 1}": int(view.painted[k] and event.occluded != k) for k in range(4)}
             rows.append({"frame": frame, **truth, **visible})
@@ -125,7 +126,7 @@ def _render_frames(sc: Scenario, seed: int, opts: Options, folder: Path) -> pd.D
 
 def _dot_pixels(sc: Scenario, plate_in_camera) -> dict:
     points = np.vstack([scene.dots_in_camera_m(sc.plate, plate_in_camera), plate_in_camera.translation_m])
-    px = scene.project_px(sc.camera, points)
+    px = project_px(sc.camera, points)
     names = [f"{axis}{k}" for k in (1, 2, 3, 4, "c") for axis in ("u", "v")]
     return dict(zip(names, px.ravel().tolist()))
 
@@ -170,10 +171,20 @@ def _session_yaml(sc: Scenario, scenario: str, seed: int, opts: Options) -> dict
         "format": FORMAT,
         "kind": sc.kind,
         "description": f"simulated '{scenario}' session (spotcal.sim, seed {seed}); ground truth in truth.yaml",
-        "camera": {"width": cam.width, "height": cam.height, "fx": cam.fx, "fy": cam.fy, "cx": cam.cx, "cy": cam.cy,
-                   "dist": list(cam.dist)},
-        "plate": {"side": sc.plate.side_m, "in_effector": _matrix(sc.plate.in_effector),
-                  "in_effector_known": sc.plate.in_effector_known},
+        "camera": {
+            "width": cam.width,
+            "height": cam.height,
+            "fx": cam.fx,
+            "fy": cam.fy,
+            "cx": cam.cx,
+            "cy": cam.cy,
+            "dist": list(cam.dist),
+        },
+        "plate": {
+            "side": sc.plate.side_m,
+            "in_effector": _matrix(sc.plate.in_effector),
+            "in_effector_known": sc.plate.in_effector_known,
+        },
     }
     if sc.kind == "calibration":
         doc["robot"] = {"urdf": URDF, "frame": "effector"}

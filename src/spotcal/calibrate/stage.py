@@ -1,0 +1,110 @@
+"""What the calibrate rules call (workflow/rules/calibrate.smk): exactly their inputs and outputs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..core.errors import SessionError
+from ..core.io import read_json, write_csv, write_json
+from ..core.transforms import Transform
+from ..problems import check_calibration_geometry, guard
+from ..session.load import load_session
+from ..session.truth import load_truth
+from .accuracy import accuracy_document, accuracy_table
+from .figures import write_dot_search, write_figures
+from .methods import centres_in_base
+from .metrics import INCREMENTAL_COLUMNS, dot_search_table
+from .observations import first_effector_per_pose, pose_data, read_pose_positions
+from .outputs import write_outputs
+from .pipeline import calibrate
+
+DEFAULT_BOOTSTRAP = 200
+DEFAULT_TRIALS = 200
+CALIBRATE_FIRST = "run the calibrate stage first"
+
+
+def _problems(output) -> Path:
+    """The session's problems.csv, beside the stage's ``output``."""
+    return Path(output).parent / "problems.csv"
+
+
+def calibrate_camera(
+    session_yaml,
+    frames,
+    pose_positions,
+    calibration,
+    incremental,
+    ros,
+    matrix,
+    poses=None,
+    bootstrap: int = DEFAULT_BOOTSTRAP,
+) -> list[Path]:
+    """calibration.json, incremental.csv, camera_in_base.ros.yaml and camera_in_base.txt.
+
+    ``poses``: the session's poses.csv, which the loader reads beside ``session_yaml``.
+    """
+    with guard("calibrate", _problems(calibration), Path(session_yaml).parent.name) as recorder:
+        session = load_session(Path(session_yaml).parent)
+        data, dropped, pixel_px = pose_data(session, frames, pose_positions)
+        check_calibration_geometry(session, centres_in_base(data, session.plate.in_effector), frames, recorder)
+        result = calibrate(session, data, dropped, pixel_px, frames, bootstrap)
+        return write_outputs(result, calibration=calibration, incremental=incremental, ros=ros, matrix=matrix)
+
+
+def calibrate_accuracy(
+    session_yaml, frames, calibration, truth, truth_dots, accuracy, poses=None, trials: int = DEFAULT_TRIALS
+) -> Path:
+    """accuracy.json of a session with truth (truth.yaml, truth_dots.csv): true errors and the ideal bounds."""
+    with guard("calibrate", _problems(accuracy), Path(session_yaml).parent.name):
+        session = load_session(Path(session_yaml).parent)
+        found = read_json(calibration, CALIBRATE_FIRST)
+        return write_json(accuracy, accuracy_document(session, load_truth(Path(truth).parent), found, frames, trials))
+
+
+def calibrate_figures(session_yaml, pose_positions, calibration, incremental, figures, accuracy=(), poses=None) -> Path:
+    """Fig. 22–25, Table 1 (and the accuracy table where ``accuracy`` is given), calibrate_figures.json."""
+    with guard("calibrate", _problems(figures), Path(session_yaml).parent.name):
+        session = load_session(Path(session_yaml).parent)
+        found = read_json(calibration, CALIBRATE_FIRST)
+        steps = pd.read_csv(incremental)[INCREMENTAL_COLUMNS]
+        used = sorted(found["methods"][found["method"]]["poses_used"])
+        effector = first_effector_per_pose(session)
+        plate = np.asarray(found["plate_in_effector"])
+        in_base = np.stack([(effector[p] @ plate)[:3, 3] for p in used])
+        in_camera = read_pose_positions(pose_positions).reindex(used)[["X", "Y", "Z"]].to_numpy(float)
+        for path in accuracy:
+            write_csv(Path(figures).parent / "tables" / "calibration_accuracy.csv", accuracy_table(read_json(path)))
+        return write_figures(found, steps, used, in_camera, in_base, figures)
+
+
+def measured_points(session) -> pd.DataFrame:
+    """gx, gy, gz of each pose of a static session (first row of the pose), indexed by pose."""
+    path = session.folder / "poses.csv"
+    missing = [c for c in ("gx", "gy", "gz") if c not in session.frames.columns]
+    if missing:
+        raise SessionError(path, f"the dot-search validation needs columns gx, gy, gz (missing {', '.join(missing)})")
+    first = session.frames.groupby("pose", sort=True).head(1).set_index("pose")
+    return first[["gx", "gy", "gz"]].apply(pd.to_numeric, errors="coerce")
+
+
+def calibrate_dot_search(session_yaml, pose_positions, calibration, figures, poses=None) -> Path:
+    """Table 2: the static session's localised points mapped to base with the named calibration."""
+    with guard("calibrate", _problems(figures), Path(session_yaml).parent.name):
+        session = load_session(Path(session_yaml).parent)
+        found = read_json(calibration, CALIBRATE_FIRST)
+        if found.get("session") != session.calibration:
+            raise SessionError(
+                calibration,
+                f"is the calibration of {found.get('session')!r}, but session.yaml names {session.calibration!r}",
+            )
+        measured = measured_points(session)
+        located = read_pose_positions(pose_positions)
+        used = sorted(set(measured.index) & set(located.index))
+        camera_in_base = Transform.from_matrix(found["camera_in_base"], "camera", "base")
+        table = dot_search_table(
+            camera_in_base, used, located.loc[used, ["X", "Y", "Z"]].to_numpy(float), measured.loc[used].to_numpy(float)
+        )
+        return write_dot_search(table, found["session"], figures)

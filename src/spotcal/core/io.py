@@ -1,0 +1,160 @@
+"""Atomic, deterministic writers for everything under ``results/`` (docs/robustness.md), and the
+checked readers the stages use for each other's tables.
+
+A result file is either absent or complete: each writer writes a temporary file in the target's
+folder and then `os.replace`s it over the target, so an interrupted run never leaves half a file
+for the next run to trust. Formatting is fixed so that the same data gives the same bytes: floats
+with `FLOAT_FORMAT` significant digits, mapping keys sorted, "\\n" line endings, no timestamps.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from .errors import SessionError
+
+# 10 significant digits: 0.1 nm on a metre, 1e-10 rad; far below any noise we estimate, and
+# short enough that the last bits of floating-point noise never reach the file.
+FLOAT_FORMAT = ".10g"
+
+
+@contextlib.contextmanager
+def atomic_path(path):
+    """Yield a temporary path beside ``path`` (same suffix); on success it replaces ``path``.
+
+    For writers that want a file name (``savefig``, ``cv2.imwrite``); the suffix is kept so they
+    can infer the format from it. On an exception the temporary file is removed, ``path`` untouched.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=f".part{path.suffix}")
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        # mkstemp makes the file private; results are meant to be read by others
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def write_text(path, text: str) -> Path:
+    """Write ``text`` as UTF-8 with "\\n" line endings, atomically."""
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+    return Path(path)
+
+
+def plain(value):
+    """``value`` as plain Python data with floats at `FLOAT_FORMAT` and NaN/inf as None.
+
+    numpy scalars and arrays, tuples and paths become numbers, lists and strings, so that JSON
+    and YAML output do not depend on which type a stage happened to compute with.
+    """
+    if isinstance(value, dict):
+        return {str(k): plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [plain(v) for v in value]
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(format(value, FLOAT_FORMAT)) if math.isfinite(value) else None
+    if isinstance(value, Path):
+        return value.as_posix()
+    return value
+
+
+def write_json(path, data) -> Path:
+    """JSON with sorted keys, two-space indent, fixed float precision, NaN written as null."""
+    text = json.dumps(plain(data), indent=2, sort_keys=True, ensure_ascii=False, allow_nan=False)
+    return write_text(path, text + "\n")
+
+
+def write_yaml(path, data) -> Path:
+    """YAML (safe subset) with sorted keys and fixed float precision."""
+    text = yaml.safe_dump(plain(data), sort_keys=True, default_flow_style=None, allow_unicode=True, width=100)
+    return write_text(path, text)
+
+
+def write_csv(path, table: pd.DataFrame) -> Path:
+    """CSV without the index; floats at `FLOAT_FORMAT`, missing values as empty fields.
+
+    Row order is the caller's: sort the table by its key columns first.
+    """
+    text = table.to_csv(index=False, float_format=f"%{FLOAT_FORMAT}", lineterminator="\n")
+    return write_text(path, text)
+
+
+def _not_found(hint: str) -> str:
+    return f"file not found ({hint})" if hint else "file not found"
+
+
+def read_csv_checked(path, required_columns, hint: str = "", **read_csv_kwargs) -> pd.DataFrame:
+    """``path`` as a table that has every one of ``required_columns``, else `SessionError`.
+
+    ``hint`` says what to do when the file is missing (e.g. which stage writes it);
+    ``read_csv_kwargs`` go to `pandas.read_csv`.
+    """
+    try:
+        table = pd.read_csv(path, **read_csv_kwargs)
+    except FileNotFoundError:
+        raise SessionError(path, _not_found(hint)) from None
+    except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
+        raise SessionError(path, f"malformed CSV ({str(exc).strip()})") from None
+    missing = [c for c in required_columns if c not in table.columns]
+    if missing:
+        raise SessionError(path, f"missing column(s) {', '.join(missing)}")
+    return table
+
+
+def read_yaml(path):
+    """Safe YAML load with the file (and, where YAML says, the line) named in any error."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return yaml.safe_load(fh)
+    except FileNotFoundError:
+        raise SessionError(path, "file not found") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        row = mark.line + 1 if mark is not None else None
+        raise SessionError(path, f"not valid YAML ({getattr(exc, 'problem', exc)})", row) from None
+    except UnicodeDecodeError:
+        raise SessionError(path, "not a UTF-8 text file") from None
+    except IsADirectoryError:
+        raise SessionError(path, "is a folder, expected a file") from None
+    except (ValueError, OverflowError, RecursionError) as exc:  # e.g. a date like 2009-13-45
+        raise SessionError(path, f"not valid YAML ({exc})") from None
+    except OSError as exc:
+        raise SessionError(path, f"cannot read ({exc.strerror})") from None
+
+
+def read_json(path, hint: str = ""):
+    """The JSON document at ``path``; a missing file or bad JSON is a `SessionError` (with the line)."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return json.load(fh)
+    except FileNotFoundError:
+        raise SessionError(path, _not_found(hint)) from None
+    except json.JSONDecodeError as exc:
+        raise SessionError(path, f"not valid JSON ({exc.msg})", exc.lineno) from None

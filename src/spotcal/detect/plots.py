@@ -1,0 +1,52 @@
+"""Figures of the detect stage (each returns a Figure): the steps of one frame's detection
+(`spotcal.detect.testing`) and the frame status per pose."""
+
+from __future__ import annotations
+
+import textwrap
+
+import matplotlib.pyplot as plt
+
+ZOOMED = ("numbered dots",)  # a close-up of the plate: its dots are a few pixels wide
+
+
+def plot_explanation(explanation, title: str = "") -> plt.Figure:
+    """One panel per step image, the step notes in a panel underneath."""
+    images = explanation.images
+    cols = 3
+    rows = max(1, -(-len(images) // cols))
+    notes_in = 0.15 * len(explanation.notes) + 0.2
+    fig = plt.figure(figsize=(4.4 * cols, 3.5 * rows + notes_in + 0.5), layout="constrained")
+    grid = fig.add_gridspec(rows + 1, cols, height_ratios=[3.5] * rows + [notes_in])
+    for k, (name, image) in enumerate(images.items()):
+        ax = fig.add_subplot(grid[k // cols, k % cols])
+        ax.axis("off")
+        if name in ZOOMED and explanation.zoom is not None:
+            x0, y0, x1, y1 = explanation.zoom
+            image = image[y0:y1, x0:x1]
+            name += " (close-up)"
+        ax.imshow(image, cmap="gray" if image.ndim == 2 else None, interpolation="nearest")
+        ax.set_title(name, fontsize=9)
+    text = fig.add_subplot(grid[rows, :])
+    text.axis("off")
+    notes = "\n".join(textwrap.fill(n, 160) for n in explanation.notes)
+    text.text(0, 1, notes, fontsize=7, family="monospace", va="top", transform=text.transAxes)
+    fig.suptitle(title or f"detection steps: {explanation.result.status}", fontsize=11)
+    return fig
+
+
+def plot_status(frames) -> plt.Figure:
+    """Stacked bars: frames of each pose by detection status (frames.csv)."""
+    counts = frames.groupby(["pose", "status"]).size().unstack(fill_value=0)
+    order = ["ok"] + sorted(c for c in counts.columns if c != "ok")
+    counts = counts[order]
+    fig, ax = plt.subplots(figsize=(8, 3.2), layout="constrained")
+    bottom = None
+    for status in counts.columns:
+        ax.bar(range(len(counts)), counts[status], bottom=bottom, label=status)
+        bottom = counts[status] if bottom is None else bottom + counts[status]
+    ax.set_xticks(range(len(counts)), [str(p) for p in counts.index], fontsize=7)
+    ax.set_xlabel("pose")
+    ax.set_ylabel("frames")
+    ax.legend(fontsize=7, ncols=min(len(order), 5))
+    return fig

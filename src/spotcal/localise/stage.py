@@ -1,0 +1,45 @@
+"""What the localise rules call (workflow/rules/localise.smk): exactly their inputs and outputs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+from ..core.io import write_csv
+from ..problems import guard
+from ..session.load import load_session
+from ..session.truth import load_truth
+from .figures import write_figures
+from .tables import localise_session, pose_table, read_ok_frames
+
+
+def localise_dots(
+    session_yaml, frames, positions, pose_positions, poses=None, undistort: bool = True, starts: str = "thesis"
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """positions.csv and pose_positions.csv (§3.2, eq. 34) from frames.csv.
+
+    ``poses``: the session's poses.csv, which the loader reads beside ``session_yaml``.
+    """
+    folder = Path(session_yaml).parent
+    with guard("localise", Path(positions).parent / "problems.csv", folder.name):
+        session = load_session(folder)
+        located = localise_session(session, read_ok_frames(frames), undistort=undistort, starts=starts)
+        averaged = pose_table(located, session.capture.max_error)
+        write_csv(positions, located)
+        write_csv(pose_positions, averaged)
+    return located, averaged
+
+
+def localise_figures(session_yaml, frames, positions, pose_positions, figures, truth=(), poses=None) -> Path:
+    """Fig. 13-18 where the session is such an experiment, the accuracy against ``truth`` (the
+    simulator's truth.yaml and truth_dots.csv, where it has them), and localise_figures.json."""
+    folder = Path(session_yaml).parent
+    with guard("localise", Path(figures).parent / "problems.csv", folder.name):
+        session = load_session(folder)
+        true_poses = None
+        if truth:
+            true_poses = {p: t.plate_in_camera.matrix for p, t in load_truth(Path(truth[0]).parent).poses.items()}
+        return write_figures(
+            session, read_ok_frames(frames), pd.read_csv(positions), pd.read_csv(pose_positions), figures, true_poses
+        )

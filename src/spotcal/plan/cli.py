@@ -1,0 +1,41 @@
+"""``spotcal plan SESSION``: propose the next arm poses that most reduce the predicted covariance of
+camera_in_base, and say when the predicted 1σ meets the target (docs/planning.md)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..paths import rule_files
+from .planner import CRITERIA
+from .stage import plan_poses
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--count", type=int, help="poses to propose (default: until the target is met, at most 20)")
+    parser.add_argument("--target-mm", type=float, default=1.0, help="stop when every translation 1σ is below this")
+    parser.add_argument("--target-deg", type=float, default=0.1, help="and every rotation 1σ below this")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the candidate poses drawn")
+    parser.add_argument("--candidates", type=int, default=150, help="candidate poses to choose from")
+    parser.add_argument(
+        "--criterion", choices=CRITERIA, default="a", help="a: A-optimal in target units (default); d: D-optimal"
+    )
+    parser.add_argument("--out", type=Path, help="plan table (default <results-dir>/<name>/plan.csv)")
+
+
+def run(args) -> int:
+    results = args.results_dir / args.session.name
+    files = rule_files("plan_poses", args.session, results)
+    out = files["plan"] = args.out or files["plan"]
+    lines = plan_poses(
+        **files,
+        planned=args.count,
+        target_mm=args.target_mm,
+        target_deg=args.target_deg,
+        seed=args.seed,
+        candidates=args.candidates,
+        criterion=args.criterion,
+    )
+    for line in lines:
+        print(line)
+    print(out)
+    return 0

@@ -1,0 +1,121 @@
+"""results/index.html: every session with its headline numbers and figure, linking its report; a
+session without a current report says why (the stage it failed at and its problems, or not run yet)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from urllib.parse import quote
+
+from ..core import io
+from ..core.errors import SessionError
+from ..problems import Problem, read_problems
+from .results import NOT_AVAILABLE, SessionResults, escape, fmt, headline, manifest_paths, manifests
+
+_INDEX_COLUMNS = [
+    ("kind", "kind"),
+    ("frames_ok", "frames used"),
+    ("frames_rejected", "frames rejected"),
+    ("camera_in_base_m", "camera position in base (m)"),
+    ("rotation_deg", "camera roll, pitch, yaw (deg)"),
+    ("sigma_translation_mm", "1σ x, y, z (mm)"),
+    ("sigma_rotation_deg", "1σ angles (deg)"),
+    ("err_tot_mm", "err_tot (mm)"),
+    ("poses_rejected", "poses rejected"),
+]
+_STYLE = (
+    "body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
+    "td,th{border:1px solid #bbb;padding:4px 8px;vertical-align:top}img{max-width:220px}"
+)
+
+
+_CALIBRATION_ONLY = {
+    "camera_in_base_m",
+    "rotation_deg",
+    "sigma_translation_mm",
+    "sigma_rotation_deg",
+    "err_tot_mm",
+    "poses_rejected",
+}
+
+
+def _cell(h: dict, key: str) -> str:
+    """A static session has no calibration of its own: its calibration columns read "—"."""
+    return "—" if h[key] is None and key in _CALIBRATION_ONLY and h["kind"] == "static" else fmt(h[key])
+
+
+def headline_figure(s: SessionResults) -> str | None:
+    """The first figure of the latest stage that has one (path relative to the session folder)."""
+    for _, entries in reversed(manifests(s.results_dir)):
+        for entry in entries:
+            if (s.results_dir / entry["file"]).is_file():
+                return entry["file"]
+    return None
+
+
+@dataclass
+class SessionState:
+    """What the index says of a session: ``failed`` (the stage) with its problems, else whether it has a report."""
+
+    failed: str | None
+    problems: list[Problem]
+    has_report: bool
+    has_results: bool
+
+
+def session_state(s: SessionResults) -> SessionState:
+    """A session failed at the first stage in problems.csv that has not written its manifest: a stage
+    that stops on bad input writes none, one that only warned does. A report.html left from an
+    earlier run does not hide a failure of this one."""
+    problems = read_problems(s.results_dir / "problems.csv")
+    finished = manifest_paths(s.results_dir)
+    failed = next((p.stage for p in problems if p.stage not in finished), None)
+    return SessionState(failed, problems, (s.results_dir / "report.html").is_file(), bool(problems or finished))
+
+
+def problems_html(problems: list[Problem]) -> str:
+    """The problems as a list: stage, file, row and message, all escaped."""
+    items = "".join(
+        f"<li>[{escape(p.stage)}] <code>{escape(p.file)}</code>"
+        f"{'' if p.row is None else f', row {p.row}'}: {escape(p.message)}</li>"
+        for p in problems
+    )
+    return f"<ul>{items}</ul>"
+
+
+def _index_row(s: SessionResults) -> str:
+    state = session_state(s)
+    link = f'<a href="{escape(quote(f"{s.name}/report.html"))}">'
+    if state.failed:
+        older = f" ({link}previous report</a>)" if state.has_report else ""
+        return (
+            f'<tr><td>{escape(s.name)}</td><td colspan="{len(_INDEX_COLUMNS) + 1}">'
+            f"no report: failed at {escape(state.failed)}{older}{problems_html(state.problems)}</td></tr>"
+        )
+    if state.has_report:
+        name = f"{link}{escape(s.name)}</a>"
+    else:
+        name = f"{escape(s.name)}<br><em>{'no report yet' if state.has_results else 'not run yet'}</em>"
+    try:
+        h, figure = headline(s), headline_figure(s)
+    except SessionError as exc:
+        return f'<tr><td>{name}</td><td colspan="{len(_INDEX_COLUMNS) + 1}">problem: {escape(exc)}</td></tr>'
+    cells = "".join(f"<td>{escape(_cell(h, key))}</td>" for key, _ in _INDEX_COLUMNS)
+    img = f'<img src="{escape(quote(f"{s.name}/{figure}"))}" alt="headline figure">' if figure else NOT_AVAILABLE
+    return f"<tr><td>{name}</td>{cells}<td>{img}</td></tr>"
+
+
+def index_html(sessions: list[SessionResults]) -> str:
+    """The page linking every session's report with its headline numbers and figure; a session
+    without a current report says why: the stage it failed at and its problems, or not run yet."""
+    head = "".join(f"<th>{escape(label)}</th>" for _, label in _INDEX_COLUMNS)
+    rows = "".join(_index_row(s) for s in sessions)
+    return (
+        "<!DOCTYPE html><html><head><meta charset='utf-8'><title>spotcal results</title>"
+        f"<style>{_STYLE}</style></head><body><h1>spotcal: calibration and validation sessions</h1>"
+        f"<table><tr><th>session</th>{head}<th>headline figure</th></tr>{rows}</table>"
+        "</body></html>\n"
+    )
+
+
+def write_index(path, sessions: list[str], results_dir, raw_dir) -> None:
+    io.write_text(path, index_html([SessionResults.of(n, results_dir, raw_dir) for n in sessions]))

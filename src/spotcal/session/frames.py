@@ -1,0 +1,180 @@
+"""The frames of a session: the rows of poses.csv, the arm pose of each, and its image file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..core.camera import Camera
+from ..core.errors import SessionError
+from ..core.robot import load_robot, urdf_path
+from ..core.transforms import Transform
+from .model import BASE_COLUMNS, POSE_COLUMNS, RobotRef, Session, joint_columns
+
+QUATERNION_TOLERANCE = 1e-3  # |q| further than this from 1 is a corrupt row, not rounding
+
+
+def _read_table(path: Path) -> pd.DataFrame:
+    try:
+        table = pd.read_csv(path, comment=None, skipinitialspace=True)
+    except FileNotFoundError:
+        raise SessionError(path, "file not found") from None
+    except pd.errors.EmptyDataError:
+        raise SessionError(path, "empty file: expected a header 'frame,pose,file,...' and one row per frame") from None
+    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
+        raise SessionError(path, f"malformed CSV ({str(exc).strip()})") from None
+    except OSError as exc:
+        raise SessionError(path, f"cannot read ({exc.strerror})") from None
+    missing = [c for c in BASE_COLUMNS if c not in table.columns]
+    if missing:
+        raise SessionError(path, f"missing column(s) {', '.join(missing)}; header is {', '.join(table.columns)}")
+    if table.empty:
+        raise SessionError(path, "no frames listed")
+    return table
+
+
+def _shown(value) -> str:
+    """A cell as the user wrote it: pandas has already turned both '' and 'nan' into NaN."""
+    if isinstance(value, str):
+        return repr(value)
+    return "empty or NaN" if pd.isna(value) else str(value)
+
+
+def _check_rows(table: pd.DataFrame, path: Path, numeric: list[str]) -> None:
+    for col in ["frame", "pose", *numeric]:
+        values = pd.to_numeric(table[col], errors="coerce")
+        bad = ~np.isfinite(values.to_numpy(dtype=float))
+        if bad.any():
+            row = int(np.flatnonzero(bad)[0])
+            raise SessionError(path, f"column '{col}' is {_shown(table[col].iloc[row])}, not a finite number", row + 1)
+        table[col] = values
+    for col in ("frame", "pose"):
+        frac = table[col] != np.round(table[col])
+        if frac.any():
+            row = int(np.flatnonzero(frac)[0])
+            raise SessionError(path, f"column '{col}' must be a whole number, got {table[col].iloc[row]}", row + 1)
+        table[col] = table[col].astype(int)
+    dup = table["frame"].duplicated()
+    if dup.any():
+        row = int(np.flatnonzero(dup)[0])
+        raise SessionError(path, f"duplicate frame id {table['frame'].iloc[row]}", row + 1)
+    blank = table["file"].isna() | (table["file"].astype(str).str.strip() == "")
+    if blank.any():
+        raise SessionError(path, "empty 'file'", int(np.flatnonzero(blank)[0]) + 1)
+
+
+def _check_files(table: pd.DataFrame, folder: Path, path: Path) -> None:
+    root = folder.resolve()
+    for i, name in enumerate(table["file"].astype(str)):
+        if "\0" in name:
+            raise SessionError(path, "file name contains a NUL character", i + 1)
+        target = (folder / name).resolve()
+        if root not in target.parents:
+            raise SessionError(path, f"file '{name}' lies outside the session folder", i + 1)
+
+
+def _pose_columns(table: pd.DataFrame, path: Path) -> list[str]:
+    """The numeric columns that give the arm pose; all seven of x..qw or none of them."""
+    partial = [c for c in POSE_COLUMNS if c in table.columns]
+    if partial and len(partial) < len(POSE_COLUMNS):
+        missing = [c for c in POSE_COLUMNS if c not in table.columns]
+        raise SessionError(path, f"pose columns {', '.join(partial)} without {', '.join(missing)}")
+    return partial + joint_columns(table.columns)
+
+
+def _effector_poses(table: pd.DataFrame, path: Path, robot: RobotRef | None, folder: Path) -> list[Transform] | None:
+    joints = joint_columns(table.columns)
+    has_pose = all(c in table.columns for c in POSE_COLUMNS)
+    if has_pose:
+        quat = table[["qx", "qy", "qz", "qw"]].to_numpy(float)
+        norm = np.linalg.norm(quat, axis=1)
+        bad = np.abs(norm - 1) > QUATERNION_TOLERANCE
+        if bad.any():
+            row = int(np.flatnonzero(bad)[0])
+            raise SessionError(path, f"quaternion (qx,qy,qz,qw) has norm {norm[row]:.6f}, not 1", row + 1)
+        xyz = table[["x", "y", "z"]].to_numpy(float)
+        return [Transform.from_xyz_quat(p, q / np.linalg.norm(q), "effector", "base") for p, q in zip(xyz, quat)]
+    if joints:
+        if robot is None:
+            raise SessionError(
+                path, f"joint columns {', '.join(joints)} but session.yaml has no 'robot: {{urdf: ...}}'"
+            )
+        return _forward_kinematics(table, joints, path, robot, folder)
+    return None
+
+
+def _forward_kinematics(table, joints, path, robot_ref: RobotRef, folder: Path) -> list[Transform]:
+    urdf = urdf_path(robot_ref.urdf, folder)
+    if not urdf.is_file():
+        raise SessionError(folder / "session.yaml", f"robot/urdf: {urdf} not found")
+    try:
+        robot = load_robot(str(urdf), robot_ref.frame)
+    except (ValueError, RuntimeError) as exc:
+        raise SessionError(urdf, f"cannot build the robot model ({exc})") from None
+    if len(joints) != robot.dof:
+        raise SessionError(path, f"{len(joints)} joint columns but {urdf.name} has {robot.dof} joints")
+    q = table[joints].to_numpy(float)
+    return [robot.effector_in_base(row) for row in q]
+
+
+def read_frames_table(
+    path: Path, folder: Path, robot: RobotRef | None, kind: str, known_columns
+) -> tuple[pd.DataFrame, list[Transform] | None]:
+    """poses.csv checked row by row, and the effector pose of every row (None without pose columns)."""
+    table = _read_table(path)
+    known = [c for c in known_columns if c in table.columns]
+    _check_rows(table, path, _pose_columns(table, path) + known)
+    _check_files(table, folder, path)
+    effector = _effector_poses(table, path, robot, folder)
+    if kind == "calibration" and effector is None:
+        raise SessionError(path, "a calibration session needs x,y,z,qx,qy,qz,qw or q1..qN columns")
+    return table, effector
+
+
+# Last bytes of a complete file: PNG's IEND chunk, JPEG's end-of-image marker.
+_PNG_END = b"\x00\x00\x00\x00IEND\xaeB`\x82"
+_JPEG_END = b"\xff\xd9"
+FRAME_COLUMNS = ["row", "frame", "file", "status", "message"]
+
+
+def frame_problem(path, camera: Camera) -> tuple[str, str] | None:
+    """``(status, message)`` for an image that cannot be used, or None; cheap: no full decode.
+
+    Reads the header (format, size, colour mode) and the last bytes (truncation). Status is
+    ``unreadable`` or ``wrong_size`` as in frames.csv (docs/outputs.md). Damage inside the
+    compressed data is only found by decoding, which the detection stage does anyway.
+    """
+    from PIL import Image, UnidentifiedImageError
+
+    path = Path(path)
+    try:
+        with Image.open(path) as image:
+            fmt, size, mode = image.format, image.size, image.mode
+        with open(path, "rb") as fh:
+            fh.seek(max(path.stat().st_size - 64, 0))
+            tail = fh.read().rstrip(b"\x00")
+    except FileNotFoundError:
+        return "unreadable", "image file not found"
+    except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
+        return "unreadable", f"not a readable PNG or JPEG image ({type(exc).__name__})"
+    if fmt not in ("PNG", "JPEG"):
+        return "unreadable", f"{fmt} image; frames must be PNG or JPEG"
+    if not tail.endswith(_PNG_END if fmt == "PNG" else _JPEG_END):
+        return "unreadable", f"truncated {fmt} file (no end marker)"
+    if mode not in ("RGB", "RGBA", "P"):
+        return "unreadable", f"not an 8-bit colour image (mode {mode})"
+    if size != (camera.width, camera.height):
+        return "wrong_size", f"image is {size[0]}x{size[1]}, session.yaml camera is {camera.width}x{camera.height}"
+    return None
+
+
+def check_frames(session: Session) -> pd.DataFrame:
+    """One row per unusable frame: ``row`` (of poses.csv, from 1), ``frame, file, status, message``."""
+    rows = []
+    for i, (frame, name) in enumerate(zip(session.frames["frame"], session.frames["file"])):
+        found = frame_problem(session.folder / str(name), session.camera)
+        if found is not None:
+            rows.append([i + 1, int(frame), str(name), *found])
+    return pd.DataFrame(rows, columns=FRAME_COLUMNS)

@@ -1,0 +1,159 @@
+"""The one loader of ``spotcal-session/1`` (docs/session-format.md): session.yaml, the legacy
+spots.cfg beside it and poses.csv, validated; and the discovery of sessions in a raw folder.
+
+Every problem found is raised as `SessionError` naming the file and, where there is one, the row,
+so that callers can report it without a traceback.
+"""
+
+from __future__ import annotations
+
+import logging
+import re
+from dataclasses import replace
+from importlib import resources
+from pathlib import Path
+
+import jsonschema
+import numpy as np
+import yaml
+
+from ..core.camera import Camera
+from ..core.errors import SessionError
+from ..core.io import read_yaml
+from ..core.transforms import Transform
+from .frames import read_frames_table
+from .legacy import read_legacy_config
+from .model import FORMAT, STATIC_COLUMNS, Capture, Detection, HSVBox, Plate, RobotRef, Session
+
+NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]+")
+
+
+def check_session_name(name: str, path=None) -> str:
+    """``name`` if it is a valid session name (letters, digits, ``_``, ``-``), else `SessionError`.
+
+    Names become folder names under results/ and Snakemake wildcards, so nothing else is allowed:
+    no path separators, no ``..``, nothing a shell would interpret.
+    """
+    if not NAME_PATTERN.fullmatch(str(name)):
+        raise SessionError(path or name, f"session name {str(name)!r} may only contain letters, digits, '_' and '-'")
+    return str(name)
+
+
+def _schema() -> dict:
+    return yaml.safe_load((resources.files("spotcal.session") / "session.schema.yaml").read_text())
+
+
+def validate_session_yaml(doc, path: Path) -> dict:
+    if not isinstance(doc, dict):
+        raise SessionError(path, "expected a mapping with at least 'format: spotcal-session/1'")
+    fmt = doc.get("format")
+    if fmt != FORMAT:
+        raise SessionError(path, f"unknown format {fmt!r}; this version reads '{FORMAT}'")
+    errors = sorted(jsonschema.Draft202012Validator(_schema()).iter_errors(doc), key=lambda e: list(e.path))
+    if errors:
+        err = errors[0]
+        where = "/".join(str(p) for p in err.path) or "(top level)"
+        raise SessionError(path, f"{where}: {err.message}")
+    return doc
+
+
+def _hsv_box(spec: dict | None, default: HSVBox) -> HSVBox:
+    spec = spec or {}
+    return HSVBox(*(tuple(spec.get(k, getattr(default, k))) for k in ("h", "s", "v")))
+
+
+def _settings(doc: dict, path: Path, legacy: dict) -> tuple[Camera, Plate, Detection, Capture]:
+    cam_spec = {**legacy.get("camera", {}), **doc.get("camera", {})}
+    if "dist" in cam_spec:
+        cam_spec["dist"] = tuple(cam_spec["dist"])
+    camera = Camera(**cam_spec)
+    plate_spec = {**legacy.get("plate", {}), **doc.get("plate", {})}
+    plate = Plate()
+    if "side" in plate_spec:
+        plate = replace(plate, side_m=float(plate_spec["side"]))
+    if "in_effector" in plate_spec:
+        if not np.isfinite(np.asarray(plate_spec["in_effector"], dtype=float)).all():
+            raise SessionError(path, "plate/in_effector: not all entries are finite numbers")
+        try:
+            plate = replace(plate, in_effector=Transform.from_matrix(plate_spec["in_effector"], "plate", "effector"))
+        except ValueError as exc:
+            raise SessionError(path, f"plate/in_effector: {exc}") from None
+    plate = replace(plate, in_effector_known=bool(plate_spec.get("in_effector_known", True)))
+    det_spec = {**legacy.get("detection", {}), **doc.get("detection", {})}
+    base = Detection()
+    detection = Detection(
+        green=_hsv_box(det_spec.get("green"), base.green),
+        red=_hsv_box(det_spec.get("red"), base.red),
+        **{k: det_spec[k] for k in ("min_size", "max_size", "max_count") if k in det_spec},
+    )
+    capture = Capture(**{**legacy.get("capture", {}), **doc.get("capture", {})})
+    _check_settings(camera, detection, capture, path)
+    return camera, plate, detection, capture
+
+
+def _check_settings(camera: Camera, detection: Detection, capture: Capture, path: Path) -> None:
+    numbers = {**{f"camera/{k}": v for k, v in vars(camera).items()}, "capture/max_error": capture.max_error}
+    for name, value in numbers.items():
+        if not np.isfinite(np.asarray(value, dtype=float)).all():
+            raise SessionError(path, f"{name}: {value} is not a finite number")
+    if capture.pic_count > capture.max_pic:
+        raise SessionError(
+            path, f"capture: pic_count {capture.pic_count} > max_pic {capture.max_pic}: no pose could ever finish"
+        )
+    if detection.min_size > detection.max_size:
+        raise SessionError(path, f"detection: min_size {detection.min_size} > max_size {detection.max_size}")
+    for colour in ("green", "red"):
+        box = getattr(detection, colour)
+        for channel, top in (("h", 360), ("s", 255), ("v", 255)):
+            lo, hi = getattr(box, channel)
+            if not (0 <= lo <= top and 0 <= hi <= top):
+                raise SessionError(path, f"detection/{colour}/{channel}: {lo}..{hi} outside 0..{top}")
+            if channel != "h" and lo > hi:
+                raise SessionError(path, f"detection/{colour}/{channel}: min {lo} > max {hi} (only hue may wrap)")
+    if not (0 <= camera.cx <= camera.width and 0 <= camera.cy <= camera.height):
+        raise SessionError(path, "camera: principal point (cx, cy) lies outside the image")
+
+
+def load_session(folder) -> Session:
+    """Read and validate ``folder/session.yaml`` and ``folder/poses.csv``."""
+    folder = Path(folder)
+    check_session_name(folder.absolute().name, folder)
+    yaml_path = folder / "session.yaml"
+    doc = validate_session_yaml(read_yaml(yaml_path), yaml_path)
+    camera, plate, detection, capture = _settings(doc, yaml_path, _legacy_settings(folder))
+    robot = RobotRef(**doc["robot"]) if "robot" in doc else None
+    kind = doc.get("kind", "calibration")
+    table, effector = read_frames_table(folder / "poses.csv", folder, robot, kind, STATIC_COLUMNS)
+    return Session(
+        folder.absolute().name,
+        folder,
+        kind,
+        camera,
+        plate,
+        detection,
+        capture,
+        robot,
+        table,
+        effector,
+        doc.get("calibration"),
+    )
+
+
+def _legacy_settings(folder: Path) -> dict:
+    """Settings from a FraDIA ``spots.cfg`` beside session.yaml (session.yaml wins on conflicts)."""
+    cfg = folder / "spots.cfg"
+    return read_legacy_config(cfg) if cfg.exists() else {}
+
+
+def discover_sessions(raw_dir) -> list[str]:
+    """Names of all folders under ``raw_dir`` that hold a session.yaml, sorted.
+
+    A folder whose name is not a valid session name is left out with a warning naming it.
+    """
+    names = []
+    for path in sorted(Path(raw_dir).glob("*/session.yaml")):
+        try:
+            names.append(check_session_name(path.parent.name, path.parent))
+        except SessionError as exc:
+            logging.getLogger(__name__).warning("skipped: %s", exc)
+    return names

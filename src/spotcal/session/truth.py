@@ -1,0 +1,85 @@
+"""Ground truth of a simulated session (truth.yaml, truth_dots.csv; docs/session-format.md).
+
+Only accuracy pages and tests read this; the analysis never does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from ..core.errors import SessionError
+from ..core.io import read_csv_checked, read_yaml
+from ..core.transforms import Transform
+
+DOT_COLUMNS = (
+    ["frame"] + [f"{a}{k}" for k in (1, 2, 3, 4, "c") for a in ("u", "v")] + [f"visible{k}" for k in range(1, 5)]
+)
+
+
+@dataclass(frozen=True)
+class PoseTruth:
+    """True poses at one pose id; ``effector_in_base`` only for calibration sessions.
+
+    ``upside_down``: the plate sits half a turn about its normal from how it is mounted
+    (plate_in_base = effector_in_base @ plate_in_effector @ Rz(180 deg)).
+    """
+
+    plate_in_camera: Transform
+    plate_in_base: Transform | None
+    effector_in_base: Transform | None
+    upside_down: bool = False
+
+
+@dataclass(frozen=True)
+class Truth:
+    camera_in_base: Transform | None
+    plate_in_effector: Transform | None  # the true one; session.yaml may state a perturbed one
+    poses: dict[int, PoseTruth]
+    noise: dict  # the simulator's settings
+    dots: pd.DataFrame  # truth_dots.csv: distorted pixels of the dot centres and plate centre per frame
+
+
+def _transform(doc: dict, key: str, child: str, parent: str, path: Path, where: str = "") -> Transform | None:
+    if key not in doc:
+        return None
+    try:
+        return Transform.from_matrix(doc[key], child, parent)
+    except (ValueError, TypeError) as exc:
+        raise SessionError(path, f"{where}{key}: {exc}") from None
+
+
+def _poses(doc: dict, path: Path) -> dict[int, PoseTruth]:
+    poses = doc.get("poses", {})
+    if not isinstance(poses, dict):
+        raise SessionError(path, "'poses' must map each pose id to its true transforms")
+    out = {}
+    for pose_id, entry in poses.items():
+        where = f"poses/{pose_id}/"
+        if not isinstance(entry, dict) or "plate_in_camera" not in entry:
+            raise SessionError(path, f"{where}: needs at least plate_in_camera")
+        out[int(pose_id)] = PoseTruth(
+            _transform(entry, "plate_in_camera", "plate", "camera", path, where),
+            _transform(entry, "plate_in_base", "plate", "base", path, where),
+            _transform(entry, "effector_in_base", "effector", "base", path, where),
+            bool(entry.get("upside_down", False)),
+        )
+    return out
+
+
+def load_truth(folder) -> Truth:
+    """Read ``folder/truth.yaml`` and ``folder/truth_dots.csv`` of a simulated session."""
+    folder = Path(folder)
+    path = folder / "truth.yaml"
+    doc = read_yaml(path)
+    if not isinstance(doc, dict):
+        raise SessionError(path, "expected a mapping with camera_in_base, poses, ...")
+    return Truth(
+        camera_in_base=_transform(doc, "camera_in_base", "camera", "base", path),
+        plate_in_effector=_transform(doc, "plate_in_effector", "plate", "effector", path),
+        poses=_poses(doc, path),
+        noise=dict(doc.get("noise") or {}),
+        dots=read_csv_checked(folder / "truth_dots.csv", DOT_COLUMNS),
+    )

@@ -1,0 +1,23 @@
+"""What the simulate rule calls (workflow/rules/simulate.smk): one declared session, written where
+the rule's outputs say."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+from .simulate import simulate_session as render_session
+
+log = logging.getLogger("spotcal.sim")
+
+
+def simulate_session(session_yaml, poses, truth, truth_dots, frames, spec: dict) -> Path:
+    """Render the session ``spec`` declares (config simulated_sessions: scenario, seed, options)
+    into the folder of ``session_yaml``; ``poses``, ``truth``, ``truth_dots``, ``frames`` are the
+    files and folder it writes there."""
+    options = dict(spec)
+    scenario, seed = options.pop("scenario"), options.pop("seed", 0)
+    folder = render_session(Path(session_yaml).parent, scenario, seed, **options)
+    count = len(list(Path(frames).glob("*.png")))
+    log.info("%s: scenario %s, seed %d, options %s: %d frames", folder, scenario, seed, options, count)
+    return folder

@@ -1,0 +1,160 @@
+"""The calibrate stage on simulated sessions through detection and localisation: the output contract."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from spotcal.calibrate.metrics import INCREMENTAL_COLUMNS
+from spotcal.calibrate.stage import calibrate_accuracy, calibrate_camera, calibrate_dot_search, calibrate_figures
+from spotcal.core.transforms import Transform
+from spotcal.detect.stage import detect_dots
+from spotcal.localise.stage import localise_dots
+from spotcal.paths import rule_files
+from spotcal.problems import EXIT_BAD_INPUT, read_problems
+from spotcal.session.truth import load_truth
+
+
+def detect_and_localise(session, results):
+    detect_dots(**{**rule_files("detect_dots", session, results), "figures": None})
+    localise_dots(**rule_files("localise_dots", session, results))
+    return results
+
+
+def calibrated(session, results, bootstrap=20):
+    detect_and_localise(session, results)
+    calibrate_camera(**rule_files("calibrate_camera", session, results), bootstrap=bootstrap)
+    return json.loads((results / "calibration.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def small_lab(make_session, tmp_path_factory):
+    session = make_session("lab", 5, poses=9, frames=3)
+    results = tmp_path_factory.mktemp("results") / "lab"
+    return session, results, calibrated(session, results)
+
+
+def test_calibration_json_has_the_contract_fields(small_lab):
+    session, results, doc = small_lab
+    assert doc["session"] == "lab" and doc["method"] in doc["methods"]
+    assert set(doc["methods"]) == {
+        "method1_pose_based",
+        "method2_point_pairs",
+        "method3_centres_pnp",
+        "refined_all_dots",
+    }
+    for result in doc["methods"].values():
+        Transform.from_matrix(result["camera_in_base"], "camera", "base")
+        assert result["rms_reprojection_px"] >= 0 and len(result["poses_used"]) >= 6
+    assert len(doc["uncertainty"]["translation_mm"]) == 3 and len(doc["uncertainty"]["rotation_deg"]) == 3
+    assert doc["poses_rejected"] == []
+    truth = load_truth(session)
+    dt, da = Transform.from_matrix(doc["camera_in_base"], "camera", "base").distance_to(truth.camera_in_base)
+    assert dt < 0.005 and da < 0.5
+
+
+def test_incremental_ros_and_text_outputs_agree(small_lab):
+    _, results, doc = small_lab
+    table = pd.read_csv(results / "incremental.csv")
+    assert table.columns.tolist() == INCREMENTAL_COLUMNS
+    assert table["poses"].tolist() == list(range(4, 10)) and table["step"].tolist() == list(range(1, 7))
+    ros = yaml.safe_load((results / "camera_in_base.ros.yaml").read_text())
+    assert ros["header"]["frame_id"] == "base" and ros["child_frame_id"] == "camera"
+    r, t = ros["transform"]["rotation"], ros["transform"]["translation"]
+    from_ros = Transform.from_xyz_quat([t["x"], t["y"], t["z"]], [r["x"], r["y"], r["z"], r["w"]], "camera", "base")
+    matrix = np.loadtxt(results / "camera_in_base.txt")
+    assert np.allclose(from_ros.matrix, doc["camera_in_base"], atol=1e-8)
+    assert np.allclose(matrix, doc["camera_in_base"], atol=1e-8)
+
+
+def test_rerun_is_byte_identical(small_lab, tmp_path):
+    session, results, _ = small_lab
+    again = tmp_path / "lab"
+    again.mkdir()
+    for name in ("frames.csv", "pose_positions.csv"):
+        (again / name).write_bytes((results / name).read_bytes())
+    calibrate_camera(**rule_files("calibrate_camera", session, again), bootstrap=20)
+    for name in ("calibration.json", "incremental.csv", "camera_in_base.ros.yaml", "camera_in_base.txt"):
+        assert (again / name).read_bytes() == (results / name).read_bytes(), name
+
+
+def test_figures_and_accuracy(small_lab):
+    session, results, _ = small_lab
+    calibrate_accuracy(**rule_files("calibrate_accuracy", session, results), trials=10)
+    accuracy = json.loads((results / "accuracy.json").read_text())
+    assert accuracy["ideal"]["translation_rms_mm"] > 0 and "refined_all_dots" in accuracy["methods"]
+    biased = accuracy["ideal_with_detector_bias"]
+    assert accuracy["ideal"]["noise"]["floor_px"] == 0 and biased["noise"]["floor_px"] > 0
+    assert biased["trials"] == accuracy["ideal"]["trials"] == 10
+    error = accuracy["methods"]["refined_all_dots"]["translation_error_mm"]
+    assert accuracy["recommended_over_ideal_with_detector_bias"]["translation"] == pytest.approx(
+        error / biased["translation_rms_mm"]
+    )
+    files = rule_files("calibrate_figures", session, results)
+    manifest = json.loads(calibrate_figures(**files, accuracy=[results / "accuracy.json"]).read_text())
+    assert [m["file"] for m in manifest] == [
+        "plots/fig22_positions.png",
+        "plots/fig23_drift.png",
+        "plots/fig24_errors.png",
+        "plots/fig25_error_vs_position.png",
+    ]
+    assert all((results / m["file"]).stat().st_size > 0 for m in manifest)
+    table = (results / "tables" / "calibration_accuracy.csv").read_text()
+    assert "ideal, bias-free" in table and "ideal with the detector's per-pose bias" in table
+
+
+def test_a_wrong_robot_reading_is_rejected_and_named(make_session, tmp_path):
+    session = make_session("lab", 7, poses=10, frames=2, corrupt_pose=4)
+    doc = calibrated(session, tmp_path / "lab")
+    assert [r["pose"] for r in doc["poses_rejected"]] == [4]
+    assert 4 not in doc["methods"][doc["method"]]["poses_used"]
+    truth = load_truth(session)
+    dt, da = Transform.from_matrix(doc["camera_in_base"], "camera", "base").distance_to(truth.camera_in_base)
+    assert dt < 0.002 and da < 0.2
+
+
+def test_bad_pixels_are_reported_with_file_and_row(small_lab, tmp_path):
+    session, results, _ = small_lab
+    frames = pd.read_csv(results / "frames.csv")
+    row = int(np.flatnonzero(frames["status"] == "ok")[2])
+    frames["u3"] = frames["u3"].astype(object)
+    frames.loc[row, "u3"] = "n/a"
+    bad = tmp_path / "lab"
+    bad.mkdir()
+    frames.to_csv(bad / "frames.csv", index=False)
+    with pytest.raises(SystemExit) as stop:
+        calibrate_camera(
+            **{**rule_files("calibrate_camera", session, bad), "pose_positions": results / "pose_positions.csv"},
+            bootstrap=5,
+        )
+    assert stop.value.code == EXIT_BAD_INPUT
+    [problem] = read_problems(bad / "problems.csv")
+    assert problem.file.endswith("frames.csv") and problem.row == row + 1 and "u3" in problem.message
+
+
+def test_dot_search_maps_points_with_the_named_calibration(small_lab, make_session, tmp_path):
+    _, _, doc = small_lab
+    static = make_session("dot_search", 22, poses=2, frames=3)
+    results = detect_and_localise(static, tmp_path / "dot_search")
+    calibration = tmp_path / "calibration.json"
+    calibration.write_text(json.dumps(doc))
+    calibrate_dot_search(**rule_files("calibrate_dot_search", static, results), calibration=calibration)
+    table = pd.read_csv(results / "tables" / "table2_dot_search.csv")
+    assert len(table) == 2
+    assert (table["dp_m"] < 0.03).all()  # ruler ±0.5 cm, thesis Table 2: 1-2.5 cm
+    assert json.loads((results / "dot_search_figures.json").read_text())[0]["file"] == "plots/table2_dot_search.png"
+
+
+def test_plate_in_effector_is_estimated_when_the_session_says_it_is_not_known(make_session, tmp_path):
+    session = make_session("lab", 8, poses=12, frames=2, plate_offset_m=0.005, plate_offset_deg=2.0)
+    doc = calibrated(session, tmp_path / "lab")
+    truth = load_truth(session)
+    assert doc["plate_in_effector_estimated"] is True
+    refined = Transform.from_matrix(doc["camera_in_base"], "camera", "base").distance_to(truth.camera_in_base)
+    thesis = Transform.from_matrix(doc["methods"]["method3_centres_pnp"]["camera_in_base"], "camera", "base")
+    plate = Transform.from_matrix(doc["plate_in_effector"], "plate", "effector").distance_to(truth.plate_in_effector)
+    assert refined[0] < 0.0015 and refined[1] < 0.1
+    assert plate[0] < 0.0015 and plate[1] < 0.2
+    assert thesis.distance_to(truth.camera_in_base)[0] > 2 * refined[0]  # the stated plate biases method 3

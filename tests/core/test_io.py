@@ -1,0 +1,99 @@
+"""spotcal.core.io: atomic replacement and byte-stable formatting."""
+
+import json
+import os
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from spotcal.core import io
+from spotcal.core.errors import SessionError
+
+
+def test_interrupted_write_leaves_the_old_file_and_no_debris(tmp_path):
+    target = tmp_path / "calibration.json"
+    io.write_json(target, {"a": 1})
+    before = target.read_bytes()
+    with pytest.raises(KeyboardInterrupt):
+        with io.atomic_path(target) as tmp:
+            tmp.write_text("{half")
+            raise KeyboardInterrupt
+    assert target.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["calibration.json"]
+
+
+def test_temporary_path_keeps_the_suffix_for_format_sniffing_writers(tmp_path):
+    with io.atomic_path(tmp_path / "plots" / "fig.png") as tmp:
+        assert tmp.suffix == ".png" and tmp.parent == tmp_path / "plots"
+        tmp.write_bytes(b"png")
+    assert (tmp_path / "plots" / "fig.png").read_bytes() == b"png"
+
+
+def test_json_is_sorted_fixed_precision_and_strict(tmp_path):
+    data = {"z": np.float64(1 / 3), "a": [np.nan, np.int64(3), np.inf], "m": np.eye(2), "t": (1.5,)}
+    text = io.write_json(tmp_path / "a.json", data).read_text()
+    assert list(json.loads(text)) == ["a", "m", "t", "z"]
+    assert json.loads(text)["a"] == [None, 3, None]
+    assert "0.3333333333," not in text and "0.3333333333\n" in text
+    assert "NaN" not in text and "\r" not in text
+
+
+def test_same_data_same_bytes_whatever_the_numeric_type(tmp_path):
+    a = io.write_yaml(tmp_path / "a.yaml", {"x": np.float32(0.5), "n": np.int32(2), "k": [1.0, 2.0]})
+    b = io.write_yaml(tmp_path / "b.yaml", {"k": np.array([1.0, 2.0]), "n": 2, "x": 0.5})
+    assert a.read_bytes() == b.read_bytes()
+
+
+def test_csv_formats_floats_and_blanks_missing_values(tmp_path):
+    table = pd.DataFrame({"frame": [0, 1], "u1": [1 / 3, np.nan], "status": ["ok", "unreadable"]})
+    text = io.write_csv(tmp_path / "frames.csv", table).read_bytes()
+    assert text == b"frame,u1,status\n0,0.3333333333,ok\n1,,unreadable\n"
+
+
+def test_written_files_get_the_usual_permissions_not_mkstemp_private_ones(tmp_path):
+    old = os.umask(0o022)
+    try:
+        mode = io.write_text(tmp_path / "a.txt", "x\n").stat().st_mode
+    finally:
+        os.umask(old)
+    assert mode & 0o777 == 0o644
+
+
+def test_checked_csv_names_the_file_and_what_is_wrong(tmp_path):
+    path = tmp_path / "frames.csv"
+    with pytest.raises(SessionError, match=r"frames\.csv: file not found \(run detect\)$"):
+        io.read_csv_checked(path, ["frame"], "run detect")
+    path.write_text("frame,u1\n0,1\n")
+    with pytest.raises(SessionError, match=r"frames\.csv: missing column\(s\) v1, pose$"):
+        io.read_csv_checked(path, ["frame", "v1", "pose"])
+    path.write_bytes(b"frame\n\xff\xfe\n")
+    with pytest.raises(SessionError, match="malformed CSV"):
+        io.read_csv_checked(path, ["frame"])
+    path.write_text("frame, u1\n0, 1\n")
+    assert list(io.read_csv_checked(path, ["u1"], skipinitialspace=True)["u1"]) == [1]
+
+
+def test_bad_json_is_reported_with_its_line(tmp_path):
+    path = tmp_path / "calibration.json"
+    with pytest.raises(SessionError, match=r"calibration\.json: file not found$"):
+        io.read_json(path)
+    path.write_text('{\n  "a": 1,\n}\n')
+    with pytest.raises(SessionError, match=r"calibration\.json, row 3: not valid JSON"):
+        io.read_json(path)
+    io.write_json(path, {"a": [1.5, None]})
+    assert io.read_json(path) == {"a": [1.5, None]}
+
+
+def test_saved_figures_are_byte_stable_and_closed(tmp_path):
+    import matplotlib.pyplot as plt
+
+    from spotcal.core.figures import save_figure
+
+    for name in ("a.png", "b.png"):
+        fig, ax = plt.subplots()
+        ax.plot([0, 1], [1, 0])
+        save_figure(fig, tmp_path / "plots" / name)
+        assert not plt.fignum_exists(fig.number)
+    assert (tmp_path / "plots" / "a.png").read_bytes() == (tmp_path / "plots" / "b.png").read_bytes()
+    assert sorted(p.name for p in (tmp_path / "plots").iterdir()) == ["a.png", "b.png"]

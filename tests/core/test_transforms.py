@@ -1,0 +1,64 @@
+"""Frame-named transforms: the inversions users of hand-eye tools report must raise here."""
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from spotcal.core.transforms import FrameMismatch, Transform
+
+
+def _random(child, parent, seed):
+    rng = np.random.default_rng(seed)
+    return Transform.from_rotation_translation(
+        Rotation.random(random_state=seed).as_matrix(), rng.normal(size=3), child, parent
+    )
+
+
+def test_composition_follows_the_names():
+    camera_in_base = _random("camera", "base", 1)
+    plate_in_camera = _random("plate", "camera", 2)
+    plate_in_base = camera_in_base @ plate_in_camera
+    assert plate_in_base.name == "plate_in_base"
+    np.testing.assert_allclose(plate_in_base.matrix, camera_in_base.matrix @ plate_in_camera.matrix)
+
+
+def test_composing_through_the_wrong_frame_raises():
+    camera_in_base = _random("camera", "base", 1)
+    plate_in_camera = _random("plate", "camera", 2)
+    with pytest.raises(FrameMismatch, match="plate_in_camera @ camera_in_base"):
+        plate_in_camera @ camera_in_base
+    with pytest.raises(FrameMismatch):
+        camera_in_base.inverse() @ plate_in_camera
+
+
+def test_inverse_swaps_names_and_maps_points_back():
+    camera_in_base = _random("camera", "base", 3)
+    base_in_camera = camera_in_base.inverse()
+    assert base_in_camera.name == "base_in_camera"
+    points_in_camera = np.random.default_rng(0).normal(size=(5, 3))
+    np.testing.assert_allclose(
+        base_in_camera.apply(camera_in_base.apply(points_in_camera)), points_in_camera, atol=1e-12
+    )
+
+
+def test_comparing_different_transforms_raises():
+    with pytest.raises(FrameMismatch):
+        _random("camera", "base", 1).distance_to(_random("base", "camera", 1))
+
+
+def test_quaternion_is_scalar_last():
+    t = Transform.from_xyz_quat([1, 2, 3], [0, 0, np.sin(np.pi / 4), np.cos(np.pi / 4)], "effector", "base")
+    np.testing.assert_allclose(t.rotation @ [1, 0, 0], [0, 1, 0], atol=1e-12)
+    np.testing.assert_allclose(t.quat_xyzw, [0, 0, np.sin(np.pi / 4), np.cos(np.pi / 4)], atol=1e-12)
+
+
+def test_rvec_tvec_round_trip():
+    t = _random("base", "camera", 4)
+    back = Transform.from_rvec_tvec(t.rvec, t.translation_m, "base", "camera")
+    np.testing.assert_allclose(back.matrix, t.matrix, atol=1e-12)
+
+
+@pytest.mark.parametrize("bad", [np.eye(3), np.diag([1, 1, -1, 1.0]), np.vstack([np.eye(4)[:3], [1, 0, 0, 1]])])
+def test_not_a_rigid_transform_is_refused(bad):
+    with pytest.raises(ValueError, match="plate_in_effector"):
+        Transform.from_matrix(bad, "plate", "effector")

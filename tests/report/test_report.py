@@ -1,0 +1,190 @@
+"""The report library (spotcal.report) and the rendered notebook, on a hand-made results folder."""
+
+import json
+import re
+
+import pytest
+
+from fixtures.reports import HOSTILE, make_results
+from spotcal.core.errors import SessionError
+from spotcal.problems import Problem, record_problems
+from spotcal.report import notebook
+from spotcal.report.index import index_html, write_index
+from spotcal.report.notebook import show_study, show_truth
+from spotcal.report.results import (
+    NOT_AVAILABLE,
+    STUDY_DIR,
+    SessionResults,
+    frame_statuses,
+    headline,
+    manifests,
+    truth_accuracy,
+)
+
+
+@pytest.fixture()
+def mini(tmp_path):
+    results, raw = make_results(tmp_path)
+    return SessionResults.of("mini", results, raw)
+
+
+def test_headline_numbers_come_from_the_stage_outputs(mini):
+    h = headline(mini)
+    assert (h["frames_ok"], h["frames_rejected"]) == (6, 2)
+    assert h["camera_in_base_m"] == pytest.approx([0.77, 0.0, 1.19])
+    assert h["err_tot_mm"] == pytest.approx(19.9)  # the last step of Table 1's shape
+    assert h["sigma_translation_mm"] == [0.4, 0.5, 0.9]
+    assert h["poses_rejected"] == 1
+
+
+def test_missing_stage_outputs_are_none_not_errors(tmp_path):
+    h = headline(SessionResults.of("absent", tmp_path / "results", tmp_path / "raw"))
+    assert h["frames_ok"] is None and h["camera_in_base_m"] is None and h["kind"] == "calibration"
+
+
+def test_accuracy_against_truth(mini):
+    acc = truth_accuracy(mini).set_index("quantity")["error"]
+    assert acc["camera_in_base translation, pnp_centres"] == pytest.approx(1.0)  # mm
+    assert acc["camera_in_base rotation, pnp_centres"] == pytest.approx(0.0, abs=1e-9)
+    # dot 1 is 0.3 px off in every accepted frame, dots 2-4 exact: median 0, 95th percentile 0.3
+    assert acc["dot centre, 95th percentile"] == pytest.approx(0.3)
+
+
+def test_statuses_put_ok_first(mini):
+    table = frame_statuses(mini.table("frames.csv"))
+    assert table["status"].tolist()[0] == "ok" and table["frames"].sum() == 8
+
+
+def test_manifest_with_a_file_outside_the_session_names_file_and_row(mini):
+    path = mini.results_dir / "detect_figures.json"
+    path.write_text(json.dumps([{"file": "plots/a.png", "title": "a"}, {"file": "../../x.png", "title": "b"}]))
+    with pytest.raises(SessionError) as err:
+        manifests(mini.results_dir)
+    assert err.value.path == path and err.value.row == 2
+
+
+def test_broken_manifest_json_is_a_session_error(mini):
+    (mini.results_dir / "calibrate_figures.json").write_text("[{")
+    with pytest.raises(SessionError, match="not valid JSON"):
+        manifests(mini.results_dir)
+
+
+def test_index_escapes_input_text_and_links_reports(mini, tmp_path):
+    (mini.results_dir / "report.html").write_text("<html></html>")
+    page = index_html([mini])
+    assert 'href="mini/report.html"' in page and 'src="mini/plots/calibrate.png"' in page
+    assert "<script" not in page
+
+
+def test_rendered_report_shows_sections_without_code_and_escapes(rendered):
+    page = (rendered / "mini" / "report.html").read_text()
+    assert "from spotcal.report import notebook" not in page  # input cells hidden
+    assert HOSTILE not in page and "&lt;script&gt;window.hostile" in page
+    figures = re.findall(r'<img alt="([^"]*)"[^>]*src="data:image/png;base64', page)
+    assert figures == ["detect figure", "calibrate figure"]  # embedded, in stage order
+    assert "Table 1: incremental calibration" in page and "not available" in page  # no localise stage here
+
+
+def test_a_broken_results_file_is_named_on_the_index_not_a_crash(mini):
+    (mini.results_dir / "detect_figures.json").write_text("{not json")
+    (mini.results_dir / "report.html").write_text("<html></html>")
+    page = index_html([mini])
+    assert "problem:" in page and "detect_figures.json" in page and 'href="mini/report.html"' in page
+
+
+def test_index_says_why_a_session_has_no_report(tmp_path):
+    """Good session linked; broken one: the stage it failed at and its problems, escaped; absent: not run yet."""
+    results, raw = make_results(tmp_path, "good")
+    (results / "good" / "report.html").write_text("<html></html>")
+    (results / "broken").mkdir()
+    record_problems(
+        results / "broken" / "problems.csv",
+        "detect",
+        [Problem("raw/broken/poses.csv", 4, "detect", f"column 'q3' is {HOSTILE}")],
+    )
+    write_index(results / "index.html", ["absent", "broken", "good"], results, raw)
+    page = (results / "index.html").read_text()
+    assert 'href="good/report.html"' in page and "report.html" not in page.replace('href="good/report.html"', "")
+    broken = page[page.index("<td>broken</td>") :]
+    assert broken.startswith("<td>broken</td><td colspan")
+    assert "no report: failed at detect" in broken and "raw/broken/poses.csv</code>, row 4" in broken
+    assert HOSTILE not in page and "column &#x27;q3&#x27; is &lt;script&gt;" in page
+    assert "absent<br><em>not run yet</em>" in page
+
+
+def test_a_warning_keeps_the_report_a_failure_shows_over_an_old_one(mini):
+    (mini.results_dir / "report.html").write_text("<html></html>")
+    record_problems(mini.results_dir / "problems.csv", "detect", [Problem("poses.csv", 2, "detect", "frame 1: glare")])
+    page = index_html([mini])
+    assert '<a href="mini/report.html">mini</a>' in page and "failed" not in page  # detect finished: a warning
+    record_problems(
+        mini.results_dir / "problems.csv", "localise", [Problem("frames.csv", None, "localise", "no frames")]
+    )
+    page = index_html([mini])
+    assert "no report: failed at localise" in page and '(<a href="mini/report.html">previous report</a>)' in page
+    assert "<code>frames.csv</code>: no frames" in page and "frame 1: glare" in page
+
+
+def _study_folder(results, planner_8: float) -> None:
+    from fixtures.reports import _png
+
+    folder = results / STUDY_DIR
+    _png(folder / "plots" / "plan_study.png", 3)
+    (folder / "plan_study_figures.json").write_text(
+        json.dumps([{"file": "plots/plan_study.png", "title": "study figure"}])
+    )
+    check = {
+        "planner_8": planner_8,
+        "random_17": 0.3,
+        "no_worse": planner_8 <= 0.3,
+        "ratio_95": [0.61, 1.27],
+        "seeds_planner_better": 0.55,
+    }
+    (folder / "headline.json").write_text(json.dumps({"seeds": 20, "check": {"translation_error_mm": check}}))
+    (folder / "tables").mkdir()
+    (folder / "tables" / "plan_study.csv").write_text("strategy,poses,translation_error_mm_median\nplanner,8,0.25\n")
+
+
+@pytest.mark.parametrize("planner_8, verdict", [(0.24, "yes"), (0.36, "NO")])
+def test_the_planning_study_shows_its_figure_check_and_table(mini, monkeypatch, planner_8, verdict):
+    shown = []
+    monkeypatch.setattr(notebook, "_display_html", shown.append)
+    _study_folder(mini.results_dir.parent, planner_8)
+    show_study(mini)
+    page = "".join(shown)
+    assert 'alt="study figure"' in page and "base64" in page
+    assert "median over 20 seeds" in page and f"<td>{verdict}</td>" in page
+    assert f"<td>{planner_8 / 0.3:.4g}</td>" in page and "tables/plan_study.csv" in page
+    assert "<td>0.61–1.27</td>" in page and "<td>0.55</td>" in page
+
+
+def test_a_missing_planning_study_is_said_not_a_crash(mini, monkeypatch):
+    shown = []
+    monkeypatch.setattr(notebook, "_display_html", shown.append)
+    show_study(mini)
+    assert "planning study" in shown[0] and NOT_AVAILABLE in shown[0]
+
+
+def _accuracy_json(folder, with_bias: bool) -> None:
+    bound = {"trials": 200, "translation_rms_mm": 0.2, "rotation_rms_deg": 0.01, "noise": {"floor_px": 0.0}}
+    doc = {
+        "methods": {"refined_all_dots": {"translation_error_mm": 0.3, "rotation_error_deg": 0.02}},
+        "ideal": bound,
+        "recommended_over_ideal": {"translation": 1.5, "rotation": 2.0},
+    }
+    if with_bias:
+        doc["ideal_with_detector_bias"] = {**bound, "translation_rms_mm": 0.25, "noise": {"floor_px": 0.006}}
+        doc["recommended_over_ideal_with_detector_bias"] = {"translation": 1.2, "rotation": 1.25}
+    (folder / "accuracy.json").write_text(json.dumps(doc))
+
+
+@pytest.mark.parametrize("with_bias", [True, False], ids=["both bounds", "accuracy.json from before the second"])
+def test_the_accuracy_section_shows_both_ideal_bounds_labelled(mini, monkeypatch, with_bias):
+    shown = []
+    monkeypatch.setattr(notebook, "_display_html", shown.append)
+    _accuracy_json(mini.results_dir, with_bias)
+    show_truth(mini)
+    page = "".join(shown)
+    assert "<td>ideal, bias-free (ML Monte-Carlo RMS)</td>" in page and "translation 1.5, rotation 2." in page
+    assert ("per-pose bias (ML Monte-Carlo RMS)</td>" in page) == with_bias
+    assert ("floor 0.006 px): translation 1.2, rotation 1.25." in page) == with_bias

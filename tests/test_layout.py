@@ -1,0 +1,121 @@
+"""The layout's rules (docs/development.md): no import cycle among spotcal's modules, and no import
+of a spotcal module inside a function unless a comment there says it keeps the command line fast."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+MODULES = {
+    ".".join(p.relative_to(SRC).with_suffix("").parts).removesuffix(".__init__"): p
+    for p in sorted((SRC / "spotcal").rglob("*.py"))
+}
+
+
+def _absolute(module: str, node: ast.ImportFrom) -> str:
+    if not node.level:
+        return node.module or ""
+    package = module if MODULES[module].name == "__init__.py" else module.rpartition(".")[0]
+    for _ in range(node.level - 1):
+        package = package.rpartition(".")[0]
+    return f"{package}.{node.module}" if node.module else package
+
+
+def imports(module: str, tree: ast.AST) -> list[tuple[str, ast.stmt]]:
+    """(imported spotcal module, statement) for every import in ``tree``, nested ones included.
+
+    ``from package import name`` is an import of the submodule ``package.name`` where that is a
+    module, else of ``package`` itself.
+    """
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found += [(alias.name, node) for alias in node.names if alias.name.split(".")[0] == "spotcal"]
+        elif isinstance(node, ast.ImportFrom):
+            target = _absolute(module, node)
+            if target.split(".")[0] != "spotcal":
+                continue
+            for alias in node.names:
+                sub = f"{target}.{alias.name}"
+                found.append((sub if sub in MODULES else target, node))
+    return found
+
+
+def graph() -> dict[str, set[str]]:
+    return {
+        m: {t for t, _ in imports(m, ast.parse(p.read_text())) if t in MODULES and t != m} for m, p in MODULES.items()
+    }
+
+
+def cycles(edges: dict[str, set[str]]) -> list[list[str]]:
+    """Every strongly connected component with more than one module (Tarjan)."""
+    index, low, stack, on_stack, found, counter = {}, {}, [], set(), [], [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on_stack.add(v)
+        for w in sorted(edges[v]):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                found.append(sorted(component))
+
+    for v in sorted(edges):
+        if v not in index:
+            visit(v)
+    return found
+
+
+def test_the_graph_sees_the_imports_it_must():
+    edges = graph()
+    assert "spotcal.core.transforms" in edges["spotcal.core.robot"]
+    assert "spotcal.localise.pnp" in edges["spotcal.localise.thesis"]  # `from .pnp import ...`
+    assert "spotcal.core.nelder_mead" in edges["spotcal.localise.thesis"]  # `from ..core import nelder_mead`
+
+
+def test_a_planted_cycle_is_found():
+    assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+
+
+def test_no_import_cycle_among_spotcal_modules():
+    assert cycles(graph()) == []
+
+
+def test_the_core_imports_no_stage():
+    edges = graph()
+    core = [m for m in edges if m.startswith("spotcal.core")]
+    assert {t for m in core for t in edges[m] if not t.startswith("spotcal.core")} == set()
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_spotcal_imports_inside_functions_say_why(module):
+    text = MODULES[module].read_text()
+    lines = text.splitlines()
+    tree = ast.parse(text)
+    nested = {
+        id(n)
+        for f in ast.walk(tree)
+        if isinstance(f, (ast.FunctionDef, ast.AsyncFunctionDef))
+        for n in ast.walk(f)
+        if isinstance(n, (ast.Import, ast.ImportFrom))
+    }
+    unexplained = [
+        node.lineno
+        for _, node in imports(module, tree)
+        if id(node) in nested and "command line" not in " ".join(lines[max(node.lineno - 3, 0) : node.lineno])
+    ]
+    assert unexplained == [], f"{module}: function-level spotcal imports without a reason at lines {unexplained}"

@@ -1,0 +1,106 @@
+"""The Snakemake workflow: dry-run, lint, config validation, session discovery, one session end to end."""
+
+import re
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[2]
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+
+
+def snakemake(*args, config=()):
+    command = [SNAKEMAKE, "--cores", "2", *args]
+    if config:
+        command += ["--config", *config]
+    # a safety net against a hung run, not a speed check (benchmarks/pipeline.py measures speed)
+    return subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=900)
+
+
+def elsewhere(tmp_path, *extra):
+    return (f"results_dir={tmp_path / 'results'}", f"logs_dir={tmp_path / 'logs'}", *extra)
+
+
+def planned_outputs(out: str) -> set[str]:
+    return {path for line in re.findall(r"^\s+output: (.+)$", out, re.M) for path in line.split(", ")}
+
+
+def test_lint_reports_nothing():
+    run = snakemake("--lint")
+    assert run.returncode == 0 and "Lints for" not in run.stdout + run.stderr, run.stdout + run.stderr
+
+
+def test_dry_run_through_the_slurm_profile_plans_every_report(tmp_path):
+    run = subprocess.run(
+        [SNAKEMAKE, "--profile", "profiles/slurm", "-n", "--config", *elsewhere(tmp_path)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
+    assert run.returncode == 0, run.stderr
+    planned = planned_outputs(run.stdout)
+    assert f"{tmp_path}/results/index.html" in planned
+    assert {f"{tmp_path}/results/{s}/report.html" for s in ("lab", "still_110", "dot_search")} <= planned
+
+
+def test_config_is_validated_against_the_schema(tmp_path):
+    run = snakemake("-n", config=elsewhere(tmp_path, "simulate=perhaps"))
+    assert run.returncode != 0
+    assert "Error validating config" in run.stdout + run.stderr and "'perhaps'" in run.stdout + run.stderr
+
+
+def test_dag_has_the_sessions_under_raw_dir_and_simulation_can_be_off(tmp_path):
+    raw = tmp_path / "raw"
+    for name in ("bench_a", "bench-b"):
+        (raw / name).mkdir(parents=True)
+        (raw / name / "session.yaml").write_text(yaml.safe_dump({"format": "spotcal-session/1", "kind": "static"}))
+    (raw / "notes").mkdir()  # no session.yaml: not a session
+    run = snakemake("--dag", config=elsewhere(tmp_path, f"raw_dir={raw}", "simulate=false"))
+    assert run.returncode == 0 and run.stdout.lstrip().startswith("digraph"), run.stderr
+    assert set(re.findall(r"\\nsession: ([\w-]+)", run.stdout)) == {"bench_a", "bench-b"}
+
+
+CALIBRATION_OUTPUTS = [
+    "frames.csv",
+    "detection_poses.csv",
+    "positions.csv",
+    "pose_positions.csv",
+    "calibration.json",
+    "incremental.csv",
+    "report.ipynb",
+    "report.html",
+]
+
+
+def test_one_small_simulated_session_end_to_end(tmp_path):
+    if "rule " not in (ROOT / "workflow" / "rules" / "detect.smk").read_text():
+        pytest.skip("the detect stage has no rules yet (workflow/rules/detect.smk)")
+    configfile = tmp_path / "config.yaml"
+    configfile.write_text(
+        yaml.safe_dump(
+            {
+                "simulated_sessions": {"tiny": {"scenario": "lab", "seed": 5, "poses": 6, "frames": 4}},
+                "plan": {"study": False},
+            }
+        )
+    )  # the 20-seed study takes minutes
+    config = elsewhere(tmp_path, f"raw_dir={tmp_path / 'raw'}")
+    target = str(tmp_path / "results" / "tiny" / "report.html")
+    run = snakemake(target, "--configfile", str(configfile), "--config", *config)
+    assert run.returncode == 0, run.stderr[-3000:]
+    for name in CALIBRATION_OUTPUTS:
+        assert (tmp_path / "results" / "tiny" / name).is_file(), name
+    page = (tmp_path / "results" / "tiny" / "report.html").read_text()
+    assert "camera_in_base per method" in page and "Traceback" not in page
+    again = snakemake(target, "-n", "--configfile", str(configfile), "--config", *config)
+    assert "Nothing to be done" in again.stdout + again.stderr
+    bundle = tmp_path / "report.zip"
+    made = snakemake(target, "--report", str(bundle), "--configfile", str(configfile), "--config", *config)
+    assert made.returncode == 0, made.stderr[-3000:]
+    with zipfile.ZipFile(bundle) as archive:  # the session's lab report is inside, unchanged
+        assert page.encode() in [archive.read(name) for name in archive.namelist() if name.endswith("report.html")]
