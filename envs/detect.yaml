@@ -1,5 +1,5 @@
 # spotcal detect: spot recognition (thesis 3.1).
-# Pins are those of requirements.lock (tests/test_workflow_envs.py checks);
+# Pins are those of requirements.lock (tests/workflow/test_envs.py checks);
 # spotcal itself comes from the checkout (common.smk puts src/ on PYTHONPATH).
 name: spotcal-detect
 channels: [conda-forge, nodefaults]

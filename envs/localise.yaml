@@ -1,5 +1,5 @@
 # spotcal localise: dot positions in the camera frame (thesis 3.2).
-# Pins are those of requirements.lock (tests/test_workflow_envs.py checks);
+# Pins are those of requirements.lock (tests/workflow/test_envs.py checks);
 # spotcal itself comes from the checkout (common.smk puts src/ on PYTHONPATH).
 name: spotcal-localise
 channels: [conda-forge, nodefaults]

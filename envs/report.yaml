@@ -1,5 +1,5 @@
 # the report notebooks (papermill, nbconvert) and results/index.html.
-# Pins are those of requirements.lock (tests/test_workflow_envs.py checks);
+# Pins are those of requirements.lock (tests/workflow/test_envs.py checks);
 # spotcal itself comes from the checkout (common.smk puts src/ on PYTHONPATH).
 name: spotcal-report
 channels: [conda-forge, nodefaults]

@@ -1,6 +1,6 @@
 """Safety (issue 7 item 5): safe YAML only, no eval, shell placeholders quoted, input text escaped in HTML.
 
-Session names are checked in test_session.py (loader and discovery) and by the workflow's
+Session names are checked in tests/session/test_load.py (loader and discovery) and by the workflow's
 wildcard constraint.
 """
 

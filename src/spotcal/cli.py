@@ -39,6 +39,8 @@ def main(argv: list[str] | None = None) -> int:
             modules[name] = importlib.import_module(module_name)
             modules[name].add_arguments(sp)
     args = parser.parse_args(argv)
+    if COMMANDS[args.command][2]:  # the session's own results folder, named as the workflow names it
+        args.results = args.results_dir / args.session.absolute().name
     return int(modules[args.command].run(args) or 0)
 
 

@@ -15,9 +15,9 @@ rule simulate_session:
     wildcard_constraints:
         session="|".join(re.escape(name) for name in sorted(SIMULATED)) or "(?!)",
     log:
-        log_file("simulate"),
+        log_file("simulate_session"),
     benchmark:
-        bench_file("simulate")
+        bench_file("simulate_session")
     conda:
         "../../envs/simulate.yaml"
     script:

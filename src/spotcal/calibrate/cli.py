@@ -12,7 +12,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    out = args.results_dir / args.session.name
+    out = args.results
     written = calibrate_camera(**rule_files("calibrate_camera", args.session, out), bootstrap=args.bootstrap)
     if args.figures:
         accuracy = [out / "accuracy.json"] if (out / "accuracy.json").is_file() else []

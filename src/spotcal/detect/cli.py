@@ -15,7 +15,7 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO, format="%(name)s: %(message)s")
-    out = args.results_dir / args.session.resolve().name
+    out = args.results
     files = rule_files("detect_dots", args.session, out)
     frames, poses = detect_dots(**{**files, "figures": None if args.no_figures else files["figures"]})
     print(

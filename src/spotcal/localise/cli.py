@@ -23,7 +23,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    raw, out = args.session, args.results_dir / args.session.name
+    raw, out = args.session, args.results
     files = rule_files("localise_dots", raw, out)
     positions, poses = localise_dots(**files, undistort=not args.no_undistort, starts=args.starts)
     if args.figures:

@@ -23,7 +23,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    results = args.results_dir / args.session.name
+    results = args.results
     files = rule_files("plan_poses", args.session, results)
     out = files["plan"] = args.out or files["plan"]
     lines = plan_poses(

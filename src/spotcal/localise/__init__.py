@@ -1,0 +1,3 @@
+"""Dot positions in the camera frame (thesis §3.2): ``thesis`` the Nelder–Mead method with the
+weighted average (eq. 34), ``pnp`` IPPE-square and Appendix B beside it, ``tables`` its results
+tables, ``accuracy`` against truth, ``experiments`` the still-plate figures' tables (Fig. 13-18)."""
