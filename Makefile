@@ -5,14 +5,18 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 CORES  ?= 2
 
-.PHONY: report test lint report-zip clean-results
+LAB_SETTINGS := $(VENV)/share/jupyter/lab/settings
 
-$(STAMP): requirements.lock pyproject.toml
+.PHONY: report test lint exercises report-zip clean-results
+
+$(STAMP): requirements.lock pyproject.toml notebooks/exercises/jupyterlab-overrides.json
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip==26.3
 	$(BIN)/pip install --quiet -r requirements.lock
 	$(BIN)/pip install --quiet --no-deps -e .
 	$(BIN)/python -m ipykernel install --sys-prefix --name python3 >/dev/null
+	# this venv's JupyterLab opens .py files as notebooks (jupytext); a user's own settings still win
+	mkdir -p $(LAB_SETTINGS) && cp notebooks/exercises/jupyterlab-overrides.json $(LAB_SETTINGS)/overrides.json
 	touch $(STAMP)
 
 # Prints where the report is even when a session failed (the others go on: --keep-going).
@@ -31,6 +35,10 @@ lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 	$(BIN)/snakemake --lint
+
+# The lab exercises in JupyterLab: a double click on a .py exercise opens it as a notebook.
+exercises: $(STAMP)
+	$(BIN)/jupyter lab $(if $(filter 0,$(shell id -u)),--allow-root) notebooks/exercises
 
 # Snakemake's own self-contained report (categories and captions: workflow/report/), after `make report`.
 report-zip: report

@@ -1,6 +1,13 @@
 """Lab exercises: each model answer passes its notebook's check; typical wrong answers do not."""
 
+import json
+import os
+import shutil
+import socket
+import subprocess
 import sys
+import time
+import urllib.request
 from pathlib import Path
 
 import nbformat
@@ -75,3 +82,46 @@ def ignores_distortion(dots_px, camera, plate):
 def test_wrong_answers_fail_the_check(check, wrong):
     verdict = check(wrong)
     assert not verdict.passed and repr(verdict).startswith("Not yet:"), verdict
+
+
+def test_jupyterlab_of_this_venv_opens_the_exercises_as_notebooks(tmp_path):
+    """`make exercises`: the venv's JupyterLab defaults .py files to the Jupytext notebook viewer
+    (notebooks/exercises/jupyterlab-overrides.json, installed by the Makefile) and serves them as notebooks."""
+    lab = Path(sys.executable).with_name("jupyter")
+    settings = Path(sys.prefix) / "share" / "jupyter" / "lab" / "settings" / "overrides.json"
+    assert json.loads(settings.read_text()) == json.loads((EXERCISES / "jupyterlab-overrides.json").read_text())
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    server = subprocess.Popen(
+        [
+            str(lab),
+            "lab",
+            "--allow-root",
+            "--no-browser",
+            f"--port={port}",
+            "--ServerApp.token=",
+            "--ServerApp.password=",
+            f"--ServerApp.root_dir={EXERCISES}",
+            f"--ServerApp.runtime_dir={tmp_path}",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env={**os.environ, "HOME": str(tmp_path)},
+    )
+    base = f"http://127.0.0.1:{port}"
+    try:
+        for _ in range(120):
+            try:
+                urllib.request.urlopen(f"{base}/api/status", timeout=1)
+                break
+            except OSError:
+                time.sleep(0.5)
+        plugin = json.load(urllib.request.urlopen(f"{base}/lab/api/settings/@jupyterlab/docmanager-extension:plugin"))
+        assert plugin["schema"]["properties"]["defaultViewers"]["default"] == {"python": "Jupytext Notebook"}
+        served = json.load(urllib.request.urlopen(f"{base}/api/contents/01_hsv_thresholds.py?type=notebook&content=1"))
+        assert served["type"] == "notebook" and any(c["cell_type"] == "code" for c in served["content"]["cells"])
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+        shutil.rmtree(tmp_path / ".jupyter", ignore_errors=True)
