@@ -1,5 +1,6 @@
 """The `spotcal` console command: ``spotcal <stage> SESSION [--results-dir DIR]``, one sub-command
-per stage, each with its own arguments in ``spotcal/<stage>/cli.py``."""
+per stage, each with its own arguments in ``spotcal/<stage>/cli.py``; ``spotcal import`` and
+``spotcal import-bag`` make a new session folder SESSION (``spotcal/session/import_cli.py``, ``bag_cli.py``)."""
 
 from __future__ import annotations
 
@@ -15,6 +16,12 @@ COMMANDS = {
     "localise": ("spotcal.localise.cli", "dot positions in the camera frame (thesis §3.2)", True),
     "calibrate": ("spotcal.calibrate.cli", "camera_in_base from a detected session (thesis §4.1)", True),
     "plan": ("spotcal.plan.cli", "propose the next arm poses and say when to stop", True),
+    "import": ("spotcal.session.import_cli", "a new session SESSION from a robot's pose file and images", False),
+    "import-bag": (
+        "spotcal.session.bag_cli",
+        "a new session SESSION from a ROS 2 bag (images, camera_info, tf)",
+        False,
+    ),
 }
 
 

@@ -1,0 +1,171 @@
+"""Robot poses as controllers and their tools write them: one pose per line of a text file, the
+position in mm or m and the rotation in a named convention (`spotcal.core.rotations`).
+
+Lines are split at white space, commas, semicolons and brackets, so ``X Y Z A B C`` columns, CSV
+and ABB's ``[[x,y,z],[q1,q2,q3,q4]]`` all read the same; blank lines and lines starting with
+``#``, ``;``, ``!`` or ``//`` are comments. The columns are named by the file's first line (a
+header) or by ``columns`` for a file without one: ``x, y, z``, the convention's numbers (its names
+with or without the unit, e.g. ``a`` or ``a_deg``), optionally ``file`` (the image of that line)
+and ``pose`` (lines with the same value are frames of one arm pose); any other name, e.g. ``-``,
+is a column to skip. Errors name the file and its line.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..core import rotations
+from ..core.errors import SessionError
+from ..core.transforms import Transform
+
+UNITS_M = {"mm": 1e-3, "m": 1.0}
+POSE_IS = ("effector_in_base", "base_in_effector")
+POSITION = ("x", "y", "z")
+OPTIONAL = ("file", "pose")
+COMMENTS = ("#", ";", "!", "//")
+_SPLIT = re.compile(r"[\s,;\[\]{}()]+")
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
+
+
+@dataclass(frozen=True)
+class PoseFormat:
+    """How a file writes a pose: position unit, rotation convention, direction, column names."""
+
+    units: str
+    rotation: str
+    pose_is: str = "effector_in_base"
+    columns: tuple[str, ...] | None = None  # None: the first line is a header
+
+
+@dataclass
+class Readings:
+    """The poses of a file, in file order, with the line each came from."""
+
+    effector_in_base: list[Transform]
+    lines: list[int]
+    files: list[str] | None  # the ``file`` column, where there is one
+    poses: list[str] | None  # the ``pose`` column, where there is one
+
+
+def rotation_names(convention: str) -> list[tuple[str, ...]]:
+    """For each number of ``convention``, the column names that mean it (with and without the unit)."""
+    return [(re.sub(r"_(deg|rad)$", "", name), name) for name in rotations.columns(convention)]
+
+
+def _content_lines(path: Path) -> list[tuple[int, list[str]]]:
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise SessionError(path, "file not found") from None
+    except OSError as exc:
+        raise SessionError(path, f"cannot read ({exc.strerror})") from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError:  # controllers write their own code pages; numbers are ASCII in all of them
+        text = raw.decode("latin-1")
+    lines = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        stripped = line.strip()
+        if stripped and not stripped.startswith(COMMENTS):
+            lines.append((number, [t for t in _SPLIT.split(stripped) if t]))
+    if not lines:
+        raise SessionError(path, "no poses: the file has no lines other than comments")
+    return lines
+
+
+def _roles(names: list[str], fmt: PoseFormat, path: Path, line: int | None) -> dict[str, int]:
+    """role (x, y, z, the rotation's numbers by their bare name, file, pose) -> column index."""
+    wanted = [(r, (r,)) for r in POSITION] + [(names_[0], names_) for names_ in rotation_names(fmt.rotation)]
+    wanted += [(r, (r,)) for r in OPTIONAL]
+    found = {}
+    for role, aliases in wanted:
+        at = [i for i, name in enumerate(names) if name.lower() in aliases]
+        if len(at) > 1:
+            raise SessionError(path, f"column {role!r} named {len(at)} times in {', '.join(names)}", line)
+        if at:
+            found[role] = at[0]
+    missing = [role for role, _ in wanted if role not in found and role not in OPTIONAL]
+    if missing:
+        bare = ", ".join(aliases[0] for _, aliases in wanted[3:-2])
+        unit = ", ".join(aliases[-1] for _, aliases in wanted[3:-2])
+        raise SessionError(
+            path,
+            f"no column {', '.join(missing)} among {', '.join(names)}; {fmt.rotation} needs x, y, z and {bare}"
+            + (f" (or {unit})" if unit != bare else "")
+            + ("" if fmt.columns else " (give --columns for a file without a header)"),
+            line,
+        )
+    return found
+
+
+def _number(token: str, name: str, path: Path, line: int) -> float:
+    try:
+        value = float(token)
+    except ValueError:
+        raise SessionError(path, f"column {name!r} is {token!r}, not a number", line) from None
+    if not math.isfinite(value):
+        raise SessionError(path, f"column {name!r} is {token!r}, not a finite number", line)
+    return value
+
+
+def _is_header(tokens: list[str], numeric: list[int]) -> bool:
+    try:
+        [float(tokens[i]) for i in numeric if i < len(tokens)]
+    except ValueError:
+        return True
+    return False
+
+
+def _pose(values: np.ndarray, fmt: PoseFormat, path: Path, line: int) -> Transform:
+    try:
+        rotation = rotations.to_matrices(values[3:], fmt.rotation)[0]
+    except ValueError as exc:  # one line at a time, so the quaternion's number among the lines is always 1
+        reason = re.sub(r"^quaternion 1 ", "quaternion ", str(exc))
+        written = " ".join(f"{v:g}" for v in values[3:])
+        raise SessionError(path, f"{fmt.rotation} rotation {written}: {reason}", line) from None
+    child, parent = fmt.pose_is.split("_in_")
+    pose = Transform.from_rotation_translation(rotation, values[:3] * UNITS_M[fmt.units], child, parent)
+    return pose if fmt.pose_is == "effector_in_base" else pose.inverse()
+
+
+def read_poses(path, fmt: PoseFormat) -> Readings:
+    """The poses of the file at ``path`` as ``effector_in_base``, metres."""
+    path = Path(path)
+    lines = _content_lines(path)
+    names = list(fmt.columns) if fmt.columns else lines[0][1]
+    roles = _roles(names, fmt, path, None if fmt.columns else lines[0][0])
+    numeric = [roles[r] for r in POSITION] + [roles[n[0]] for n in rotation_names(fmt.rotation)]
+    if not fmt.columns or _is_header(lines[0][1], numeric):
+        lines = lines[1:]
+    if not lines:
+        raise SessionError(path, "no poses: only a header")
+    poses, numbers, text = [], [], {r: [] for r in OPTIONAL if r in roles}
+    for line, tokens in lines:
+        if len(tokens) != len(names):
+            raise SessionError(path, f"{len(tokens)} values, expected {len(names)} ({', '.join(names)})", line)
+        values = np.array([_number(tokens[i], names[i], path, line) for i in numeric])
+        poses.append(_pose(values, fmt, path, line))
+        numbers.append(line)
+        for role, column in text.items():
+            column.append(tokens[roles[role]])
+    return Readings(poses, numbers, text.get("file"), text.get("pose"))
+
+
+def _natural(name: str) -> list:
+    """Sort key that puts frame_2.png before frame_10.png."""
+    return [int(part) if part.isdigit() else part.lower() for part in re.split(r"(\d+)", name)]
+
+
+def list_images(folder) -> tuple[list[str], list[str]]:
+    """``(image names, other names)`` of the files directly in ``folder``, in natural order."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise SessionError(folder, "not a folder of images")
+    names = sorted((p.name for p in folder.iterdir() if p.is_file() and not p.name.startswith(".")), key=_natural)
+    images = [n for n in names if n.lower().endswith(IMAGE_SUFFIXES)]
+    return images, [n for n in names if n not in images]

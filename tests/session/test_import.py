@@ -1,0 +1,200 @@
+"""``spotcal import`` (issue 16 item 2): a robot controller's pose file and a folder of images into a
+session that loads and calibrates exactly as the same session written by hand."""
+
+import shutil
+
+import cv2
+import numpy as np
+import pytest
+import yaml
+from scipy.spatial.transform import Rotation
+
+from fixtures.small import SMALL_CAMERA
+from fixtures.stages import calibrate_session
+from spotcal.cli import main
+from spotcal.core.errors import SessionError
+from spotcal.core.rotations import CONVENTIONS, from_matrices
+from spotcal.core.transforms import Transform
+from spotcal.problems import EXIT_BAD_INPUT
+from spotcal.session.controller import PoseFormat, read_poses, rotation_names
+from spotcal.session.importer import REPORT, new_session
+from spotcal.session.load import load_session
+
+SEED = 16
+
+
+@pytest.fixture(scope="module")
+def lab(make_session):
+    return make_session("lab", SEED, poses=6, frames=2)
+
+
+def kuka_text(session) -> str:
+    """Each pose's robot reading as a KUKA controller lists it: X Y Z in mm, A B C in degrees."""
+    first = session.frames.groupby("pose").head(1).index
+    lines = ["; poses of the lab session, as KRL's $POS_ACT", ";  X  Y  Z  A  B  C"]
+    for i in first:
+        pose = session.effector_in_base[i]
+        angles = from_matrices(pose.rotation, "kuka-abc")[0]
+        lines.append(" ".join([*(f"{v:.6f}" for v in pose.translation_m * 1e3), *(f"{v:.9f}" for v in angles)]))
+    return "\n".join(lines) + "\n"
+
+
+def test_kuka_abc_in_mm_and_a_folder_of_images_give_the_same_camera_in_base_as_the_session_itself(lab, tmp_path):
+    session = load_session(lab)
+    (tmp_path / "poses.txt").write_text(kuka_text(session))
+    images = tmp_path / "images"
+    images.mkdir()
+    for i, name in enumerate(session.frames["file"]):  # img_10 sorts after img_9: name order is natural
+        shutil.copyfile(lab / name, images / f"img_{i}.png")
+    imported = tmp_path / "raw" / "lab"
+    args = ["--poses", str(tmp_path / "poses.txt"), "--images", str(images), "--units", "mm"]
+    args += ["--rotation", "kuka-abc", "--columns", "x y z a b c", "--frames-per-pose", "2"]
+    assert main(["import", str(imported), *args, "--settings", str(lab / "session.yaml")]) == 0
+
+    again = load_session(imported)
+    assert again.poses == session.poses and again.camera == session.camera
+    hand = calibrate_session(lab, tmp_path / "results" / "hand")
+    ours = calibrate_session(imported, tmp_path / "results" / "imported")
+    dt_m, da_deg = (Transform.from_matrix(c["camera_in_base"], "camera", "base") for c in (ours, hand))
+    distance_m, angle_deg = dt_m.distance_to(da_deg)
+    # the text keeps 1e-9 m and 1e-9 deg, poses.csv 10 significant digits: far below 1 µm and 1 µrad
+    assert distance_m <= 1e-6 and np.radians(angle_deg) <= 1e-6
+    assert ours["frames"] == hand["frames"]
+
+
+@pytest.fixture
+def poses():
+    rng = np.random.default_rng(3)
+    rotations = Rotation.random(4, random_state=5).as_matrix()
+    return [Transform.from_rotation_translation(r, rng.uniform(-1, 1, 3), "effector", "base") for r in rotations]
+
+
+def write_images(folder, count, size=(SMALL_CAMERA.width, SMALL_CAMERA.height), name="f{}.png"):
+    folder.mkdir(parents=True, exist_ok=True)
+    for i in range(count):
+        cv2.imwrite(str(folder / name.format(i)), np.full((size[1], size[0], 3), 40 * i % 255, np.uint8))
+    return folder
+
+
+def pose_text(poses, convention, units="m", pose_is="effector_in_base", header=True, sep=",") -> str:
+    rows = []
+    for pose in poses:
+        pose = pose if pose_is == "effector_in_base" else pose.inverse()
+        xyz = pose.translation_m * (1e3 if units == "mm" else 1)
+        rows.append(sep.join(f"{v:.12g}" for v in [*xyz, *from_matrices(pose.rotation, convention)[0]]))
+    names = ["X", "Y", "Z", *(n.upper() for n, _ in rotation_names(convention))]
+    return "\n".join(([sep.join(names)] if header else []) + rows) + "\n"
+
+
+@pytest.mark.parametrize("convention", CONVENTIONS)
+@pytest.mark.parametrize("units, pose_is", [("m", "effector_in_base"), ("mm", "base_in_effector")])
+def test_every_convention_unit_and_direction_reads_back_the_poses(tmp_path, poses, convention, units, pose_is):
+    (tmp_path / "p.csv").write_text(pose_text(poses, convention, units, pose_is))
+    got = read_poses(tmp_path / "p.csv", PoseFormat(units, convention, pose_is)).effector_in_base
+    for a, b in zip(got, poses):
+        dt_m, da_deg = a.distance_to(b)
+        assert dt_m < 1e-9 and da_deg < 1e-8
+
+
+def test_known_values_kuka_abc_abb_quaternion_w_first_and_ur_rotation_vector(tmp_path):
+    # KUKA A 90 turns x onto y; ABB's robtarget writes [x,y,z],[q1..q4] with q1 = w; UR: 90° about z
+    text = {
+        "kuka-abc": "100 0 0 90 0 0\n",
+        "quat-wxyz": "[[100,0,0],[0.7071067811865476,0,0,0.7071067811865476],[0,0,0,0]]\n",
+        "rotvec": "100, 0, 0, 0, 0, 1.5707963267948966\n",
+    }
+    columns = {
+        "kuka-abc": "x y z a b c",
+        "quat-wxyz": "x y z qw qx qy qz - - - -",
+        "rotvec": "x y z rx ry rz",
+    }
+    for convention, line in text.items():
+        (tmp_path / "p.txt").write_text(line)
+        fmt = PoseFormat("mm", convention, columns=tuple(columns[convention].split()))
+        pose = read_poses(tmp_path / "p.txt", fmt).effector_in_base[0]
+        assert np.allclose(pose.translation_m, [0.1, 0, 0])
+        assert np.allclose(pose.rotation @ [1, 0, 0], [0, 1, 0]), convention
+
+
+def run_import(tmp_path, text, *extra, images=4, settings=True):
+    (tmp_path / "poses.txt").write_text(text)
+    folder = tmp_path / "images"
+    if not folder.exists():
+        write_images(folder, images)
+    template = tmp_path / "template.yaml"
+    camera = {**vars(SMALL_CAMERA), "dist": list(SMALL_CAMERA.dist)}
+    template.write_text(yaml.safe_dump({"format": "spotcal-session/1", "camera": camera}))
+    args = ["import", str(tmp_path / "raw" / "s1"), "--poses", str(tmp_path / "poses.txt"), "--images", str(folder)]
+    return main([*args, *(["--settings", str(template)] if settings else []), *extra])
+
+
+BASIC = ["--units", "m", "--rotation", "rotvec"]
+
+
+def test_without_settings_the_session_has_the_thesis_plate_and_no_camera_and_the_report_says_so(tmp_path, poses):
+    assert run_import(tmp_path, pose_text(poses, "rotvec"), *BASIC, settings=False) == 0
+    folder = tmp_path / "raw" / "s1"
+    document = yaml.safe_load((folder / "session.yaml").read_text())
+    assert "camera" not in document and document["plate"]["side"] == 0.07
+    assert "no camera block" in (folder / REPORT).read_text()
+    assert len(load_session(folder).effector_in_base) == 4
+
+
+def test_lines_with_the_same_reading_are_one_pose_and_the_file_column_names_the_images(tmp_path, poses):
+    text = pose_text([poses[0], poses[0], poses[1], poses[1]], "rotvec", header=False, sep=" ").splitlines()
+    named = [f"{line} f{3 - i}.png" for i, line in enumerate(text)]
+    assert run_import(tmp_path, "\n".join(named) + "\n", *BASIC, "--columns", "x,y,z,rx,ry,rz,file") == 0
+    session = load_session(tmp_path / "raw" / "s1")
+    assert session.frames["pose"].tolist() == [0, 0, 1, 1]
+    assert session.frames["file"].tolist() == [f"frames/f{i}.png" for i in (3, 2, 1, 0)]
+    assert "lines 1, 2" in (tmp_path / "raw" / "s1" / REPORT).read_text()
+
+
+def test_images_of_the_wrong_size_are_listed_in_the_report(tmp_path, poses):
+    write_images(tmp_path / "images", 3)
+    write_images(tmp_path / "images", 1, size=(32, 32), name="z{}.png")
+    assert run_import(tmp_path, pose_text(poses, "rotvec"), *BASIC) == 0
+    assert "z0.png): wrong_size" in (tmp_path / "raw" / "s1" / REPORT).read_text()
+
+
+GOOD = "x,y,z,rx,ry,rz\n0.5,0,0.3,0,0,0\n0.6,0,0.3,0,0,0.1\n0.7,0,0.3,0,0,0.2\n0.8,0,0.3,0,0,0.3\n"
+BAD_INPUT = {
+    "a value that is not a number": (GOOD.replace("0.7,", "0.7q,"), BASIC, "poses.txt, row 4", "'0.7q'"),
+    "a value missing": (GOOD.replace("0.6,0,", "0.6,"), BASIC, "row 3", "5 values, expected 6"),
+    "a non-finite value": (GOOD.replace("0.8,", "nan,"), BASIC, "row 5", "not a finite number"),
+    "a header without the rotation": (GOOD.replace("rz", "w"), BASIC, "row 1", "no column rz"),
+    "a quaternion that is not unit": (
+        "x y z qx qy qz qw\n0 0 0 0 0 0 1\n0 0 0 0.5 0 0 0.5\n0 0 0 0 0 0 1\n0 0 0 0 0 0 1\n",
+        ["--units", "m", "--rotation", "quat-xyzw"],
+        "row 3",
+        "norm 0.707107",
+    ),
+    "more images than poses": (GOOD, [*BASIC, "--frames-per-pose", "2"], "images", "4 images"),
+    "a pose column whose lines disagree": (
+        "x,y,z,rx,ry,rz,pose,file\n0.5,0,0.3,0,0,0,1,f0.png\n0.6,0,0.3,0,0,0.1,1,f1.png\n",
+        BASIC,
+        "row 3",
+        "pose 1: the reading differs from line 2",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", BAD_INPUT, ids=list(BAD_INPUT))
+def test_bad_input_is_named_with_file_and_line_and_leaves_no_folder(tmp_path, capsys, case):
+    text, args, where, what = BAD_INPUT[case]
+    assert run_import(tmp_path, text, *args) == EXIT_BAD_INPUT
+    err = capsys.readouterr().err
+    assert where in err and what in err and "Traceback" not in err, err
+    assert not (tmp_path / "raw").exists() or not any((tmp_path / "raw").iterdir())  # nor a hidden half-built one
+
+
+def test_a_bad_template_setting_is_named_in_the_template_and_an_existing_session_is_never_overwritten(tmp_path):
+    (tmp_path / "bad.yaml").write_text("format: spotcal-session/1\ndetection: {min_size: 900, max_size: 20}\n")
+    assert run_import(tmp_path, GOOD, *BASIC, "--settings", str(tmp_path / "bad.yaml")) == EXIT_BAD_INPUT
+    assert not (tmp_path / "raw" / "s1").exists() and not list((tmp_path / "raw").iterdir())
+    assert run_import(tmp_path, GOOD, *BASIC) == 0
+    before = (tmp_path / "raw" / "s1" / "poses.csv").read_bytes()
+    with pytest.raises(SessionError, match="not empty"):
+        with new_session(tmp_path / "raw" / "s1"):
+            pass
+    assert (tmp_path / "raw" / "s1" / "poses.csv").read_bytes() == before
