@@ -100,12 +100,14 @@ def test_known_values_kuka_abc_abb_quaternion_w_first_and_ur_rotation_vector(tmp
     # KUKA A 90 turns x onto y; ABB's robtarget writes [x,y,z],[q1..q4] with q1 = w; UR: 90° about z
     text = {
         "kuka-abc": "100 0 0 90 0 0\n",
-        "quat-wxyz": "[[100,0,0],[0.7071067811865476,0,0,0.7071067811865476],[0,0,0,0]]\n",
+        "quat-wxyz": "[[100,0,0],[0.7071067811865476,0,0,0.7071067811865476],[0,0,0,0],["
+        + ",".join(["9E+09"] * 6)
+        + "]]\n",
         "rotvec": "100, 0, 0, 0, 0, 1.5707963267948966\n",
     }
     columns = {
         "kuka-abc": "x y z a b c",
-        "quat-wxyz": "x y z qw qx qy qz - - - -",
+        "quat-wxyz": "x y z qw qx qy qz" + " -" * 10,
         "rotvec": "x y z rx ry rz",
     }
     for convention, line in text.items():
@@ -170,6 +172,12 @@ BAD_INPUT = {
         "norm 0.707107",
     ),
     "more images than poses": (GOOD, [*BASIC, "--frames-per-pose", "2"], "images", "4 images"),
+    "an image outside the images folder": (
+        "x y z rx ry rz file\n0 0 0 0 0 0 f0.png\n0 0 0 0 0 0 ../poses.txt\n",
+        BASIC,
+        "row 3",
+        "image '../poses.txt' not found in",
+    ),
     "a pose column whose lines disagree": (
         "x,y,z,rx,ry,rz,pose,file\n0.5,0,0.3,0,0,0,1,f0.png\n0.6,0,0.3,0,0,0.1,1,f1.png\n",
         BASIC,

@@ -28,6 +28,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
+    if not args.tolerance_s >= 0:
+        print("spotcal import-bag: --tolerance-s must be a time in seconds, 0 or more", file=sys.stderr)
+        return 2
     topics = BagTopics(args.image_topic, args.camera_info_topic, args.base_frame, args.effector_frame)
     try:
         report = import_bag(args.session, args.bag, topics, args.tolerance_s, args.settings, same_pose(args))

@@ -134,7 +134,7 @@ def _frames_of(readings: Readings, images, frames_per_pose: int, path: Path) -> 
     if readings.files is not None:
         seen = {}
         for line, name in zip(readings.lines, readings.files):
-            if not (images_dir / name).is_file() or ".." in Path(name).parts:
+            if Path(name).is_absolute() or ".." in Path(name).parts or not (images_dir / name).is_file():
                 raise SessionError(path, f"image {name!r} not found in {images_dir}", line)
             if name in seen:
                 raise SessionError(path, f"image {name!r} listed again (first on line {seen[name]})", line)
@@ -256,7 +256,11 @@ def import_bag(
             (staged / "frames" / f"{image.index:06d}{image.suffix}").write_bytes(image.data)
             kept.append(image)
         if not kept:
-            raise SessionError(bag, f"no image of {topics.image} could be used: " + "; ".join(_dropped(dropped)[1:3]))
+            raise SessionError(
+                bag,
+                f"no image of {topics.image} could be used: "
+                + "; ".join(line.strip() for line in _dropped(dropped)[1:3]),
+            )
         effector = [Transform.from_matrix(i.effector_in_base, "effector", "base") for i in kept]
         ids = pose_ids(effector, same)
         report = [
