@@ -60,12 +60,13 @@ def by_pose_count(session, truth, data, pixel_px) -> dict[int, tuple[float, floa
     out = {}
     for k in POSE_COUNTS:
         first = data.subset(np.arange(min(k, len(data))))
-        m3 = method3_centres_pnp(first, camera, plate.in_effector).camera_in_base
-        plain = refine(first, camera, dots, m3, plate.in_effector, not plate.in_effector_known)
-        ml, _ = estimate_noise(first, camera, dots, plain, pixel_px)
+        m3 = method3_centres_pnp(first, camera, plate.in_effector).sensor
+        points = first.points(dots)
+        plain = refine(points, camera, m3, plate.in_effector, not plate.in_effector_known)
+        ml, _ = estimate_noise(points, camera, plain, pixel_px)
         out[k] = (
             *np.multiply(m3.distance_to(truth.camera_in_base), (1e3, 1)),
-            *np.multiply(ml.camera_in_base.distance_to(truth.camera_in_base), (1e3, 1)),
+            *np.multiply(ml.sensor.distance_to(truth.camera_in_base), (1e3, 1)),
         )
     return out
 
@@ -78,7 +79,7 @@ def one_seed(seed: int, bootstrap: int, trials: int, sim_options: dict) -> dict:
         bounds = session_bounds(session, truth, results / "frames.csv", result.data.poses.tolist(), trials, seed)
         sigma = sigma_components(result.covariance)
         boot = result.bootstrap
-        best = result.recommended.camera_in_base
+        best = result.recommended.sensor
         errors = true_errors(best, truth)
         return {
             "error": error_vector(best, truth),

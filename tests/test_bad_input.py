@@ -18,7 +18,7 @@ import pytest
 from fixtures.files import snapshot
 from fixtures.small import write_small_session
 from spotcal.calibrate.observations import CENTRE_M, CENTRE_PX, DOT_M, DOT_PX, first_effector_per_pose
-from spotcal.calibrate.refine import dots_in_base, project
+from spotcal.calibrate.refine import points_in_parent, project
 from spotcal.calibrate.stage import calibrate_camera, calibrate_dot_search
 from spotcal.core.transforms import Transform
 from spotcal.detect.stage import detect_dots
@@ -315,7 +315,7 @@ def plate_where_the_arm_puts_it(folder, results, named_rows):
         np.stack([effector[p] for p in frames["pose"]]),
         session.plate.in_effector.matrix,
     )
-    dots = dots_in_base(effector_in_base, plate_in_effector, session.plate.dots_in_plate_m)
+    dots = points_in_parent(effector_in_base, plate_in_effector, session.plate.dots_in_plate_m)
     centres = (effector_in_base @ plate_in_effector)[:, None, :3, 3]
     points = np.concatenate([dots, centres], axis=1).reshape(-1, 3)  # dots 1-4, then the centre
     pixels = project(CAMERA_IN_BASE.matrix, points, session.camera).reshape(len(frames), 10)

@@ -73,7 +73,7 @@ def test_every_method_recovers_a_noise_free_geometry(name):
         "method2": lambda: methods.method2_point_pairs(data, PLATE.in_effector),
         "method3": lambda: methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector),
     }[name]()
-    assert within(estimate.camera_in_base, truth, 0.01, 1e-3)
+    assert within(estimate.sensor, truth, 0.01, 1e-3)
 
 
 def test_robot_world_hand_eye_finds_camera_and_plate_in_effector():
@@ -82,15 +82,15 @@ def test_robot_world_hand_eye_finds_camera_and_plate_in_effector():
     )
     truth, _, data = session_data(2, NO_NOISE, plate=true_plate)
     estimate = methods.method1_pose_based(data, CAMERA, DOTS, PLATE.in_effector, estimate_plate=True)
-    assert within(estimate.camera_in_base, truth, 0.01, 1e-3)
-    assert within(estimate.plate_in_effector, true_plate, 0.01, 1e-3)
+    assert within(estimate.sensor, truth, 0.01, 1e-3)
+    assert within(estimate.mount, true_plate, 0.01, 1e-3)
 
 
 def test_incremental_starts_at_the_fourth_pose_and_converges():
     truth, _, data = session_data(3)
     steps = methods.incremental(data, CAMERA, PLATE.in_effector)
     assert [len(s.poses_used) for s in steps] == list(range(4, 18))  # §4.2: from the 4th stored pose on
-    assert within(steps[-1].camera_in_base, truth, 2.0, 0.2)
+    assert within(steps[-1].sensor, truth, 2.0, 0.2)
 
 
 def test_refinement_of_all_dots_beats_centres_only():
@@ -98,8 +98,8 @@ def test_refinement_of_all_dots_beats_centres_only():
     for seed in range(4, 10):
         truth, _, data = session_data(seed)
         centres = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector)
-        fit = refine.refine(data, CAMERA, DOTS, centres.camera_in_base, PLATE.in_effector)
-        errors.append([centres.camera_in_base.distance_to(truth)[0], fit.camera_in_base.distance_to(truth)[0]])
+        fit = refine.refine(data.points(DOTS), CAMERA, centres.sensor, PLATE.in_effector)
+        errors.append([centres.sensor.distance_to(truth)[0], fit.sensor.distance_to(truth)[0]])
     centres_mm, refined_mm = np.mean(errors, axis=0) * 1e3
     assert refined_mm < centres_mm
     assert refined_mm < 1.0
@@ -110,12 +110,12 @@ def test_joint_estimation_of_plate_in_effector_removes_its_bias():
         refine.perturbed(PLATE.in_effector.matrix, np.r_[0.03, 0, 0.02, 0.004, -0.003, 0.005]), "plate", "effector"
     )
     truth, _, data = session_data(11, plate=true_plate)
-    start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).camera_in_base
-    fixed = refine.refine(data, CAMERA, DOTS, start, PLATE.in_effector, estimate_plate=False)
-    joint = refine.refine(data, CAMERA, DOTS, start, PLATE.in_effector, estimate_plate=True)
-    assert not within(fixed.camera_in_base, truth, 2.0, 0.2)
-    assert within(joint.camera_in_base, truth, 1.5, 0.1)
-    assert within(joint.plate_in_effector, true_plate, 1.0, 0.3)
+    start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).sensor
+    fixed = refine.refine(data.points(DOTS), CAMERA, start, PLATE.in_effector, estimate_mount=False)
+    joint = refine.refine(data.points(DOTS), CAMERA, start, PLATE.in_effector, estimate_mount=True)
+    assert not within(fixed.sensor, truth, 2.0, 0.2)
+    assert within(joint.sensor, truth, 1.5, 0.1)
+    assert within(joint.mount, true_plate, 1.0, 0.3)
 
 
 ROBOT_NOISE = NoiseModel(0.05, 0.0, 2e-4, np.radians(0.02))  # the simulator's lab regime: the robot dominates
@@ -127,22 +127,24 @@ def test_one_wrong_robot_reading_is_rejected_by_pose_and_reason(noise):
     readings = data.effector_in_base.copy()
     readings[6] = refine.perturbed(readings[6], np.r_[0, 0, 0.05, 0.03, 0, 0])  # 3 cm and 3° off
     corrupted = replace(data, effector_in_base=readings)
-    start = methods.method3_centres_pnp(corrupted, CAMERA, PLATE.in_effector).camera_in_base
+    start = methods.method3_centres_pnp(corrupted, CAMERA, PLATE.in_effector).sensor
     assert not within(start, truth, 2.0, 0.2)
     kept, rejected, fit, _ = robust.reject_bad_poses(
-        corrupted, CAMERA, DOTS, start, PLATE.in_effector, False, noise.pixel_px
+        corrupted.points(DOTS), CAMERA, start, PLATE.in_effector, False, noise.pixel_px
     )
     assert [r["pose"] for r in rejected] == [6]
     assert "reprojection" in rejected[0]["reason"]
     assert 6 not in kept and len(kept) == 16
-    assert within(fit.camera_in_base, truth, 1.0, 0.1)
+    assert within(fit.sensor, truth, 1.0, 0.1)
 
 
 @pytest.mark.parametrize("noise", [LAB_NOISE, ROBOT_NOISE], ids=["pixel-dominated", "robot-dominated"])
 def test_a_clean_session_loses_no_pose(noise):
     _, _, data = session_data(13, noise)
-    start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).camera_in_base
-    kept, rejected, _, _ = robust.reject_bad_poses(data, CAMERA, DOTS, start, PLATE.in_effector, False, noise.pixel_px)
+    start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).sensor
+    kept, rejected, _, _ = robust.reject_bad_poses(
+        data.points(DOTS), CAMERA, start, PLATE.in_effector, False, noise.pixel_px
+    )
     assert rejected == [] and len(kept) == len(data)
 
 
@@ -171,19 +173,19 @@ def test_reported_sigma_tracks_the_true_error_with_robot_noise():
     inside = []
     for seed in range(30, 50):
         truth, _, data = session_data(seed, NoiseModel(0.3, 0.0, 3e-4, np.radians(0.03)))
-        start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).camera_in_base
-        fit = refine.refine(data, CAMERA, DOTS, start, PLATE.in_effector)
+        start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).sensor
+        fit = refine.refine(data.points(DOTS), CAMERA, start, PLATE.in_effector)
         sigma = np.sqrt(np.diag(uncertainty.covariance(fit)))
-        inside.append(np.abs(refine.local_error(fit.camera_in_base, truth)) < sigma)
+        inside.append(np.abs(refine.local_error(fit.sensor, truth)) < sigma)
     assert 0.5 < np.mean(inside) < 0.85
 
 
 def test_bootstrap_agrees_with_the_jacobian_sigma_in_scale():
     _, _, data = session_data(15)
-    start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).camera_in_base
-    fit = refine.refine(data, CAMERA, DOTS, start, PLATE.in_effector)
+    start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).sensor
+    fit = refine.refine(data.points(DOTS), CAMERA, start, PLATE.in_effector)
     jac = uncertainty.sigma_components(uncertainty.covariance(fit))
-    boot = uncertainty.bootstrap(data, CAMERA, DOTS, fit, samples=60)
+    boot = uncertainty.bootstrap(data.points(DOTS), CAMERA, fit, samples=60)
     ratio = np.r_[boot["translation_mm"] / jac["translation_mm"], boot["rotation_deg"] / jac["rotation_deg"]]
     assert np.all((ratio > 0.4) & (ratio < 2.5))
 
@@ -219,6 +221,7 @@ def test_a_per_pose_detection_bias_costs_the_tilt_coupled_components_not_rz():
 def test_the_noise_model_reads_the_robot_error_as_the_simulated_arm_makes_it():
     """The calibration's reading error (`weighting.reading_error`, reported = true @ error) is the
     twin's (`sim.arm.perturb`): the same rotation about the effector origin and shift along its axes."""
+    from spotcal.calibrate.uncertainty import poses_only
     from spotcal.calibrate.weighting import reading_error, robot_jacobians
     from spotcal.sim import arm
 
@@ -233,7 +236,8 @@ def test_the_noise_model_reads_the_robot_error_as_the_simulated_arm_makes_it():
     turned = noisy_readings(true.matrix[None], NoiseModel(0.0, 0.0, 0.0, 1e-2), np.random.default_rng(1))[0]
     assert np.allclose(turned[:3, 3], true.translation_m) and not np.allclose(turned, true.matrix)
     camera_in_base, _ = lab_like(1, np.random.default_rng(2))
-    origin_px = robot_jacobians(true.matrix[None], np.zeros((1, 3)), CAMERA, camera_in_base)
+    at_origin = poses_only(true.matrix[None], 1, np.zeros((1, 3)))
+    origin_px = robot_jacobians(at_origin, CAMERA, camera_in_base, Transform.identity("target", "effector"))
     assert np.allclose(origin_px[..., :3], 0, atol=1e-6) and np.abs(origin_px[..., 3:]).max() > 100
 
 
@@ -257,11 +261,11 @@ def test_ml_weighting_wins_when_robot_noise_dominates_and_finds_its_level():
     plain_mm, ml_mm, levels = [], [], []
     for seed in range(60, 64):
         truth, _, data = session_data(seed, robot)
-        start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).camera_in_base
-        plain = refine.refine(data, CAMERA, DOTS, start, PLATE.in_effector)
-        ml, noise = estimate_noise(data, CAMERA, DOTS, plain, 0.05)
-        plain_mm.append(plain.camera_in_base.distance_to(truth)[0] * 1e3)
-        ml_mm.append(ml.camera_in_base.distance_to(truth)[0] * 1e3)
+        start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).sensor
+        plain = refine.refine(data.points(DOTS), CAMERA, start, PLATE.in_effector)
+        ml, noise = estimate_noise(data.points(DOTS), CAMERA, plain, 0.05)
+        plain_mm.append(plain.sensor.distance_to(truth)[0] * 1e3)
+        ml_mm.append(ml.sensor.distance_to(truth)[0] * 1e3)
         levels.append(noise.robot_translation_m)
     assert np.mean(ml_mm) < 0.6 * np.mean(plain_mm)
     assert 1e-4 < np.median(levels) < 4e-4
@@ -292,9 +296,9 @@ def test_the_noise_levels_are_not_left_at_the_floor_only_optimum(seed):
         np.random.default_rng(0),
     )
     data = replace(exact, effector_in_base=reported)
-    start = methods.method3_centres_pnp(data, CAMERA, scenario.plate_in_effector).camera_in_base
-    plain = refine.refine(data, CAMERA, DOTS, start, scenario.plate_in_effector)
-    _, noise = estimate_noise(data, CAMERA, DOTS, plain, 0.0016)
+    start = methods.method3_centres_pnp(data, CAMERA, scenario.plate_in_effector).sensor
+    plain = refine.refine(data.points(DOTS), CAMERA, start, scenario.plate_in_effector)
+    _, noise = estimate_noise(data.points(DOTS), CAMERA, plain, 0.0016)
     errors = np.linalg.inv(true_effectors) @ reported
     true_rotation_rad = np.sqrt(np.mean(Rotation.from_matrix(errors[:, :3, :3]).as_rotvec() ** 2))
     assert noise.robot_rotation_rad == pytest.approx(true_rotation_rad, rel=0.4)
@@ -342,21 +346,19 @@ def test_centred_on_dots_recovers_the_radius_and_the_centre_images():
 def test_the_profile_likelihood_steps_once_where_the_iterated_fit_agrees(noise):
     """`weighting.profile_deviance` profiles the calibration out with one Gauss–Newton step from the
     plain fit; at levels across the bounds it equals the deviance of the iterated weighted fit."""
-    from spotcal.calibrate.weighting import dot_jacobians, pose_covariances, profile_deviance, whitening
+    from spotcal.calibrate.weighting import pose_whitening, profile_deviance, robot_jacobians
 
     truth, _, data = session_data(21, noise)
-    start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).camera_in_base
-    plain = refine.refine(data, CAMERA, DOTS, start, PLATE.in_effector)
-    deviance, model, robot = profile_deviance(data, CAMERA, DOTS, plain, noise.pixel_px)
-    assert np.allclose(
-        robot, dot_jacobians(data.effector_in_base, CAMERA, plain.camera_in_base, PLATE.in_effector, DOTS)
-    )
+    points = data.points(DOTS)
+    start = methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector).sensor
+    plain = refine.refine(points, CAMERA, start, PLATE.in_effector)
+    deviance, model, robot = profile_deviance(points, CAMERA, plain, noise.pixel_px)
+    assert np.allclose(robot, robot_jacobians(points, CAMERA, plain.sensor, PLATE.in_effector))
+    mask, kinds = refine.rows(points, depth=False)
     for levels in ([1e-3, 2e-4, 3e-4], [0.3, 1e-6, 1e-6], [1e-4, 2e-3, 1e-5]):
-        cov = pose_covariances(robot, data.frames, model(np.log(levels)))
-        iterated = refine.refine(
-            data, CAMERA, DOTS, plain.camera_in_base, PLATE.in_effector, weights=whitening(cov), jacobian=False
-        )
-        exact = np.sum(iterated.weighted_residuals**2) + np.sum(np.linalg.slogdet(cov)[1])
+        weights = pose_whitening(robot, data.frames, model(np.log(levels)), mask, kinds)
+        iterated = refine.refine(points, CAMERA, plain.sensor, PLATE.in_effector, weights=weights, jacobian=False)
+        exact = np.sum(iterated.weighted_residuals**2) + np.sum(weights.logdet)
         assert deviance(np.log(levels)) == pytest.approx(exact, abs=2e-3)  # without the step: 7-230 off
 
 

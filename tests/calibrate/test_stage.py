@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 import yaml
 
+from spotcal.calibrate.closed_forms import HAND_EYE, ROBOT_WORLD
 from spotcal.calibrate.metrics import INCREMENTAL_COLUMNS
 from spotcal.calibrate.stage import calibrate_accuracy, calibrate_camera, calibrate_dot_search, calibrate_figures
 from spotcal.core.transforms import Transform
@@ -44,7 +45,12 @@ def test_calibration_json_has_the_contract_fields(small_lab):
         "method2_point_pairs",
         "method3_centres_pnp",
         "refined_all_dots",
+        *HAND_EYE,
+        *ROBOT_WORLD,
     }
+    validation = doc["validation"]
+    assert validation["poses"] == 9 and validation["points"] == 36 and len(validation["per_pose"]) == 9
+    assert 0 < validation["loo_px_median"] <= validation["loo_px_p95"] < 5
     for result in doc["methods"].values():
         Transform.from_matrix(result["camera_in_base"], "camera", "base")
         assert result["rms_reprojection_px"] >= 0 and len(result["poses_used"]) >= 6

@@ -20,7 +20,7 @@ from scipy.spatial.transform import Rotation
 from ..core.camera import Camera
 from ..core.transforms import Transform
 from .observations import DOT_PX, PoseData, pooled_scatter_px
-from .refine import dots_in_base, local_error, project
+from .refine import local_error, points_in_parent, project
 from .weighting import NoiseModel, fit_with_noise, reading_error
 
 
@@ -46,7 +46,7 @@ def synthetic_pose_data(
     effector_in_base = np.asarray(effector_in_base, float)
     frames = np.asarray(frames, int)
     pose_sigma = np.sqrt(noise.pixel_px**2 / frames + noise.floor_px**2)[:, None, None]
-    dots = dots_in_base(effector_in_base, plate_in_effector.matrix, dots_in_plate_m)
+    dots = points_in_parent(effector_in_base, plate_in_effector.matrix, dots_in_plate_m)
     centre = dots.mean(axis=1)
     dots_px = project(camera_in_base.matrix, dots, camera) + rng.normal(size=(len(frames), 4, 2)) * pose_sigma
     centre_px = project(camera_in_base.matrix, centre, camera) + rng.normal(size=(len(frames), 2)) * pose_sigma[:, 0]
@@ -127,8 +127,9 @@ def ideal_bound(
         data = synthetic_pose_data(
             camera_in_base, effector_in_base, plate_in_effector, camera, dots_in_plate_m, frames, noise, rng
         )
-        fit = fit_with_noise(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector, estimate_plate, noise)
-        errors.append(local_error(fit.camera_in_base, camera_in_base))
+        points = data.points(dots_in_plate_m)
+        fit = fit_with_noise(points, camera, camera_in_base, plate_in_effector, estimate_plate, noise)
+        errors.append(local_error(fit.sensor, camera_in_base))
     errors = np.array(errors)
     angle_deg = np.degrees(np.linalg.norm(errors[:, :3], axis=1))
     return Bound(

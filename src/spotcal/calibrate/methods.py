@@ -10,8 +10,6 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import cv2
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -19,15 +17,9 @@ from scipy.spatial.transform import Rotation
 from ..core.camera import Camera
 from ..core.transforms import Transform
 from ..problems import MIN_POSES
+from .closed_forms import robot_world_hand_eye
 from .observations import PoseData
-
-
-@dataclass(frozen=True)
-class Estimate:
-    name: str
-    camera_in_base: Transform
-    plate_in_effector: Transform
-    poses_used: list[int]
+from .points import Estimate
 
 
 def pnp_pose(rvec, tvec_m, object_frame: str) -> Transform:
@@ -91,10 +83,13 @@ def method1_pose_based(
 ) -> Estimate:
     """Pose-based. With a known plate each pose gives plate_in_base · plate_in_camera⁻¹ and the
     estimate is their chordal rotation mean and mean translation; otherwise OpenCV's
-    robot-world/hand-eye solver (AX = ZB) estimates ``plate_in_effector`` too."""
+    robot-world/hand-eye solver (AX = ZB, Shah's method) estimates ``plate_in_effector`` too."""
     in_camera = plates_in_camera(data, camera, dots_in_plate_m)
     if estimate_plate:
-        camera_in_base, plate_in_effector = _robot_world_hand_eye(data, in_camera)
+        chain, target_in_camera = data.effector_in_base, np.stack([t.matrix for t in in_camera])
+        sensor, mount = robot_world_hand_eye(chain, target_in_camera, cv2.CALIB_ROBOT_WORLD_HAND_EYE_SHAH)
+        camera_in_base = Transform.from_matrix(sensor, "camera", "base")
+        plate_in_effector = Transform.from_matrix(mount, "plate", "effector")
     else:
         plate_in_base = [data.effector(i) @ plate_in_effector for i in range(len(data))]
         rotations = Rotation.from_matrix([(b @ c.inverse()).rotation for b, c in zip(plate_in_base, in_camera)])
@@ -104,24 +99,6 @@ def method1_pose_based(
         )
         camera_in_base = Transform.from_rotation_translation(rotation, translation, "camera", "base")
     return Estimate("method1_pose_based", camera_in_base, plate_in_effector, data.poses.tolist())
-
-
-def _robot_world_hand_eye(data: PoseData, plate_in_camera: list[Transform]) -> tuple[Transform, Transform]:
-    # OpenCV's eye-in-hand names mapped onto our eye-to-hand chain
-    # camera_in_plate_i = effector_in_plate · base_in_effector_i · camera_in_base:
-    # its "world2cam" is camera_in_plate, "base2gripper" base_in_effector,
-    # "base2world" comes back as base_in_camera and "gripper2cam" as effector_in_plate.
-    camera_in_plate = [t.inverse() for t in plate_in_camera]
-    base_in_effector = [data.effector(i).inverse() for i in range(len(data))]
-    r_bw, t_bw, r_gc, t_gc = cv2.calibrateRobotWorldHandEye(
-        [t.rotation for t in camera_in_plate],
-        [t.translation_m.reshape(3, 1) for t in camera_in_plate],
-        [t.rotation for t in base_in_effector],
-        [t.translation_m.reshape(3, 1) for t in base_in_effector],
-    )
-    base_in_camera = Transform.from_rotation_translation(r_bw, t_bw.ravel(), "base", "camera")
-    effector_in_plate = Transform.from_rotation_translation(r_gc, t_gc.ravel(), "effector", "plate")
-    return base_in_camera.inverse(), effector_in_plate.inverse()
 
 
 def method2_point_pairs(data: PoseData, plate_in_effector: Transform) -> Estimate:

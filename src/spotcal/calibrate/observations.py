@@ -16,6 +16,7 @@ from ..core.errors import SessionError
 from ..core.io import read_csv_checked
 from ..core.transforms import Transform
 from ..session.model import Session
+from .points import PointData, pooled_scatter_px
 
 DOT_PX = [f"{a}{k}" for k in range(1, 5) for a in ("u", "v")]
 CENTRE_PX = ["uc", "vc"]
@@ -47,6 +48,17 @@ class PoseData:
 
     def effector(self, i: int) -> Transform:
         return Transform.from_matrix(self.effector_in_base[i], "effector", "base")
+
+    def points(self, dots_in_plate_m) -> PointData:
+        """The four dots as the general engine's target points (eye-to-hand, frame "plate")."""
+        return PointData(
+            self.poses,
+            self.effector_in_base,
+            self.dots_px,
+            self.frames,
+            np.asarray(dots_in_plate_m, float),
+            target_frame="plate",
+        )
 
 
 def _numeric(table: pd.DataFrame, columns: list[str], path: Path) -> np.ndarray:
@@ -86,15 +98,6 @@ def read_pose_positions(path) -> pd.DataFrame:
         row = int(np.flatnonzero(out.index.duplicated())[0]) + 1
         raise SessionError(path, f"pose {out.index[row - 1]} listed twice", row)
     return out
-
-
-def pooled_scatter_px(values, pose_of_value) -> float:
-    """Per-coordinate 1σ of values about their pose's mean (pooled over poses); NaN without repeats."""
-    values = np.asarray(values, float).reshape(len(pose_of_value), -1)
-    frame = pd.DataFrame(values).groupby(np.asarray(pose_of_value))
-    squares = float(((values - frame.transform("mean").to_numpy()) ** 2).sum())
-    dof = int((frame.size() - 1).sum()) * values.shape[1]
-    return float(np.sqrt(squares / dof)) if dof > 0 else float("nan")
 
 
 def first_effector_per_pose(session: Session) -> dict[int, np.ndarray]:

@@ -13,25 +13,27 @@ from ..core.transforms import Transform
 from .methods import centres_in_base
 from .metrics import incremental_table
 from .pipeline import Calibration, uncertainty_summary
+from .validation import summary
 
 
 def calibration_document(calibration: Calibration) -> dict:
     best = calibration.recommended
     return {
         "session": calibration.session,
-        "camera_in_base": best.camera_in_base.matrix,
-        "plate_in_effector": best.plate_in_effector.matrix,
+        "camera_in_base": best.sensor.matrix,
+        "plate_in_effector": best.mount.matrix,
         "plate_in_effector_estimated": calibration.estimate_plate,
         "method": best.name,
         "methods": {
             name: {
-                "camera_in_base": e.camera_in_base.matrix,
+                "camera_in_base": e.sensor.matrix,
                 "rms_reprojection_px": calibration.rms_px[name],
                 "poses_used": e.poses_used,
             }
             for name, e in calibration.estimates.items()
         },
         "uncertainty": uncertainty_summary(calibration),
+        "validation": summary(calibration.validation),
         "poses_rejected": calibration.rejected,
         "frames": "camera_in_base maps camera-frame points (m) to base-frame points: "
         "p_base = camera_in_base @ p_camera",
@@ -40,9 +42,9 @@ def calibration_document(calibration: Calibration) -> dict:
 
 def incremental_csv_table(calibration: Calibration) -> pd.DataFrame:
     """Method 3 per step (Table 1, Fig. 23) with its own δp against the localised centres."""
-    data, plate = calibration.data, calibration.steps[0].plate_in_effector
+    data, plate = calibration.data, calibration.steps[0].mount
     return incremental_table(
-        [s.camera_in_base for s in calibration.steps], data.centre_in_camera_m, centres_in_base(data, plate)
+        [s.sensor for s in calibration.steps], data.centre_in_camera_m, centres_in_base(data, plate)
     )
 
 
@@ -71,7 +73,7 @@ def matrix_text(camera_in_base: Transform) -> str:
 
 def write_outputs(result: Calibration, calibration, incremental, ros, matrix) -> list[Path]:
     """The four contract files at the paths given (calibration.json, incremental.csv, the ROS YAML, the 4x4)."""
-    best = result.recommended.camera_in_base
+    best = result.recommended.sensor
     return [
         write_json(calibration, calibration_document(result)),
         write_csv(incremental, incremental_csv_table(result)),

@@ -5,15 +5,19 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 
+from ..core.camera import Camera
 from ..problems import require_poses
 from ..session.model import Session
 from . import methods
-from .methods import Estimate
+from .closed_forms import closed_forms
 from .observations import PoseData
-from .refine import Fit, centred_on_dots, dots_in_base, project
+from .points import Estimate, PointData
+from .refine import Fit, centred_on_dots, points_in_parent, project
 from .robust import reject_bad_poses
 from .uncertainty import bootstrap, covariance, sigma_components
+from .validation import leave_one_out, noise_fixed_refit
 from .weighting import NoiseModel
 
 RECOMMENDED = "refined_all_dots"
@@ -33,18 +37,19 @@ class Calibration:
     estimate_plate: bool
     noise: NoiseModel  # the levels the recommended fit weighted the poses with
     dot_radius_m: float  # recovered from the region sizes, for the centroid-to-centre move
+    validation: pd.DataFrame  # the recommended's leave-one-pose-out errors (`validation.leave_one_out`)
 
     @property
     def recommended(self) -> Estimate:
         return self.estimates[RECOMMENDED]
 
 
-def reprojection_rms_px(estimate: Estimate, data: PoseData, session: Session) -> float:
-    used = np.isin(data.poses, estimate.poses_used)
-    dots = dots_in_base(data.effector_in_base[used], estimate.plate_in_effector.matrix, session.plate.dots_in_plate_m)
-    return float(
-        np.sqrt(np.mean((project(estimate.camera_in_base.matrix, dots, session.camera) - data.dots_px[used]) ** 2))
-    )
+def reprojection_rms_px(estimate: Estimate, data: PointData, camera: Camera) -> float:
+    """RMS over the detected point coordinates of the poses the estimate used."""
+    used = data.subset(np.flatnonzero(np.isin(data.poses, estimate.poses_used)))
+    points = points_in_parent(used.chain, estimate.mount.matrix, used.target_points_m)
+    delta = project(estimate.sensor.matrix, points, camera) - used.pixels_px
+    return float(np.sqrt(np.mean(delta[used.seen] ** 2)))
 
 
 def centred_start(session: Session, data: PoseData) -> tuple[Estimate, PoseData, float]:
@@ -55,7 +60,7 @@ def centred_start(session: Session, data: PoseData) -> tuple[Estimate, PoseData,
         data,
         session.camera,
         session.plate.dots_in_plate_m,
-        start.camera_in_base,
+        start.sensor,
         session.plate.in_effector,
         data.sizes_px,
     )
@@ -63,6 +68,7 @@ def centred_start(session: Session, data: PoseData) -> tuple[Estimate, PoseData,
 
 
 def _comparison_methods(data: PoseData, session: Session, estimate_plate: bool) -> list[Estimate]:
+    """The thesis's three methods and OpenCV's closed forms (`closed_forms`) on the four dots."""
     plate, camera = session.plate, session.camera
     found = [
         methods.method1_pose_based(data, camera, plate.dots_in_plate_m, plate.in_effector, estimate_plate),
@@ -70,7 +76,8 @@ def _comparison_methods(data: PoseData, session: Session, estimate_plate: bool) 
     ]
     if np.isfinite(data.centre_in_camera_m).all(axis=1).sum() >= 3:
         found.append(methods.method2_point_pairs(data, plate.in_effector))
-    return found
+    stated = None if estimate_plate else plate.in_effector
+    return found + list(closed_forms(data.points(plate.dots_in_plate_m), camera, stated).values())
 
 
 def calibrate(
@@ -85,31 +92,32 @@ def calibrate(
     plate, camera = session.plate, session.camera
     estimate_plate = not plate.in_effector_known
     start, data, radius_m = centred_start(session, data)
+    points = data.points(plate.dots_in_plate_m)
     kept, rejected, fit, noise = reject_bad_poses(
-        data,
+        points,
         camera,
-        plate.dots_in_plate_m,
-        start.camera_in_base,
+        start.sensor,
         plate.in_effector,
         estimate_plate,
         0.0 if np.isnan(pixel_px) else pixel_px,
     )
     used = data.subset(kept)
-    refined = Estimate(RECOMMENDED, fit.camera_in_base, fit.plate_in_effector, used.poses.tolist())
+    refined = Estimate(RECOMMENDED, fit.sensor, fit.mount, used.poses.tolist())
     estimates = {e.name: e for e in [*_comparison_methods(used, session, estimate_plate), refined]}
     return Calibration(
         session=session.name,
         data=used,
         estimates=dict(sorted(estimates.items())),
-        rms_px={name: reprojection_rms_px(e, used, session) for name, e in sorted(estimates.items())},
+        rms_px={name: reprojection_rms_px(e, points.subset(kept), camera) for name, e in sorted(estimates.items())},
         steps=methods.incremental(used, camera, plate.in_effector),
         fit=fit,
         covariance=covariance(fit),
-        bootstrap=bootstrap(used, camera, plate.dots_in_plate_m, fit, bootstrap_samples),
+        bootstrap=bootstrap(points.subset(kept), camera, fit, bootstrap_samples),
         rejected=sorted(dropped + rejected, key=lambda r: r["pose"]),
         estimate_plate=estimate_plate,
         noise=noise,
         dot_radius_m=radius_m,
+        validation=leave_one_out(points.subset(kept), camera, noise_fixed_refit(camera, fit, noise)),
     )
 
 

@@ -1,11 +1,18 @@
-"""All four dots of every pose (4N points): Levenberg–Marquardt on the reprojection error.
+"""All points of every pose: Levenberg–Marquardt on the reprojection error (and, where a 3-D camera
+measured the points, their depth), for both setups (`spotcal.calibrate.points`).
 
-The model maps each dot through the robot reading and ``plate_in_effector`` into the base frame,
-then through ``camera_in_base`` and the camera's distortion model into distorted pixels, where the
-detector measured it. The parameters are local corrections around a reference pose:
-``x = (rotation vector in base, rad; camera position shift in base, m)`` for ``camera_in_base``,
-followed, when ``plate_in_effector`` is estimated jointly, by the same six for
-``plate_in_effector`` (rotation vector in effector, rad; plate origin shift in effector, m).
+The model maps each target point through the mount, the robot reading (the pose's chain) and the
+sensor pose into the camera, then through the camera's distortion model into distorted pixels,
+where the detector measured it. The parameters are local corrections around a reference pose:
+``x = (rotation vector in the sensor's parent frame, rad; camera position shift there, m)`` for
+the sensor (``camera_in_base`` or ``camera_in_effector``), followed, when the mount is estimated
+jointly, by the same six for the mount (``target_in_effector`` or ``target_in_base``: rotation
+vector in its parent frame, rad; target origin shift there, m).
+
+A pose's residual block is its observed coordinates: u, v of each detected point, then, with
+``depth``, the camera-frame z of each point the 3-D camera measured. Missing entries are zero in
+both the residuals and the Jacobians, so they drop out of every sum; `Fit.mask` says which are real.
+The four-dot plate's centroid-to-centre correction (`centred_on_dots`) lives here too.
 """
 
 from __future__ import annotations
@@ -19,9 +26,11 @@ from scipy.spatial.transform import Rotation
 from ..core.camera import Camera, project_px
 from ..core.transforms import Transform
 from .observations import PoseData
+from .points import PointData
 
 JACOBIAN_STEP = 1e-7  # rad / m: well above rounding, far below any real correction
 SMALL_RADIUS_M = 1e-3  # a disc this small images to an area ∝ radius² to ~1e-4
+PIXEL, DEPTH = 0, 1  # kinds of residual rows
 
 
 def perturbed(matrix, x6) -> np.ndarray:
@@ -38,18 +47,34 @@ def local_error(estimate: Transform, reference: Transform) -> np.ndarray:
     return np.concatenate([rotation, estimate.translation_m - reference.translation_m])
 
 
-def dots_in_base(effector_in_base, plate_in_effector, dots_in_plate_m) -> np.ndarray:
-    """(N, 4, 3) dot positions in the base frame, metres."""
-    plate_in_base = np.asarray(effector_in_base) @ np.asarray(plate_in_effector)
-    return np.einsum("nij,kj->nki", plate_in_base[:, :3, :3], dots_in_plate_m) + plate_in_base[:, None, :3, 3]
+def points_in_parent(chain, mount, points_m) -> np.ndarray:
+    """(N, M, 3) target points in the sensor's parent frame: chain_i · mount · p (metres)."""
+    placed = np.asarray(chain) @ np.asarray(mount)
+    return np.einsum("nij,kj->nki", placed[:, :3, :3], points_m) + placed[:, None, :3, 3]
 
 
-def project(camera_in_base, points_in_base_m, camera: Camera) -> np.ndarray:
-    """Distorted pixel positions (..., 2) of base-frame points seen by the camera at ``camera_in_base``."""
-    points = np.asarray(points_in_base_m, float)
-    base_in_camera = np.linalg.inv(camera_in_base)
-    in_camera = points.reshape(-1, 3) @ base_in_camera[:3, :3].T + base_in_camera[:3, 3]
-    return project_px(camera, in_camera).reshape(*points.shape[:-1], 2)
+def camera_points(sensor, points_in_parent_m) -> np.ndarray:
+    """Points (..., 3) of the sensor's parent frame in the camera frame (``sensor``: camera pose, 4x4)."""
+    points = np.asarray(points_in_parent_m, float)
+    parent_in_camera = np.linalg.inv(sensor)
+    return (points.reshape(-1, 3) @ parent_in_camera[:3, :3].T + parent_in_camera[:3, 3]).reshape(points.shape)
+
+
+def project(sensor, points_in_parent_m, camera: Camera) -> np.ndarray:
+    """Distorted pixel positions (..., 2) of the sensor's parent-frame points seen by the camera at ``sensor``."""
+    points = np.asarray(points_in_parent_m, float)
+    return project_px(camera, camera_points(sensor, points)).reshape(*points.shape[:-1], 2)
+
+
+def rows(data: PointData, depth: bool) -> tuple[np.ndarray, np.ndarray]:
+    """(N, D) which residual rows are observed and (D,) their kind (`PIXEL` or `DEPTH`): u, v per
+    point, then z per point with ``depth``."""
+    mask = np.repeat(data.seen, 2, axis=1)
+    kinds = np.full(2 * data.points, PIXEL)
+    if depth:
+        mask = np.concatenate([mask, data.located], axis=1)
+        kinds = np.r_[kinds, np.full(data.points, DEPTH)]
+    return mask, kinds
 
 
 def _disc_quadrature(rings: int = 8, spokes: int = 32) -> tuple[np.ndarray, np.ndarray]:
@@ -111,88 +136,129 @@ def centred_on_dots(
 
 @dataclass(frozen=True)
 class Fit:
-    camera_in_base: Transform
-    plate_in_effector: Transform
-    residuals_px: np.ndarray  # (N, 4, 2) measured minus modelled
-    weighted_residuals: np.ndarray  # (N, 8) whitened per pose (= residuals when unweighted)
-    weighted_jacobian: np.ndarray | None  # (8N, p) of the whitened model at the solution, local parameters
-    estimate_plate: bool
-    weights: np.ndarray | None = None  # (N, 8, 8) per-pose whitening, None for plain least squares
+    sensor: Transform  # camera_in_base (eye-to-hand) or camera_in_effector (eye-in-hand)
+    mount: Transform  # target_in_effector or target_in_base
+    residuals: np.ndarray  # (N, D) measured minus modelled (`rows`), 0 where not observed
+    mask: np.ndarray  # (N, D) which residuals are observed
+    weighted_residuals: np.ndarray  # (N, D) whitened per pose (= residuals when unweighted)
+    weighted_jacobian: np.ndarray | None  # (N, D, p) of the whitened model at the solution, local parameters
+    estimate_mount: bool
+    depth: bool  # whether the rows after the pixels are depths (m)
+    weights: object = None  # `weighting.Whitening` of each pose, None for plain least squares
+
+    @property
+    def points(self) -> int:
+        return self.residuals.shape[1] // (3 if self.depth else 2)
+
+    @property
+    def residuals_px(self) -> np.ndarray:
+        """(N, M, 2) pixel residuals, NaN where the point was not detected."""
+        pixels = np.where(self.mask, self.residuals, np.nan)[:, : 2 * self.points]
+        return pixels.reshape(len(pixels), self.points, 2)
+
+    @property
+    def residuals_m(self) -> np.ndarray | None:
+        """(N, M) depth residuals (m), NaN where not measured; None without depth rows."""
+        if not self.depth:
+            return None
+        return np.where(self.mask, self.residuals, np.nan)[:, 2 * self.points :]
 
     @property
     def rms_px(self) -> float:
-        return float(np.sqrt(np.mean(self.residuals_px**2)))
+        pixels = self.residuals_px
+        return float(np.sqrt(np.mean(pixels[np.isfinite(pixels)] ** 2)))
 
     @property
     def pose_rms_px(self) -> np.ndarray:
-        return np.sqrt(np.mean(self.residuals_px**2, axis=(1, 2)))
+        pixels = self.residuals_px
+        return np.sqrt(np.nansum(pixels**2, axis=(1, 2)) / np.isfinite(pixels).sum(axis=(1, 2)))
 
 
 class Model:
-    """Modelled dot pixels of ``data`` as a function of the local parameters around a reference."""
+    """The observed quantities of ``data`` as a function of the local parameters around a reference."""
 
     def __init__(
         self,
-        data: PoseData,
+        data: PointData,
         camera: Camera,
-        dots_in_plate_m,
-        camera_in_base: Transform,
-        plate_in_effector: Transform,
-        estimate_plate: bool,
+        sensor: Transform,
+        mount: Transform,
+        estimate_mount: bool,
+        depth: bool = False,
     ):
-        self.data, self.camera, self.dots = data, camera, np.asarray(dots_in_plate_m, float)
-        self.camera_ref, self.plate_ref = camera_in_base, plate_in_effector
-        self.estimate_plate = estimate_plate
+        self.data, self.camera = data, camera
+        self.sensor_ref, self.mount_ref = sensor, mount
+        self.estimate_mount, self.depth = estimate_mount, depth
+        self.chain = data.chain
+        self.mask, self.kinds = rows(data, depth)
+        measured = [data.pixels_px.reshape(len(data), -1)]
+        if depth:
+            measured.append(data.points_in_camera_m[..., 2])
+        self.measured = np.where(self.mask, np.concatenate(measured, axis=1), 0.0)
 
     @property
     def size(self) -> int:
-        return 12 if self.estimate_plate else 6
+        return 12 if self.estimate_mount else 6
+
+    def matrices(self, x) -> tuple[np.ndarray, np.ndarray]:
+        sensor = perturbed(self.sensor_ref.matrix, x[:6])
+        mount = perturbed(self.mount_ref.matrix, x[6:12]) if self.estimate_mount else self.mount_ref.matrix
+        return sensor, mount
 
     def transforms(self, x) -> tuple[Transform, Transform]:
-        camera = Transform.from_matrix(perturbed(self.camera_ref.matrix, x[:6]), "camera", "base")
-        plate = self.plate_ref
-        if self.estimate_plate:
-            plate = Transform.from_matrix(perturbed(self.plate_ref.matrix, x[6:12]), "plate", "effector")
-        return camera, plate
+        sensor, mount = self.matrices(x)
+        return (
+            Transform.from_matrix(sensor, self.sensor_ref.child, self.sensor_ref.parent),
+            Transform.from_matrix(mount, self.mount_ref.child, self.mount_ref.parent),
+        )
 
-    def pixels(self, x) -> np.ndarray:
-        camera = perturbed(self.camera_ref.matrix, x[:6])
-        plate = perturbed(self.plate_ref.matrix, x[6:12]) if self.estimate_plate else self.plate_ref.matrix
-        return project(camera, dots_in_base(self.data.effector_in_base, plate, self.dots), self.camera)
+    def observables(self, points_in_camera_m) -> np.ndarray:
+        """(N, D) what the rows measure of camera-frame points (N, M, 3): pixels, then depths; 0 where unobserved."""
+        values = [project_px(self.camera, points_in_camera_m).reshape(len(self.data), -1)]
+        if self.depth:
+            values.append(points_in_camera_m[..., 2])
+        return np.where(self.mask, np.concatenate(values, axis=1), 0.0)
+
+    def values(self, x) -> np.ndarray:
+        sensor, mount = self.matrices(x)
+        return self.observables(camera_points(sensor, points_in_parent(self.chain, mount, self.data.target_points_m)))
 
     def residuals(self, x) -> np.ndarray:
-        return (self.data.dots_px - self.pixels(x)).reshape(-1, 8)
+        return self.measured - self.values(x)
 
     def jacobian(self, x) -> np.ndarray:
-        return approx_fprime(np.asarray(x, float), lambda y: self.pixels(y).ravel(), JACOBIAN_STEP)
+        """(N, D, p) of the observed values."""
+        flat = approx_fprime(np.asarray(x, float), lambda y: self.values(y).ravel(), JACOBIAN_STEP)
+        return flat.reshape(len(self.data), -1, self.size)
 
 
 def _whiten(weights, per_pose) -> np.ndarray:
-    """Apply each pose's (8, 8) whitening to its rows of ``per_pose`` (N, 8) or (N, 8, p)."""
+    """Apply each pose's whitening to its rows of ``per_pose`` (N, D) or (N, D, p)."""
     if weights is None:
         return per_pose
-    return np.einsum("nij,nj...->ni...", weights, per_pose)
+    return weights.whiten(per_pose)
 
 
 def refine(
-    data: PoseData,
+    data: PointData,
     camera: Camera,
-    dots_in_plate_m,
-    camera_in_base: Transform,
-    plate_in_effector: Transform,
-    estimate_plate: bool = False,
+    sensor: Transform,
+    mount: Transform,
+    estimate_mount: bool = False,
     loss: str = "linear",
     scale_px: float = 1.0,
     weights=None,
     jacobian: bool = True,
+    depth: bool = False,
 ) -> Fit:
     """Least-squares (``loss='linear'``: Levenberg–Marquardt) fit starting from the given poses.
 
-    ``weights`` (N, 8, 8) whiten each pose's residuals (see `spotcal.calibrate.weighting`). A
-    second, re-centred solve makes the reported Jacobian that of the local parameters at the
-    solution itself, so its components are rotations/shifts about the estimate.
+    ``weights`` (`spotcal.calibrate.weighting.Whitening`) whiten each pose's residuals; without
+    them depths (m) would weigh nothing against pixels, so ``depth`` goes with weights. A second,
+    re-centred solve makes the reported Jacobian that of the local parameters at the solution
+    itself, so its components are rotations/shifts about the estimate.
     """
-    model = Model(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector, estimate_plate)
+    model = Model(data, camera, sensor, mount, estimate_mount, depth)
     for _ in range(2 if jacobian else 1):
         solution = least_squares(
             lambda x, model=model: _whiten(weights, model.residuals(x)).ravel(),
@@ -202,13 +268,19 @@ def refine(
             f_scale=scale_px,
             x_scale=1e-3,
         )
-        cam, plate = model.transforms(solution.x)
-        model = Model(data, camera, dots_in_plate_m, cam, plate, estimate_plate)
+        found_sensor, found_mount = model.transforms(solution.x)
+        model = Model(data, camera, found_sensor, found_mount, estimate_mount, depth)
     zero = np.zeros(model.size)
     residuals = model.residuals(zero)
-    weighted_jacobian = None
-    if jacobian:
-        weighted_jacobian = _whiten(weights, model.jacobian(zero).reshape(len(data), 8, -1)).reshape(8 * len(data), -1)
+    weighted_jacobian = _whiten(weights, model.jacobian(zero)) if jacobian else None
     return Fit(
-        cam, plate, residuals.reshape(-1, 4, 2), _whiten(weights, residuals), weighted_jacobian, estimate_plate, weights
+        found_sensor,
+        found_mount,
+        residuals,
+        model.mask,
+        _whiten(weights, residuals),
+        weighted_jacobian,
+        estimate_mount,
+        depth,
+        weights,
     )

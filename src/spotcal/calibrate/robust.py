@@ -2,12 +2,13 @@
 
 Each round fits the kept poses by maximum likelihood (`spotcal.calibrate.weighting`, started from
 a Cauchy-loss fit so that one wrong reading cannot drag the start), whitens every pose's residuals
-with its own covariance, and compares the largest pose statistic ‖w_i‖² with the median pose's.
-Whitening makes the poses comparable even when robot noise, whose effect in pixels differs from
-pose to pose, dominates; the ratio does not depend on the noise levels, which an outlier
-inflates. The limit is the χ²(8) quantile at a per-session false-rejection probability
-`FALSE_REJECTION`, over the χ²(8) median. The worst pose beyond it is rejected and the round
-repeats.
+with its own covariance, and compares each pose statistic ‖w_i‖², in units of the χ² median of
+its own degrees of freedom d_i (its observed coordinates: a pose with points missing has fewer),
+with the median pose's. Whitening makes the poses comparable even when robot noise, whose effect
+in pixels differs from pose to pose, dominates; the ratio does not depend on the noise levels,
+which an outlier inflates. Pose i's limit is the χ²(d_i) quantile at a per-session
+false-rejection probability `FALSE_REJECTION`, over the χ²(d_i) median. The pose furthest beyond
+its limit is rejected and the round repeats.
 """
 
 from __future__ import annotations
@@ -17,66 +18,60 @@ from scipy.stats import chi2
 
 from ..core.camera import Camera
 from ..core.transforms import Transform
-from .observations import PoseData
+from .points import PointData
 from .refine import Fit, refine
 from .weighting import NoiseModel, estimate_noise
 
 FALSE_REJECTION = 1e-3  # per session
 MIN_KEPT = 6
-DOF = 8  # residuals per pose
+POINT_NAMES = {"plate": "dots"}  # what the reasons call a target's points (default "target points")
 
 
-def rejection_limit(n_poses: int) -> float:
-    """Largest allowed ratio of a pose's whitened squared residuals to the median pose's."""
-    return float(chi2.isf(FALSE_REJECTION / n_poses, df=DOF) / chi2.median(df=DOF))
+def rejection_limit(n_poses: int, dof) -> np.ndarray:
+    """Largest allowed ratio of a pose's whitened squared residuals (per χ² median of its ``dof``) to the
+    median pose's."""
+    return chi2.isf(FALSE_REJECTION / n_poses, df=dof) / chi2.median(df=dof)
 
 
-def robust_fit(data: PoseData, camera: Camera, dots_in_plate_m, start: Fit, rounds: int = 3) -> Fit:
+def robust_fit(data: PointData, camera: Camera, start: Fit, rounds: int = 3) -> Fit:
     """Cauchy-loss fits with the scale re-taken from the median pose each round, so that a wrong
     reading, which inflates the first scale, loses its pull as the scale shrinks."""
     for _ in range(rounds):
         scale = max(float(np.median(start.pose_rms_px)), 1e-3)
-        start = refine(
-            data,
-            camera,
-            dots_in_plate_m,
-            start.camera_in_base,
-            start.plate_in_effector,
-            start.estimate_plate,
-            loss="cauchy",
-            scale_px=3 * scale,
-        )
+        start = refine(data, camera, start.sensor, start.mount, start.estimate_mount, loss="cauchy", scale_px=3 * scale)
     return start
 
 
 def reject_bad_poses(
-    data: PoseData,
+    data: PointData,
     camera: Camera,
-    dots_in_plate_m,
-    camera_in_base: Transform,
-    plate_in_effector: Transform,
-    estimate_plate: bool,
+    sensor: Transform,
+    mount: Transform,
+    estimate_mount: bool,
     pixel_px: float = 0.0,
+    depth: bool = False,
 ) -> tuple[np.ndarray, list[dict], Fit, NoiseModel]:
     """Indices of the kept poses, the rejected ``{pose, reason}``, and the ML fit and noise levels on the kept."""
     kept, rejected = np.arange(len(data)), []
-    limit = rejection_limit(len(data))
-    start = refine(data, camera, dots_in_plate_m, camera_in_base, plate_in_effector, estimate_plate)
+    start = refine(data, camera, sensor, mount, estimate_mount)
     while True:
         used = data.subset(kept)
-        start = robust_fit(used, camera, dots_in_plate_m, start)
-        fit, noise = estimate_noise(used, camera, dots_in_plate_m, start, pixel_px)
-        statistic = np.sum(fit.weighted_residuals**2, axis=1)
+        start = robust_fit(used, camera, start)
+        fit, noise = estimate_noise(used, camera, start, pixel_px, depth)
+        dof = fit.mask.sum(axis=1)
+        statistic = np.sum(fit.weighted_residuals**2, axis=1) / chi2.median(df=dof)
         ratio = statistic / float(np.median(statistic))
-        worst = int(np.argmax(ratio))
-        if ratio[worst] <= limit or len(kept) <= MIN_KEPT:
+        limit = rejection_limit(len(data), dof)
+        worst = int(np.argmax(ratio / limit))
+        if ratio[worst] <= limit[worst] or len(kept) <= MIN_KEPT:
             return kept, rejected, fit, noise
         rejected.append(
             {
                 "pose": int(data.poses[kept[worst]]),
                 "reason": f"reprojection rms {fit.pose_rms_px[worst]:.2f} px (median pose "
                 f"{np.median(fit.pose_rms_px):.2f} px); weighted residual {ratio[worst]:.0f}x "
-                f"the median pose's, limit {limit:.1f}x: wrong robot reading or misdetected dots",
+                f"the median pose's, limit {limit[worst]:.1f}x: wrong robot reading or misdetected "
+                f"{POINT_NAMES.get(data.target_frame, 'target points')}",
             }
         )
         kept = np.delete(kept, worst)

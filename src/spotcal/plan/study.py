@@ -124,9 +124,9 @@ def recommended_estimate(data: PoseData, truth: C.Cell, pixel_px: float) -> Tran
     plate, camera = truth.plate, truth.camera
     start = method3_centres_pnp(data, camera, plate.in_effector)
     fit = reject_bad_poses(
-        data, camera, plate.dots_in_plate_m, start.camera_in_base, plate.in_effector, False, pixel_px
+        data.points(plate.dots_in_plate_m), camera, start.sensor, plate.in_effector, False, pixel_px
     )[2]
-    return fit.camera_in_base
+    return fit.sensor
 
 
 def _strategy_poses(workspace, truth: C.Cell, study: Study, seed: int) -> dict[str, list[C.Candidate]]:

@@ -1,0 +1,109 @@
+"""Accuracy without truth: leave-one-pose-out validation.
+
+On real data there is no true camera pose, so the honest accuracy figure is how well a
+calibration predicts a pose it was not fitted on. For each kept pose i the estimator is refitted
+without it, pose i's target points are predicted in the image from its robot reading alone
+(sensor⁻¹ · chain_i · mount · p), and the prediction is compared with what was detected:
+
+* pixels: the distance between predicted and detected point, per point;
+* millimetres: where a 3-D camera measured the point, its 3-D distance from the predicted one;
+  else the pixel error scaled to the point's predicted depth, √((Δu·z/fx)² + (Δv·z/fy)²): the
+  lateral error at the point's distance (distortion's local change of scale neglected).
+
+The error includes the held-out reading's own error, which no calibration can predict: it is what
+a user of the calibration meets when the arm goes somewhere and the camera is asked where.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+import pandas as pd
+
+from ..core.camera import Camera, project_px
+from ..core.transforms import Transform
+from .points import PointData
+from .refine import Fit, camera_points, points_in_parent
+from .weighting import NoiseModel, fit_with_noise
+
+Estimator = Callable[[PointData], tuple[Transform, Transform]]  # poses -> (sensor, mount)
+COLUMNS = ["pose", "point", "error_px", "error_mm", "measured_3d"]
+PER_POSE_COLUMNS = ["pose", "points", "px_median", "px_max", "mm_median", "mm_max"]
+
+
+def prediction_errors(data: PointData, camera: Camera, sensor: Transform, mount: Transform) -> pd.DataFrame:
+    """One row per detected point of ``data``: its pixel and metric error under (sensor, mount)."""
+    in_camera = camera_points(sensor.matrix, points_in_parent(data.chain, mount.matrix, data.target_points_m))
+    delta = project_px(camera, in_camera) - data.pixels_px
+    seen, located = data.seen, data.located
+    lateral_m = np.hypot(delta[..., 0] * in_camera[..., 2] / camera.fx, delta[..., 1] * in_camera[..., 2] / camera.fy)
+    error_m = lateral_m
+    if data.points_in_camera_m is not None:
+        distance_m = np.linalg.norm(np.nan_to_num(data.points_in_camera_m) - in_camera, axis=-1)
+        error_m = np.where(located, distance_m, lateral_m)
+    pose, point = np.nonzero(seen)
+    return pd.DataFrame(
+        {
+            "pose": data.poses[pose],
+            "point": point,
+            "error_px": np.linalg.norm(delta, axis=-1)[seen],
+            "error_mm": error_m[seen] * 1e3,
+            "measured_3d": located[seen],
+        },
+        columns=COLUMNS,
+    )
+
+
+def leave_one_out(data: PointData, camera: Camera, estimator: Estimator) -> pd.DataFrame:
+    """`prediction_errors` of every pose from the estimate fitted on all the other poses."""
+    every = np.arange(len(data))
+    tables = []
+    for i in every:
+        sensor, mount = estimator(data.subset(np.delete(every, i)))
+        tables.append(prediction_errors(data.subset([i]), camera, sensor, mount))
+    return pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=COLUMNS)
+
+
+def noise_fixed_refit(camera: Camera, fit: Fit, noise: NoiseModel) -> Estimator:
+    """The recommended ML fit redone on other poses with the full fit's noise levels kept (not
+    re-estimated: the levels move little with one pose less, and this skips the profile
+    likelihood), started at the full fit's solution."""
+
+    def estimate(data: PointData) -> tuple[Transform, Transform]:
+        again = fit_with_noise(data, camera, fit.sensor, fit.mount, fit.estimate_mount, noise, fit.depth, False)
+        return again.sensor, again.mount
+
+    return estimate
+
+
+def per_pose(table: pd.DataFrame) -> pd.DataFrame:
+    """One row per held-out pose: its points and their median and largest pixel and metric errors."""
+    by_pose = table.groupby("pose", sort=True)
+    out = pd.DataFrame(
+        {
+            "points": by_pose.size(),
+            "px_median": by_pose["error_px"].median(),
+            "px_max": by_pose["error_px"].max(),
+            "mm_median": by_pose["error_mm"].median(),
+            "mm_max": by_pose["error_mm"].max(),
+        }
+    )
+    return out.reset_index()[PER_POSE_COLUMNS]
+
+
+def summary(table: pd.DataFrame) -> dict:
+    """calibration.json's ``validation``: medians and 95th percentiles over all held-out points."""
+    measured = bool(table["measured_3d"].all()) if len(table) else False
+    return {
+        "loo_px_median": float(np.median(table["error_px"])) if len(table) else float("nan"),
+        "loo_px_p95": float(np.percentile(table["error_px"], 95)) if len(table) else float("nan"),
+        "loo_mm_median": float(np.median(table["error_mm"])) if len(table) else float("nan"),
+        "loo_mm_p95": float(np.percentile(table["error_mm"], 95)) if len(table) else float("nan"),
+        "poses": int(table["pose"].nunique()),
+        "points": len(table),
+        "mm": "3-D distance from the point the 3-D camera measured"
+        if measured
+        else "pixel error times the predicted depth over the focal length (lateral error at the point's distance)",
+        "per_pose": per_pose(table).to_dict(orient="records"),
+    }
