@@ -112,20 +112,24 @@ def mean_mount(chain, sensor, target_in_camera) -> np.ndarray:
     return out
 
 
-def closed_forms(data: PointData, camera: Camera, mount: Transform | None = None, views=None) -> dict[str, Estimate]:
-    """Every closed form that solves on ``data``'s views (``views``: their `view_poses`, if known),
-    by name; a known ``mount`` replaces the one a method finds. Empty with fewer than `MIN_VIEWS`
-    usable views; a method OpenCV fails on, or that returns no finite pose, is left out."""
+def closed_forms(
+    data: PointData, camera: Camera, mount: Transform | None = None, views=None, names=(*HAND_EYE, *ROBOT_WORLD)
+) -> dict[str, Estimate]:
+    """Every closed form of ``names`` that solves on ``data``'s views (``views``: their
+    `view_poses`, if known), by name; a known ``mount`` replaces the one a method finds. Empty
+    with fewer than `MIN_VIEWS` usable views; a method OpenCV fails on, or that returns no finite
+    pose, is left out."""
     views = view_poses(data, camera) if views is None else np.asarray(views)
     usable = np.isfinite(views).all(axis=(1, 2))
     if usable.sum() < MIN_VIEWS:
         return {}
     chain, seen, poses = data.chain[usable], views[usable], data.poses[usable].tolist()
     found = {}
-    for name, method in HAND_EYE.items():
-        found[name] = _solved(lambda m=method: _with_mean_mount(chain, seen, m))
-    for name, method in ROBOT_WORLD.items():
-        found[name] = _solved(lambda m=method: robot_world_hand_eye(chain, seen, m))
+    for name in names:
+        if name in HAND_EYE:
+            found[name] = _solved(lambda m=HAND_EYE[name]: _with_mean_mount(chain, seen, m))
+        else:
+            found[name] = _solved(lambda m=ROBOT_WORLD[name]: robot_world_hand_eye(chain, seen, m))
     sensor_frames, mount_frames = data.sensor_frames, data.mount_frames
     return {
         name: Estimate(

@@ -1,5 +1,5 @@
-"""The calibrate stage's contract files (docs/outputs.md): calibration.json, incremental.csv,
-camera_in_base.ros.yaml and camera_in_base.txt."""
+"""The calibrate stage's contract files (docs/outputs.md): calibration.json, incremental.csv (four-dot
+sessions), and the sensor pose as ROS YAML and as a 4x4 text (camera_in_base.* or camera_in_effector.*)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,22 @@ from ..core.transforms import Transform
 from .methods import centres_in_base
 from .metrics import incremental_table
 from .pipeline import Calibration, uncertainty_summary
-from .validation import summary
+from .point_pipeline import PointCalibration, point_uncertainty
+from .points import Estimate
+from .validation import headline, summary
+
+
+def frames_sentence(*transforms: Transform) -> str:
+    """What each transform maps, for calibration.json's ``frames``."""
+    return "; ".join(
+        f"{t.name} maps {t.child}-frame points (m) to {t.parent}-frame points: p_{t.parent} = {t.name} @ p_{t.child}"
+        for t in transforms
+    )
+
+
+def method_entry(estimate: Estimate, rms_px: float, **poses) -> dict:
+    """One method's entry in calibration.json's ``methods``: its poses (``poses``: name -> 4x4), rms and poses used."""
+    return {**poses, "rms_reprojection_px": rms_px, "poses_used": estimate.poses_used}
 
 
 def calibration_document(calibration: Calibration) -> dict:
@@ -25,19 +40,45 @@ def calibration_document(calibration: Calibration) -> dict:
         "plate_in_effector_estimated": calibration.estimate_plate,
         "method": best.name,
         "methods": {
-            name: {
-                "camera_in_base": e.sensor.matrix,
-                "rms_reprojection_px": calibration.rms_px[name],
-                "poses_used": e.poses_used,
-            }
+            name: method_entry(e, calibration.rms_px[name], camera_in_base=e.sensor.matrix)
             for name, e in calibration.estimates.items()
         },
         "uncertainty": uncertainty_summary(calibration),
         "validation": summary(calibration.validation),
         "poses_rejected": calibration.rejected,
-        "frames": "camera_in_base maps camera-frame points (m) to base-frame points: "
-        "p_base = camera_in_base @ p_camera",
+        "frames": frames_sentence(best.sensor),
     }
+
+
+def point_calibration_document(calibration: PointCalibration) -> dict:
+    """calibration.json of a general session: the sensor and the mount under their own names."""
+    best = calibration.recommended
+    sensor, mount = best.sensor.name, best.mount.name
+    document = {
+        "session": calibration.session,
+        "setup": calibration.data.setup,
+        sensor: best.sensor.matrix,
+        mount: best.mount.matrix,
+        "target_mount_estimated": calibration.estimate_mount,
+        "method": calibration.method,
+        "method_choice": calibration.choice,
+        "methods": {
+            name: method_entry(
+                e,
+                calibration.rms_px[name],
+                **{sensor: e.sensor.matrix, mount: e.mount.matrix},
+                **({"validation": headline(calibration.held_out[name])} if name in calibration.held_out else {}),
+            )
+            for name, e in calibration.estimates.items()
+        },
+        "uncertainty": point_uncertainty(calibration),
+        "validation": summary(calibration.validation),
+        "poses_rejected": calibration.rejected,
+        "frames": frames_sentence(best.sensor, best.mount),
+    }
+    if calibration.depth_scale is not None:
+        document["depth_scale"] = calibration.depth_scale
+    return document
 
 
 def incremental_csv_table(calibration: Calibration) -> pd.DataFrame:
@@ -48,27 +89,30 @@ def incremental_csv_table(calibration: Calibration) -> pd.DataFrame:
     )
 
 
-def ros_document(camera_in_base: Transform) -> dict:
+def ros_document(pose: Transform) -> dict:
     """ROS-style static transform (tf2 convention: the child frame's pose in the parent frame)."""
-    x, y, z = camera_in_base.translation_m
-    qx, qy, qz, qw = camera_in_base.quat_xyzw
+    x, y, z = pose.translation_m
+    qx, qy, qz, qw = pose.quat_xyzw
     return {
-        "header": {"frame_id": camera_in_base.parent},
-        "child_frame_id": camera_in_base.child,
+        "header": {"frame_id": pose.parent},
+        "child_frame_id": pose.child,
         "transform": {"translation": {"x": x, "y": y, "z": z}, "rotation": {"x": qx, "y": qy, "z": qz, "w": qw}},
     }
 
 
-def matrix_text(camera_in_base: Transform) -> str:
-    rows = [
-        " ".join(format(v, FLOAT_FORMAT) for v in row)
-        for row in np.where(camera_in_base.matrix == 0, 0.0, camera_in_base.matrix)
+def matrix_text(pose: Transform) -> str:
+    rows = [" ".join(format(v, FLOAT_FORMAT) for v in row) for row in np.where(pose.matrix == 0, 0.0, pose.matrix)]
+    return f"# {pose.name}: p_{pose.parent} = M @ p_{pose.child}, metres\n" + "\n".join(rows) + "\n"
+
+
+def write_point_outputs(result: PointCalibration, calibration, ros, matrix) -> list[Path]:
+    """calibration.json, the ROS YAML and the 4x4 text of the sensor pose, at the paths given."""
+    best = result.recommended.sensor
+    return [
+        write_json(calibration, point_calibration_document(result)),
+        write_yaml(ros, ros_document(best)),
+        write_text(matrix, matrix_text(best)),
     ]
-    return (
-        f"# {camera_in_base.name}: p_{camera_in_base.parent} = M @ p_{camera_in_base.child}, metres\n"
-        + "\n".join(rows)
-        + "\n"
-    )
 
 
 def write_outputs(result: Calibration, calibration, incremental, ros, matrix) -> list[Path]:

@@ -7,17 +7,16 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ..core.camera import Camera
 from ..problems import require_poses
 from ..session.model import Session
 from . import methods
 from .closed_forms import closed_forms
 from .observations import PoseData
-from .points import Estimate, PointData
-from .refine import Fit, centred_on_dots, points_in_parent, project
+from .points import Estimate
+from .refine import Fit, centred_on_dots
 from .robust import reject_bad_poses
 from .uncertainty import bootstrap, covariance, sigma_components
-from .validation import leave_one_out, noise_fixed_refit
+from .validation import leave_one_out, noise_fixed_refit, reprojection_rms_px
 from .weighting import NoiseModel
 
 RECOMMENDED = "refined_all_dots"
@@ -42,14 +41,6 @@ class Calibration:
     @property
     def recommended(self) -> Estimate:
         return self.estimates[RECOMMENDED]
-
-
-def reprojection_rms_px(estimate: Estimate, data: PointData, camera: Camera) -> float:
-    """RMS over the detected point coordinates of the poses the estimate used."""
-    used = data.subset(np.flatnonzero(np.isin(data.poses, estimate.poses_used)))
-    points = points_in_parent(used.chain, estimate.mount.matrix, used.target_points_m)
-    delta = project(estimate.sensor.matrix, points, camera) - used.pixels_px
-    return float(np.sqrt(np.mean(delta[used.seen] ** 2)))
 
 
 def centred_start(session: Session, data: PoseData) -> tuple[Estimate, PoseData, float]:

@@ -9,11 +9,21 @@ in pixels differs from pose to pose, dominates; the ratio does not depend on the
 which an outlier inflates. Pose i's limit is the χ²(d_i) quantile at a per-session
 false-rejection probability `FALSE_REJECTION`, over the χ²(d_i) median. The pose furthest beyond
 its limit is rejected and the round repeats.
+
+With hundreds of points per pose χ²(d) is narrow (d = 816: a limit of 1.2× the median), and a
+noise model that is slightly wrong for every pose (intrinsics, target geometry: per-pose misfit
+that no frame count averages away and that differs from pose to pose) would reject pose after
+pose. So the poses' statistics are also compared with their own spread: the MAD of their
+logarithms in units of χ²(d_i)'s (`dispersion`, ≈ 1 when the model holds). Beyond `OVERDISPERSED`
+(twice chance: reached with under 1e-3 probability by 17 or more poses that fit the model) the
+limit's logarithm is scaled by it, so a pose is rejected for being far out among the poses, not
+for the model's shared imperfection.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.special import polygamma
 from scipy.stats import chi2
 
 from ..core.camera import Camera
@@ -24,6 +34,7 @@ from .weighting import NoiseModel, estimate_noise
 
 FALSE_REJECTION = 1e-3  # per session
 MIN_KEPT = 6
+OVERDISPERSED = 2.0
 POINT_NAMES = {"plate": "dots"}  # what the reasons call a target's points (default "target points")
 
 
@@ -31,6 +42,13 @@ def rejection_limit(n_poses: int, dof) -> np.ndarray:
     """Largest allowed ratio of a pose's whitened squared residuals (per χ² median of its ``dof``) to the
     median pose's."""
     return chi2.isf(FALSE_REJECTION / n_poses, df=dof) / chi2.median(df=dof)
+
+
+def dispersion(statistic, dof) -> float:
+    """Robust spread (1.4826 MAD) of the poses' log statistics, each in units of the standard
+    deviation of log χ²(d_i) (√ψ'(d_i / 2)): about 1 when the noise model holds."""
+    z = np.log(np.asarray(statistic) / chi2.median(df=dof)) / np.sqrt(polygamma(1, np.asarray(dof) / 2))
+    return float(1.4826 * np.median(np.abs(z - np.median(z))))
 
 
 def robust_fit(data: PointData, camera: Camera, start: Fit, rounds: int = 3) -> Fit:
@@ -59,9 +77,11 @@ def reject_bad_poses(
         start = robust_fit(used, camera, start)
         fit, noise = estimate_noise(used, camera, start, pixel_px, depth)
         dof = fit.mask.sum(axis=1)
-        statistic = np.sum(fit.weighted_residuals**2, axis=1) / chi2.median(df=dof)
+        squares = np.sum(fit.weighted_residuals**2, axis=1)
+        statistic = squares / chi2.median(df=dof)
         ratio = statistic / float(np.median(statistic))
-        limit = rejection_limit(len(data), dof)
+        spread = dispersion(squares, dof)
+        limit = rejection_limit(len(data), dof) ** (spread if spread > OVERDISPERSED else 1.0)
         worst = int(np.argmax(ratio / limit))
         if ratio[worst] <= limit[worst] or len(kept) <= MIN_KEPT:
             return kept, rejected, fit, noise

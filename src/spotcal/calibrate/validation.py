@@ -23,13 +23,22 @@ import pandas as pd
 
 from ..core.camera import Camera, project_px
 from ..core.transforms import Transform
-from .points import PointData
-from .refine import Fit, camera_points, points_in_parent
+from .points import Estimate, PointData
+from .refine import Fit, camera_points, points_in_parent, project
 from .weighting import NoiseModel, fit_with_noise
 
 Estimator = Callable[[PointData], tuple[Transform, Transform]]  # poses -> (sensor, mount)
 COLUMNS = ["pose", "point", "error_px", "error_mm", "measured_3d"]
 PER_POSE_COLUMNS = ["pose", "points", "px_median", "px_max", "mm_median", "mm_max"]
+LATERAL = "the pixel error times the predicted depth over the focal length (the lateral error at the point's distance)"
+
+
+def reprojection_rms_px(estimate: Estimate, data: PointData, camera: Camera) -> float:
+    """RMS over the detected point coordinates of the poses the estimate used."""
+    used = data.subset(np.flatnonzero(np.isin(data.poses, estimate.poses_used)))
+    points = points_in_parent(used.chain, estimate.mount.matrix, used.target_points_m)
+    delta = project(estimate.sensor.matrix, points, camera) - used.pixels_px
+    return float(np.sqrt(np.mean(delta[used.seen] ** 2)))
 
 
 def prediction_errors(data: PointData, camera: Camera, sensor: Transform, mount: Transform) -> pd.DataFrame:
@@ -92,18 +101,27 @@ def per_pose(table: pd.DataFrame) -> pd.DataFrame:
     return out.reset_index()[PER_POSE_COLUMNS]
 
 
-def summary(table: pd.DataFrame) -> dict:
-    """calibration.json's ``validation``: medians and 95th percentiles over all held-out points."""
-    measured = bool(table["measured_3d"].all()) if len(table) else False
+def headline(table: pd.DataFrame) -> dict:
+    """Medians and 95th percentiles over all held-out points, and how many poses were held out."""
     return {
-        "loo_px_median": float(np.median(table["error_px"])) if len(table) else float("nan"),
-        "loo_px_p95": float(np.percentile(table["error_px"], 95)) if len(table) else float("nan"),
-        "loo_mm_median": float(np.median(table["error_mm"])) if len(table) else float("nan"),
-        "loo_mm_p95": float(np.percentile(table["error_mm"], 95)) if len(table) else float("nan"),
+        "loo_px_median": float(np.median(table["error_px"])),
+        "loo_px_p95": float(np.percentile(table["error_px"], 95)),
+        "loo_mm_median": float(np.median(table["error_mm"])),
+        "loo_mm_p95": float(np.percentile(table["error_mm"], 95)),
         "poses": int(table["pose"].nunique()),
+    }
+
+
+def summary(table: pd.DataFrame) -> dict:
+    """calibration.json's ``validation``: the `headline`, what the millimetres are, and per pose."""
+    measured = table["measured_3d"]
+    what = "the 3-D distance from the point the 3-D camera measured" if measured.all() else LATERAL
+    if measured.any() and not measured.all():
+        what = f"the 3-D distance where the 3-D camera measured the point, else {LATERAL}"
+    return {
+        **headline(table),
         "points": len(table),
-        "mm": "3-D distance from the point the 3-D camera measured"
-        if measured
-        else "pixel error times the predicted depth over the focal length (lateral error at the point's distance)",
+        "mm": what,
+        "noise_levels": "the full fit's, kept for every refit",
         "per_pose": per_pose(table).to_dict(orient="records"),
     }

@@ -1,0 +1,268 @@
+"""One calibration of a general session: any target's points, either setup, every method side by side.
+
+1. start: every closed form (`closed_forms`) scored by the median over poses of its pose
+   reprojection rms; the best one starts the fits (one wrong reading cannot make a start look
+   bad on the median);
+2. the bad-pose rejection around the maximum-likelihood fit (`robust.reject_bad_poses`: Cauchy
+   rounds, then the ML fit with the noise model, `weighting`), the mount estimated jointly
+   unless it is known;
+3. on the kept poses, beside the ML fit (``maximum_likelihood``): each closed form, the plain
+   reprojection least squares (``reprojection_ls``) and, with 3-D points, the 3-D least squares
+   (``points_3d_ls``: camera-frame point distances), each with its leave-one-pose-out errors
+   (`validation`);
+4. the recommended estimate (`choose`): the ML fit, unless the plain least squares predicts the
+   held-out poses significantly better (paired over poses, `SIGNIFICANT`). The ML fit is the
+   efficient one when the arm's reading errors are independent from pose to pose, as the noise
+   model says (the twin's arm: there it is 2-10x nearer the truth and predicts better too). Real
+   arms err mostly systematically (the same at nearby poses: joint offsets, link lengths), which
+   the ML fit, discounting each pose's robot-like misfit, does not learn and the plain fit
+   averages into the calibration: on jin2023 and kuka2 the plain fit predicts held-out poses
+   0.9 and 1.0 px median against the ML's 1.1 and 1.7 px (benchmarks/real_engine.py);
+5. its 1σ: the cluster-robust sandwich (`uncertainty.covariance`), valid for either fit, with a
+   bootstrap check.
+
+With a 3-D camera, its points are first brought to the target's scale (`to_target_scale`: 3-D
+cameras' depth scales are off by ~0.1 %, jin2023's by 0.15 %, which would otherwise read as a
+1.5 mm error at 1 m); with ``depth`` the ML fit also fits their depths with a level of their own
+(`weighting.DepthNoiseModel`): only the depth, since a 3-D camera's lateral position of a point
+comes from the same pixel the detector measured (for jin2023's camera the 3-D points are exactly
+pixel ray × depth), so fitting x and y as well would count the same information twice.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import least_squares
+
+from ..core.camera import Camera
+from ..core.errors import SessionError
+from ..core.transforms import Transform
+from .closed_forms import MIN_VIEW_POINTS, MIN_VIEWS, closed_forms, view_poses
+from .points import Estimate, PointData
+from .refine import Fit, camera_points, perturbed, points_in_parent, project, refine
+from .robust import reject_bad_poses
+from .uncertainty import bootstrap, covariance, sigma_components
+from .validation import Estimator, leave_one_out, noise_fixed_refit, reprojection_rms_px
+from .weighting import NoiseModel
+
+RECOMMENDED = "maximum_likelihood"
+REPROJECTION = "reprojection_ls"
+POINTS_3D = "points_3d_ls"
+
+
+SIGNIFICANT = 2.0  # paired t of the held-out errors: one-sided ~2 % chance under the ML's model
+
+
+@dataclass(frozen=True)
+class PointCalibration:
+    session: str
+    data: PointData  # the poses used (after rejection), in pose order, 3-D points at the target's scale
+    estimates: dict[str, Estimate]  # by method name, the recommended one included
+    rms_px: dict[str, float]  # reprojection rms of all detected points of the used poses
+    held_out: dict[str, pd.DataFrame]  # each method's leave-one-pose-out errors (`validation.leave_one_out`)
+    method: str  # the recommended one (`choose`)
+    choice: dict  # why: the paired comparison of the ML and plain fits' held-out errors
+    fit: Fit  # the recommended estimate's fit (its covariance and bootstrap)
+    covariance: np.ndarray
+    bootstrap: dict
+    rejected: list[dict]  # {pose, reason}
+    estimate_mount: bool
+    noise: NoiseModel  # the levels the ML fit weighted the poses with
+    depth_scale: float | None  # the factor the 3-D points were scaled by (None without 3-D points)
+
+    @property
+    def recommended(self) -> Estimate:
+        return self.estimates[self.method]
+
+    @property
+    def validation(self) -> pd.DataFrame:
+        return self.held_out[self.method]
+
+
+def choose(held_out: dict[str, pd.DataFrame]) -> tuple[str, dict]:
+    """``maximum_likelihood`` unless ``reprojection_ls`` predicts held-out poses significantly
+    better: the paired t, over poses, of the difference of their held-out RMS pixel errors."""
+    per_pose = {
+        name: held_out[name].groupby("pose")["error_px"].apply(lambda e: float(np.sqrt(np.mean(e**2))))
+        for name in (RECOMMENDED, REPROJECTION)
+    }
+    difference = (per_pose[RECOMMENDED] - per_pose[REPROJECTION]).to_numpy()
+    t = float(difference.mean() / (difference.std(ddof=1) / np.sqrt(len(difference))))
+    name = REPROJECTION if t > SIGNIFICANT else RECOMMENDED
+    return name, {
+        "rule": f"{RECOMMENDED} unless {REPROJECTION} predicts the held-out poses better with paired t > {SIGNIFICANT}",
+        "paired_t": t,
+        "held_out_rms_px": {k: float(np.sqrt(np.mean(v.to_numpy() ** 2))) for k, v in per_pose.items()},
+    }
+
+
+def to_target_scale(data: PointData, views) -> tuple[PointData, float | None]:
+    """``data`` with its 3-D points scaled to the target's stated geometry: by the median, over
+    measured points, of the depth each view's own PnP pose (`closed_forms.view_poses`) gives
+    over the measured depth."""
+    if not data.located.any():
+        return data, None
+    usable = np.isfinite(views).all(axis=(1, 2))
+    in_camera = points_in_parent(np.where(usable[:, None, None], views, np.eye(4)), np.eye(4), data.target_points_m)
+    measured = data.located & usable[:, None]
+    scale = float(np.median(in_camera[..., 2][measured] / data.points_in_camera_m[..., 2][measured]))
+    return replace(data, points_in_camera_m=data.points_in_camera_m * scale), scale
+
+
+def pose_rms_px(data: PointData, camera: Camera, sensor: Transform, mount: Transform) -> np.ndarray:
+    """(N,) each pose's reprojection rms under (sensor, mount), px per coordinate."""
+    points = points_in_parent(data.chain, mount.matrix, data.target_points_m)
+    squares = (project(sensor.matrix, points, camera) - data.pixels_px) ** 2
+    return np.sqrt(np.nanmean(squares.reshape(len(data), -1), axis=1))
+
+
+def best_start(candidates: dict[str, Estimate], data: PointData, camera: Camera) -> Estimate:
+    """The candidate with the smallest median pose reprojection rms (ties: the first by name)."""
+    scores = {name: float(np.median(pose_rms_px(data, camera, e.sensor, e.mount))) for name, e in candidates.items()}
+    return candidates[min(sorted(scores), key=scores.get)]
+
+
+def points_3d_fit(
+    data: PointData, sensor: Transform, mount: Transform, estimate_mount: bool
+) -> tuple[Transform, Transform]:
+    """Least squares of the camera-frame distances between measured and modelled points (m)."""
+    located = data.located
+    measured = data.points_in_camera_m[located]
+
+    def residuals(x):
+        moved_mount = perturbed(mount.matrix, x[6:12]) if estimate_mount else mount.matrix
+        in_camera = camera_points(
+            perturbed(sensor.matrix, x[:6]), points_in_parent(data.chain, moved_mount, data.target_points_m)
+        )
+        return (in_camera[located] - measured).ravel()
+
+    x = least_squares(residuals, np.zeros(12 if estimate_mount else 6), method="lm", x_scale=1e-3).x
+    found_mount = perturbed(mount.matrix, x[6:12]) if estimate_mount else mount.matrix
+    return (
+        Transform.from_matrix(perturbed(sensor.matrix, x[:6]), sensor.child, sensor.parent),
+        Transform.from_matrix(found_mount, mount.child, mount.parent),
+    )
+
+
+def _estimators(
+    used: PointData, camera: Camera, estimates: dict[str, Estimate], stated, views, fit, noise, estimate_mount
+) -> dict[str, Estimator]:
+    """How each method refits on a subset of the used poses (for its leave-one-pose-out errors)."""
+
+    def closed(name):
+        def estimate(subset: PointData):
+            found = closed_forms(subset, camera, stated, views[np.searchsorted(used.poses, subset.poses)], [name])
+            if name not in found:
+                raise ValueError(f"{name} fails without one of the poses")
+            return found[name].sensor, found[name].mount
+
+        return estimate
+
+    def plain(subset: PointData):
+        start = estimates[REPROJECTION]
+        again = refine(subset, camera, start.sensor, start.mount, estimate_mount, jacobian=False)
+        return again.sensor, again.mount
+
+    def three_d(subset: PointData):
+        start = estimates[POINTS_3D]
+        return points_3d_fit(subset, start.sensor, start.mount, estimate_mount)
+
+    out = {name: closed(name) for name in estimates if name not in (REPROJECTION, POINTS_3D, RECOMMENDED)}
+    out[REPROJECTION], out[RECOMMENDED] = plain, noise_fixed_refit(camera, fit, noise)
+    if POINTS_3D in estimates:
+        out[POINTS_3D] = three_d
+    return out
+
+
+def _held_out(used, camera, estimators: dict[str, Estimator]) -> dict[str, pd.DataFrame]:
+    """Every method's leave-one-pose-out errors; a closed form that fails on some subset has none."""
+    out = {}
+    for name, estimator in sorted(estimators.items()):
+        try:
+            out[name] = leave_one_out(used, camera, estimator)
+        except ValueError:
+            continue
+    return out
+
+
+def calibrate_points(
+    session: str,
+    data: PointData,
+    camera: Camera,
+    mount: Transform | None = None,
+    mount_known: bool = False,
+    dropped=(),
+    bootstrap_samples: int = 200,
+    depth: bool = False,
+    path="points.csv",
+) -> PointCalibration:
+    """Every method, the recommended estimate, its 1σ and everyone's leave-one-pose-out errors
+    (module docstring). ``mount``: the target's stated mount, used as given when ``mount_known``,
+    else one more start; ``depth``: the ML fit uses a 3-D camera's depths too; ``path``: the
+    observations' file, named when there are too few usable views."""
+    views = view_poses(data, camera)
+    data, depth_scale = to_target_scale(data, views)
+    stated = mount if mount_known else None
+    candidates = closed_forms(data, camera, stated, views)
+    if not candidates:
+        raise SessionError(
+            path,
+            f"calibration needs at least {MIN_VIEWS} poses with {MIN_VIEW_POINTS} or more target points "
+            "detected, in views OpenCV's hand-eye solvers accept",
+        )
+    if mount is not None and not mount_known:
+        candidates |= {f"{n}, stated mount": Estimate(n, e.sensor, mount, e.poses_used) for n, e in candidates.items()}
+    start = best_start(candidates, data, camera)
+    estimate_mount = not mount_known
+    pixel_px = 0.0 if np.isnan(data.pixel_px) else data.pixel_px
+    kept, rejected, ml, noise = reject_bad_poses(
+        data, camera, start.sensor, start.mount, estimate_mount, pixel_px, depth and bool(data.located.any())
+    )
+    used, used_views = data.subset(kept), views[kept]
+    plain = refine(used, camera, ml.sensor, ml.mount, estimate_mount)
+    estimates = closed_forms(used, camera, stated, used_views)
+    estimates[REPROJECTION] = Estimate(REPROJECTION, plain.sensor, plain.mount, used.poses.tolist())
+    estimates[RECOMMENDED] = Estimate(RECOMMENDED, ml.sensor, ml.mount, used.poses.tolist())
+    if used.located.any():
+        found = points_3d_fit(used, ml.sensor, ml.mount, estimate_mount)
+        estimates[POINTS_3D] = Estimate(POINTS_3D, *found, used.poses[used.located.any(axis=1)].tolist())
+    held_out = _held_out(
+        used, camera, _estimators(used, camera, estimates, stated, used_views, ml, noise, estimate_mount)
+    )
+    method, choice = choose(held_out)
+    fit = plain if method == REPROJECTION else ml
+    return PointCalibration(
+        session=session,
+        data=used,
+        estimates=dict(sorted(estimates.items())),
+        rms_px={name: reprojection_rms_px(e, used, camera) for name, e in sorted(estimates.items())},
+        held_out=held_out,
+        method=method,
+        choice=choice,
+        fit=fit,
+        covariance=covariance(fit),
+        bootstrap=bootstrap(used, camera, fit, bootstrap_samples),
+        rejected=sorted([*dropped, *rejected], key=lambda r: r["pose"]),
+        estimate_mount=estimate_mount,
+        noise=noise,
+        depth_scale=depth_scale,
+    )
+
+
+def point_uncertainty(calibration: PointCalibration) -> dict:
+    """The 1σ reported next to the result (sensor, and the mount where estimated), with its bootstrap check."""
+    fit = calibration.fit
+    weighted = "weighted by the noise model" if fit.weights is not None else "unweighted"
+    out = {
+        **sigma_components(calibration.covariance),
+        "model": f"cluster-robust Jacobian sandwich (per pose, CR3) of the {weighted} fit; "
+        f"rotation about {fit.sensor.parent} axes",
+        "bootstrap": calibration.bootstrap,
+        "noise_model": calibration.noise.to_dict(),
+    }
+    if calibration.estimate_mount:
+        out[fit.mount.name] = sigma_components(calibration.covariance[6:, 6:])
+    return out
