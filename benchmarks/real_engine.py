@@ -56,13 +56,13 @@ def run(label: str, data, camera, bootstrap: int, depth: bool = False):
     seconds = time.process_time() - start
     print(
         f"\n{label}: {len(data)} poses, {int(data.seen.sum())} points; rejected "
-        f"{[r['pose'] for r in calibration.rejected]}; noise {calibration.noise.to_dict()}; {seconds:.1f} s CPU"
+        f"{calibration.rejected}; ML noise levels {calibration.noise.to_dict()}; {seconds:.1f} s CPU"
     )
     print(table(calibration).to_string(index=False, float_format=lambda v: f"{v:.3f}"))
     best, held = calibration.recommended.sensor, calibration.validation
     print(
         f"recommended: {calibration.method} (paired t {calibration.choice['paired_t']:.2f}), leave-one-pose-out "
-        f"{np.median(held['error_px']):.3f} px median, {np.percentile(held['error_px'], 95):.3f} px p95; "
+        f"{np.median(held['error_px']):.4f} px median, {np.percentile(held['error_px'], 95):.4f} px p95; "
         f"{best.name} translation {np.round(best.translation_m * 1e3, 2)} mm; 3-D points scaled by "
         f"{calibration.depth_scale}"
     )

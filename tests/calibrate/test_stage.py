@@ -105,7 +105,10 @@ def test_figures_and_accuracy(small_lab):
         "plots/fig23_drift.png",
         "plots/fig24_errors.png",
         "plots/fig25_error_vs_position.png",
+        "plots/validation_per_pose.png",
     ]
+    per_pose = pd.read_csv(results / "tables" / "validation_per_pose.csv")
+    assert per_pose["pose"].tolist() == list(range(9)) and (per_pose["px_max"] >= per_pose["px_median"]).all()
     assert all((results / m["file"]).stat().st_size > 0 for m in manifest)
     table = (results / "tables" / "calibration_accuracy.csv").read_text()
     assert "ideal, bias-free" in table and "ideal with the detector's per-pose bias" in table

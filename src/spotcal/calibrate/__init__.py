@@ -1,7 +1,11 @@
-"""Robot–camera calibration (thesis §4.1, §5): camera_in_base, its uncertainty and the evidence.
+"""Robot–camera calibration (thesis §4.1, §5): the sensor pose, its uncertainty and the evidence.
 
-``observations`` reads the detect/localise outputs into per-pose arrays; ``methods`` holds the
-thesis's three methods (method 3, incremental PnP on plate centres, is its choice); ``refine`` the
-all-dots Levenberg–Marquardt fit; ``robust`` the bad-pose test; ``uncertainty`` the 1σ;
+Any target, both setups: ``points`` holds the observations (M points per pose, any missing;
+eye-to-hand or eye-in-hand); ``refine`` the all-points Levenberg–Marquardt fit; ``weighting`` the
+noise model and its maximum likelihood; ``robust`` the bad-pose test; ``uncertainty`` the 1σ;
+``closed_forms`` OpenCV's hand-eye solutions; ``validation`` the leave-one-pose-out accuracy;
+``point_pipeline`` ties them for a general session, ``synthetic`` makes rigs with known truth.
+The four-dot plate (eye-to-hand): ``observations`` reads the detect/localise outputs; ``methods``
+the thesis's three methods (method 3, incremental PnP on plate centres, is its choice);
 ``ideal`` the ideal-estimator bound; ``pipeline`` ties them; ``outputs`` writes the contract files.
 """

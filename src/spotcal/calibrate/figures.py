@@ -1,4 +1,5 @@
-"""The calibrate stage's figures and tables: Fig. 22–25 and Table 1, Table 2 of the dot search."""
+"""The calibrate stage's figures and tables: Fig. 22–25 and Table 1, the leave-one-pose-out
+validation per pose, Table 2 of the dot search."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from ..core.io import write_csv
 from ..core.transforms import Transform
 from . import plots
 from .metrics import error_vs_position
+from .validation import PER_POSE_COLUMNS
 
 THESIS_METHOD = "method3_centres_pnp"
 
@@ -53,7 +55,25 @@ def write_figures(
         "Fig. 25: error against position",
         "Δp of every pose with method 3's final matrix against the localised C_z, C_x, C_y.",
     )
+    add_validation(manifest, calibration["validation"])
     return manifest.write(manifest_path)
+
+
+def add_validation(manifest: Manifest, validation: dict) -> None:
+    """The per-pose leave-one-pose-out table under tables/ and its plot (calibration.json's ``validation``)."""
+    per_pose = pd.DataFrame(validation["per_pose"])[PER_POSE_COLUMNS]
+    write_csv(manifest.folder / "tables" / "validation_per_pose.csv", per_pose)
+    manifest.add(
+        plots.plot_held_out(per_pose, validation),
+        "plots/validation_per_pose.png",
+        "Leave-one-pose-out validation",
+        f"Each of {validation['poses']} poses left out in turn: {validation['refit']}, refitted on the other "
+        f"poses, predicts its target points from its robot reading alone ({validation['points']} points in all). "
+        f"Pixels: distance from the detected point; millimetres: "
+        f"{validation['mm']}. Median {validation['loo_px_median']:.2f} px / {validation['loo_mm_median']:.2f} mm, "
+        f"95th percentile {validation['loo_px_p95']:.2f} px / {validation['loo_mm_p95']:.2f} mm. This is the "
+        "accuracy without ground truth: it includes the held-out reading's own error.",
+    )
 
 
 def write_dot_search(table: pd.DataFrame, calibration_session: str, manifest_path) -> Path:

@@ -15,7 +15,7 @@ from .metrics import incremental_table
 from .pipeline import Calibration, uncertainty_summary
 from .point_pipeline import PointCalibration, point_uncertainty
 from .points import Estimate
-from .validation import headline, summary
+from .validation import NOISE_FIXED, UNWEIGHTED, headline, summary
 
 
 def frames_sentence(*transforms: Transform) -> str:
@@ -44,7 +44,7 @@ def calibration_document(calibration: Calibration) -> dict:
             for name, e in calibration.estimates.items()
         },
         "uncertainty": uncertainty_summary(calibration),
-        "validation": summary(calibration.validation),
+        "validation": summary(calibration.validation, NOISE_FIXED),
         "poses_rejected": calibration.rejected,
         "frames": frames_sentence(best.sensor),
     }
@@ -72,7 +72,7 @@ def point_calibration_document(calibration: PointCalibration) -> dict:
             for name, e in calibration.estimates.items()
         },
         "uncertainty": point_uncertainty(calibration),
-        "validation": summary(calibration.validation),
+        "validation": summary(calibration.validation, UNWEIGHTED if calibration.fit.weights is None else NOISE_FIXED),
         "poses_rejected": calibration.rejected,
         "frames": frames_sentence(best.sensor, best.mount),
     }

@@ -1,4 +1,5 @@
-"""Figures of the calibrate stage (each returns a Figure): thesis Fig. 22–25 and Table 2."""
+"""Figures of the calibrate stage (each returns a Figure): thesis Fig. 22–25, Table 2 and the
+leave-one-pose-out validation per pose."""
 
 from __future__ import annotations
 
@@ -81,4 +82,23 @@ def plot_dot_search(table: pd.DataFrame, calibration_session: str) -> plt.Figure
     ax.axhline(0, color="k", lw=0.5)
     ax.set(ylabel="G_p measured − computed [mm]", title=f"Dot search with the calibration of '{calibration_session}'")
     ax.legend()
+    return fig
+
+
+def plot_held_out(per_pose: pd.DataFrame, headline: dict) -> plt.Figure:
+    """Each held-out pose's prediction error (`spotcal.calibrate.validation.per_pose`): median and
+    largest over its points, pixels above, millimetres below, with the session's median and p95."""
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    x = np.arange(len(per_pose))
+    for ax, unit in zip(axes, ("px", "mm")):
+        ax.bar(x, per_pose[f"{unit}_median"], 0.6, label="median over the pose's points")
+        ax.plot(x, per_pose[f"{unit}_max"], "k_", ms=12, label="largest")
+        for key, style in (("median", "--"), ("p95", ":")):
+            ax.axhline(headline[f"loo_{unit}_{key}"], color="C3", ls=style, lw=1, label=f"all points: {key}")
+        ax.set(ylabel=f"error [{unit}]")
+    axes[0].set_title("Leave-one-pose-out: each pose predicted from the other poses and its robot reading")
+    axes[1].set_xticks(x, [str(p) for p in per_pose["pose"]], rotation=90 if len(x) > 25 else 0)
+    axes[1].set(xlabel="held-out pose")
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=4, fontsize="small")
+    fig.subplots_adjust(bottom=0.17)
     return fig

@@ -13,7 +13,7 @@
 4. the recommended estimate (`choose`): the ML fit, unless the plain least squares predicts the
    held-out poses significantly better (paired over poses, `SIGNIFICANT`). The ML fit is the
    efficient one when the arm's reading errors are independent from pose to pose, as the noise
-   model says (the twin's arm: there it is 2-10x nearer the truth and predicts better too). Real
+   model says (the twin's arm: there it is 3-5x nearer the truth and predicts better too). Real
    arms err mostly systematically (the same at nearby poses: joint offsets, link lengths), which
    the ML fit, discounting each pose's robot-like misfit, does not learn and the plain fit
    averages into the calibration: on jin2023 and kuka2 the plain fit predicts held-out poses

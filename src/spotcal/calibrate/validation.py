@@ -74,6 +74,10 @@ def leave_one_out(data: PointData, camera: Camera, estimator: Estimator) -> pd.D
     return pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=COLUMNS)
 
 
+NOISE_FIXED = "the maximum-likelihood fit with the full fit's noise levels kept"
+UNWEIGHTED = "the unweighted least-squares fit"
+
+
 def noise_fixed_refit(camera: Camera, fit: Fit, noise: NoiseModel) -> Estimator:
     """The recommended ML fit redone on other poses with the full fit's noise levels kept (not
     re-estimated: the levels move little with one pose less, and this skips the profile
@@ -112,8 +116,9 @@ def headline(table: pd.DataFrame) -> dict:
     }
 
 
-def summary(table: pd.DataFrame) -> dict:
-    """calibration.json's ``validation``: the `headline`, what the millimetres are, and per pose."""
+def summary(table: pd.DataFrame, refit: str) -> dict:
+    """calibration.json's ``validation``: the `headline`, how each pose's estimate was refitted
+    (``refit``), what the millimetres are, and per pose."""
     measured = table["measured_3d"]
     what = "the 3-D distance from the point the 3-D camera measured" if measured.all() else LATERAL
     if measured.any() and not measured.all():
@@ -122,6 +127,6 @@ def summary(table: pd.DataFrame) -> dict:
         **headline(table),
         "points": len(table),
         "mm": what,
-        "noise_levels": "the full fit's, kept for every refit",
+        "refit": refit,
         "per_pose": per_pose(table).to_dict(orient="records"),
     }
