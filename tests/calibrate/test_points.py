@@ -11,7 +11,7 @@ import yaml
 from spotcal.calibrate import closed_forms as cf
 from spotcal.calibrate.outputs import write_point_outputs
 from spotcal.calibrate.point_pipeline import REPROJECTION, calibrate_points, to_target_scale
-from spotcal.calibrate.points import MOUNT_PARENT, point_data
+from spotcal.calibrate.points import MOUNT_PARENT, point_data, unseen_poses
 from spotcal.calibrate.refine import local_error, refine, rows
 from spotcal.calibrate.robust import reject_bad_poses
 from spotcal.calibrate.synthetic import board_points, random_rig, synthetic_point_data
@@ -263,3 +263,14 @@ def test_the_general_calibration_json_names_sensor_and_mount_by_setup(twin_eye_i
     ros = yaml.safe_load(files[1].read_text())
     assert (ros["header"]["frame_id"], ros["child_frame_id"]) == ("effector", "camera")
     np.testing.assert_allclose(np.loadtxt(files[2]), doc["camera_in_effector"], atol=1e-9)
+
+
+def test_a_known_mount_is_used_as_given_and_unseen_poses_are_named():
+    rig, data = noisy_rig("eye_to_hand", 12, poses=10)
+    result = calibrate_points("known", data.subset(np.arange(1, 10)), rig.camera, rig.mount, True, bootstrap_samples=0)
+    assert not result.estimate_mount and result.covariance.shape == (6, 6)
+    assert all(np.allclose(e.mount.matrix, rig.mount.matrix) for e in result.estimates.values())
+    assert errors(result.recommended, rig)[0] < 1.5
+    assert unseen_poses(dict(enumerate(data.effector_in_base)), result.data) == [
+        {"pose": 0, "reason": "no target point detected in any frame"}
+    ]
