@@ -12,6 +12,7 @@ dependencies:
       - pandas==3.1.2
       - PyYAML==6.0.4
       - jsonschema==4.26.0
+      - fastjsonschema==2.22.3
       - pin==4.1.0
       - opencv-python-headless==5.1.0.95
       - matplotlib==3.11.2

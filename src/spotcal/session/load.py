@@ -7,13 +7,14 @@ so that callers can report it without a traceback.
 
 from __future__ import annotations
 
+import functools
 import logging
 import re
 from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 
-import jsonschema
+import fastjsonschema
 import numpy as np
 import yaml
 
@@ -43,17 +44,38 @@ def _schema() -> dict:
     return yaml.safe_load((resources.files("spotcal.session") / "session.schema.yaml").read_text())
 
 
+@functools.cache
+def _schema_check():
+    """The schema compiled to a Python function (a few milliseconds; jsonschema's import alone builds
+    its format checkers' grammars for about a second). Like the check it replaces, no formats and no
+    defaults filled in: the document is only read."""
+    return fastjsonschema.compile(_schema(), use_default=False, use_formats=False)
+
+
+def _first_schema_error(doc) -> str | None:
+    """jsonschema's message for the first error (by path), as docs/session-format.md and problems.csv
+    word it; imported only for a document the compiled check refused."""
+    import jsonschema
+
+    errors = sorted(jsonschema.Draft202012Validator(_schema()).iter_errors(doc), key=lambda e: list(e.path))
+    if not errors:
+        return None
+    where = "/".join(str(p) for p in errors[0].path) or "(top level)"
+    return f"{where}: {errors[0].message}"
+
+
 def validate_session_yaml(doc, path: Path) -> dict:
     if not isinstance(doc, dict):
         raise SessionError(path, "expected a mapping with at least 'format: spotcal-session/1'")
     fmt = doc.get("format")
     if fmt != FORMAT:
         raise SessionError(path, f"unknown format {fmt!r}; this version reads '{FORMAT}'")
-    errors = sorted(jsonschema.Draft202012Validator(_schema()).iter_errors(doc), key=lambda e: list(e.path))
-    if errors:
-        err = errors[0]
-        where = "/".join(str(p) for p in err.path) or "(top level)"
-        raise SessionError(path, f"{where}: {err.message}")
+    try:
+        _schema_check()(doc)
+    except fastjsonschema.JsonSchemaException:
+        message = _first_schema_error(doc)
+        if message:
+            raise SessionError(path, message) from None
     return doc
 
 
