@@ -9,6 +9,7 @@ from scipy.spatial.transform import Rotation
 
 from ..core.robot import Robot, load_robot, urdf_path
 from ..core.transforms import Transform
+from .reach import out_of_reach
 
 URDF = "irp6p"
 # The wrist roll (wrist_v) is unlimited in the URDF; one turn either way is all the planner needs.
@@ -29,8 +30,16 @@ def _bounds(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
 def solve_ik(robot: Robot, effector_in_base: Transform, starts_rad) -> np.ndarray | None:
     """Joint angles within limits reaching ``effector_in_base`` exactly, or None.
 
-    Bounded least squares on the SE(3) log error, tried from each start in turn.
+    `search_ik` from each start in turn; not tried at all for a pose the closed form proves out of
+    reach (`spotcal.sim.reach`), where it could only fail, slowly.
     """
+    if out_of_reach(robot, effector_in_base, *_bounds(robot)):
+        return None
+    return search_ik(robot, effector_in_base, starts_rad)
+
+
+def search_ik(robot: Robot, effector_in_base: Transform, starts_rad) -> np.ndarray | None:
+    """Bounded least squares on the SE(3) log error, tried from each start in turn."""
     target_inv = effector_in_base.se3.inverse()
     lower, upper = _bounds(robot)
 
