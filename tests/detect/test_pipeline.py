@@ -9,6 +9,7 @@ from scipy.spatial.transform import Rotation
 
 from fixtures.drawing import CAMERA, FACING, GREEN, PLATE, draw
 from spotcal.core.transforms import Transform
+from spotcal.detect import pipeline
 from spotcal.detect.pipeline import FRAME_COLUMNS, POSE_COLUMNS, detect_session
 from spotcal.detect.stage import detect_dots
 from spotcal.paths import rule_files
@@ -94,6 +95,18 @@ def test_per_pose_rule_of_section_4_2(rule_session):
     assert "missing_red 3" in poses["reason"][1] and "only 1 good" in poses["reason"][3]
     assert frames.loc[frames["status"] != "ok", "u1"].isna().all()
     assert frames.loc[frames["status"] == "ok", ["u1", "vc", "size4"]].notna().all().all()
+
+
+@pytest.mark.parametrize("threads", [2, 5])
+def test_threads_examine_the_frames_the_rule_looks_at_and_no_other(rule_session, monkeypatch, threads):
+    """Decoding ahead on threads gives the frames.csv of one thread, and a not_needed frame is never read."""
+    one, _ = detect_session(load_session(rule_session))
+    examined = []
+    examine = pipeline.examine
+    monkeypatch.setattr(pipeline, "examine", lambda path, session: examined.append(path) or examine(path, session))
+    many, _ = detect_session(load_session(rule_session), threads=threads)
+    pd.testing.assert_frame_equal(many, one)
+    assert sorted(p.name for p in examined) == sorted(one.loc[one["status"] != "not_needed", "file"].str[7:])
 
 
 def test_outputs_are_byte_identical_between_runs(rule_session, tmp_path):

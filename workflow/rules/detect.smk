@@ -19,6 +19,8 @@ rule detect_dots:
         ),
         figures=res("{session}", "detect_figures.json"),
         steps=res("{session}", "plots/detect_steps.png"),
+    # frames decoded on the job's threads; Snakemake gives fewer when --cores is smaller
+    threads: 4
     log:
         log_file("detect_dots"),
     benchmark:

@@ -6,12 +6,17 @@ tried frames without ``pic_count`` good ones is given up, and its ok frames beco
 ``pose_given_up`` so that no later stage uses a pose the thesis would have dropped. A pose whose
 frames run out first keeps the good frames it has (offline there is no next photograph).
 Static sessions (still plate, Fig. 13-18) use every frame.
+
+Frames are decoded and detected on ``threads`` threads (OpenCV releases the GIL), ahead of the rule's
+decisions but only where the rule is sure to look: the results are taken in file order, so
+frames.csv is the same on any number of threads.
 """
 
 from __future__ import annotations
 
 import logging
 from collections import Counter
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -69,6 +74,10 @@ class PoseTally:
     def closed(self) -> bool:
         return self.limit and (self.good >= self.pic_count or self.tried >= self.max_pic)
 
+    def certain(self) -> int | None:
+        """How many of the next frames the rule will certainly examine, whatever they show (None: all)."""
+        return min(self.pic_count - self.good, self.max_pic - self.tried) if self.limit else None
+
     def add(self, status: str) -> None:
         self.tried += 1
         if status == "ok":
@@ -104,16 +113,25 @@ def frame_row(result: FrameResult) -> dict:
     return row
 
 
-def detect_session(session: Session, every_frame: bool | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
+def detect_session(
+    session: Session, every_frame: bool | None = None, threads: int = 1
+) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Detect every frame a session needs; returns (frames, poses) tables in the output format."""
     limit = session.kind == "calibration" if every_frame is None else not every_frame
     table = session.frames.reset_index(drop=True)
     rows, tallies = [None] * len(table), {}
-    for pose, group in table.groupby("pose", sort=False):
-        tally = tallies[int(pose)] = PoseTally(session.capture.pic_count, session.capture.max_pic, limit)
-        for i in group.index:
-            rows[i] = _frame(session, table, i, tally)
-        log.info("pose %s: %d good of %d tried", pose, tally.good, tally.tried)
+    with _Ahead(session, threads) as ahead:
+        groups = list(table.groupby("pose", sort=False))
+        for pose, group in groups:
+            tallies[int(pose)] = PoseTally(session.capture.pic_count, session.capture.max_pic, limit)
+            ahead.submit(group.index[: tallies[int(pose)].certain()])
+        for pose, group in groups:
+            tally = tallies[int(pose)]
+            for k, i in enumerate(group.index):
+                if not tally.closed:
+                    ahead.submit(group.index[k:][: tally.certain()])
+                rows[i] = _frame(table, i, tally, ahead)
+            log.info("pose %s: %d good of %d tried", pose, tally.good, tally.tried)
     frames = _frames_table(table, rows)
     flipped = upside_down_poses(session, frames, DOT_COLUMNS)
     for pose, why in flipped.items():
@@ -124,6 +142,37 @@ def detect_session(session: Session, every_frame: bool | None = None) -> tuple[p
     unusable = ~frames["status"].isin(["ok", "pose_given_up"])
     frames.loc[unusable, [*DOT_COLUMNS, "uc", "vc", "uc_mean", "vc_mean", *SIZE_COLUMNS]] = pd.NA
     return frames, _poses_table(tallies, flipped)
+
+
+class _Ahead:
+    """Frames examined on a thread pool, each at most once, as soon as the rule is sure to need them."""
+
+    def __init__(self, session: Session, threads: int):
+        self.session, self.threads = session, max(1, int(threads))
+        self.pending: dict[int, Future] = {}
+
+    def __enter__(self) -> "_Ahead":
+        self.pool = ThreadPoolExecutor(self.threads) if self.threads > 1 else None
+        self.cv2_threads = cv2.getNumThreads()
+        if self.pool is not None:  # one frame per thread: OpenCV's own threads would only compete
+            cv2.setNumThreads(1)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.pool is not None:
+            self.pool.shutdown(cancel_futures=True)
+        cv2.setNumThreads(self.cv2_threads)
+
+    def submit(self, rows) -> None:
+        if self.pool is None:
+            return
+        for i in rows:
+            if i not in self.pending:
+                self.pending[i] = self.pool.submit(examine, self.session.frame_path(i), self.session)
+
+    def result(self, i: int) -> FrameResult:
+        future = self.pending.pop(i, None)
+        return future.result() if future is not None else examine(self.session.frame_path(i), self.session)
 
 
 def _poses_table(tallies: dict[int, PoseTally], flipped: dict[int, str]) -> pd.DataFrame:
@@ -145,10 +194,10 @@ def examine(path, session: Session) -> FrameResult:
     return detect_frame(image, session.detection, session.camera, session.plate)
 
 
-def _frame(session: Session, table: pd.DataFrame, i: int, tally: PoseTally) -> dict:
+def _frame(table: pd.DataFrame, i: int, tally: PoseTally, ahead: _Ahead) -> dict:
     if tally.closed:
         return {"status": "not_needed"}
-    result = examine(session.frame_path(i), session)
+    result = ahead.result(i)
     tally.add(result.status)
     if result.status != "ok":
         log.debug("frame %s (%s): %s: %s", table["frame"].iloc[i], table["file"].iloc[i], result.status, result.reason)
