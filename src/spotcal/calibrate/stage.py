@@ -14,7 +14,6 @@ from ..problems import check_calibration_geometry, guard
 from ..session.load import load_session
 from ..session.truth import load_truth
 from .accuracy import accuracy_document, accuracy_table
-from .figures import write_dot_search, write_figures
 from .methods import centres_in_base
 from .metrics import INCREMENTAL_COLUMNS, dot_search_table
 from .observations import first_effector_per_pose, pose_data, read_pose_positions
@@ -66,6 +65,9 @@ def calibrate_accuracy(
 
 def calibrate_figures(session_yaml, pose_positions, calibration, incremental, figures, accuracy=(), poses=None) -> Path:
     """Fig. 22–25, Table 1 (and the accuracy table where ``accuracy`` is given), calibrate_figures.json."""
+    # matplotlib only where figures are drawn: keeps the command line (and the other rules) fast
+    from .figures import write_figures
+
     with guard("calibrate", _problems(figures), Path(session_yaml).parent.name):
         session = load_session(Path(session_yaml).parent)
         found = read_json(calibration, CALIBRATE_FIRST)
@@ -92,6 +94,9 @@ def measured_points(session) -> pd.DataFrame:
 
 def calibrate_dot_search(session_yaml, pose_positions, calibration, figures, poses=None) -> Path:
     """Table 2: the static session's localised points mapped to base with the named calibration."""
+    # matplotlib only where figures are drawn: keeps the command line (and the other rules) fast
+    from .figures import write_dot_search
+
     with guard("calibrate", _problems(figures), Path(session_yaml).parent.name):
         session = load_session(Path(session_yaml).parent)
         found = read_json(calibration, CALIBRATE_FIRST)

@@ -10,7 +10,6 @@ from ..core.io import write_csv
 from ..problems import guard
 from ..session.load import load_session
 from ..session.truth import load_truth
-from .figures import write_figures
 from .tables import localise_session, pose_table, read_ok_frames
 
 
@@ -34,6 +33,9 @@ def localise_dots(
 def localise_figures(session_yaml, frames, positions, pose_positions, figures, truth=(), poses=None) -> Path:
     """Fig. 13-18 where the session is such an experiment, the accuracy against ``truth`` (the
     simulator's truth.yaml and truth_dots.csv, where it has them), and localise_figures.json."""
+    # matplotlib only where figures are drawn: keeps the command line (and the other rules) fast
+    from .figures import write_figures
+
     folder = Path(session_yaml).parent
     with guard("localise", Path(figures).parent / "problems.csv", folder.name):
         session = load_session(folder)
