@@ -13,7 +13,7 @@ repeats.
 from __future__ import annotations
 
 import numpy as np
-from scipy.stats import chi2
+from scipy.special import chdtri, gammaincinv
 
 from ..core.camera import Camera
 from ..core.transforms import Transform
@@ -27,8 +27,10 @@ DOF = 8  # residuals per pose
 
 
 def rejection_limit(n_poses: int) -> float:
-    """Largest allowed ratio of a pose's whitened squared residuals to the median pose's."""
-    return float(chi2.isf(FALSE_REJECTION / n_poses, df=DOF) / chi2.median(df=DOF))
+    """Largest allowed ratio of a pose's whitened squared residuals to the median pose's: the
+    chi-square upper quantile over its median, as scipy.stats' chi2.isf and chi2.median compute them
+    (scipy.stats itself takes a second to import, in every job that calibrates or plans)."""
+    return float(chdtri(DOF, FALSE_REJECTION / n_poses) / (2 * gammaincinv(DOF / 2, 0.5)))
 
 
 def robust_fit(data: PoseData, camera: Camera, dots_in_plate_m, start: Fit, rounds: int = 3) -> Fit:
