@@ -8,12 +8,17 @@ import sys
 import tempfile
 from pathlib import Path
 
-import jupytext
-import nbformat
-import papermill
-from nbconvert import HTMLExporter
+# nbformat imports jsonschema, whose check of the "iri" format (no notebook schema has one) builds
+# the optional rfc3987_syntax's Lark grammars on import: a second of every report job. Without it,
+# jsonschema works as when that package is not installed.
+sys.modules.setdefault("rfc3987_syntax", None)
 
-from ..core import io
+import jupytext  # noqa: E402
+import nbformat  # noqa: E402
+import papermill  # noqa: E402
+from nbconvert import HTMLExporter  # noqa: E402
+
+from ..core import io  # noqa: E402
 
 KERNEL = "spotcal-python"
 
