@@ -13,5 +13,5 @@ default-resources:
   slurm_partition: ""     # set to your site's partition (or export SBATCH_PARTITION)
   slurm_account: ""       # set to your account where the site requires one
 set-resources:
-  report_notebook:
+  report_session:
     runtime: 10

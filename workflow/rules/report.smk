@@ -1,43 +1,30 @@
-# report stage: notebook per session (papermill) -> report.html (nbconvert) -> results/index.html.
+# report stage: per session the notebook executed (papermill) and rendered (nbconvert) -> results/index.html.
 
 
-rule report_notebook:
+# One job per session: the notebook executed (one kernel) and rendered as one page.
+rule report_session:
     input:
         unpack(report_inputs),
     output:
         executed=res("{session}", "report.ipynb"),
-    params:
-        session="{session}",
-        results_dir=lambda w, output: Path(output.executed).parents[1],
-        raw_dir=str(RAW),
-    log:
-        log_file("report_notebook"),
-    benchmark:
-        bench_file("report_notebook")
-    conda:
-        "../../envs/report.yaml"
-    script:
-        "../scripts/report_notebook.py"
-
-
-rule report_html:
-    input:
-        executed=res("{session}", "report.ipynb"),
-    output:
         html=report(
             res("{session}", "report.html"),
             caption="../report/session_report.rst",
             category="Lab reports",
             labels={"session": "{session}"},
         ),
+    params:
+        session="{session}",
+        results_dir=lambda w, output: Path(output.executed).parents[1],
+        raw_dir=str(RAW),
     log:
-        log_file("report_html"),
+        log_file("report_session"),
     benchmark:
-        bench_file("report_html")
+        bench_file("report_session")
     conda:
         "../../envs/report.yaml"
     script:
-        "../scripts/report_html.py"
+        "../scripts/report_session.py"
 
 
 rule index:

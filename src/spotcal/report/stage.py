@@ -5,21 +5,19 @@ from __future__ import annotations
 from pathlib import Path
 
 from .index import write_index
-from .render import execute_notebook, render_html
 
 
-def report_notebook(notebook, executed, session: str, results_dir, raw_dir, stages=(), truth=(), study=()) -> None:
-    """The report notebook executed for ``session`` (``stages``, ``truth``, ``study``: what it shows,
-    inputs so that the report waits for them)."""
+def report_session(notebook, executed, html, session: str, results_dir, raw_dir, stages=(), truth=(), study=()) -> None:
+    """The report notebook executed for ``session`` and rendered as one self-contained page, in one
+    process (``stages``, ``truth``, ``study``: what it shows, inputs so that the report waits for them)."""
+    # papermill and nbconvert only here: keeps the index rule, like the command line, fast
+    from .render import execute_notebook, render_html
+
     execute_notebook(
         notebook,
         executed,
         {"session": session, "results_dir": str(Path(results_dir).resolve()), "raw_dir": str(Path(raw_dir).resolve())},
     )
-
-
-def report_html(executed, html) -> None:
-    """The executed notebook as one self-contained page."""
     render_html(executed, html)
 
 
