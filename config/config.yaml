@@ -18,5 +18,6 @@ simulated_sessions:
 plan:
   target_mm: 1.0            # stopping rule: predicted 1 sigma of each translation component
   target_deg: 0.1           # ... and of each rotation component
-  study: true               # the simulated planner study (results/plan_study/) in calibration reports
+  study: auto               # the simulated planner study (results/plan_study/) in calibration reports:
+                            # auto = when sessions are simulated; computed once, then from the cache
   study_seeds: 20

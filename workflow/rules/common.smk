@@ -34,8 +34,10 @@ STAGE_OUTPUTS = {
 }
 TRUTH_OUTPUTS = {"calibrate": ["accuracy.json"]}  # simulated sessions only: errors against truth
 KIND_STAGES = {"calibration": ["detect", "localise", "calibrate", "plan"], "static": ["detect", "localise"]}
-# The simulated planner study (results/plan_study/), shown in every calibration session's report.
-STUDY = config.get("plan", {}).get("study", True) in (True, "true")
+# The simulated planner study (results/plan_study/), shown in every calibration session's report:
+# by default only where sessions are simulated (a captured-only run does not pay for it unless asked).
+_STUDY = str(config.get("plan", {}).get("study", "auto")).lower()
+STUDY = SIMULATE if _STUDY == "auto" else _STUDY == "true"
 STUDY_OUTPUTS = ["plan_study_figures.json", "plots/plan_study.png", "tables/plan_study.csv", "headline.json"]
 
 

@@ -39,6 +39,7 @@ properties:
       candidates: {type: integer, minimum: 1}
       study_seeds: {type: integer, minimum: 1}
       study:  # `--config plan="{study: false}"` arrives as the string "false"
-        enum: [true, false, "true", "false"]
-        description: "run the simulated planner study (results/plan_study/) and show it in calibration reports"
+        enum: [true, false, "true", "false", auto]
+        default: auto
+        description: "run the simulated planner study (results/plan_study/) and show it in calibration reports; auto: when simulate is true"
       criterion: {enum: [a, d]}

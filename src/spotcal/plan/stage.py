@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..core.cache import cached
 from ..core.io import write_csv
 from ..problems import guard
 from ..session.load import load_session
 from .figures import write_plan_figures, write_study
 from .next_poses import Plan, plan_session, plan_table
 from .planner import Target
-from .study import study_results
+from .study import study_results, summarise
 
 
 def plan_poses(
@@ -69,8 +70,15 @@ def plan_study(
     detection_px: tuple[float, float] | None = None,
     first_seed: int = 0,
 ) -> dict:
-    """The simulated planner study (results/plan_study/): its table, headline, figure and manifest,
-    on ``threads`` processes; returns the headline."""
-    results, summary, document = study_results(seeds, threads, criterion, detection_px, first_seed)
-    write_study(results, summary, document, table, headline, plot, figures)
+    """The simulated planner study (results/plan_study/): its table, headline, figure and manifest;
+    returns the headline. Computed on ``threads`` processes once per configuration and code version,
+    then read from the user's cache (`spotcal.core.cache`)."""
+    parameters = {"seeds": seeds, "criterion": criterion, "detection_px": detection_px, "first_seed": first_seed}
+
+    def compute():
+        results, _, document = study_results(seeds, threads, criterion, detection_px, first_seed)
+        return results, document
+
+    results, document = cached("plan_study", parameters, "spotcal.plan.study", compute)
+    write_study(results, summarise(results), document, table, headline, plot, figures)
     return document
