@@ -1,5 +1,11 @@
 # spotcal: per-session robot-camera calibration pipeline (README, docs/outputs.md).
+import sys
+
 from snakemake.utils import min_version, validate
+
+# validate() imports jsonschema, whose check of the "iri" format (the config schema has none) builds
+# the optional rfc3987_syntax's Lark grammars: a second of every run, a no-op one too.
+sys.modules.setdefault("rfc3987_syntax", None)
 
 min_version("9.0")
 
