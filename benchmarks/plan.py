@@ -9,18 +9,38 @@ worse than random after 17" (medians), whatever it says.
 Usage: .venv/bin/python benchmarks/plan.py [--seeds 20] [--first-seed 0] [--jobs 2] [--criterion a|d]
                                           [--out results/plan_study]
        [--detection-px FRAME FLOOR]   (e.g. 0.5 0.1: a real camera's dot jitter instead of the simulator's)
+       [--ship]   (compute it and write it as the package's shipped study, src/spotcal/plan/shipped_study/)
+
+The default configuration's study ships with the package and other configurations are cached
+(`spotcal.core.cache`): `SPOTCAL_CACHE=off` with parameters other than the defaults computes afresh.
 """
 
 from __future__ import annotations
 
 import argparse
 import logging
+import shutil
 import time
 from pathlib import Path
 
 import pandas as pd
 
-from spotcal.plan.stage import plan_study
+from spotcal.core.cache import write_entry
+from spotcal.plan.stage import SHIPPED_STUDY, plan_study
+from spotcal.plan.study import study_results
+
+
+def ship(args) -> None:
+    """The study computed with these arguments, written as the package's shipped study."""
+    parameters = {
+        "seeds": args.seeds,
+        "criterion": args.criterion,
+        "detection_px": args.detection_px,
+        "first_seed": args.first_seed,
+    }
+    results, _, document = study_results(args.seeds, args.jobs, args.criterion, args.detection_px, args.first_seed)
+    shutil.rmtree(SHIPPED_STUDY, ignore_errors=True)
+    write_entry(SHIPPED_STUDY, {"parameters": parameters}, results, document)
 
 
 def main() -> None:
@@ -37,9 +57,12 @@ def main() -> None:
         metavar=("FRAME", "FLOOR"),
         help="use these detection levels instead of measuring them (a sensitivity run)",
     )
+    parser.add_argument("--ship", action="store_true", help="write it as the package's shipped study")
     args = parser.parse_args()
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     start = time.perf_counter()
+    if args.ship:
+        ship(args)
     out = args.out
     headline = plan_study(
         out / "plan_study_figures.json",

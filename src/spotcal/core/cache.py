@@ -6,6 +6,10 @@ An entry is a table (CSV, floats written exactly) and a JSON document, under
 the spotcal modules that compute it (`source_digest`) and the versions of the numerical libraries,
 so that changing any of them computes afresh. The cache folder is ``$SPOTCAL_CACHE``, else
 ``$XDG_CACHE_HOME/spotcal``, else ``~/.cache/spotcal``; ``SPOTCAL_CACHE=off`` turns it off.
+
+An entry for the default parameters may also ship with the package (same files, its key.json
+holding only the parameters), so that a fresh machine never computes it: a test computes it anew
+and compares, which keeps it honest.
 """
 
 from __future__ import annotations
@@ -84,20 +88,21 @@ def library_versions() -> dict[str, str]:
     return {name: metadata.version(name) for name in LIBRARIES}
 
 
-def _read(folder: Path) -> tuple[pd.DataFrame, dict]:
+def read_entry(folder: Path) -> tuple[pd.DataFrame, dict]:
     table = pd.read_csv(folder / "table.csv")
     return table, json.loads((folder / "document.json").read_text(encoding="utf-8"))
 
 
-def _write(folder: Path, key: dict, table: pd.DataFrame, document: dict) -> None:
+def write_entry(folder: Path, key: dict, table: pd.DataFrame, document: dict) -> None:
     """The entry written beside its final place, then moved there in one step (a concurrent run that
     got there first wins; both computed the same)."""
     folder.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}."))
     try:
         table.to_csv(tmp / "table.csv", index=False, lineterminator="\n")  # floats as repr: exact
-        (tmp / "document.json").write_text(json.dumps(document, sort_keys=True), encoding="utf-8")
+        (tmp / "document.json").write_text(json.dumps(document, indent=1, sort_keys=True) + "\n", encoding="utf-8")
         (tmp / "key.json").write_text(json.dumps(key, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+        os.chmod(tmp, 0o755)  # mkdtemp's folder is private; an entry is for anyone to read
         os.replace(tmp, folder)
     except OSError:
         log.info("cache entry %s written by another run meanwhile", folder)
@@ -106,22 +111,30 @@ def _write(folder: Path, key: dict, table: pd.DataFrame, document: dict) -> None
 
 
 def cached(
-    kind: str, parameters: dict, module: str, compute: Callable[[], tuple[pd.DataFrame, dict]]
+    kind: str,
+    parameters: dict,
+    module: str,
+    compute: Callable[[], tuple[pd.DataFrame, dict]],
+    shipped: Path | None = None,
 ) -> tuple[pd.DataFrame, dict]:
-    """``compute()``'s (table, document), read from the cache when it was computed before with the
-    same ``parameters``, the same source of ``module`` (and what it imports) and the same libraries."""
+    """``compute()``'s (table, document): the ``shipped`` entry's when it was made with these
+    ``parameters``, else read from the cache when computed before with the same ``parameters``, the
+    same source of ``module`` (and what it imports) and the same libraries."""
+    if shipped is not None and json.loads((shipped / "key.json").read_text())["parameters"] == parameters:
+        log.info("%s: the entry shipped in %s", kind, shipped)
+        return read_entry(shipped)
     root = cache_root()
     if root is None:
         return compute()
     key = {"parameters": parameters, "code": source_digest(module), "libraries": library_versions()}
     folder = root / kind / hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:32]
     try:
-        found = _read(folder)
+        found = read_entry(folder)
         log.info("%s: from the cache, %s", kind, folder)
         return found
     except (OSError, ValueError, pd.errors.ParserError):
         pass
     table, document = compute()
-    _write(folder, key, table, document)
+    write_entry(folder, key, table, document)
     log.info("%s: computed and cached in %s", kind, folder)
     return table, document

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from importlib import resources
 from pathlib import Path
 
 from ..core.cache import cached
@@ -12,6 +13,10 @@ from .figures import write_plan_figures, write_study
 from .next_poses import Plan, plan_session, plan_table
 from .planner import Target
 from .study import study_results, summarise
+
+# The study of the default configuration, computed once and shipped (tests/plan/test_shipped_study.py
+# computes it anew and compares; benchmarks/plan.py --ship writes it).
+SHIPPED_STUDY = Path(str(resources.files("spotcal.plan") / "shipped_study"))
 
 
 def plan_poses(
@@ -71,14 +76,16 @@ def plan_study(
     first_seed: int = 0,
 ) -> dict:
     """The simulated planner study (results/plan_study/): its table, headline, figure and manifest;
-    returns the headline. Computed on ``threads`` processes once per configuration and code version,
-    then read from the user's cache (`spotcal.core.cache`)."""
-    parameters = {"seeds": seeds, "criterion": criterion, "detection_px": detection_px, "first_seed": first_seed}
+    returns the headline. Shipped for the default configuration; for another, computed on ``threads``
+    processes once per configuration and code version, then read from the user's cache
+    (`spotcal.core.cache`)."""
+    given_px = None if detection_px is None else [float(v) for v in detection_px]
+    parameters = {"seeds": seeds, "criterion": criterion, "detection_px": given_px, "first_seed": first_seed}
 
     def compute():
         results, _, document = study_results(seeds, threads, criterion, detection_px, first_seed)
         return results, document
 
-    results, document = cached("plan_study", parameters, "spotcal.plan.study", compute)
+    results, document = cached("plan_study", parameters, "spotcal.plan.study", compute, SHIPPED_STUDY)
     write_study(results, summarise(results), document, table, headline, plot, figures)
     return document
