@@ -11,7 +11,6 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..calibrate.accuracy import BOUNDS, accuracy_table
 from ..core.errors import SessionError
 from .results import (
     NOT_AVAILABLE,
@@ -173,6 +172,9 @@ def show_tables(s: SessionResults) -> None:
 def show_truth(s: SessionResults) -> None:
     accuracy = read_json(s.results_dir / "accuracy.json")
     if accuracy:
+        # the calibration engine only for a session with truth: keeps the kernel, like the command line, fast
+        from ..calibrate.accuracy import BOUNDS, accuracy_table
+
         show_table(
             accuracy_table(accuracy), "camera_in_base against truth, beside the ideal estimators (accuracy.json)"
         )
