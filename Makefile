@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 CORES  ?= 2
 
-.PHONY: report test lint report-zip clean-results
+.PHONY: report test test-all lint report-zip clean-results
 
 $(STAMP): requirements.lock pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -23,8 +23,15 @@ report: $(STAMP)
 	  if [ $$status -ne 0 ]; then echo "Some jobs failed: see the 'Error in rule' lines above and logs/"; fi; \
 	  exit $$status
 
+# On $(CORES) workers (pytest-xdist; a test file stays on one worker, so do its fixtures). The slow
+# statistical studies (pytest -m slow, a minute or more each) run in CI (CI=true) and in test-all.
+PYTEST := $(BIN)/python -m pytest -n $(CORES) --dist loadfile
+
 test: lint
-	$(BIN)/python -m pytest
+	$(PYTEST) $(if $(CI),,-m "not slow")
+
+test-all: lint
+	$(PYTEST)
 
 # ruff (pinned in requirements.lock, configured in pyproject.toml) and Snakemake's own linter
 lint: $(STAMP)
