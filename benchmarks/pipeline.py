@@ -1,17 +1,28 @@
-"""Time the pipeline as `make report` runs it: a fresh run on empty raw/results folders, then a
-second run with nothing changed. Goals (issue 6): fresh ≤ 180 s on 2 cores, rerun ≤ 10 s.
+"""What a report costs against reading its images (issue 14), every ratio measured in this one run.
 
-    .venv/bin/python benchmarks/pipeline.py [--cores 2] [--keep DIR]
+    .venv/bin/python benchmarks/pipeline.py [--cores 2] [--sessions DIR] [--keep DIR] [--no-make-report]
 
-Prints both times, their ratios to the goals, and where the fresh run spent its time (wall per
-rule, summed from the rules' benchmark files), and its CPU time, so that a run on a busy machine still
-shows what the pipeline itself costs: the CPU seconds of the fresh run over the cores are its floor
-on an idle machine.
+1. Sessions rendered for it once (not timed; kept in --sessions, default benchmarks/out/sessions):
+   three captured sessions (no truth files) of 17, 16 and 14 poses x 10 frames, the 16-pose one
+   scaled to 1280x720 PNG (its camera's intrinsics scaled with it), the others 768x576.
+2. The floor: every frame of the three decoded once with cv2.imread in this Python, on one thread
+   (before and after the pipeline runs; their mean is the floor).
+3. A fresh pipeline on them (`--config simulate=false`, fresh results folder, `--cores`), then a
+   rerun with nothing changed; where the fresh run's time goes per rule (the rules' benchmark files).
+4. `spotcal detect` on the 170-frame session (fresh results folder) against decoding its frames.
+5. Start-up: a fresh process importing each stage module and parsing the 170-frame session, against
+   one importing only numpy, pandas, OpenCV, PyYAML and Pinocchio (the libraries every stage needs).
+6. The default `make report` after set-up: the default configuration into a fresh folder, with an
+   empty spotcal cache as on a new machine (so the planning study is computed).
+
+Wall times on a shared machine are only as good as its idle cores: every line also gives the CPU
+time, and says when the wall time is far above CPU time / cores.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import resource
 import subprocess
 import sys
@@ -19,11 +30,20 @@ import tempfile
 import time
 from pathlib import Path
 
+import cv2
 import pandas as pd
+import yaml
+
+from spotcal.sim import simulate_session
 
 ROOT = Path(__file__).resolve().parents[1]
-SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
-GOALS_S = {"fresh": 180.0, "rerun": 10.0}
+BIN = Path(sys.executable).parent
+SNAKEMAKE = str(BIN / "snakemake")
+SESSIONS = {"cap17": (17, 101, None), "cap16": (16, 102, (1280, 720)), "cap14": (14, 103, None)}
+DETECTED = "cap17"
+GOALS = {"fresh": 3.0, "detect": 1.3, "rerun_s": 5.0, "make_report_s": 60.0, "startup_s": 0.3}
+STAGES = ("spotcal.detect.stage", "spotcal.localise.stage", "spotcal.calibrate.stage", "spotcal.plan.stage")
+FLOOR_IMPORTS = "import numpy, pandas, cv2, yaml, pinocchio"
 
 
 def _children_cpu_s() -> float:
@@ -31,58 +51,156 @@ def _children_cpu_s() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
-def run(work: Path, cores: int) -> tuple[float, float, str]:
-    """Wall seconds, CPU seconds (snakemake and every job it ran) and the log of one run."""
-    config = [f"raw_dir={work / 'raw'}", f"results_dir={work / 'results'}", f"logs_dir={work / 'logs'}"]
-    start, cpu_before = time.perf_counter(), _children_cpu_s()
-    done = subprocess.run(
-        [SNAKEMAKE, "--cores", str(cores), "--config", *config], cwd=ROOT, capture_output=True, text=True
-    )
-    elapsed, cpu = time.perf_counter() - start, _children_cpu_s() - cpu_before
+def timed(command: list[str], **kwargs) -> tuple[float, float, subprocess.CompletedProcess]:
+    """Wall and CPU seconds (the process and every child it waited for) of one command."""
+    start, cpu = time.perf_counter(), _children_cpu_s()
+    done = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, **kwargs)
+    wall, cpu = time.perf_counter() - start, _children_cpu_s() - cpu
     if done.returncode != 0:
-        sys.exit(f"snakemake failed ({done.returncode}):\n{done.stderr[-3000:]}")
-    return elapsed, cpu, done.stdout + done.stderr
+        sys.exit(f"{' '.join(command[:3])} ... failed ({done.returncode}):\n{done.stderr[-3000:]}")
+    return wall, cpu, done
 
 
-def time_per_rule(logs: Path) -> pd.DataFrame:
-    """Wall seconds per rule from the jobs' benchmark files (their sampled cpu_time misses short jobs)."""
-    rows = [
-        (p.name.removesuffix(".benchmark.tsv"), pd.read_csv(p, sep="\t")["s"].iloc[0])
-        for p in logs.rglob("*.benchmark.tsv")
-    ]
-    table = pd.DataFrame(rows, columns=["rule", "wall_s"])
-    return table.groupby("rule")["wall_s"].agg(["count", "sum", "max"]).sort_values("sum", ascending=False)
+def _scale(folder: Path, size: tuple[int, int]) -> None:
+    """Frames resized to ``size`` and the camera intrinsics with them (pixel centres kept)."""
+    doc = yaml.safe_load((folder / "session.yaml").read_text())
+    cam = doc["camera"]
+    sx, sy = size[0] / cam["width"], size[1] / cam["height"]
+    for path in sorted((folder / "frames").glob("*.png")):
+        cv2.imwrite(str(path), cv2.resize(cv2.imread(str(path)), size, interpolation=cv2.INTER_LINEAR))
+    cam.update(
+        width=size[0],
+        height=size[1],
+        fx=cam["fx"] * sx,
+        fy=cam["fy"] * sy,
+        cx=(cam["cx"] + 0.5) * sx - 0.5,
+        cy=(cam["cy"] + 0.5) * sy - 0.5,
+    )
+    (folder / "session.yaml").write_text(yaml.safe_dump(doc, sort_keys=False))
+
+
+def render_sessions(raw: Path) -> None:
+    """The benchmark's captured sessions, rendered once (simulated lab sessions without their truth)."""
+    for name, (poses, seed, size) in SESSIONS.items():
+        if (raw / name / "session.yaml").is_file():
+            continue
+        print(f"rendering {name} ({poses} poses, seed {seed}) ...", flush=True)
+        folder = simulate_session(raw / f".{name}", "lab", seed, poses=poses)
+        for truth in ("truth.yaml", "truth_dots.csv"):
+            (folder / truth).unlink()
+        if size:
+            _scale(folder, size)
+        folder.rename(raw / name)
+
+
+def frame_files(raw: Path, names) -> list[str]:
+    return [str(p) for name in names for p in sorted((raw / name / "frames").glob("*.png"))]
+
+
+def decode(files: list[str]) -> tuple[float, float]:
+    """Wall and CPU seconds of a fresh process of this Python reading every file once with cv2.imread."""
+    code = (
+        "import sys, time, cv2\nfiles = sys.stdin.read().split()\nstart = time.perf_counter()\n"
+        "for f in files:\n    assert cv2.imread(f) is not None\nprint(time.perf_counter() - start, time.process_time())"
+    )
+    done = subprocess.run([sys.executable, "-c", code], input="\n".join(files), capture_output=True, text=True)
+    wall, cpu = done.stdout.split()
+    return float(wall), float(cpu)
+
+
+def pipeline(raw: Path, work: Path, cores: int, config=(), env=None) -> tuple[float, float, str]:
+    settings = [f"raw_dir={raw}", f"results_dir={work / 'results'}", f"logs_dir={work / 'logs'}", *config]
+    wall, cpu, done = timed([SNAKEMAKE, "--cores", str(cores), "--config", *settings], env=env)
+    return wall, cpu, done.stdout + done.stderr
+
+
+def per_rule(logs: Path) -> pd.DataFrame:
+    """Wall seconds per rule from the jobs' benchmark files, and their CPU seconds (sampled by Snakemake,
+    so short jobs show less than they used)."""
+    rows = []
+    for path in logs.rglob("*.benchmark.tsv"):
+        bench = pd.read_csv(path, sep="\t").iloc[0]
+        rows.append((path.name.removesuffix(".benchmark.tsv"), bench["s"], bench["cpu_time"]))
+    table = pd.DataFrame(rows, columns=["rule", "wall_s", "cpu_s"])
+    summary = table.groupby("rule").agg(jobs=("wall_s", "size"), wall_s=("wall_s", "sum"), cpu_s=("cpu_s", "sum"))
+    return summary.sort_values("wall_s", ascending=False)
+
+
+def startup(session: Path) -> tuple[float, dict[str, float]]:
+    """CPU seconds (best of three fresh processes) of the libraries every stage needs, and of importing
+    each stage module and loading ``session``."""
+
+    def best(code: str) -> float:
+        return min(timed([sys.executable, "-c", code])[1] for _ in range(3))
+
+    load = f"from spotcal.session.load import load_session; load_session({str(session)!r})"
+    return best(FLOOR_IMPORTS), {module: best(f"import {module}; {load}") for module in STAGES}
+
+
+def shared_note(wall: float, cpu: float, cores: int) -> str:
+    floor = cpu / cores
+    return f"  (wall is {wall / floor:.1f}x CPU/{cores}: the cores were shared)" if wall > 1.5 * floor else ""
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--cores", type=int, default=2)
+    parser.add_argument("--sessions", type=Path, default=ROOT / "benchmarks" / "out" / "sessions")
     parser.add_argument("--keep", type=Path, help="work in this folder (kept) instead of a temporary one")
+    parser.add_argument("--no-make-report", action="store_true", help="leave out the default make report")
     args = parser.parse_args()
+    raw = args.sessions.resolve()
+    render_sessions(raw)
+    files = frame_files(raw, SESSIONS)
     with tempfile.TemporaryDirectory(prefix="spotcal-bench-") as tmp:
-        work = args.keep or Path(tmp)
-        fresh_s, fresh_cpu_s, _ = run(work, args.cores)
-        rerun_s, _, log = run(work, args.cores)
-        reports = sorted(p.parent.name for p in (work / "results").glob("*/report.html"))
-        print(f"sessions reported: {len(reports)} ({', '.join(reports)})")
+        work = (args.keep or Path(tmp)).resolve()
+        before = decode(files)
+        fresh_s, fresh_cpu, _ = pipeline(raw, work / "fresh", args.cores, ["simulate=false"])
+        rerun_s, _, log = pipeline(raw, work / "fresh", args.cores, ["simulate=false"])
+        after = decode(files)
+        one = frame_files(raw, [DETECTED])
+        detect_floor = decode(one)
+        detect = [sys.executable, "-m", "spotcal.cli", "detect", str(raw / DETECTED), "--results-dir"]
+        detect_s, detect_cpu, _ = timed([*detect, str(work / "detect")])
+        floor_imports, stages = startup(raw / DETECTED)
+        make = None
+        if not args.no_make_report:
+            env = {**os.environ, "SPOTCAL_CACHE": str(work / "empty-cache")}
+            make = pipeline(work / "default" / "raw", work / "default", args.cores, env=env)
+        floor_s, floor_cpu = (before[0] + after[0]) / 2, (before[1] + after[1]) / 2
         print(
-            f"fresh run: {fresh_s:7.1f} s on {args.cores} cores; goal {GOALS_S['fresh']:.0f} s; "
-            f"ratio {fresh_s / GOALS_S['fresh']:.2f}"
+            f"floor: {len(files)} frames of {len(SESSIONS)} sessions decoded once: {floor_s:.2f} s wall "
+            f"(before {before[0]:.2f}, after {after[0]:.2f}), {floor_cpu:.2f} s CPU"
         )
         print(
-            f"rerun:     {rerun_s:7.1f} s; goal {GOALS_S['rerun']:.0f} s; ratio {rerun_s / GOALS_S['rerun']:.2f}; "
+            f"fresh pipeline ({args.cores} cores, simulate=false): {fresh_s:.1f} s wall, {fresh_cpu:.1f} s CPU; "
+            f"{fresh_s / floor_s:.2f}x the floor (goal <= {GOALS['fresh']:g}x); CPU/{args.cores} cores "
+            f"{fresh_cpu / args.cores:.1f} s = {fresh_cpu / args.cores / floor_s:.2f}x"
+            + shared_note(fresh_s, fresh_cpu, args.cores)
+        )
+        print(
+            f"no-op rerun: {rerun_s:.1f} s (goal <= {GOALS['rerun_s']:g} s); "
             f"{'did no work' if 'Nothing to be done' in log else 'DID WORK'}"
         )
-        print(f"fresh / rerun: {fresh_s / rerun_s:.0f}x")
-        floor_s = fresh_cpu_s / args.cores
         print(
-            f"fresh run CPU: {fresh_cpu_s:.0f} s; / {args.cores} cores = {floor_s:.0f} s, its floor on idle "
-            f"cores; ratio to the goal {floor_s / GOALS_S['fresh']:.2f}"
+            f"spotcal detect {DETECTED} ({len(one)} frames): {detect_s:.2f} s wall, {detect_cpu:.2f} s CPU; decoding "
+            f"its frames {detect_floor[0]:.2f} s wall: {detect_s / detect_floor[0]:.2f}x (goal <= {GOALS['detect']:g}x)"
+            + shared_note(detect_s, detect_cpu, args.cores)
         )
-        if fresh_s > 1.5 * floor_s:
-            print(f"  wall is {fresh_s / floor_s:.1f}x the floor: the cores were shared with other work")
-        print("\nper rule in the fresh run (s; jobs overlap on the cores):")
-        print(time_per_rule(work / "logs").round(1).to_string())
+        print(f"start-up, CPU s (best of 3): `{FLOOR_IMPORTS}` {floor_imports:.2f}; import + load_session:")
+        for module, cpu in stages.items():
+            print(f"  {module}: {cpu:.2f} (goal <= {GOALS['startup_s']:g})")
+        if make:
+            print(
+                f"default make report (fresh folder, empty cache): {make[0]:.1f} s wall, {make[1]:.1f} s CPU "
+                f"(goal <= {GOALS['make_report_s']:g} s)" + shared_note(make[0], make[1], args.cores)
+            )
+        pd.set_option("display.width", 160)
+        print("\nper rule, fresh pipeline (s; jobs overlap on the cores):")
+        print(per_rule(work / "fresh" / "logs").round(1).to_string())
+        if make:
+            print("\nper rule, default make report:")
+            print(per_rule(work / "default" / "logs").round(1).to_string())
     return 0
 
 
