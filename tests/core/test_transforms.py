@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from spotcal.core.transforms import FrameMismatch, Transform
+from spotcal.core.transforms import FrameMismatch, Transform, quat_to_matrix
 
 
 def _random(child, parent, seed):
@@ -62,3 +62,16 @@ def test_rvec_tvec_round_trip():
 def test_not_a_rigid_transform_is_refused(bad):
     with pytest.raises(ValueError, match="plate_in_effector"):
         Transform.from_matrix(bad, "plate", "effector")
+
+
+def test_quaternions_become_scipys_matrices_to_the_last_bit():
+    """Sessions are read without scipy.spatial, yet every pose is the matrix it was before."""
+    rng = np.random.default_rng(7)
+    quats = rng.normal(size=(2000, 4)) * rng.uniform(0.999, 1.001, (2000, 1))
+    quats[:5] = [[0, 0, 0, 1], [1, 0, 0, 0], [0, 0, np.sin(np.pi / 8), np.cos(np.pi / 8)], [0.5] * 4, [-0.5] * 4]
+    for q in quats:
+        assert np.array_equal(quat_to_matrix(q), Rotation.from_quat(q).as_matrix())
+    assert np.array_equal(
+        quat_to_matrix([0, 0, np.sin(np.radians(45) / 2), np.cos(np.radians(45) / 2)]),
+        Rotation.from_euler("z", 45, degrees=True).as_matrix(),
+    )

@@ -16,9 +16,32 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-from scipy.spatial.transform import Rotation
 
 from .errors import FrameMismatch
+
+
+def quat_to_matrix(quat_xyzw) -> np.ndarray:
+    """The rotation matrix of a quaternion (x, y, z, w), normalised first: scipy's
+    ``Rotation.from_quat(q).as_matrix()`` to the last bit (tests/core/test_transforms.py), without
+    importing scipy.spatial, a quarter of a second in every job that only reads a session."""
+    q = np.asarray(quat_xyzw, dtype=float)
+    x, y, z, w = q / np.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    x2, y2, z2, w2 = x * x, y * y, z * z, w * w
+    xy, zw, xz, yw, yz, xw = x * y, z * w, x * z, y * w, y * z, x * w
+    return np.array(
+        [
+            [x2 - y2 - z2 + w2, 2 * (xy - zw), 2 * (xz + yw)],
+            [2 * (xy + zw), -x2 + y2 - z2 + w2, 2 * (yz - xw)],
+            [2 * (xz - yw), 2 * (yz + xw), -x2 - y2 + z2 + w2],
+        ]
+    )
+
+
+def _rotation():
+    """scipy's Rotation, imported where a conversion needs it (see `quat_to_matrix`)."""
+    from scipy.spatial.transform import Rotation
+
+    return Rotation
 
 
 @dataclass(frozen=True)
@@ -48,14 +71,12 @@ class Transform:
     @classmethod
     def from_xyz_quat(cls, xyz_m, quat_xyzw, child: str, parent: str) -> "Transform":
         """Build from a translation (metres) and a unit quaternion, scalar last."""
-        q = np.asarray(quat_xyzw, dtype=float)
-        rotation = Rotation.from_quat(q).as_matrix()
-        return cls.from_rotation_translation(rotation, xyz_m, child, parent)
+        return cls.from_rotation_translation(quat_to_matrix(quat_xyzw), xyz_m, child, parent)
 
     @classmethod
     def from_rvec_tvec(cls, rvec, tvec_m, child: str, parent: str) -> "Transform":
         """Build from OpenCV's Rodrigues vector and translation (as solvePnP returns)."""
-        rotation = Rotation.from_rotvec(np.asarray(rvec, float).reshape(3)).as_matrix()
+        rotation = _rotation().from_rotvec(np.asarray(rvec, float).reshape(3)).as_matrix()
         return cls.from_rotation_translation(rotation, tvec_m, child, parent)
 
     @classmethod
@@ -80,11 +101,11 @@ class Transform:
 
     @property
     def quat_xyzw(self) -> np.ndarray:
-        return Rotation.from_matrix(self.rotation).as_quat(canonical=True)
+        return _rotation().from_matrix(self.rotation).as_quat(canonical=True)
 
     @property
     def rvec(self) -> np.ndarray:
-        return Rotation.from_matrix(self.rotation).as_rotvec()
+        return _rotation().from_matrix(self.rotation).as_rotvec()
 
     def inverse(self) -> "Transform":
         """The pose of ``parent`` in ``child``."""
@@ -106,7 +127,7 @@ class Transform:
 
     def euler_deg(self, seq: str = "ZYZ") -> np.ndarray:
         """Euler angles in degrees; ``ZYZ`` (intrinsic) as the thesis's robotics texts."""
-        return Rotation.from_matrix(self.rotation).as_euler(seq, degrees=True)
+        return _rotation().from_matrix(self.rotation).as_euler(seq, degrees=True)
 
     def distance_to(self, other: "Transform") -> tuple[float, float]:
         """Translation difference (metres) and rotation angle (degrees) between two same-named poses."""

@@ -9,16 +9,16 @@ import math
 
 import cv2
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ..core.camera import Camera, project_px, undistort_px
+from ..core.transforms import quat_to_matrix
 from ..session.model import Plate
 
 # IPPE_SQUARE wants the corners at (∓s/2, ±s/2) in the order (-,+), (+,+), (+,-), (-,-).
 # The plate frame (Fig. 7) has the dots on its axes, so that square frame is the plate
 # turned 45° about z, and its corners are dots 2, 1, 4, 3.
 IPPE_ORDER = [1, 0, 3, 2]
-PLATE_IN_SQUARE = Rotation.from_euler("z", 45, degrees=True).as_matrix()
+PLATE_IN_SQUARE = quat_to_matrix([0.0, 0.0, np.sin(np.radians(45) / 2), np.cos(np.radians(45) / 2)])  # 45° about z
 
 
 def _square_corners(side_m: float) -> np.ndarray:
@@ -82,6 +82,8 @@ def dots_from_pose(plate_in_camera, dots_in_plate_m) -> np.ndarray:
 
 def rotation_error_deg(plate_in_camera, true_plate_in_camera) -> np.ndarray:
     """Angle between estimated and true orientation; a non-rigid block is first projected onto SO(3)."""
+    from scipy.spatial.transform import Rotation  # accuracy against truth only: spares localise_dots the import
+
     est = Rotation.from_matrix(np.asarray(plate_in_camera)[:, :3, :3])
     true = Rotation.from_matrix(np.asarray(true_plate_in_camera)[:, :3, :3])
     return np.degrees((est.inv() * true).magnitude())
