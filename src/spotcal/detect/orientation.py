@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy.spatial.transform import Rotation
+import pinocchio as pin
 
 from ..core.camera import undistort_px
 from ..session.model import Session
@@ -28,7 +28,7 @@ RED_OPPOSITE = [2, 3, 0, 1]  # dots 1..4 of a plate turned over about y, in the 
 
 
 def _camera_rotations(session: Session, frames: pd.DataFrame, dot_columns: list[str]) -> dict:
-    """pose -> (rotation as numbered, rotation renumbered) of camera_in_base, from the pose's mean dots."""
+    """pose -> (rotation as numbered, rotation renumbered) of camera_in_base (3x3), from the pose's mean dots."""
     ok = frames[frames["status"] == "ok"]
     first_row = {pose: i for i, pose in reversed(list(enumerate(session.frames["pose"])))}
     out = {}
@@ -38,13 +38,14 @@ def _camera_rotations(session: Session, frames: pd.DataFrame, dot_columns: list[
         readings = []
         for order in (slice(None), RED_OPPOSITE):
             plate_in_camera = fit_square(undistort_px(session.camera, dots[order]), session.camera, session.plate)
-            readings.append(Rotation.from_matrix(plate_in_base @ plate_in_camera.plate_in_camera[:3, :3].T))
+            readings.append(plate_in_base @ plate_in_camera.plate_in_camera[:3, :3].T)
         out[int(pose)] = readings
     return out
 
 
-def _apart_deg(a: Rotation, b: Rotation) -> float:
-    return float(np.degrees((a.inv() * b).magnitude()))
+def _apart_deg(a: np.ndarray, b: np.ndarray) -> float:
+    """The angle between two rotations (Pinocchio's log, as `Transform.distance_to`)."""
+    return float(np.degrees(np.linalg.norm(pin.log3(a.T @ b))))
 
 
 def upside_down_poses(session: Session, frames: pd.DataFrame, dot_columns: list[str]) -> dict[int, str]:
@@ -55,7 +56,7 @@ def upside_down_poses(session: Session, frames: pd.DataFrame, dot_columns: list[
     if len(readings) < MIN_POSES:
         return {}
 
-    def votes(reference: Rotation) -> tuple[int, int]:
+    def votes(reference: np.ndarray) -> tuple[int, int]:
         near = [[_apart_deg(reference, r) < TOLERANCE_DEG for r in pair] for pair in readings.values()]
         return sum(a or b for a, b in near), sum(a for a, _ in near)  # ties go to the image's numbering
 
