@@ -174,8 +174,8 @@ def main() -> int:
         )
         print(
             f"fresh pipeline ({args.cores} cores, simulate=false): {fresh_s:.1f} s wall, {fresh_cpu:.1f} s CPU; "
-            f"{fresh_s / floor_s:.2f}x the floor (goal <= {GOALS['fresh']:g}x); CPU/{args.cores} cores "
-            f"{fresh_cpu / args.cores:.1f} s = {fresh_cpu / args.cores / floor_s:.2f}x"
+            f"{fresh_s / floor_s:.2f}x the floor (goal <= {GOALS['fresh']:g}x); on idle cores (CPU/{args.cores} "
+            f"over the floor's CPU) {fresh_cpu / args.cores / floor_cpu:.2f}x"
             + shared_note(fresh_s, fresh_cpu, args.cores)
         )
         print(
@@ -184,7 +184,8 @@ def main() -> int:
         )
         print(
             f"spotcal detect {DETECTED} ({len(one)} frames): {detect_s:.2f} s wall, {detect_cpu:.2f} s CPU; decoding "
-            f"its frames {detect_floor[0]:.2f} s wall: {detect_s / detect_floor[0]:.2f}x (goal <= {GOALS['detect']:g}x)"
+            f"its frames {detect_floor[0]:.2f} s wall, {detect_floor[1]:.2f} s CPU: {detect_s / detect_floor[0]:.2f}x "
+            f"(goal <= {GOALS['detect']:g}x), in CPU {detect_cpu / detect_floor[1]:.2f}x"
             + shared_note(detect_s, detect_cpu, args.cores)
         )
         print(f"start-up, CPU s (best of 3): `{FLOOR_IMPORTS}` {floor_imports:.2f}; import + load_session:")
@@ -192,8 +193,9 @@ def main() -> int:
             print(f"  {module}: {cpu:.2f} (goal <= {GOALS['startup_s']:g})")
         if make:
             print(
-                f"default make report (fresh folder, empty cache): {make[0]:.1f} s wall, {make[1]:.1f} s CPU "
-                f"(goal <= {GOALS['make_report_s']:g} s)" + shared_note(make[0], make[1], args.cores)
+                f"default make report (fresh folder, empty cache): {make[0]:.1f} s wall, {make[1]:.1f} s CPU, "
+                f"{make[1] / args.cores:.0f} s on idle cores (goal <= {GOALS['make_report_s']:g} s)"
+                + shared_note(make[0], make[1], args.cores)
             )
         pd.set_option("display.width", 160)
         print("\nper rule, fresh pipeline (s; jobs overlap on the cores):")
