@@ -7,7 +7,7 @@ CORES  ?= 2
 
 LAB_SETTINGS := $(VENV)/share/jupyter/lab/settings
 
-.PHONY: report test lint exercises report-zip clean-results
+.PHONY: report test test-all lint exercises report-zip clean-results
 
 $(STAMP): requirements.lock pyproject.toml notebooks/exercises/jupyterlab-overrides.json
 	$(PYTHON) -m venv $(VENV)
@@ -27,8 +27,15 @@ report: $(STAMP)
 	  if [ $$status -ne 0 ]; then echo "Some jobs failed: see the 'Error in rule' lines above and logs/"; fi; \
 	  exit $$status
 
+# On $(CORES) workers (pytest-xdist; a test file stays on one worker, so do its fixtures). The slow
+# statistical studies (pytest -m slow, a minute or more each) run in CI (CI=true) and in test-all.
+PYTEST := $(BIN)/python -m pytest -n $(CORES) --dist loadfile
+
 test: lint
-	$(BIN)/python -m pytest
+	$(PYTEST) $(if $(CI),,-m "not slow")
+
+test-all: lint
+	$(PYTEST)
 
 # ruff (pinned in requirements.lock, configured in pyproject.toml) and Snakemake's own linter
 lint: $(STAMP)

@@ -23,8 +23,7 @@ for the model's shared imperfection.
 from __future__ import annotations
 
 import numpy as np
-from scipy.special import polygamma
-from scipy.stats import chi2
+from scipy.special import chdtri, gammaincinv, polygamma
 
 from ..core.camera import Camera
 from ..core.transforms import Transform
@@ -38,16 +37,22 @@ OVERDISPERSED = 2.0
 POINT_NAMES = {"plate": "dots"}  # what the reasons call a target's points (default "target points")
 
 
+def chi2_median(dof) -> np.ndarray:
+    """The χ² median of ``dof`` degrees of freedom, as scipy.stats' chi2.median computes it (scipy.stats
+    itself takes a second to import, in every job that calibrates or plans)."""
+    return 2 * gammaincinv(np.asarray(dof, float) / 2, 0.5)
+
+
 def rejection_limit(n_poses: int, dof) -> np.ndarray:
     """Largest allowed ratio of a pose's whitened squared residuals (per χ² median of its ``dof``) to the
-    median pose's."""
-    return chi2.isf(FALSE_REJECTION / n_poses, df=dof) / chi2.median(df=dof)
+    median pose's: the χ² upper quantile (scipy.stats' chi2.isf) over its median."""
+    return chdtri(np.asarray(dof, float), FALSE_REJECTION / n_poses) / chi2_median(dof)
 
 
 def dispersion(statistic, dof) -> float:
     """Robust spread (1.4826 MAD) of the poses' log statistics, each in units of the standard
     deviation of log χ²(d_i) (√ψ'(d_i / 2)): about 1 when the noise model holds."""
-    z = np.log(np.asarray(statistic) / chi2.median(df=dof)) / np.sqrt(polygamma(1, np.asarray(dof) / 2))
+    z = np.log(np.asarray(statistic) / chi2_median(dof)) / np.sqrt(polygamma(1, np.asarray(dof) / 2))
     return float(1.4826 * np.median(np.abs(z - np.median(z))))
 
 
@@ -78,7 +83,7 @@ def reject_bad_poses(
         fit, noise = estimate_noise(used, camera, start, pixel_px, depth)
         dof = fit.mask.sum(axis=1)
         squares = np.sum(fit.weighted_residuals**2, axis=1)
-        statistic = squares / chi2.median(df=dof)
+        statistic = squares / chi2_median(dof)
         ratio = statistic / float(np.median(statistic))
         spread = dispersion(squares, dof)
         limit = rejection_limit(len(data), dof) ** (spread if spread > OVERDISPERSED else 1.0)
