@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fixtures.files import snapshot
+from fixtures.files import edit_csv, edit_yaml
 from fixtures.small import write_small_session
 from spotcal.calibrate.observations import CENTRE_M, CENTRE_PX, DOT_M, DOT_PX, first_effector_per_pose
 from spotcal.calibrate.refine import dots_in_base, project
@@ -26,20 +26,6 @@ from spotcal.paths import rule_files
 from spotcal.problems import EXIT_BAD_INPUT, read_problems
 from spotcal.session.load import load_session
 from spotcal.session.write import write_session
-
-
-def edit_csv(folder, row, column, value):
-    """Set one cell of poses.csv (row counts data rows from 1), keeping everything else as text."""
-    table = pd.read_csv(folder / "poses.csv", dtype=str)
-    table.loc[row - 1, column] = value
-    table.to_csv(folder / "poses.csv", index=False)
-
-
-def edit_yaml(folder, old, new):
-    path = folder / "session.yaml"
-    text = path.read_text()
-    assert old in text, old
-    path.write_text(text.replace(old, new, 1))
 
 
 def image(folder, row, data):
@@ -128,7 +114,7 @@ CASES = [
     (
         "poses-is-a-folder",
         lambda f: ((f / P).unlink(), (f / P).mkdir()),
-        (P, None, r"cannot read \(Is a directory\)", True),
+        (P, None, r"is a folder, not a regular file", True),
     ),
     (
         "empty-poses",
@@ -398,54 +384,3 @@ def test_a_rendered_upside_down_plate_reaches_problems_csv_through_the_detect_st
 
 def test_there_are_at_least_fifteen_cases():
     assert len(CASES) >= 15 and len({c[0] for c in CASES}) == len(CASES)
-
-
-def test_a_broken_session_fails_alone_and_the_run_says_which(make_session, tmp_path):
-    """Must show (issue 7): one good and one broken session in one raw folder, one Snakemake run."""
-    import shutil
-    import subprocess
-    import sys
-
-    root, raw = Path(__file__).resolve().parents[1], tmp_path / "raw"
-    for name in ("good", "broken"):
-        shutil.copytree(make_session("lab", 3, poses=6, frames=2), raw / name)
-    edit_csv(raw / "broken", 4, "q3", "twelve")
-    before = snapshot(raw)
-    targets = [str(tmp_path / "results" / name / "report.html") for name in ("good", "broken")]
-    targets.append(str(tmp_path / "results" / "index.html"))  # rule index never runs: onerror writes it
-    config = [
-        f"raw_dir={raw}",
-        f"results_dir={tmp_path / 'results'}",
-        f"logs_dir={tmp_path / 'logs'}",
-        "simulate=false",
-        "plan={study: false}",
-    ]  # the planning study takes minutes
-    run = subprocess.run(
-        [
-            str(Path(sys.executable).with_name("snakemake")),
-            "--cores",
-            "2",
-            "--keep-going",
-            *targets,
-            "--config",
-            *config,
-        ],
-        cwd=root,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert run.returncode != 0
-    assert (tmp_path / "results" / "good" / "report.html").is_file()
-    assert not (tmp_path / "results" / "broken" / "frames.csv").exists()
-    assert read_problems(tmp_path / "results" / "good" / "problems.csv") == []
-    [problem] = read_problems(tmp_path / "results" / "broken" / "problems.csv")
-    assert (problem.row, problem.stage) == (4, "detect") and problem.file.endswith("broken/poses.csv")
-    assert problem.message == "column 'q3' is 'twelve', not a finite number"
-    assert "Error in rule detect_dots" in run.stderr and "session=broken" in run.stderr
-    assert "Traceback" not in run.stderr
-    assert snapshot(raw) == before  # the workflow wrote nothing into the raw folder
-    index = (tmp_path / "results" / "index.html").read_text()
-    assert 'href="good/report.html"' in index and 'href="broken/report.html"' not in index
-    assert "no report: failed at detect" in index and "broken/poses.csv</code>, row 4" in index
-    assert "column &#x27;q3&#x27; is &#x27;twelve&#x27;, not a finite number" in index

@@ -1,5 +1,6 @@
 """problems.csv, the stage guard, and the checks that belong to no single file (issue 7)."""
 
+import logging
 import subprocess
 import sys
 from dataclasses import replace
@@ -13,6 +14,7 @@ from spotcal.calibrate.observations import first_effector_per_pose
 from spotcal.core.errors import SessionError
 from spotcal.problems import (
     EXIT_BAD_INPUT,
+    EXIT_FAILED,
     Problem,
     Recorder,
     check_calibration_geometry,
@@ -26,6 +28,37 @@ from spotcal.problems import (
     summary,
 )
 from spotcal.session.load import load_session
+
+
+def test_any_other_exception_is_a_row_too_with_the_rows_found_before_and_its_traceback_logged(
+    tmp_path, capsys, monkeypatch
+):
+    """Issue 15: a stage that fails for a reason no check foresaw loses neither the session nor its problems."""
+    csv, log = tmp_path / "results" / "s" / "problems.csv", tmp_path / "logs" / "detect_dots.log"
+    log.parent.mkdir()
+    handler = logging.FileHandler(log)
+    monkeypatch.setattr(logging.getLogger(), "handlers", [handler])  # the rule's log, as spotcal.rule.run sets it
+    with pytest.raises(SystemExit) as stop:
+        with guard("detect", csv, session="s") as found:
+            found.add(tmp_path / "poses.csv", "frame 2: the image cannot be read", 3)
+            raise KeyError("['ok'] not in index")  # as the detect plot of issue 15 did
+    handler.close()
+    assert stop.value.code == EXIT_FAILED
+    first, failure = read_problems(csv)
+    assert first == Problem((tmp_path / "poses.csv").as_posix(), 3, "detect", "frame 2: the image cannot be read")
+    assert (failure.file, failure.row, failure.stage) == (log.as_posix(), None, "detect")
+    assert failure.message == (
+        "failed: KeyError: \"['ok'] not in index\" (a bug, or input no check foresaw; the traceback is in this log)"
+    )
+    assert "Traceback (most recent call last)" in log.read_text() and "KeyError" in log.read_text()
+    assert "Traceback" not in capsys.readouterr().err
+
+
+def test_a_stop_is_not_a_problem(tmp_path):
+    with pytest.raises(KeyboardInterrupt):
+        with guard("detect", tmp_path / "problems.csv"):
+            raise KeyboardInterrupt
+    assert not (tmp_path / "problems.csv").exists()
 
 
 def test_guard_turns_a_session_error_into_a_row_a_message_and_an_exit_status(tmp_path, capsys):

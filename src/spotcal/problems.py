@@ -2,14 +2,18 @@
 
 Every stage runs its work inside `guard`: a `SessionError` becomes a row ``file,row,stage,message``
 of the session's problems.csv, one clear line on stderr and exit status `EXIT_BAD_INPUT`, never a
-traceback; the pipeline then goes on with the other sessions (docs/robustness.md). Checks that
-belong to no single file (too few poses, degenerate geometry) live here too.
+traceback; any other exception (a bug, or an input no check foresaw) becomes a row too, naming
+the exception, with its traceback in the rule's log and exit status `EXIT_FAILED`. Either way the
+rows found before it are kept and the pipeline goes on with the other sessions
+(docs/robustness.md). Checks that belong to no single file (too few poses, degenerate geometry)
+live here too.
 """
 
 from __future__ import annotations
 
 import contextlib
 import fcntl
+import logging
 import re
 import sys
 from dataclasses import dataclass
@@ -19,13 +23,16 @@ import numpy as np
 import pandas as pd
 
 from .core.errors import SessionError
-from .core.io import write_csv
+from .core.io import read_csv_checked, write_csv
 from .session.frames import check_frames
 from .session.model import Session
+from .session.outline import truth_notes
 
 COLUMNS = ["file", "row", "stage", "message"]
 STAGES = ("simulate", "detect", "localise", "calibrate", "plan", "report")  # order of rows in the file
 EXIT_BAD_INPUT = 3  # not 1 (a crash) nor 2 (argparse usage error)
+EXIT_FAILED = 1  # anything else that stopped a stage, recorded as a problem all the same
+MESSAGE_CHARS = 300  # of an unforeseen exception's text in problems.csv (the log has all of it)
 MIN_POSES = 4  # thesis §4.1: G_C T is computed "from the 4th pose on" (PnP on the plate centres)
 
 # Frame statuses of frames.csv that are the input's fault rather than an ordinary rejected frame.
@@ -111,7 +118,9 @@ class Recorder:
 
 
 def guard(stage: str, problems_csv, session: str = "", step: str | None = None):
-    """Run a step of a stage: on `SessionError` record it, say so on stderr, exit `EXIT_BAD_INPUT`.
+    """Run a step of a stage: any exception it raises is recorded in problems.csv and said on stderr
+    in one line; the stage then exits (`EXIT_BAD_INPUT` for a `SessionError`, else `EXIT_FAILED`,
+    with the traceback logged: the rule's log under Snakemake).
 
     Problems added to the yielded `Recorder` are written either way, replacing what the same
     step recorded last time, so problems.csv always describes the latest run of every step.
@@ -132,21 +141,50 @@ def _calling_step(code, stage: str) -> str:
 @contextlib.contextmanager
 def _guarded(stage: str, problems_csv, session: str, step: str):
     recorder = Recorder(stage)
+    label = f" session {session!r}:" if session else ""
     try:
         yield recorder
     except SessionError as exc:
         recorder.add_error(exc)
         record_problems(problems_csv, stage, recorder.problems, step)
-        label = f" session {session!r}:" if session else ""
         print(f"spotcal {stage}:{label} bad input: {exc} (recorded in {problems_csv})", file=sys.stderr)
         raise SystemExit(EXIT_BAD_INPUT) from None
+    except Exception as exc:  # not BaseException: KeyboardInterrupt and SystemExit are stops, not problems
+        logging.getLogger("spotcal").exception("%s (%s) failed", step, stage)
+        log = _log_file()
+        where = "this log" if log else "the traceback above"
+        message = f"failed: {describe(exc)} (a bug, or input no check foresaw; the traceback is in {where})"
+        recorder.add(log or Path(problems_csv).parent, message)
+        record_problems(problems_csv, stage, recorder.problems, step)
+        print(f"spotcal {stage}:{label} {message} (recorded in {problems_csv})", file=sys.stderr)
+        raise SystemExit(EXIT_FAILED) from None
     record_problems(problems_csv, stage, recorder.problems, step)
+
+
+def _log_file() -> str | None:
+    """The file logging writes to (a rule's log, set up by `spotcal.rule.run`), if any."""
+    handlers = [h for h in logging.getLogger().handlers if isinstance(h, logging.FileHandler)]
+    return handlers[0].baseFilename if handlers else None
+
+
+def describe(exc: BaseException) -> str:
+    """An exception in one line: its type and the first line of its text, cut at `MESSAGE_CHARS`."""
+    lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+    text = f"{type(exc).__name__}: {lines[0]}" if lines else type(exc).__name__
+    return text if len(text) <= MESSAGE_CHARS else text[: MESSAGE_CHARS - 3] + "..."
 
 
 def require_poses(n_usable: int, path, minimum: int = MIN_POSES) -> None:
     """Refuse to calibrate from fewer than ``minimum`` usable poses (``path``: the file to blame)."""
     if n_usable < minimum:
         raise SessionError(path, f"only {n_usable} usable pose(s); calibration needs at least {minimum} (thesis §4.1)")
+
+
+def require_detected_poses(session: Session, frames_csv) -> None:
+    """Before any fitting: poses.csv lists `MIN_POSES` poses, and frames.csv has an ``ok`` frame at as many."""
+    require_poses(len(session.poses), session.folder / "poses.csv")
+    table = read_csv_checked(frames_csv, ["pose", "status"], "run the detect stage first")
+    require_poses(table.loc[table["status"] == "ok", "pose"].nunique(), frames_csv)
 
 
 def summary(results_dir, sessions) -> str:
@@ -205,12 +243,15 @@ def check_session_input(session: Session, found: Recorder) -> set[int]:
     """Record every frame whose image cannot be used, at its poses.csv row; returns those rows.
 
     The detect stage calls this on loading: `check_frames` reads only headers and last bytes, so
-    it names every bad frame, also those the §4.2 rule never decodes (``not_needed``).
+    it names every bad frame, also those the §4.2 rule never decodes (``not_needed``). Truth files
+    that will not be read are noted too (`session.outline.truth_notes`).
     """
     poses_csv = session.folder / "poses.csv"
     bad = check_frames(session)
     for r in bad.itertuples():
         found.add(poses_csv, _frame_message(r.frame, r.file, r.status, r.message), r.row)
+    for path, note in truth_notes(session.folder):
+        found.add(path, note)
     return set(bad["row"])
 
 

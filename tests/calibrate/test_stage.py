@@ -1,6 +1,7 @@
 """The calibrate stage on simulated sessions through detection and localisation: the output contract."""
 
 import json
+import shutil
 
 import numpy as np
 import pandas as pd
@@ -103,6 +104,29 @@ def test_figures_and_accuracy(small_lab):
     assert all((results / m["file"]).stat().st_size > 0 for m in manifest)
     table = (results / "tables" / "calibration_accuracy.csv").read_text()
     assert "ideal, bias-free" in table and "ideal with the detector's per-pose bias" in table
+
+
+def test_a_measured_camera_in_base_alone_gives_the_true_errors_without_the_bounds(small_lab, tmp_path):
+    """Issue 15: truth.yaml with only camera_in_base (a laser tracker's), no truth_dots.csv."""
+    session, results, _ = small_lab
+    measured = tmp_path / "lab"
+    shutil.copytree(session, measured, ignore=shutil.ignore_patterns("truth*"))
+    true_pose = yaml.safe_load((session / "truth.yaml").read_text())["camera_in_base"]
+    (measured / "truth.yaml").write_text(yaml.safe_dump({"camera_in_base": true_pose}))
+    files = {**rule_files("calibrate_accuracy", measured, results), "accuracy": tmp_path / "accuracy.json"}
+    calibrate_accuracy(**{**files, "truth_dots": []}, trials=10)
+    accuracy = json.loads((tmp_path / "accuracy.json").read_text())
+    assert set(accuracy) == {"session", "method", "methods", "recommended_error_in_sigma"}
+    assert accuracy["methods"]["refined_all_dots"]["translation_error_mm"] > 0
+    figures = {
+        **rule_files("calibrate_figures", measured, tmp_path / "figures"),
+        "accuracy": [tmp_path / "accuracy.json"],
+    }
+    for name in ("pose_positions", "calibration", "incremental"):
+        figures[name] = results / figures[name].name
+    calibrate_figures(**figures)
+    table = pd.read_csv(tmp_path / "figures" / "tables" / "calibration_accuracy.csv")
+    assert sorted(table["estimator"]) == sorted(accuracy["methods"])  # no bound rows
 
 
 def test_a_wrong_robot_reading_is_rejected_and_named(make_session, tmp_path):

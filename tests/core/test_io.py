@@ -2,6 +2,8 @@
 
 import json
 import os
+import threading
+import time
 
 import numpy as np
 import pandas as pd
@@ -97,3 +99,57 @@ def test_saved_figures_are_byte_stable_and_closed(tmp_path):
         assert not plt.fignum_exists(fig.number)
     assert (tmp_path / "plots" / "a.png").read_bytes() == (tmp_path / "plots" / "b.png").read_bytes()
     assert sorted(p.name for p in (tmp_path / "plots").iterdir()) == ["a.png", "b.png"]
+
+
+def _finishes(call, seconds: float = 10.0):
+    """``call()``'s result or the exception it raised, from a thread: a call that blocks (opening
+    a FIFO nobody writes to) fails the test instead of hanging the suite."""
+    out = {}
+
+    def target():
+        try:
+            out["value"] = call()
+        except Exception as exc:  # the test looks at it
+            out["value"] = exc
+
+    worker = threading.Thread(target=target, daemon=True)
+    worker.start()
+    worker.join(seconds)
+    assert not worker.is_alive(), "blocked"
+    return out["value"]
+
+
+def test_a_fifo_or_a_folder_is_refused_without_opening_it(tmp_path):
+    os.mkfifo(tmp_path / "session.yaml")
+    refused = _finishes(lambda: io.read_yaml(tmp_path / "session.yaml"))
+    assert isinstance(refused, SessionError) and refused.message == "is a FIFO, not a regular file"
+    refused = _finishes(lambda: io.read_regular(tmp_path))
+    assert isinstance(refused, SessionError) and refused.message == "is a folder, not a regular file"
+
+
+def test_a_file_over_its_size_limit_is_refused_naming_the_limit(tmp_path):
+    (tmp_path / "big.yaml").write_text("a: 12345678\n")
+    with pytest.raises(SessionError, match=r"^.*: 12 bytes, more than the 8 bytes this file may have"):
+        io.read_yaml(tmp_path / "big.yaml", max_bytes=8)
+    assert io.read_yaml(tmp_path / "big.yaml", max_bytes=12) == {"a": 12345678}
+
+
+def test_an_alias_bomb_is_refused_fast_and_plain_aliases_still_load(tmp_path):
+    """521 bytes of nine nested levels of nine aliases expand to 9**9 values (issue 15)."""
+    bomb = ["a: &a [" + ", ".join(['"lol"'] * 9) + "]"]
+    bomb += [f"{n}: &{n} [" + ", ".join([f"*{p}"] * 9) + "]" for p, n in zip("abcdefgh", "bcdefghi")]
+    (tmp_path / "bomb.yaml").write_text("\n".join(bomb) + "\n")
+    started = time.perf_counter()
+    with pytest.raises(SessionError, match=r"more than 1000 values once its YAML aliases are expanded"):
+        io.read_yaml(tmp_path / "bomb.yaml", max_values=1000)
+    with pytest.raises(SessionError, match=r"more than 1000000 values"):
+        io.read_yaml(tmp_path / "bomb.yaml")
+    assert time.perf_counter() - started < 1
+    (tmp_path / "loop.yaml").write_text("a: &a [1, *a]\n")
+    with pytest.raises(SessionError, match=r"aliases are expanded"):
+        io.read_yaml(tmp_path / "loop.yaml")
+    (tmp_path / "ok.yaml").write_text("green: &g {h: [60, 120]}\nred: *g\n")
+    # the document, 2 keys, and twice the aliased mapping: itself, its key, the list and 2 numbers: 13 values
+    assert io.read_yaml(tmp_path / "ok.yaml", max_values=13) == {"green": {"h": [60, 120]}, "red": {"h": [60, 120]}}
+    with pytest.raises(SessionError):
+        io.read_yaml(tmp_path / "ok.yaml", max_values=12)

@@ -10,6 +10,7 @@ from scipy.spatial.transform import Rotation
 from fixtures.drawing import CAMERA, FACING, GREEN, PLATE, draw
 from spotcal.core.transforms import Transform
 from spotcal.detect.pipeline import FRAME_COLUMNS, POSE_COLUMNS, detect_session
+from spotcal.detect.plots import plot_status
 from spotcal.detect.stage import detect_dots
 from spotcal.paths import rule_files
 from spotcal.session.load import load_session
@@ -144,3 +145,10 @@ def test_truncated_jpeg_and_wrong_size_frames_are_named(tmp_path):
     session = load_session(write_session(tmp_path, {0: ["ok", "cut", "small", "ok"]}, {"pic_count": 2, "max_pic": 4}))
     frames, _ = detect_session(session)
     assert frames["status"].tolist() == ["ok", "unreadable", "wrong_size", "ok"]
+
+
+def test_the_status_figure_draws_a_session_without_an_ok_frame():
+    """Issue 15: every frame rejected (a wrong fx, a plate upside down everywhere) was a KeyError."""
+    frames = pd.DataFrame({"pose": [0, 0, 1], "status": ["not_a_square", "upside_down", "not_a_square"]})
+    figure = plot_status(frames)
+    assert [t.get_text() for t in figure.axes[0].get_legend().get_texts()] == ["not_a_square", "upside_down"]

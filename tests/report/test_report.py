@@ -2,6 +2,7 @@
 
 import json
 import re
+from pathlib import Path
 
 import pytest
 
@@ -83,6 +84,28 @@ def test_rendered_report_shows_sections_without_code_and_escapes(rendered):
     figures = re.findall(r'<img alt="([^"]*)"[^>]*src="data:image/png;base64', page)
     assert figures == ["detect figure", "calibrate figure"]  # embedded, in stage order
     assert "Table 1: incremental calibration" in page and "not available" in page  # no localise stage here
+
+
+def test_the_report_is_byte_identical_when_made_again(rendered, tmp_path):
+    """Issue 15: no timestamps, durations or random cell ids in report.ipynb, hence report.html."""
+    from spotcal.report.render import execute_notebook, render_html
+
+    executed = rendered / "mini" / "report.ipynb"  # made again in its own place: papermill records the path
+    before = executed.read_bytes()
+    parameters = json.loads(before)["metadata"]["papermill"]["parameters"]
+    execute_notebook(Path(__file__).resolve().parents[2] / "notebooks" / "report.py", executed, parameters)
+    render_html(executed, tmp_path / "report.html")
+    assert executed.read_bytes() == before
+    assert (tmp_path / "report.html").read_bytes() == (rendered / "mini" / "report.html").read_bytes()
+    cells = json.loads(before)["cells"]
+    assert [c["id"] for c in cells] == [f"cell-{i}" for i in range(len(cells))]
+    assert not re.search(r'"(start_time|end_time|duration|iopub\.[a-z_.]+)"', before.decode())
+
+
+def test_the_index_lists_folders_that_are_not_analysed_with_why(mini):
+    page = index_html([mini], {"bad name": f"skipped: session name {HOSTILE!r} may only contain letters"})
+    row = page[page.index("<tr><td>bad name</td>") :].split("</tr>")[0]
+    assert "not analysed: skipped: session name" in row and HOSTILE not in page
 
 
 def test_a_broken_results_file_is_named_on_the_index_not_a_crash(mini):

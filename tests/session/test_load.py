@@ -14,8 +14,9 @@ from fixtures.small import small_session, write_small_session
 from spotcal.core.camera import Camera
 from spotcal.core.errors import SessionError
 from spotcal.core.robot import load_robot, urdf_path
-from spotcal.session.load import discover_sessions, load_session
+from spotcal.session.load import load_session
 from spotcal.session.model import RobotRef
+from spotcal.session.outline import discover_sessions, skipped_sessions
 from spotcal.session.write import write_session
 
 
@@ -113,13 +114,15 @@ def test_valid_session_names_load(tmp_path, name):
 
 
 @pytest.mark.parametrize("name", ["my session", "lab.v2", "x;rm -rf", "$(id)", "zażółć"])
-def test_invalid_session_names_are_refused_by_the_loader_and_skipped_by_discovery(tmp_path, name, caplog):
+def test_invalid_session_names_are_refused_by_the_loader_and_skipped_by_discovery(tmp_path, name):
     write_small_session(tmp_path / name)
     write_small_session(tmp_path / "good")
     with pytest.raises(SessionError, match="may only contain letters, digits"):
         load_session(tmp_path / name)
     assert discover_sessions(tmp_path) == ["good"]
-    assert name in caplog.text
+    assert skipped_sessions(tmp_path) == {
+        name: f"skipped: session name {name!r} may only contain letters, digits, '_' and '-'"
+    }
 
 
 def test_a_jpeg_frame_of_the_right_size_is_fine_and_a_wrong_size_one_is_named(tmp_path):

@@ -110,9 +110,11 @@ def ratio_to(errors: dict, bound: Bound) -> dict:
 
 
 def accuracy_document(session: Session, truth: Truth, calibration: dict, frames_csv, trials: int = 200) -> dict:
-    """accuracy.json: true errors per method, both ideal bounds, and the recommended's ratio to each."""
+    """accuracy.json: true errors per method and the recommended's error in its 1σ; where the truth
+    has the dots and the arm's true poses too (`has_bound_truth`), both ideal bounds and the
+    recommended's ratio to each."""
     best = calibration["method"]
-    bounds = session_bounds(session, truth, frames_csv, sorted(calibration["methods"][best]["poses_used"]), trials)
+    used = sorted(calibration["methods"][best]["poses_used"])
     errors = {
         name: true_errors(Transform.from_matrix(m["camera_in_base"], "camera", "base"), truth)
         for name, m in sorted(calibration["methods"].items())
@@ -120,6 +122,7 @@ def accuracy_document(session: Session, truth: Truth, calibration: dict, frames_
     sigma = calibration["uncertainty"]
     recommended = errors[best]
     document = {"session": session.name, "method": best, "methods": errors}
+    bounds = session_bounds(session, truth, frames_csv, used, trials) if has_bound_truth(truth, used) else {}
     for name, (noise, bound) in bounds.items():
         document[name] = {**bound.to_dict(), "noise": noise.to_dict()}
         document[f"recommended_over_{name}"] = ratio_to(recommended, bound)
@@ -128,6 +131,14 @@ def accuracy_document(session: Session, truth: Truth, calibration: dict, frames_
         "rotation": np.abs(recommended["rotation_deg"]) / np.asarray(sigma["rotation_deg"]),
     }
     return document
+
+
+def has_bound_truth(truth: Truth, poses) -> bool:
+    """Whether the ideal bounds can be computed: they need the true dots (truth_dots.csv), the true
+    plate_in_effector and the true arm pose of every pose used, which a measured truth.yaml lacks."""
+    known = [truth.poses.get(p) for p in poses]
+    has_poses = all(t is not None and t.effector_in_base is not None for t in known)
+    return truth.dots is not None and truth.plate_in_effector is not None and has_poses
 
 
 def accuracy_table(document: dict) -> pd.DataFrame:

@@ -10,7 +10,7 @@ import pandas as pd
 from ..core.errors import SessionError
 from ..core.io import read_json, write_csv, write_json
 from ..core.transforms import Transform
-from ..problems import check_calibration_geometry, guard
+from ..problems import check_calibration_geometry, guard, require_detected_poses
 from ..session.load import load_session
 from ..session.truth import load_truth
 from .accuracy import accuracy_document, accuracy_table
@@ -48,6 +48,7 @@ def calibrate_camera(
     """
     with guard("calibrate", _problems(calibration), Path(session_yaml).parent.name) as recorder:
         session = load_session(Path(session_yaml).parent)
+        require_detected_poses(session, frames)
         data, dropped, pixel_px = pose_data(session, frames, pose_positions)
         check_calibration_geometry(session, centres_in_base(data, session.plate.in_effector), frames, recorder)
         result = calibrate(session, data, dropped, pixel_px, frames, bootstrap)
@@ -55,13 +56,17 @@ def calibrate_camera(
 
 
 def calibrate_accuracy(
-    session_yaml, frames, calibration, truth, truth_dots, accuracy, poses=None, trials: int = DEFAULT_TRIALS
+    session_yaml, frames, calibration, truth, accuracy, truth_dots=(), poses=None, trials: int = DEFAULT_TRIALS
 ) -> Path:
-    """accuracy.json of a session with truth (truth.yaml, truth_dots.csv): true errors and the ideal bounds."""
+    """accuracy.json of a session with truth: true errors against truth.yaml's camera_in_base, and
+    the ideal bounds where the truth has the dots (``truth_dots``: truth_dots.csv, where there is one)."""
     with guard("calibrate", _problems(accuracy), Path(session_yaml).parent.name):
         session = load_session(Path(session_yaml).parent)
         found = read_json(calibration, CALIBRATE_FIRST)
-        return write_json(accuracy, accuracy_document(session, load_truth(Path(truth).parent), found, frames, trials))
+        known = load_truth(Path(truth).parent)
+        if known.camera_in_base is None:
+            raise SessionError(truth, "no camera_in_base: nothing to measure the calibration against")
+        return write_json(accuracy, accuracy_document(session, known, found, frames, trials))
 
 
 def calibrate_figures(session_yaml, pose_positions, calibration, incremental, figures, accuracy=(), poses=None) -> Path:
@@ -90,10 +95,18 @@ def measured_points(session) -> pd.DataFrame:
     return first[["gx", "gy", "gz"]].apply(pd.to_numeric, errors="coerce")
 
 
-def calibrate_dot_search(session_yaml, pose_positions, calibration, figures, poses=None) -> Path:
-    """Table 2: the static session's localised points mapped to base with the named calibration."""
+def calibrate_dot_search(session_yaml, pose_positions, figures, calibration=None, poses=None) -> Path:
+    """Table 2: the static session's localised points mapped to base with the named calibration
+    (``calibration``: its calibration.json; none when session.yaml names no calibration session
+    of the run, which is then the problem recorded)."""
     with guard("calibrate", _problems(figures), Path(session_yaml).parent.name):
         session = load_session(Path(session_yaml).parent)
+        if not calibration:
+            raise SessionError(
+                session_yaml,
+                f"calibration: {session.calibration!r} is not a calibration session of this run: it must name "
+                f"a folder beside this one ({session.folder.parent}) whose session.yaml has kind: calibration",
+            )
         found = read_json(calibration, CALIBRATE_FIRST)
         if found.get("session") != session.calibration:
             raise SessionError(

@@ -13,6 +13,7 @@ import contextlib
 import json
 import math
 import os
+import stat
 import tempfile
 from pathlib import Path
 
@@ -128,25 +129,129 @@ def read_csv_checked(path, required_columns, hint: str = "", **read_csv_kwargs) 
     return table
 
 
-def read_yaml(path):
-    """Safe YAML load with the file (and, where YAML says, the line) named in any error."""
+# Defaults of the checked readers, for files a stage reads (a session's own files have tighter
+# limits, session/limits.py): far above any real session's, far below what would exhaust memory.
+MAX_READ_BYTES = 256 * 2**20
+MAX_YAML_VALUES = 1_000_000
+_KINDS = {
+    stat.S_IFDIR: "a folder",
+    stat.S_IFIFO: "a FIFO",
+    stat.S_IFCHR: "a device",
+    stat.S_IFBLK: "a device",
+    stat.S_IFSOCK: "a socket",
+}
+
+
+def check_regular_file(path, max_bytes: int = MAX_READ_BYTES) -> None:
+    """`SessionError` unless ``path`` is a regular file of at most ``max_bytes``, found by ``os.stat``
+    without opening it: opening a FIFO blocks until someone writes to it, a device may never end."""
     try:
-        with open(path, encoding="utf-8") as fh:
-            return yaml.safe_load(fh)
+        _check_regular(path, os.stat(path), max_bytes)
     except FileNotFoundError:
         raise SessionError(path, "file not found") from None
+    except OSError as exc:
+        raise SessionError(path, f"cannot read ({exc.strerror})") from None
+
+
+def read_regular(path, max_bytes: int = MAX_READ_BYTES) -> bytes:
+    """The bytes of ``path`` if it is a regular file of at most ``max_bytes``, else `SessionError`
+    (`check_regular_file`, then again on the descriptor, opened without blocking)."""
+    check_regular_file(path, max_bytes)
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+    except FileNotFoundError:
+        raise SessionError(path, "file not found") from None
+    except OSError as exc:
+        raise SessionError(path, f"cannot read ({exc.strerror})") from None
+    with os.fdopen(fd, "rb") as fh:
+        _check_regular(path, os.fstat(fd), max_bytes)
+        data = fh.read(max_bytes + 1)
+    if len(data) > max_bytes:
+        raise SessionError(path, _too_big(len(data), max_bytes))
+    return data
+
+
+def _check_regular(path, found: os.stat_result, max_bytes: int) -> None:
+    if not stat.S_ISREG(found.st_mode):
+        raise SessionError(path, f"is {_KINDS.get(stat.S_IFMT(found.st_mode), 'a special file')}, not a regular file")
+    if found.st_size > max_bytes:
+        raise SessionError(path, _too_big(found.st_size, max_bytes))
+
+
+def _too_big(size: int, max_bytes: int) -> str:
+    return f"{size} bytes, more than the {max_bytes} bytes this file may have (docs/robustness.md, limits)"
+
+
+class _LimitedLoader(yaml.SafeLoader):
+    """`yaml.SafeLoader` that refuses documents of more than ``max_values`` values once aliases are
+    expanded: PyYAML shares an aliased value, but whatever walks the result (the schema check,
+    `plain`) visits every copy, so a few hundred bytes of nested aliases can cost gigabytes."""
+
+    max_values = MAX_YAML_VALUES
+
+    def get_single_node(self):
+        node = super().get_single_node()
+        if node is not None and _expanded_values(node, self.max_values) > self.max_values:
+            raise _TooManyValues(self.max_values)
+        return node
+
+
+class _TooManyValues(Exception):
+    pass
+
+
+def _expanded_values(root, limit: int) -> int:
+    """Values (scalars and collections) of the node graph with every alias expanded, counted up to
+    just past ``limit``; a recursive alias counts as more than any limit. Each node is visited
+    once (a shared node's count is reused), so a bomb costs no more than its text."""
+    sizes, open_nodes, stack = {}, set(), [(root, False)]
+    while stack:
+        node, children_done = stack.pop()
+        children = _children(node)
+        if children_done:
+            open_nodes.discard(id(node))
+            sizes[id(node)] = min(1 + sum(sizes[id(c)] for c in children), limit + 1)
+        elif id(node) not in sizes:
+            if any(id(c) in open_nodes for c in children) or id(node) in {id(c) for c in children}:
+                return limit + 1
+            open_nodes.add(id(node))
+            stack.append((node, True))
+            stack.extend((c, False) for c in children if id(c) not in sizes)
+    return sizes[id(root)]
+
+
+def _children(node) -> list:
+    if isinstance(node, yaml.MappingNode):
+        return [item for pair in node.value for item in pair]
+    return node.value if isinstance(node, yaml.SequenceNode) else []
+
+
+def read_yaml(path, max_bytes: int = MAX_READ_BYTES, max_values: int = MAX_YAML_VALUES):
+    """Safe YAML load with the file (and, where YAML says, the line) named in any error.
+
+    Only a regular file of at most ``max_bytes`` is read (`read_regular`), and a document of more
+    than ``max_values`` values once its aliases are expanded is refused before it is built.
+    """
+    data = read_regular(path, max_bytes)
+    try:
+        loader = _LimitedLoader(data.decode("utf-8"))
+        loader.max_values = max_values
+        try:
+            return loader.get_single_data()
+        finally:
+            loader.dispose()
+    except _TooManyValues:
+        raise SessionError(
+            path, f"more than {max_values} values once its YAML aliases are expanded (an alias bomb?); refused"
+        ) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         row = mark.line + 1 if mark is not None else None
         raise SessionError(path, f"not valid YAML ({getattr(exc, 'problem', exc)})", row) from None
     except UnicodeDecodeError:
         raise SessionError(path, "not a UTF-8 text file") from None
-    except IsADirectoryError:
-        raise SessionError(path, "is a folder, expected a file") from None
     except (ValueError, OverflowError, RecursionError) as exc:  # e.g. a date like 2009-13-45
         raise SessionError(path, f"not valid YAML ({exc})") from None
-    except OSError as exc:
-        raise SessionError(path, f"cannot read ({exc.strerror})") from None
 
 
 def read_json(path, hint: str = ""):

@@ -19,7 +19,8 @@ STATUS_PLOT = "plots/detect_status.png"
 
 def _explain(session: Session, frames: pd.DataFrame, row: int, title: str):
     frame = frames.iloc[row]
-    image = read_frame(session.folder / str(frame["file"]))
+    # an unreadable frame may be a FIFO or a decompression bomb: its steps are its reason alone
+    image = None if frame["status"] == "unreadable" else read_frame(session.folder / str(frame["file"]))
     explanation = explain_frame(image, session.detection, session.camera, session.plate)
     return plot_explanation(explanation, f"{title}: frame {frame['frame']} ({frame['file']}), pose {frame['pose']}")
 

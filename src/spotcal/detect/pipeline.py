@@ -13,7 +13,6 @@ from __future__ import annotations
 import logging
 from collections import Counter
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import cv2
 import numpy as np
@@ -42,7 +41,6 @@ FRAME_COLUMNS = [
     "regions",
 ]
 POSE_COLUMNS = ["pose", "status", "good_frames", "tried_frames", "reason"]
-JPEG = (".jpg", ".jpeg")
 DECIMALS_PX = 4  # 1e-4 px: far below any centre noise, and stable across platforms
 
 
@@ -136,10 +134,16 @@ def _poses_table(tallies: dict[int, PoseTally], flipped: dict[int, str]) -> pd.D
 
 
 def examine(path, session: Session) -> FrameResult:
-    """Decode and detect one frame; a file that cannot be used gets the loader's reason."""
-    image = read_frame(path)
-    # libjpeg decodes a truncated JPEG (grey to the bottom) without failing
-    problem = frame_problem(path, session.camera) if image is None or Path(path).suffix.lower() in JPEG else None
+    """Decode and detect one frame; a file that cannot be used gets the loader's reason.
+
+    The file is checked before it is decoded (`frame_problem` reads only its header and last
+    bytes), so that a FIFO, a device or an image of too many pixels is never opened for decoding;
+    libjpeg would also decode a truncated JPEG (grey to the bottom) without failing.
+    """
+    problem = frame_problem(path, session.camera)
+    image = None if problem else read_frame(path)
+    if problem is None and image is None:
+        problem = "unreadable", "the image cannot be decoded"
     if problem:
         return FrameResult(*problem)
     return detect_frame(image, session.detection, session.camera, session.plate)

@@ -38,7 +38,7 @@ def plot_explanation(explanation, title: str = "") -> plt.Figure:
 def plot_status(frames) -> plt.Figure:
     """Stacked bars: frames of each pose by detection status (frames.csv)."""
     counts = frames.groupby(["pose", "status"]).size().unstack(fill_value=0)
-    order = ["ok"] + sorted(c for c in counts.columns if c != "ok")
+    order = sorted(counts.columns, key=lambda status: (status != "ok", status))  # ok first, if any
     counts = counts[order]
     fig, ax = plt.subplots(figsize=(8, 3.2), layout="constrained")
     bottom = None

@@ -38,8 +38,9 @@ def localise_figures(session_yaml, frames, positions, pose_positions, figures, t
     with guard("localise", Path(figures).parent / "problems.csv", folder.name):
         session = load_session(folder)
         true_poses = None
-        if truth:
-            true_poses = {p: t.plate_in_camera.matrix for p, t in load_truth(Path(truth[0]).parent).poses.items()}
+        if truth:  # a measured truth.yaml may have no poses ({}): then there is nothing to compare
+            poses = load_truth(Path(truth[0]).parent).poses
+            true_poses = {p: t.plate_in_camera.matrix for p, t in poses.items()} or None
         return write_figures(
             session, read_ok_frames(frames), pd.read_csv(positions), pd.read_csv(pose_positions), figures, true_poses
         )

@@ -104,11 +104,17 @@ def _index_row(s: SessionResults) -> str:
     return f"<tr><td>{name}</td>{cells}<td>{img}</td></tr>"
 
 
-def index_html(sessions: list[SessionResults]) -> str:
+def _skipped_row(name: str, why: str) -> str:
+    return f'<tr><td>{escape(name)}</td><td colspan="{len(_INDEX_COLUMNS) + 1}">not analysed: {escape(why)}</td></tr>'
+
+
+def index_html(sessions: list[SessionResults], skipped: dict[str, str] | None = None) -> str:
     """The page linking every session's report with its headline numbers and figure; a session
-    without a current report says why: the stage it failed at and its problems, or not run yet."""
+    without a current report says why: the stage it failed at and its problems, or not run yet.
+    ``skipped``: folders of the raw folder that are not analysed (name -> why), listed last."""
     head = "".join(f"<th>{escape(label)}</th>" for _, label in _INDEX_COLUMNS)
     rows = "".join(_index_row(s) for s in sessions)
+    rows += "".join(_skipped_row(name, why) for name, why in sorted((skipped or {}).items()))
     return (
         "<!DOCTYPE html><html><head><meta charset='utf-8'><title>spotcal results</title>"
         f"<style>{_STYLE}</style></head><body><h1>spotcal: calibration and validation sessions</h1>"
@@ -117,5 +123,5 @@ def index_html(sessions: list[SessionResults]) -> str:
     )
 
 
-def write_index(path, sessions: list[str], results_dir, raw_dir) -> None:
-    io.write_text(path, index_html([SessionResults.of(n, results_dir, raw_dir) for n in sessions]))
+def write_index(path, sessions: list[str], results_dir, raw_dir, skipped: dict[str, str] | None = None) -> None:
+    io.write_text(path, index_html([SessionResults.of(n, results_dir, raw_dir) for n in sessions], skipped))

@@ -23,9 +23,11 @@ def execute_notebook(notebook, executed, parameters: dict, cwd=None) -> None:
 
     The kernel is this interpreter, declared in a temporary kernelspec put first on JUPYTER_PATH:
     a user's own "python3" kernel (another Python, without spotcal) is never picked instead.
+    ``executed`` is written atomically once the notebook has run, the same bytes for the same
+    inputs (`reproducible`).
     """
     with tempfile.TemporaryDirectory() as tmp:
-        source = Path(tmp) / (Path(notebook).stem + ".ipynb")  # a path, not a node: papermill records it
+        source = Path(tmp) / (Path(notebook).stem + ".ipynb")  # papermill runs .ipynb (`reproducible` names the .py)
         jupytext.write(jupytext.read(str(notebook)), str(source))
         spec = Path(tmp) / "kernels" / KERNEL
         spec.mkdir(parents=True)
@@ -34,10 +36,10 @@ def execute_notebook(notebook, executed, parameters: dict, cwd=None) -> None:
         before = os.environ.get("JUPYTER_PATH")
         os.environ["JUPYTER_PATH"] = os.pathsep.join(filter(None, [tmp, before]))
         try:
-            papermill.execute_notebook(
+            done = papermill.execute_notebook(
                 str(source),
-                str(executed),
-                parameters=parameters,
+                None,  # written below, once, without what differs between runs
+                parameters=dict(sorted(parameters.items())),  # injected in this order: same bytes however given
                 kernel_name=KERNEL,
                 progress_bar=False,
                 log_output=True,
@@ -48,6 +50,27 @@ def execute_notebook(notebook, executed, parameters: dict, cwd=None) -> None:
                 os.environ.pop("JUPYTER_PATH")
             else:
                 os.environ["JUPYTER_PATH"] = before
+    io.write_text(executed, nbformat.writes(reproducible(done, notebook, executed)))
+
+
+# What papermill and the kernel record of one execution: times, and a random id per cell.
+_RUN_KEYS = ("start_time", "end_time", "duration")
+
+
+def reproducible(notebook_node, notebook, executed):
+    """The executed notebook without what differs between two runs on the same inputs: cells
+    numbered ``cell-0, cell-1, ...`` instead of random ids, no start/end times or durations, and
+    papermill's input and output paths as given (not the temporary copy it ran)."""
+    meta = notebook_node.metadata.setdefault("papermill", {})
+    for key in _RUN_KEYS:
+        meta.pop(key, None)
+    meta.update(input_path=str(notebook), output_path=str(executed))
+    for number, cell in enumerate(notebook_node.cells):
+        cell.id = f"cell-{number}"
+        cell.metadata.pop("execution", None)  # the kernel's iopub and shell timestamps
+        for key in _RUN_KEYS:
+            cell.metadata.get("papermill", {}).pop(key, None)
+    return notebook_node
 
 
 def render_html(executed, html_path) -> None:

@@ -20,6 +20,8 @@ from ..core import io
 from ..core.errors import SessionError
 from ..core.io import read_yaml
 from ..core.transforms import Transform
+from ..session.limits import MAX_TRUTH_BYTES, MAX_TRUTH_VALUES
+from ..session.outline import outline, usable_file
 
 # The order in which stage manifests appear in the report (thesis order); others follow by name.
 STAGE_ORDER = ("detect", "localise", "calibrate", "dot_search", "plan")
@@ -98,17 +100,15 @@ class SessionResults:
 
     @property
     def truth(self) -> dict | None:
-        path = self.raw_dir / "truth.yaml"
-        return read_yaml(path) if path.is_file() else None
+        """truth.yaml where it is a regular file inside the raw session (`outline.usable_file`)."""
+        if not usable_file(self.raw_dir, "truth.yaml"):
+            return None
+        return read_yaml(self.raw_dir / "truth.yaml", MAX_TRUTH_BYTES, MAX_TRUTH_VALUES)
 
     @property
     def kind(self) -> str:
-        path = self.raw_dir / "session.yaml"
-        try:
-            doc = read_yaml(path) if path.is_file() else {}
-        except SessionError:
-            return "unknown (session.yaml unreadable)"
-        return doc.get("kind", "calibration") if isinstance(doc, dict) else "calibration"
+        found = outline(self.raw_dir)
+        return f"unknown ({found.settings_problem})" if found.settings_problem else found.kind
 
 
 def frame_statuses(frames: pd.DataFrame | None) -> pd.DataFrame | None:
@@ -236,7 +236,8 @@ def _position_accuracy(s: SessionResults, truth: dict) -> list:
 
 def _dot_accuracy(s: SessionResults) -> list:
     """Dot pixels of accepted frames against truth_dots.csv (visible dots only)."""
-    frames, truth = s.table("frames.csv"), read_csv(s.raw_dir / "truth_dots.csv")
+    usable = usable_file(s.raw_dir, "truth_dots.csv") and usable_file(s.raw_dir, "truth.yaml")
+    frames, truth = s.table("frames.csv"), read_csv(s.raw_dir / "truth_dots.csv") if usable else None
     if frames is None or truth is None or "status" not in frames:
         return []
     merged = frames[frames["status"] == "ok"].merge(truth, on="frame", suffixes=("", "_true"))

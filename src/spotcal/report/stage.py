@@ -4,25 +4,33 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..problems import guard
 from .index import write_index
 from .render import execute_notebook, render_html
 
 
 def report_notebook(notebook, executed, session: str, results_dir, raw_dir, stages=(), truth=(), study=()) -> None:
     """The report notebook executed for ``session`` (``stages``, ``truth``, ``study``: what it shows,
-    inputs so that the report waits for them)."""
-    execute_notebook(
-        notebook,
-        executed,
-        {"session": session, "results_dir": str(Path(results_dir).resolve()), "raw_dir": str(Path(raw_dir).resolve())},
-    )
+    inputs so that the report waits for them). A failure is a problem of the session (`guard`)."""
+    with guard("report", Path(executed).parent / "problems.csv", session):
+        execute_notebook(
+            notebook,
+            executed,
+            {
+                "session": session,
+                "results_dir": str(Path(results_dir).resolve()),
+                "raw_dir": str(Path(raw_dir).resolve()),
+            },
+        )
 
 
 def report_html(executed, html) -> None:
     """The executed notebook as one self-contained page."""
-    render_html(executed, html)
+    with guard("report", Path(html).parent / "problems.csv", Path(html).parent.name):
+        render_html(executed, html)
 
 
-def index(page, sessions, results_dir, raw_dir, reports=()) -> None:
-    """results/index.html over ``sessions`` (``reports``: their report.html, so that it comes last)."""
-    write_index(page, sessions, results_dir, raw_dir)
+def index(page, sessions, results_dir, raw_dir, reports=(), skipped=None) -> None:
+    """results/index.html over ``sessions`` (``reports``: their report.html, so that it comes last;
+    ``skipped``: the raw folder's folders that are not analysed, name -> why)."""
+    write_index(page, sessions, results_dir, raw_dir, skipped)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import numpy as np
@@ -9,29 +10,40 @@ import pandas as pd
 
 from ..core.camera import Camera
 from ..core.errors import SessionError
-from ..core.robot import load_robot, urdf_path
+from ..core.io import check_regular_file, read_regular
+from ..core.robot import BUILTIN_URDFS, load_robot, urdf_path
 from ..core.transforms import Transform
+from .limits import (
+    MAX_FRAME_BYTES,
+    MAX_FRAME_PIXELS,
+    MAX_FRAMES,
+    MAX_POSES_CSV_BYTES,
+    MAX_URDF_BYTES,
+    check_frame_count,
+    check_ids,
+    check_pixels,
+    session_file,
+)
 from .model import BASE_COLUMNS, POSE_COLUMNS, RobotRef, Session, joint_columns
 
 QUATERNION_TOLERANCE = 1e-3  # |q| further than this from 1 is a corrupt row, not rounding
 
 
 def _read_table(path: Path) -> pd.DataFrame:
+    data = read_regular(path, MAX_POSES_CSV_BYTES)
     try:
-        table = pd.read_csv(path, comment=None, skipinitialspace=True)
-    except FileNotFoundError:
-        raise SessionError(path, "file not found") from None
+        # one row past the limit is enough to refuse a longer file without parsing all of it
+        table = pd.read_csv(io.BytesIO(data), comment=None, skipinitialspace=True, nrows=MAX_FRAMES + 1)
     except pd.errors.EmptyDataError:
         raise SessionError(path, "empty file: expected a header 'frame,pose,file,...' and one row per frame") from None
     except (pd.errors.ParserError, UnicodeDecodeError) as exc:
         raise SessionError(path, f"malformed CSV ({str(exc).strip()})") from None
-    except OSError as exc:
-        raise SessionError(path, f"cannot read ({exc.strerror})") from None
     missing = [c for c in BASE_COLUMNS if c not in table.columns]
     if missing:
         raise SessionError(path, f"missing column(s) {', '.join(missing)}; header is {', '.join(table.columns)}")
     if table.empty:
         raise SessionError(path, "no frames listed")
+    check_frame_count(table, path)
     return table
 
 
@@ -51,11 +63,7 @@ def _check_rows(table: pd.DataFrame, path: Path, numeric: list[str]) -> None:
             raise SessionError(path, f"column '{col}' is {_shown(table[col].iloc[row])}, not a finite number", row + 1)
         table[col] = values
     for col in ("frame", "pose"):
-        frac = table[col] != np.round(table[col])
-        if frac.any():
-            row = int(np.flatnonzero(frac)[0])
-            raise SessionError(path, f"column '{col}' must be a whole number, got {table[col].iloc[row]}", row + 1)
-        table[col] = table[col].astype(int)
+        table[col] = check_ids(table[col], col, path)
     dup = table["frame"].duplicated()
     if dup.any():
         row = int(np.flatnonzero(dup)[0])
@@ -107,8 +115,11 @@ def _effector_poses(table: pd.DataFrame, path: Path, robot: RobotRef | None, fol
 
 def _forward_kinematics(table, joints, path, robot_ref: RobotRef, folder: Path) -> list[Transform]:
     urdf = urdf_path(robot_ref.urdf, folder)
-    if not urdf.is_file():
-        raise SessionError(folder / "session.yaml", f"robot/urdf: {urdf} not found")
+    if robot_ref.urdf not in BUILTIN_URDFS:
+        try:
+            check_regular_file(session_file(folder, robot_ref.urdf), MAX_URDF_BYTES)
+        except SessionError as exc:
+            raise SessionError(folder / "session.yaml", f"robot/urdf: {robot_ref.urdf!r}: {exc.message}") from None
     try:
         robot = load_robot(str(urdf), robot_ref.frame)
     except (ValueError, RuntimeError) as exc:
@@ -142,7 +153,9 @@ FRAME_COLUMNS = ["row", "frame", "file", "status", "message"]
 def frame_problem(path, camera: Camera) -> tuple[str, str] | None:
     """``(status, message)`` for an image that cannot be used, or None; cheap: no full decode.
 
-    Reads the header (format, size, colour mode) and the last bytes (truncation). Status is
+    Checks that it is a regular file within `MAX_FRAME_BYTES` before opening it (a FIFO would
+    block), then reads the header (format, size, colour mode: more than `MAX_FRAME_PIXELS` is
+    refused, as is what PIL calls a decompression bomb) and the last bytes (truncation). Status is
     ``unreadable`` or ``wrong_size`` as in frames.csv (docs/outputs.md). Damage inside the
     compressed data is only found by decoding, which the detection stage does anyway.
     """
@@ -150,15 +163,21 @@ def frame_problem(path, camera: Camera) -> tuple[str, str] | None:
 
     path = Path(path)
     try:
+        check_regular_file(path, MAX_FRAME_BYTES)
         with Image.open(path) as image:
             fmt, size, mode = image.format, image.size, image.mode
         with open(path, "rb") as fh:
             fh.seek(max(path.stat().st_size - 64, 0))
             tail = fh.read().rstrip(b"\x00")
-    except FileNotFoundError:
-        return "unreadable", "image file not found"
+    except SessionError as exc:
+        return "unreadable", "image file not found" if exc.message == "file not found" else exc.message
+    except Image.DecompressionBombError as exc:
+        return "unreadable", f"image too large (more than the limit of {MAX_FRAME_PIXELS} pixels; {exc})"
     except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
         return "unreadable", f"not a readable PNG or JPEG image ({type(exc).__name__})"
+    too_large = check_pixels(*size)
+    if too_large:
+        return "unreadable", f"image too large ({too_large})"
     if fmt not in ("PNG", "JPEG"):
         return "unreadable", f"{fmt} image; frames must be PNG or JPEG"
     if not tail.endswith(_PNG_END if fmt == "PNG" else _JPEG_END):

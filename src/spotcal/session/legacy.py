@@ -17,7 +17,8 @@ import re
 from pathlib import Path
 
 from ..core.errors import SessionError
-from ..core.io import write_text
+from ..core.io import read_regular, write_text
+from .limits import MAX_SPOTS_CFG_BYTES
 from .model import Detection
 
 # colour-box keys -> (colour, channel, end index); z = zielone (green), c = czerwona (red)
@@ -63,10 +64,7 @@ def read_legacy_config(path) -> dict:
     "capture": {pic_count, max_error, max_pic}}``. Raises `SessionError` naming the file and line.
     """
     path = Path(path)
-    try:
-        text = path.read_bytes().decode("utf-8", errors="replace")  # comments may be in any 8-bit code page
-    except OSError as exc:
-        raise SessionError(path, f"cannot read ({exc.strerror})") from None
+    text = read_regular(path, MAX_SPOTS_CFG_BYTES).decode("utf-8", errors="replace")  # comments: any code page
     values, lines = {}, {}
     for number, line in enumerate(text.splitlines(), start=1):
         parsed = _parse_line(line, path, number)

@@ -1,5 +1,6 @@
 """The one loader of ``spotcal-session/1`` (docs/session-format.md): session.yaml, the legacy
-spots.cfg beside it and poses.csv, validated; and the discovery of sessions in a raw folder.
+spots.cfg beside it and poses.csv, validated, within the limits of `spotcal.session.limits`
+(the sessions of a raw folder are found by `spotcal.session.outline`).
 
 Every problem found is raised as `SessionError` naming the file and, where there is one, the row,
 so that callers can report it without a traceback.
@@ -7,7 +8,6 @@ so that callers can report it without a traceback.
 
 from __future__ import annotations
 
-import logging
 import re
 from dataclasses import replace
 from importlib import resources
@@ -23,6 +23,7 @@ from ..core.io import read_yaml
 from ..core.transforms import Transform
 from .frames import read_frames_table
 from .legacy import read_legacy_config
+from .limits import MAX_SESSION_YAML_BYTES, MAX_SESSION_YAML_VALUES, check_pixels, optional_session_file, session_file
 from .model import FORMAT, STATIC_COLUMNS, Capture, Detection, HSVBox, Plate, RobotRef, Session
 
 NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]+")
@@ -112,18 +113,21 @@ def _check_settings(camera: Camera, detection: Detection, capture: Capture, path
                 raise SessionError(path, f"detection/{colour}/{channel}: min {lo} > max {hi} (only hue may wrap)")
     if not (0 <= camera.cx <= camera.width and 0 <= camera.cy <= camera.height):
         raise SessionError(path, "camera: principal point (cx, cy) lies outside the image")
+    too_large = check_pixels(camera.width, camera.height)
+    if too_large:
+        raise SessionError(path, f"camera: width x height {too_large}")
 
 
 def load_session(folder) -> Session:
     """Read and validate ``folder/session.yaml`` and ``folder/poses.csv``."""
     folder = Path(folder)
     check_session_name(folder.absolute().name, folder)
-    yaml_path = folder / "session.yaml"
-    doc = validate_session_yaml(read_yaml(yaml_path), yaml_path)
+    yaml_path = session_file(folder, "session.yaml")
+    doc = validate_session_yaml(read_yaml(yaml_path, MAX_SESSION_YAML_BYTES, MAX_SESSION_YAML_VALUES), yaml_path)
     camera, plate, detection, capture = _settings(doc, yaml_path, _legacy_settings(folder))
     robot = RobotRef(**doc["robot"]) if "robot" in doc else None
     kind = doc.get("kind", "calibration")
-    table, effector = read_frames_table(folder / "poses.csv", folder, robot, kind, STATIC_COLUMNS)
+    table, effector = read_frames_table(session_file(folder, "poses.csv"), folder, robot, kind, STATIC_COLUMNS)
     return Session(
         folder.absolute().name,
         folder,
@@ -141,19 +145,5 @@ def load_session(folder) -> Session:
 
 def _legacy_settings(folder: Path) -> dict:
     """Settings from a FraDIA ``spots.cfg`` beside session.yaml (session.yaml wins on conflicts)."""
-    cfg = folder / "spots.cfg"
-    return read_legacy_config(cfg) if cfg.exists() else {}
-
-
-def discover_sessions(raw_dir) -> list[str]:
-    """Names of all folders under ``raw_dir`` that hold a session.yaml, sorted.
-
-    A folder whose name is not a valid session name is left out with a warning naming it.
-    """
-    names = []
-    for path in sorted(Path(raw_dir).glob("*/session.yaml")):
-        try:
-            names.append(check_session_name(path.parent.name, path.parent))
-        except SessionError as exc:
-            logging.getLogger(__name__).warning("skipped: %s", exc)
-    return names
+    cfg = optional_session_file(folder, "spots.cfg")
+    return read_legacy_config(cfg) if cfg else {}

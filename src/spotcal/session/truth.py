@@ -1,4 +1,6 @@
-"""Ground truth of a simulated session (truth.yaml, truth_dots.csv; docs/session-format.md).
+"""Ground truth of a session (truth.yaml, truth_dots.csv; docs/session-format.md): all of it for a
+simulated session; a captured one may have only a measured ``camera_in_base`` in truth.yaml
+(say from a laser tracker), and truth_dots.csv only where the dots were measured too.
 
 Only accuracy pages and tests read this; the analysis never does.
 """
@@ -11,8 +13,9 @@ from pathlib import Path
 import pandas as pd
 
 from ..core.errors import SessionError
-from ..core.io import read_csv_checked, read_yaml
+from ..core.io import check_regular_file, read_csv_checked, read_yaml
 from ..core.transforms import Transform
+from .limits import MAX_TRUTH_BYTES, MAX_TRUTH_VALUES, optional_session_file, session_file
 
 DOT_COLUMNS = (
     ["frame"] + [f"{a}{k}" for k in (1, 2, 3, 4, "c") for a in ("u", "v")] + [f"visible{k}" for k in range(1, 5)]
@@ -39,7 +42,7 @@ class Truth:
     plate_in_effector: Transform | None  # the true one; session.yaml may state a perturbed one
     poses: dict[int, PoseTruth]
     noise: dict  # the simulator's settings
-    dots: pd.DataFrame  # truth_dots.csv: distorted pixels of the dot centres and plate centre per frame
+    dots: pd.DataFrame | None  # truth_dots.csv, where there is one: distorted pixels of the dots and centre per frame
 
 
 def _transform(doc: dict, key: str, child: str, parent: str, path: Path, where: str = "") -> Transform | None:
@@ -52,9 +55,9 @@ def _transform(doc: dict, key: str, child: str, parent: str, path: Path, where: 
 
 
 def _poses(doc: dict, path: Path) -> dict[int, PoseTruth]:
-    poses = doc.get("poses", {})
-    if not isinstance(poses, dict):
-        raise SessionError(path, "'poses' must map each pose id to its true transforms")
+    poses = doc.get("poses") or {}
+    if not isinstance(poses, dict) or not all(isinstance(p, int) for p in poses):
+        raise SessionError(path, "'poses' must map each pose id (a whole number) to its true transforms")
     out = {}
     for pose_id, entry in poses.items():
         where = f"poses/{pose_id}/"
@@ -70,16 +73,19 @@ def _poses(doc: dict, path: Path) -> dict[int, PoseTruth]:
 
 
 def load_truth(folder) -> Truth:
-    """Read ``folder/truth.yaml`` and ``folder/truth_dots.csv`` of a simulated session."""
+    """Read ``folder/truth.yaml``, and ``folder/truth_dots.csv`` where there is one."""
     folder = Path(folder)
-    path = folder / "truth.yaml"
-    doc = read_yaml(path)
+    path = session_file(folder, "truth.yaml")
+    doc = read_yaml(path, MAX_TRUTH_BYTES, MAX_TRUTH_VALUES)
     if not isinstance(doc, dict):
         raise SessionError(path, "expected a mapping with camera_in_base, poses, ...")
+    dots_csv = optional_session_file(folder, "truth_dots.csv")
+    if dots_csv is not None:
+        check_regular_file(dots_csv, MAX_TRUTH_BYTES)
     return Truth(
         camera_in_base=_transform(doc, "camera_in_base", "camera", "base", path),
         plate_in_effector=_transform(doc, "plate_in_effector", "plate", "effector", path),
         poses=_poses(doc, path),
         noise=dict(doc.get("noise") or {}),
-        dots=read_csv_checked(folder / "truth_dots.csv", DOT_COLUMNS),
+        dots=None if dots_csv is None else read_csv_checked(dots_csv, DOT_COLUMNS),
     )
