@@ -15,8 +15,12 @@ $(STAMP): requirements.lock pyproject.toml
 	$(BIN)/python -m ipykernel install --sys-prefix --name python3 >/dev/null
 	touch $(STAMP)
 
-# Prints where the report is even when a session failed (the others go on: --keep-going).
+# Prints where the report is even when a session failed (the others go on: --keep-going). A run
+# killed before (power cut, SIGKILL) left Snakemake's lock behind: it is cleared first, but only
+# when no run of this folder is alive (spotcal.runlock); the killed jobs are redone
+# (rerun-incomplete, profiles/default).
 report: $(STAMP)
+	@$(BIN)/python -m spotcal.runlock sh -c '$(BIN)/snakemake --unlock >/dev/null 2>&1'
 	@$(BIN)/snakemake --cores $(CORES) --keep-going; status=$$?; \
 	  if [ -f results/index.html ]; then echo "Report: $(CURDIR)/results/index.html"; \
 	  else for r in results/*/report.html; do [ -f "$$r" ] && echo "Report: $(CURDIR)/$$r"; done; fi; \

@@ -28,6 +28,10 @@ rule all:
     default_target: True
 
 
+onstart:
+    hold_run_lock()
+
+
 onsuccess:
     print_problems()
 

@@ -29,14 +29,15 @@ rule calibrate_camera:
         "../scripts/calibrate_camera.py"
 
 
-# The true error of every method and the ideal-estimator bound: simulated sessions only.
+# The true error of every method against truth.yaml's camera_in_base (simulated, or measured say
+# by a laser tracker), and the ideal-estimator bounds where truth_dots.csv gives the true dots too.
 rule calibrate_accuracy:
     input:
         unpack(session_inputs),
         frames=res("{session}", "frames.csv"),
         calibration=res("{session}", "calibration.json"),
         truth=raw("{session}", "truth.yaml"),
-        truth_dots=raw("{session}", "truth_dots.csv"),
+        truth_dots=truth_dots_input,
     output:
         accuracy=res("{session}", "accuracy.json"),
     log:
@@ -56,7 +57,7 @@ rule calibrate_figures:
         pose_positions=res("{session}", "pose_positions.csv"),
         calibration=res("{session}", "calibration.json"),
         incremental=res("{session}", "incremental.csv"),
-        accuracy=lambda w: [res(w.session, "accuracy.json")] if truth_inputs(w.session) else [],
+        accuracy=lambda w: [res(w.session, "accuracy.json")] if has_truth(w.session) else [],
     output:
         figures=res("{session}", "calibrate_figures.json"),
     log:
@@ -69,12 +70,13 @@ rule calibrate_figures:
         "../scripts/calibrate_figures.py"
 
 
-# Table 2: a static session with a `calibration:` key, mapped with that session's camera_in_base.
+# Table 2: a static session with a `calibration:` key, mapped with that session's camera_in_base
+# (none when the key names no calibration session of this run: the stage says so).
 rule calibrate_dot_search:
     input:
         unpack(session_inputs),
         pose_positions=res("{session}", "pose_positions.csv"),
-        calibration=lambda w: res(session_settings(w.session).get("calibration", "MISSING"), "calibration.json"),
+        calibration=named_calibration,
     output:
         figures=res("{session}", "dot_search_figures.json"),
     log:

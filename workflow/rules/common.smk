@@ -1,11 +1,14 @@
 # Session discovery, the per-kind output lists (docs/outputs.md) and paths shared by every stage.
+# Everything here runs while Snakemake builds the DAG, where one exception stops every session:
+# what a session folder holds is read only through spotcal.session.outline, which never raises,
+# and input functions name only regular files inside the session (docs/robustness.md).
+import functools
 import os
+import re
 import sys
 from pathlib import Path
 
-from spotcal.core.errors import SessionError
-from spotcal.core.io import read_yaml
-from spotcal.session.load import discover_sessions
+from spotcal.session.outline import Outline, discover_sessions, outline, skipped_sessions, usable_file
 
 RAW = Path(config["raw_dir"])
 RESULTS = Path(config["results_dir"])
@@ -13,6 +16,7 @@ LOGS = Path(config.get("logs_dir", "logs"))
 SIMULATE = config.get("simulate", True) in (True, "true")
 SIMULATED = config.get("simulated_sessions", {}) if SIMULATE else {}
 SESSIONS = sorted(set(discover_sessions(RAW)) | set(SIMULATED))
+SKIPPED = {name: why for name, why in skipped_sessions(RAW).items() if name not in SESSIONS}  # listed on the index
 # Jobs, and the notebook kernels they start, in `--sdm conda` environments (envs/*.yaml) import
 # the library from this checkout; in the pinned venv it is the same (editable) install.
 SRC = Path(workflow.basedir) / "src"
@@ -39,8 +43,9 @@ STUDY = config.get("plan", {}).get("study", True) in (True, "true")
 STUDY_OUTPUTS = ["plan_study_figures.json", "plots/plan_study.png", "tables/plan_study.csv", "headline.json"]
 
 
+# Only this run's sessions: a name read from a session (`calibration:`) never makes a folder of its own.
 wildcard_constraints:
-    session="[A-Za-z0-9_-]+",
+    session="|".join(re.escape(name) for name in SESSIONS) or "(?!)",
 
 
 def raw(session, name):
@@ -60,37 +65,44 @@ def bench_file(rule):
 
 
 def session_inputs(wildcards):
-    """The files of a raw session that every stage reads. A captured session's missing poses.csv
-    is left to the stage to report (problems.csv), so that it does not stop the other sessions."""
+    """The files of a raw session that every stage reads, where they are regular files inside the
+    session; anything else (missing, a folder, a FIFO, a link out) is left to the stage to report
+    in problems.csv, so that it does not stop the other sessions."""
     files = {"session_yaml": raw(wildcards.session, "session.yaml"), "poses": raw(wildcards.session, "poses.csv")}
     return {key: path for key, path in files.items() if on_disk_or_simulated(wildcards.session, path)}
 
 
-def session_settings(session):
-    """session.yaml of a session on disk, else what the declared simulated session will be."""
-    path = Path(raw(session, "session.yaml"))
-    if path.is_file():
-        try:
-            doc = read_yaml(path)
-        except SessionError:
-            doc = None  # the detect stage reports it in problems.csv
-        return doc if isinstance(doc, dict) else {}
-    spec = SIMULATED.get(session, {})
+@functools.cache
+def session_outline(session) -> Outline:
+    """What decides the session's jobs (spotcal.session.outline), else what its simulation will write."""
+    if session not in SIMULATED or usable_file(RAW / session, "session.yaml"):
+        return outline(RAW / session)
+    spec = SIMULATED[session]
     kind = "calibration" if spec.get("scenario") == "lab" else "static"
-    return {"kind": kind, **({"calibration": spec["calibration"]} if "calibration" in spec else {})}
+    named = spec.get("calibration")
+    return Outline(kind, named, named is not None, truth=True, truth_dots=True)
 
 
 def session_stages(session):
-    settings = session_settings(session)
-    stages = list(KIND_STAGES[settings.get("kind", "calibration")])
-    if settings.get("kind") == "static" and settings.get("calibration"):
+    found = session_outline(session)
+    stages = list(KIND_STAGES[found.kind])
+    if found.kind == "static" and found.names_calibration:
         stages.append("dot_search")
     return stages
 
 
+def named_calibration(wildcards):
+    """calibration.json of the calibration session a static session names, when it is one of this
+    run's; else nothing, and the dot-search stage says what is wrong with the name."""
+    name = session_outline(wildcards.session).calibration
+    if name in SESSIONS and name != wildcards.session and session_outline(name).kind == "calibration":
+        return res(name, "calibration.json")
+    return []
+
+
 def on_disk_or_simulated(session, path):
-    """A raw file that exists, or that the simulate rule writes for a declared session."""
-    return session in SIMULATED or Path(path).is_file()
+    """A raw file that is a regular file inside its session, or that the simulate rule writes for a declared session."""
+    return session in SIMULATED or usable_file(RAW / session, Path(path).name)
 
 
 def stage_outputs(session):
@@ -104,14 +116,19 @@ def stage_outputs(session):
 
 
 def has_truth(session):
-    """Whether the session has (or its simulation writes) truth.yaml: read by accuracy pages only."""
-    return on_disk_or_simulated(session, raw(session, "truth.yaml"))
+    """Whether the session has (or its simulation writes) a truth.yaml: read by accuracy pages only."""
+    return session_outline(session).truth
+
+
+def truth_dots_input(wildcards):
+    """truth_dots.csv where the session has it beside its truth.yaml (without one it is not read)."""
+    return [raw(wildcards.session, "truth_dots.csv")] if session_outline(wildcards.session).truth_dots else []
 
 
 def truth_inputs(session):
-    """truth.yaml / truth_dots.csv of simulated sessions (read only by the report's accuracy section)."""
-    paths = [raw(session, "truth.yaml"), raw(session, "truth_dots.csv")]
-    return [p for p in paths if on_disk_or_simulated(session, p)]
+    """truth.yaml, and truth_dots.csv where there is one (read only by the accuracy pages)."""
+    found = session_outline(session)
+    return [raw(session, "truth.yaml")] * found.truth + [raw(session, "truth_dots.csv")] * found.truth_dots
 
 
 def study_inputs(session):
@@ -134,13 +151,28 @@ def all_targets():
     return per_session + [str(RESULTS / "index.html")]
 
 
+def hold_run_lock():
+    """At the start of a run: the results folder's OS-level lock for the run's lifetime
+    (spotcal.runlock); a second run on the same folder, by whatever path, stops here."""
+    from snakemake.exceptions import WorkflowError
+    from spotcal.runlock import RunLocked, hold_run
+
+    try:
+        hold_run(RESULTS)
+    except RunLocked as exc:
+        raise WorkflowError(f"spotcal: {exc}") from None
+
+
 def print_problems():
-    """At the end of a run: which sessions had bad input, with file, row and message."""
+    """At the end of a run: which sessions had bad input, with file, row and message, and which
+    folders were skipped."""
     from spotcal.problems import summary
 
     text = summary(RESULTS, SESSIONS)
     if text:
         print(f"\nProblems found (also in results/<session>/problems.csv):\n{text}", file=sys.stderr)
+    for name, why in SKIPPED.items():
+        print(f"\nFolder {RAW / name} {why}", file=sys.stderr)
 
 
 def write_index_anyway():
@@ -150,7 +182,7 @@ def write_index_anyway():
 
     path = RESULTS / "index.html"
     try:
-        write_index(path, SESSIONS, RESULTS, RAW)
+        write_index(path, SESSIONS, RESULTS, RAW, SKIPPED)
     except Exception as exc:  # the run has failed already: say so in one line, do not hide its error
         print(f"\nCould not write {path}: {exc}", file=sys.stderr)
         return

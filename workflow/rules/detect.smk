@@ -19,6 +19,9 @@ rule detect_dots:
         ),
         figures=res("{session}", "detect_figures.json"),
         steps=res("{session}", "plots/detect_steps.png"),
+    params:
+        # also when session.yaml is no input (not a regular file inside the session): detect says why
+        session_yaml=raw("{session}", "session.yaml"),
     log:
         log_file("detect_dots"),
     benchmark:

@@ -52,6 +52,7 @@ rule index:
         ),
     params:
         sessions=SESSIONS,
+        skipped=SKIPPED,
         results_dir=lambda w, output: Path(output.page).parent,
         raw_dir=str(RAW),
     log:

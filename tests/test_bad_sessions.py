@@ -1,0 +1,583 @@
+"""One session cannot stop the others (issue 15, items 1, 3, 4, 6 and its "Must show").
+
+One raw folder holds a good session, a session whose truth.yaml has only a measured
+camera_in_base, and one folder per hostile input of the issue's tables (and the broken joint
+angle of issue 7): unreadable, hostile or inconsistent session.yaml contents, kinds and
+`calibration:` references read while the DAG is built, FIFOs, links and paths out of the session,
+an alias bomb, a decompression bomb, 10⁶ rows, ids beyond 2**53, settings or a plate that make
+(nearly) every frame fail, names the workflow cannot take. One Snakemake run over all of it,
+killed once on the way and run again as `make report` does; then every case states what it must
+have left: a problems.csv row (file, row, stage, message) and an index row, while the good and the
+measured-truth sessions are calibrated and the raw folder is byte-identical.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from fixtures.files import edit_csv, edit_yaml, snapshot, zeros_png
+from spotcal.core.robot import urdf_path
+from spotcal.problems import read_problems
+from spotcal.runlock import RESULTS_LOCK, lock_results
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+S, P = "session.yaml", "poses.csv"
+
+
+def fifo(name):
+    def make(folder, outside):
+        (folder / name).unlink()
+        os.mkfifo(folder / name)
+
+    return make
+
+
+def link_out(name, text=None):
+    """``name`` becomes a link to a file outside the session (with the session's own content, or ``text``)."""
+
+    def make(folder, outside):
+        target = outside / f"{folder.name}-{Path(name).name}"
+        if text is None:
+            shutil.move(folder / name, target)
+        else:
+            target.write_text(text)
+        (folder / name).symlink_to(target)
+
+    return make
+
+
+def write(name, text):
+    return lambda folder, outside: (folder / name).write_text(text)
+
+
+def yaml_edit(old, new):
+    return lambda folder, outside: edit_yaml(folder, old, new)
+
+
+def static_naming(value):
+    return yaml_edit("kind: calibration", f"kind: static\ncalibration: {value}")
+
+
+def alias_bomb(folder, outside):
+    """Nine levels of nine aliases: 521 bytes that expand to 9**9 values."""
+    lines = [
+        "format: spotcal-session/1",
+        "description: the billion laughs, nine levels of nine aliases, 9**9 values in all",
+        'a: &a ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]',
+    ]
+    for previous, name in zip("abcdefgh", "bcdefghi"):
+        lines.append(f"{name}: &{name} [" + ", ".join([f"*{previous}"] * 9) + "]")
+    text = "\n".join(lines) + "\n"
+    assert len(text) == 521, len(text)
+    (folder / S).write_text(text)
+
+
+def decompression_bomb(row):
+    def make(folder, outside):
+        (folder / f"frames/{row - 1:04d}.png").unlink()
+        (folder / f"frames/{row - 1:04d}.png").write_bytes(zeros_png(20000, 20000))
+
+    return make
+
+
+def frame_fifo(row):
+    return fifo(f"frames/{row - 1:04d}.png")
+
+
+def million_rows(folder, outside):
+    rows = "".join(f"{i},{i // 10},frames/0000.png\n" for i in range(1_000_000))
+    (folder / P).write_text("frame,pose,file\n" + rows)
+
+
+def huge_pose_ids(folder, outside):
+    table = pd.read_csv(folder / P, dtype=str)
+    table["pose"] = table["pose"].map({"0": "1e19", "1": "2e19"}).fillna(table["pose"])
+    table.to_csv(folder / P, index=False)
+
+
+def urdf(value, link=False):
+    """The robot model (the joint angles' kinematics) from ``value``, a path leading out of the
+    session, or with ``link`` a link to a copy outside it."""
+
+    def make(folder, outside):
+        edit_yaml(folder, "robot: {urdf: irp6p, frame: effector}", f"robot: {{urdf: '{value}', frame: effector}}")
+        shutil.copy(urdf_path("irp6p"), outside / "irp6p.urdf")
+        if link:
+            (folder / value).symlink_to(outside / "irp6p.urdf")
+
+    return make
+
+
+def session_yaml_is_a_folder(folder, outside):
+    (folder / S).unlink()
+    (folder / S).mkdir()
+
+
+def truth_only_camera_in_base(folder, outside):
+    """A captured session with a laser tracker's camera_in_base: truth.yaml holds nothing else."""
+    truth = yaml.safe_load((folder / "truth.yaml").read_text())
+    (folder / "truth.yaml").write_text(yaml.safe_dump({"camera_in_base": truth["camera_in_base"]}))
+    (folder / "truth_dots.csv").unlink()
+
+
+def focal_length_ten_percent_up(folder, outside):
+    text = (folder / S).read_text()
+    fx = yaml.safe_load(text)["camera"]["fx"]
+    edit_yaml(folder, f"fx: {fx}", f"fx: {fx * 1.1}")
+
+
+@dataclass(frozen=True)
+class Case:
+    """One hostile input: the session folder it breaks (several cases may share one), how, and
+    the problems.csv row it must leave: file (relative to the raw session folder, or with
+    ``results/`` to its results folder), row, stage, and a regular expression the message matches."""
+
+    name: str
+    session: str
+    breakage: object
+    file: str
+    row: int | None
+    stage: str
+    message: str
+
+
+UNREAD = r"frame {} \(frames/{:04d}.png\): the image cannot be read \(unreadable: {}"
+CASES = [
+    Case(
+        "kind-foo",
+        "kind_foo",
+        yaml_edit("kind: calibration", "kind: foo"),
+        S,
+        None,
+        "detect",
+        r"^kind: 'foo' is not one of \['calibration', 'static'\]$",
+    ),
+    Case(
+        "kind-null",
+        "kind_null",
+        yaml_edit("kind: calibration", "kind: null"),
+        S,
+        None,
+        "detect",
+        r"^kind: None is not one of \['calibration', 'static'\]$",
+    ),
+    Case(
+        "kind-capitalised",
+        "kind_Static",
+        yaml_edit("kind: calibration", "kind: Static"),
+        S,
+        None,
+        "detect",
+        r"^kind: 'Static' is not one of",
+    ),
+    Case(
+        "kind-a-list",
+        "kind_list",
+        yaml_edit("kind: calibration", "kind: [static]"),
+        S,
+        None,
+        "detect",
+        r"^kind: \['static'\] is not one of",
+    ),
+    Case(
+        "calibration-a-number",
+        "cal_number",
+        static_naming("5"),
+        S,
+        None,
+        "detect",
+        r"^calibration: 5 is not of type 'string'$",
+    ),
+    Case(
+        "calibration-a-list",
+        "cal_list",
+        static_naming("[good]"),
+        S,
+        None,
+        "detect",
+        r"^calibration: \['good'\] is not of type 'string'$",
+    ),
+    Case(
+        "calibration-a-relative-path",
+        "cal_up",
+        static_naming("../x"),
+        S,
+        None,
+        "detect",
+        r"^calibration: '\.\./x' does not match '\^\[A-Za-z0-9_-\]\+\$'$",
+    ),
+    Case(
+        "calibration-an-absolute-path",
+        "cal_abs",
+        static_naming("/etc"),
+        S,
+        None,
+        "detect",
+        r"^calibration: '/etc' does not match",
+    ),
+    Case(
+        "calibration-a-missing-session",
+        "cal_missing",
+        static_naming("nowhere"),
+        S,
+        None,
+        "calibrate",
+        r"^calibration: 'nowhere' is not a calibration session of this run: it must name a folder beside this one",
+    ),
+    Case(
+        "calibration-itself",
+        "cal_self",
+        static_naming("cal_self"),
+        S,
+        None,
+        "calibrate",
+        r"^calibration: 'cal_self' is not a calibration session of this run",
+    ),
+    Case(
+        "session-yaml-a-folder",
+        "yaml_folder",
+        session_yaml_is_a_folder,
+        S,
+        None,
+        "detect",
+        r"^is a folder, not a regular file$",
+    ),
+    Case("session-yaml-a-fifo", "yaml_fifo", fifo(S), S, None, "detect", r"^is a FIFO, not a regular file$"),
+    Case("session-yaml-empty", "yaml_empty", write(S, ""), S, None, "detect", r"^expected a mapping"),
+    Case(
+        "session-yaml-an-alias-bomb",
+        "yaml_bomb",
+        alias_bomb,
+        S,
+        None,
+        "detect",
+        r"^more than 100000 values once its YAML aliases are expanded \(an alias bomb\?\); refused$",
+    ),
+    Case(
+        "session-yaml-a-link-out",
+        "yaml_link",
+        link_out(S),
+        S,
+        None,
+        "detect",
+        r"^is a link to a file outside the session folder; a session may only name its own files$",
+    ),
+    Case("poses-a-fifo", "poses_fifo", fifo(P), P, None, "detect", r"^is a FIFO, not a regular file$"),
+    Case(
+        "poses-a-link-out",
+        "poses_link",
+        link_out(P),
+        P,
+        None,
+        "detect",
+        r"^is a link to a file outside the session folder",
+    ),
+    Case(
+        "poses-a-million-rows",
+        "poses_million",
+        million_rows,
+        P,
+        None,
+        "detect",
+        r"^more than 100000 rows \(frames\); the limit keeps a session's analysis within hours$",
+    ),
+    Case(
+        "pose-ids-beyond-2-53",
+        "pose_ids",
+        huge_pose_ids,
+        P,
+        1,
+        "detect",
+        r"^column 'pose' is 1e\+19: ids must be whole numbers within ±2\*\*53 \(±9007199254740992\)$",
+    ),
+    Case(
+        "joint-angle-not-a-number",
+        "broken",
+        lambda f, o: edit_csv(f, 4, "q3", "twelve"),
+        P,
+        4,
+        "detect",
+        r"^column 'q3' is 'twelve', not a finite number$",
+    ),
+    Case(
+        "spots-cfg-a-link-out",
+        "spots_link",
+        link_out("spots.cfg", "a=7.0\n"),
+        "spots.cfg",
+        None,
+        "detect",
+        r"^is a link to a file outside the session folder",
+    ),
+    Case(
+        "urdf-a-path-out",
+        "urdf_path",
+        urdf("../../outside/irp6p.urdf"),
+        S,
+        None,
+        "detect",
+        r"^robot/urdf: '\.\./\.\./outside/irp6p\.urdf': is a file outside the session folder",
+    ),
+    Case(
+        "urdf-a-link-out",
+        "urdf_link",
+        urdf("robot.urdf", link=True),
+        S,
+        None,
+        "detect",
+        r"^robot/urdf: 'robot\.urdf': is a link to a file outside the session folder",
+    ),
+    Case(
+        "frame-a-link-out",
+        "frame_link",
+        link_out("frames/0002.png"),
+        P,
+        3,
+        "detect",
+        r"^file 'frames/0002\.png' lies outside the session folder$",
+    ),
+    # one folder, several frame and truth problems that do not stop it: it is calibrated all the same
+    Case(
+        "frame-a-fifo",
+        "frames",
+        frame_fifo(4),
+        P,
+        4,
+        "detect",
+        UNREAD.format(3, 3, r"is a FIFO, not a regular file\)$"),
+    ),
+    Case(
+        "frame-a-decompression-bomb",
+        "frames",
+        decompression_bomb(7),
+        P,
+        7,
+        "detect",
+        UNREAD.format(
+            6, 6, r"image too large \(more than the limit of 50000000 pixels; Image size \(400000000 pixels\)"
+        ),
+    ),
+    Case(
+        "truth-yaml-a-fifo",
+        "frames",
+        fifo("truth.yaml"),
+        "truth.yaml",
+        None,
+        "detect",
+        r"^warning: ignored: is a FIFO, not a regular file$",
+    ),
+    Case(
+        "truth-dots-without-truth-yaml",
+        "frames",
+        lambda f, o: None,
+        "truth_dots.csv",
+        None,
+        "detect",
+        r"^warning: ignored without truth.yaml \(the accuracy needs its camera_in_base\)$",
+    ),
+    # (nearly) every frame rejected: the detect figures used to crash (KeyError: "['ok'] not in index")
+    Case(
+        "focal-length-ten-percent-up",
+        "fx_up",
+        focal_length_ten_percent_up,
+        "results/frames.csv",
+        None,
+        "calibrate",
+        r"^only 1 usable pose\(s\); calibration needs at least 4 \(thesis §4.1\)$",
+    ),
+]
+# What the run is asked for per session (frames.csv where detect is all a case needs): every
+# stage a case reaches, without the plan and report jobs of sessions that do not need them.
+TARGETS = {
+    "good": ["report.html"],
+    "measured": ["accuracy.json"],
+    "frames": ["detect_figures.json"],
+    "fx_up": ["calibration.json"],
+    "upside_down": ["calibration.json"],
+    "cal_missing": ["dot_search_figures.json"],
+    "cal_self": ["dot_search_figures.json"],
+}
+UPSIDE_DOWN = Case("plate-upside-down-at-every-pose", "upside_down", None, P, 1, "detect", r"appears upside down")
+GOES_ON = {"frames"}  # its problems do not stop it
+SKIPPED = {"bad name": "skipped: session name 'bad name' may only contain", "plan_study": "is reserved"}
+CALIBRATED = ("good", "measured")
+
+
+def build_raw(raw: Path, outside: Path, good: Path, upside_down: Path) -> None:
+    for case in CASES:
+        folder = raw / case.session
+        if not folder.exists():
+            shutil.copytree(good, folder)
+        case.breakage(folder, outside)
+    shutil.copytree(good, raw / "good")
+    shutil.copytree(good, raw / "measured")
+    truth_only_camera_in_base(raw / "measured", outside)
+    shutil.copytree(upside_down, raw / UPSIDE_DOWN.session)
+    for name in SKIPPED:
+        shutil.copytree(good, raw / name)
+
+
+def targets(tmp_path: Path) -> list[str]:
+    sessions = sorted({c.session for c in CASES} | {"good", "measured", UPSIDE_DOWN.session})
+    return [str(tmp_path / "results" / s / name) for s in sessions for name in TARGETS.get(s, ["frames.csv"])]
+
+
+def snakemake_command(tmp_path: Path, *targets: str) -> list[str]:
+    config = [
+        f"raw_dir={tmp_path / 'raw'}",
+        f"results_dir={tmp_path / 'results'}",
+        f"logs_dir={tmp_path / 'logs'}",
+        "simulate=false",
+        "plan={study: false}",  # the planning study takes minutes
+    ]
+    return [SNAKEMAKE, "--cores", "2", *targets, "--config", *config]
+
+
+def killed_on_the_way(command: list[str], tmp_path: Path) -> None:
+    """Start the run, SIGKILL it (and its jobs) once its first job has started, as a power cut would."""
+    run = subprocess.Popen(
+        command, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+    )
+    deadline = time.monotonic() + 120
+    while not list((tmp_path / "logs").glob("*/*.log")) and time.monotonic() < deadline and run.poll() is None:
+        time.sleep(0.2)
+    assert run.poll() is None, "the run ended before it could be killed"
+    os.killpg(run.pid, signal.SIGKILL)
+    run.wait()
+
+
+@pytest.fixture(scope="module")
+def hostile_run(make_session, tmp_path_factory):
+    """The raw folder, its snapshot before, the killed run, the rerun the Makefile's `report` target does."""
+    tmp_path = tmp_path_factory.mktemp("hostile")
+    raw, outside = tmp_path / "raw", tmp_path / "outside"
+    outside.mkdir()
+    good = make_session("lab", 3, poses=6, frames=2)
+    build_raw(raw, outside, good, make_session("lab", 3, poses=6, frames=2, upside_down_poses=6))
+    before = snapshot(raw)
+    command = snakemake_command(tmp_path, *targets(tmp_path))
+    killed_on_the_way(command, tmp_path)
+    stale = sorted(p.name for p in (ROOT / ".snakemake" / "locks").glob("*"))
+    unlock = subprocess.run(
+        [sys.executable, "-m", "spotcal.runlock", SNAKEMAKE, "--unlock"], cwd=ROOT, capture_output=True, text=True
+    )
+    started = time.monotonic()
+    run = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=900)
+    print(f"hostile run: {time.monotonic() - started:.0f} s")
+    return {"tmp": tmp_path, "before": before, "after": snapshot(raw), "run": run, "stale": stale, "unlock": unlock}
+
+
+def results(hostile_run) -> Path:
+    return hostile_run["tmp"] / "results"
+
+
+def test_a_killed_run_is_rerun_without_unlocking_by_hand(hostile_run):
+    assert hostile_run["stale"], "the killed run left no Snakemake lock: the rerun proved nothing"
+    assert hostile_run["unlock"].returncode == 0, hostile_run["unlock"].stderr
+    run = hostile_run["run"]
+    assert "LockException" not in run.stderr and "Directory cannot be locked" not in run.stderr
+    assert run.returncode != 0  # the broken sessions' jobs failed; the run itself went through
+
+
+@pytest.mark.parametrize("case", [*CASES, UPSIDE_DOWN], ids=lambda c: c.name)
+def test_a_hostile_session_leaves_its_problem_and_an_index_row(hostile_run, case):
+    root = "results" if case.file.startswith("results/") else "raw"
+    expected = (hostile_run["tmp"] / root / case.session / case.file.removeprefix("results/")).as_posix()
+    problems = read_problems(results(hostile_run) / case.session / "problems.csv")
+    match = [
+        p
+        for p in problems
+        if (p.file, p.row, p.stage) == (expected, case.row, case.stage) and re.search(case.message, p.message)
+    ]
+    assert match, f"{case}: got {problems}"
+    index = (results(hostile_run) / "index.html").read_text()
+    row = index[index.index(f"<tr><td>{case.session}") :].split("</tr>")[0]
+    if case.session in GOES_ON:
+        assert "failed at" not in row, row
+    else:
+        assert "no report: failed at" in row and html.escape(match[0].message) in row, row
+
+
+def test_the_good_and_the_measured_truth_sessions_are_calibrated_beside_them(hostile_run):
+    for name in CALIBRATED:
+        assert (results(hostile_run) / name / "calibration.json").is_file(), name
+        assert read_problems(results(hostile_run) / name / "problems.csv") == []
+    assert (results(hostile_run) / "good" / "report.html").is_file()
+    assert 'href="good/report.html"' in (results(hostile_run) / "index.html").read_text()
+
+
+def test_a_measured_camera_in_base_alone_gives_the_accuracy_of_the_answer(hostile_run):
+    accuracy = json.loads((results(hostile_run) / "measured" / "accuracy.json").read_text())
+    recommended = accuracy["methods"][accuracy["method"]]
+    assert 0 < recommended["translation_error_mm"] < 20 and "recommended_error_in_sigma" in accuracy
+    assert "ideal" not in accuracy  # the bounds need the true dots and arm poses
+    full = json.loads((results(hostile_run) / "good" / "accuracy.json").read_text())
+    assert "ideal" in full and full["methods"] == accuracy["methods"]  # same frames, same answer, same errors
+    assert not (results(hostile_run) / "frames" / "accuracy.json").exists()  # truth.yaml a FIFO: no truth
+
+
+def test_a_name_read_from_a_session_makes_no_results_folder(hostile_run):
+    assert not (results(hostile_run) / "nowhere").exists()
+    assert {p.name for p in results(hostile_run).iterdir() if p.is_dir()} <= {c.session for c in CASES} | {
+        "good",
+        "measured",
+        UPSIDE_DOWN.session,
+    }
+
+
+def test_folders_skipped_for_their_name_are_on_the_index_with_why(hostile_run):
+    index = (results(hostile_run) / "index.html").read_text()
+    for name, why in SKIPPED.items():
+        row = index[index.index(f"<tr><td>{name}</td>") :].split("</tr>")[0]
+        assert "not analysed: " in row and why in row.replace("&#x27;", "'"), row
+
+
+def test_the_run_says_which_jobs_failed_without_a_traceback(hostile_run):
+    run = hostile_run["run"]
+    assert "Error in rule detect_dots" in run.stderr and "session=broken" in run.stderr
+    assert "Traceback" not in run.stderr
+    index = (results(hostile_run) / "index.html").read_text()
+    assert "broken/poses.csv</code>, row 4" in index
+    assert "column &#x27;q3&#x27; is &#x27;twelve&#x27;, not a finite number" in index
+
+
+def test_the_raw_folder_is_byte_identical_afterwards(hostile_run):
+    assert hostile_run["after"] == hostile_run["before"]
+    assert len(hostile_run["before"]) > 100  # every session's files were hashed, frames included
+
+
+def test_there_are_at_least_twenty_five_new_cases():
+    assert len(CASES) + 1 + len(SKIPPED) >= 25 and len({c.name for c in CASES}) == len(CASES)
+
+
+def test_a_second_run_through_a_symlinked_results_folder_is_refused(tmp_path, make_session):
+    raw = tmp_path / "raw"
+    shutil.copytree(make_session("lab", 3, poses=6, frames=2), raw / "good")
+    (tmp_path / "results").mkdir()
+    (tmp_path / "link").symlink_to(tmp_path / "results")
+    held = lock_results(tmp_path / "results")  # a run on the folder by its real path is going on
+    try:
+        command = snakemake_command(tmp_path)
+        command[command.index(f"results_dir={tmp_path / 'results'}")] = f"results_dir={tmp_path / 'link'}"
+        run = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    finally:
+        held.close()
+    assert run.returncode != 0
+    message = " ".join(run.stderr.split())
+    assert f"results folder {(tmp_path / 'results').resolve()} (reached as {tmp_path / 'link'}) is in use by" in message
+    assert not (tmp_path / "logs").exists()  # no job ran
+    assert (tmp_path / "results" / RESULTS_LOCK).is_file()
