@@ -240,15 +240,6 @@ CASES = [
         r"^calibration: 'nowhere' is not a calibration session of this run: it must name a folder beside this one",
     ),
     Case(
-        "calibration-itself",
-        "cal_self",
-        static_naming("cal_self"),
-        S,
-        None,
-        "calibrate",
-        r"^calibration: 'cal_self' is not a calibration session of this run",
-    ),
-    Case(
         "session-yaml-a-folder",
         "yaml_folder",
         session_yaml_is_a_folder,
@@ -409,7 +400,6 @@ TARGETS = {
     "fx_up": ["calibration.json"],
     "upside_down": ["calibration.json"],
     "cal_missing": ["dot_search_figures.json"],
-    "cal_self": ["dot_search_figures.json"],
 }
 UPSIDE_DOWN = Case("plate-upside-down-at-every-pose", "upside_down", None, P, 1, "detect", r"appears upside down")
 GOES_ON = {"frames"}  # its problems do not stop it

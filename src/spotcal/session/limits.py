@@ -10,6 +10,7 @@ a message naming the limit instead of exhausting memory or running for hours.
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +31,18 @@ MAX_TRUTH_VALUES = 10_000_000
 MAX_FRAME_BYTES = 256 * MIB  # one image file
 MAX_FRAME_PIXELS = 50_000_000  # width x height of a frame and of the camera (a 45-Mpx sensor fits)
 MAX_ID = 2**53  # frame and pose ids: whole numbers a float64 holds exactly, |id| < 2**53
+NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]+")
+
+
+def check_session_name(name: str, path=None) -> str:
+    """``name`` if it is a valid session name (letters, digits, ``_``, ``-``), else `SessionError`.
+
+    Names become folder names under results/ and Snakemake wildcards, so nothing else is allowed:
+    no path separators, no ``..``, nothing a shell would interpret.
+    """
+    if not NAME_PATTERN.fullmatch(str(name)):
+        raise SessionError(path or name, f"session name {str(name)!r} may only contain letters, digits, '_' and '-'")
+    return str(name)
 
 
 def session_file(folder, name) -> Path:

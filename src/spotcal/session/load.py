@@ -8,7 +8,6 @@ so that callers can report it without a traceback.
 
 from __future__ import annotations
 
-import re
 from dataclasses import replace
 from importlib import resources
 from pathlib import Path
@@ -23,21 +22,15 @@ from ..core.io import read_yaml
 from ..core.transforms import Transform
 from .frames import read_frames_table
 from .legacy import read_legacy_config
-from .limits import MAX_SESSION_YAML_BYTES, MAX_SESSION_YAML_VALUES, check_pixels, optional_session_file, session_file
+from .limits import (
+    MAX_SESSION_YAML_BYTES,
+    MAX_SESSION_YAML_VALUES,
+    check_pixels,
+    check_session_name,
+    optional_session_file,
+    session_file,
+)
 from .model import FORMAT, STATIC_COLUMNS, Capture, Detection, HSVBox, Plate, RobotRef, Session
-
-NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]+")
-
-
-def check_session_name(name: str, path=None) -> str:
-    """``name`` if it is a valid session name (letters, digits, ``_``, ``-``), else `SessionError`.
-
-    Names become folder names under results/ and Snakemake wildcards, so nothing else is allowed:
-    no path separators, no ``..``, nothing a shell would interpret.
-    """
-    if not NAME_PATTERN.fullmatch(str(name)):
-        raise SessionError(path or name, f"session name {str(name)!r} may only contain letters, digits, '_' and '-'")
-    return str(name)
 
 
 def _schema() -> dict:

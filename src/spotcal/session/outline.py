@@ -15,8 +15,7 @@ from pathlib import Path
 
 from ..core.errors import SessionError
 from ..core.io import check_regular_file, read_yaml
-from .limits import MAX_SESSION_YAML_BYTES, MAX_SESSION_YAML_VALUES, session_file
-from .load import NAME_PATTERN, check_session_name
+from .limits import MAX_SESSION_YAML_BYTES, MAX_SESSION_YAML_VALUES, NAME_PATTERN, check_session_name, session_file
 
 KINDS = ("calibration", "static")
 # results/<name>/ of these is not a session's: the planner study writes results/plan_study/
