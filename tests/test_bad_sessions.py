@@ -32,7 +32,7 @@ import yaml
 from fixtures.files import edit_csv, edit_yaml, snapshot, zeros_png
 from spotcal.core.robot import urdf_path
 from spotcal.problems import read_problems
-from spotcal.runlock import RESULTS_LOCK, lock_results
+from spotcal.runlock import lock_results
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -565,9 +565,8 @@ def test_a_second_run_through_a_symlinked_results_folder_is_refused(tmp_path, ma
         command[command.index(f"results_dir={tmp_path / 'results'}")] = f"results_dir={tmp_path / 'link'}"
         run = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=300)
     finally:
-        held.close()
+        os.close(held)
     assert run.returncode != 0
     message = " ".join(run.stderr.split())
     assert f"results folder {(tmp_path / 'results').resolve()} (reached as {tmp_path / 'link'}) is in use by" in message
     assert not (tmp_path / "logs").exists()  # no job ran
-    assert (tmp_path / "results" / RESULTS_LOCK).is_file()

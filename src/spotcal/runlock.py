@@ -5,9 +5,9 @@ results folder by different paths (a symlink, a relative and an absolute path) b
 a run killed with SIGKILL leaves its lock behind until ``snakemake --unlock``. Here the operating
 system does the locking (``fcntl.flock``), on files whose locks die with the process:
 
-* ``<results, resolved>/.spotcal-run.lock``, exclusive: the Snakefile's ``onstart`` takes it for
-  the run's lifetime (`hold_run`); a second run on the same folder, by whatever path, is refused
-  with a message saying which run holds it.
+* the results folder itself (symlinks resolved), exclusive: the Snakefile's ``onstart`` takes it
+  for the run's lifetime (`hold_run`); a second run on the same folder, by whatever path, is
+  refused. Nothing is written there, so two runs still leave byte-identical results.
 * ``.snakemake/spotcal-run.lock`` in the working directory, shared: every run holds it, so that
   ``python -m spotcal.runlock COMMAND`` (the Makefile runs ``snakemake --unlock`` this way) runs
   COMMAND only while no run of this working directory is alive, i.e. only to clear a dead run's lock.
@@ -21,38 +21,31 @@ import subprocess
 import sys
 from pathlib import Path
 
-RESULTS_LOCK = ".spotcal-run.lock"
 WORKDIR_LOCK = Path(".snakemake") / "spotcal-run.lock"
-_HELD: list = []  # the open lock files of this process's run: closing one releases its lock
+_HELD: list[int] = []  # the lock descriptors of this process's run: closing one releases its lock
 
 
 class RunLocked(RuntimeError):
     """Another run holds the results folder."""
 
 
-def lock_results(results_dir):
-    """The results folder's lock, taken (an open file: keep it open while the run lasts), else
-    `RunLocked` naming the run that holds it."""
+def lock_results(results_dir) -> int:
+    """A descriptor of the results folder holding its exclusive lock (keep it open while the run
+    lasts), else `RunLocked`."""
     given = Path(results_dir)
     folder = given.resolve()
     folder.mkdir(parents=True, exist_ok=True)
-    handle = open(folder / RESULTS_LOCK, "a+")
+    fd = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
     try:
-        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:
-        handle.seek(0)
-        holder = handle.read().strip() or "another process"
-        handle.close()
+        os.close(fd)
         reached = "" if given.absolute() == folder else f" (reached as {given})"
         raise RunLocked(
-            f"results folder {folder}{reached} is in use by {holder}; wait for that run to end "
+            f"results folder {folder}{reached} is in use by another spotcal run; wait for it to end "
             "(it holds this lock until it exits, even when killed), or use another results_dir"
         ) from None
-    handle.seek(0)
-    handle.truncate()
-    handle.write(f"spotcal run pid {os.getpid()} in {Path.cwd()}\n")
-    handle.flush()
-    return handle
+    return fd
 
 
 def hold_run(results_dir) -> None:
@@ -60,7 +53,7 @@ def hold_run(results_dir) -> None:
     shared lock, held until this process exits."""
     _HELD.append(lock_results(results_dir))
     WORKDIR_LOCK.parent.mkdir(exist_ok=True)
-    shared = open(WORKDIR_LOCK, "a")
+    shared = os.open(WORKDIR_LOCK, os.O_RDONLY | os.O_CREAT, 0o644)
     fcntl.flock(shared, fcntl.LOCK_SH)  # waits only while `main` runs its (short) command
     _HELD.append(shared)
 

@@ -4,12 +4,11 @@ import os
 import signal
 import subprocess
 import sys
-import time
 
 import pytest
 
 from spotcal import runlock
-from spotcal.runlock import RESULTS_LOCK, RunLocked, lock_results
+from spotcal.runlock import RunLocked, lock_results
 
 
 def test_a_second_lock_on_the_folder_is_refused_whatever_path_reaches_it(tmp_path):
@@ -20,10 +19,11 @@ def test_a_second_lock_on_the_folder_is_refused_whatever_path_reaches_it(tmp_pat
         with pytest.raises(RunLocked) as refused:
             lock_results(tmp_path / "link")
     finally:
-        held.close()
+        os.close(held)
     reached = f"results folder {tmp_path / 'results'} (reached as {tmp_path / 'link'})"
-    assert str(refused.value).startswith(f"{reached} is in use by spotcal run pid {os.getpid()}")
-    lock_results(tmp_path / "link").close()  # released with the file
+    assert str(refused.value).startswith(f"{reached} is in use by another spotcal run")
+    os.close(lock_results(tmp_path / "link"))  # released with the descriptor
+    assert list((tmp_path / "results").iterdir()) == []  # nothing written into the results
 
 
 def test_the_lock_dies_with_a_killed_run(tmp_path):
@@ -31,19 +31,17 @@ def test_the_lock_dies_with_a_killed_run(tmp_path):
         [
             sys.executable,
             "-c",
-            f"from spotcal.runlock import lock_results; h = lock_results({str(tmp_path)!r}); input()",
+            f"from spotcal.runlock import lock_results; lock_results({str(tmp_path)!r}); print(1); input()",
         ],
         stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
     )
-    lock, deadline = tmp_path / RESULTS_LOCK, time.monotonic() + 30
-    while not (lock.exists() and lock.read_text()):  # the holder writes its pid once it has the lock
-        assert time.monotonic() < deadline
-        time.sleep(0.05)
-    with pytest.raises(RunLocked, match=f"pid {holder.pid}"):
+    assert holder.stdout.readline() == b"1\n"  # it holds the lock
+    with pytest.raises(RunLocked):
         lock_results(tmp_path)
     holder.send_signal(signal.SIGKILL)
     holder.wait()
-    lock_results(tmp_path).close()
+    os.close(lock_results(tmp_path))
 
 
 def test_the_unlock_command_runs_only_when_no_run_of_the_folder_is_alive(tmp_path, monkeypatch, capsys):
@@ -54,6 +52,6 @@ def test_the_unlock_command_runs_only_when_no_run_of_the_folder_is_alive(tmp_pat
     runlock.hold_run(tmp_path / "results")  # a run of this working directory is going on
     assert runlock.main(command) == 0 and not marker.exists()
     assert "is in progress; not running" in capsys.readouterr().err
-    for handle in runlock._HELD:
-        handle.close()  # the run ends
+    for fd in runlock._HELD:
+        os.close(fd)  # the run ends
     assert runlock.main(command) == 0 and marker.exists()
