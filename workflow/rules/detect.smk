@@ -19,6 +19,9 @@ rule detect_dots:
         ),
         figures=res("{session}", "detect_figures.json"),
         steps=res("{session}", "plots/detect_steps.png"),
+    params:
+        # also when session.yaml is no input (not a regular file inside the session): detect says why
+        session_yaml=raw("{session}", "session.yaml"),
     # frames decoded on the job's threads; Snakemake gives fewer when --cores is smaller
     threads: 4
     log:

@@ -4,23 +4,28 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..problems import guard
 from .index import write_index
 
 
 def report_session(notebook, executed, html, session: str, results_dir, raw_dir, stages=(), truth=(), study=()) -> None:
     """The report notebook executed for ``session`` and rendered as one self-contained page, in one
-    process (``stages``, ``truth``, ``study``: what it shows, inputs so that the report waits for them)."""
+    process (``stages``, ``truth``, ``study``: what it shows, inputs so that the report waits for
+    them). A failure is a problem of the session (`guard`)."""
     # papermill and nbconvert only here: keeps the index rule, like the command line, fast
     from .render import execute_notebook, render_html
 
-    execute_notebook(
-        notebook,
-        executed,
-        {"session": session, "results_dir": str(Path(results_dir).resolve()), "raw_dir": str(Path(raw_dir).resolve())},
-    )
-    render_html(executed, html)
+    parameters = {
+        "session": session,
+        "results_dir": str(Path(results_dir).resolve()),
+        "raw_dir": str(Path(raw_dir).resolve()),
+    }
+    with guard("report", Path(html).parent / "problems.csv", session):
+        execute_notebook(notebook, executed, parameters)
+        render_html(executed, html)
 
 
-def index(page, sessions, results_dir, raw_dir, reports=()) -> None:
-    """results/index.html over ``sessions`` (``reports``: their report.html, so that it comes last)."""
-    write_index(page, sessions, results_dir, raw_dir)
+def index(page, sessions, results_dir, raw_dir, reports=(), skipped=None) -> None:
+    """results/index.html over ``sessions`` (``reports``: their report.html, so that it comes last;
+    ``skipped``: the raw folder's folders that are not analysed, name -> why)."""
+    write_index(page, sessions, results_dir, raw_dir, skipped)
