@@ -195,8 +195,13 @@ CASES = [
     ("joints-wrong-count", five_joints_for_six, (P, None, r"5 joint columns but irp6p.urdf has 6 joints", True)),
     (
         "unknown-format",
-        lambda f: edit_yaml(f, "format: spotcal-session/1", "format: spotcal-session/2"),
-        (S, None, r"unknown format 'spotcal-session/2'; this version reads 'spotcal-session/1'", True),
+        lambda f: edit_yaml(f, "format: spotcal-session/1", "format: spotcal-session/3"),
+        (
+            S,
+            None,
+            r"unknown format 'spotcal-session/3'; this version reads 'spotcal-session/1' and 'spotcal-session/2'",
+            True,
+        ),
     ),
     (
         "broken-yaml",

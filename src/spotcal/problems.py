@@ -24,7 +24,7 @@ from .session.frames import check_frames
 from .session.model import Session
 
 COLUMNS = ["file", "row", "stage", "message"]
-STAGES = ("simulate", "detect", "localise", "calibrate", "plan", "report")  # order of rows in the file
+STAGES = ("simulate", "detect", "intrinsics", "localise", "calibrate", "plan", "report")  # order of rows in the file
 EXIT_BAD_INPUT = 3  # not 1 (a crash) nor 2 (argparse usage error)
 MIN_POSES = 4  # thesis §4.1: G_C T is computed "from the 4th pose on" (PnP on the plate centres)
 

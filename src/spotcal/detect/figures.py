@@ -1,4 +1,5 @@
-"""The detect stage's figures: testing mode on one accepted and one rejected frame, status per pose."""
+"""The detect stage's figures: for the four dots, testing mode on one accepted and one rejected frame;
+for boards, one view's numbered points; for both, the status per pose."""
 
 from __future__ import annotations
 
@@ -8,8 +9,9 @@ import pandas as pd
 
 from ..core.figures import Manifest
 from ..session.model import Session
+from .boards import read_grey
 from .pipeline import read_frame
-from .plots import plot_explanation, plot_status
+from .plots import plot_board_view, plot_explanation, plot_status
 from .testing import explain_frame
 
 STEPS_PLOT = "plots/detect_steps.png"
@@ -58,3 +60,45 @@ def write_figures(session: Session, frames: pd.DataFrame, poses: pd.DataFrame, m
         f"{int((poses['status'] == 'given_up').sum())} of {len(poses)} poses given up (§4.2 rule).",
     )
     return manifest.write(manifest_path)
+
+
+BOARD_PLOT = "plots/detect_points.png"
+
+
+def write_board_figures(session: Session, frames: pd.DataFrame, points: pd.DataFrame, manifest_path) -> Path:
+    """The first accepted view with its numbered points, the status per pose, and detect_figures.json."""
+    manifest = Manifest(Path(manifest_path).parent)
+    target, ok = session.target, frames[frames["status"] == "ok"]
+    if len(ok):
+        first = ok.iloc[0]
+        view = points[points["frame"] == first["frame"]]
+        grey = read_grey(session.folder / str(first["file"])) if first["file"] else None
+        size = session.frame_size or ((grey.shape[1], grey.shape[0]) if grey is not None else _extent(points))
+        source = "observations.csv" if session.observations is not None else "detected"
+        manifest.add(
+            plot_board_view(
+                grey,
+                view[["u", "v"]].to_numpy(),
+                view["point"].to_numpy(),
+                target.pattern,
+                size,
+                f"frame {first['frame']} ({first['file'] or 'no image'}), pose {first['pose']}: "
+                f"{len(view)} points, {source}",
+            ),
+            BOARD_PLOT,
+            f"The {target.type.replace('_', ' ')} target's points, numbered",
+            "The first accepted frame with its points coloured by number and point 0 ringed; the numbering is "
+            "the target's own (docs/session-format.md): the same physical point has the same number in every view "
+            "(docs/detection.md, Boards).",
+        )
+    manifest.add(
+        plot_status(frames),
+        STATUS_PLOT,
+        "Frame status per pose",
+        f"Every frame accounted for: {len(frames)} frames, {len(ok)} ok; the others with their reason in frames.csv.",
+    )
+    return manifest.write(manifest_path)
+
+
+def _extent(points: pd.DataFrame) -> tuple[int, int]:
+    return int(points["u"].max()) + 1, int(points["v"].max()) + 1

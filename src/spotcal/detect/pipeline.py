@@ -139,7 +139,7 @@ def examine(path, session: Session) -> FrameResult:
     """Decode and detect one frame; a file that cannot be used gets the loader's reason."""
     image = read_frame(path)
     # libjpeg decodes a truncated JPEG (grey to the bottom) without failing
-    problem = frame_problem(path, session.camera) if image is None or Path(path).suffix.lower() in JPEG else None
+    problem = frame_problem(path, session.frame_size) if image is None or Path(path).suffix.lower() in JPEG else None
     if problem:
         return FrameResult(*problem)
     return detect_frame(image, session.detection, session.camera, session.plate)

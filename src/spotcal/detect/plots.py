@@ -50,3 +50,45 @@ def plot_status(frames) -> plt.Figure:
     ax.set_ylabel("frames")
     ax.legend(fontsize=7, ncols=min(len(order), 5))
     return fig
+
+
+LABELLED = 60  # boards with more points get only the grid's corners and the first row's direction labelled
+
+
+def _labelled(ids, pattern) -> list[int]:
+    if len(ids) <= LABELLED:
+        return list(range(len(ids)))
+    if pattern is None:
+        return list(range(0, len(ids), max(1, len(ids) // LABELLED)))
+    cols, rows = pattern
+    wanted = {0, 1, cols - 1, cols, (rows - 1) * cols, rows * cols - 1}
+    return [i for i, k in enumerate(ids) if k in wanted]
+
+
+def plot_board_view(grey, pixels_px, ids, pattern, size, title: str) -> plt.Figure:
+    """One view with its detected points coloured by id and (some) ids written beside them;
+    point 0 ringed. ``grey`` None (observations only): the points on a blank frame of ``size``."""
+    width, height = size
+    fig, ax = plt.subplots(figsize=(8, 8 * height / width + 0.5), layout="constrained")
+    if grey is not None:
+        ax.imshow(grey, cmap="gray", vmin=0, vmax=255, interpolation="nearest")
+    ax.scatter(pixels_px[:, 0], pixels_px[:, 1], c=ids, cmap="turbo", s=12, edgecolors="none")
+    for i in _labelled(ids, pattern):
+        ax.annotate(
+            str(ids[i]),
+            pixels_px[i],
+            xytext=(3, 3),
+            textcoords="offset points",
+            fontsize=7,
+            color="yellow",
+            bbox={"boxstyle": "round,pad=0.1", "fc": "black", "alpha": 0.6, "lw": 0},
+        )
+    first = list(ids).index(ids.min())
+    ax.scatter(*pixels_px[first], s=120, facecolors="none", edgecolors="red", linewidths=1.5)
+    ax.set_xlim(-0.5, width - 0.5)
+    ax.set_ylim(height - 0.5, -0.5)
+    ax.set_aspect("equal")
+    ax.set_title(title, fontsize=10)
+    ax.set_xlabel("u (px)")
+    ax.set_ylabel("v (px)")
+    return fig

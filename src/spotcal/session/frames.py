@@ -7,7 +7,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..core.camera import Camera
 from ..core.errors import SessionError
 from ..core.robot import load_robot, urdf_path
 from ..core.transforms import Transform
@@ -42,7 +41,7 @@ def _shown(value) -> str:
     return "empty or NaN" if pd.isna(value) else str(value)
 
 
-def _check_rows(table: pd.DataFrame, path: Path, numeric: list[str]) -> None:
+def _check_rows(table: pd.DataFrame, path: Path, numeric: list[str], files_optional: bool = False) -> None:
     for col in ["frame", "pose", *numeric]:
         values = pd.to_numeric(table[col], errors="coerce")
         bad = ~np.isfinite(values.to_numpy(dtype=float))
@@ -60,14 +59,22 @@ def _check_rows(table: pd.DataFrame, path: Path, numeric: list[str]) -> None:
     if dup.any():
         row = int(np.flatnonzero(dup)[0])
         raise SessionError(path, f"duplicate frame id {table['frame'].iloc[row]}", row + 1)
-    blank = table["file"].isna() | (table["file"].astype(str).str.strip() == "")
-    if blank.any():
+    blank = blank_files(table)
+    if blank.any() and not files_optional:
         raise SessionError(path, "empty 'file'", int(np.flatnonzero(blank)[0]) + 1)
+    table.loc[blank, "file"] = ""
+
+
+def blank_files(table: pd.DataFrame) -> pd.Series:
+    """Rows without an image file (allowed where observations.csv gives the points)."""
+    return table["file"].isna() | (table["file"].astype(str).str.strip() == "")
 
 
 def _check_files(table: pd.DataFrame, folder: Path, path: Path) -> None:
     root = folder.resolve()
     for i, name in enumerate(table["file"].astype(str)):
+        if not name:
+            continue
         if "\0" in name:
             raise SessionError(path, "file name contains a NUL character", i + 1)
         target = (folder / name).resolve()
@@ -120,12 +127,15 @@ def _forward_kinematics(table, joints, path, robot_ref: RobotRef, folder: Path) 
 
 
 def read_frames_table(
-    path: Path, folder: Path, robot: RobotRef | None, kind: str, known_columns
+    path: Path, folder: Path, robot: RobotRef | None, kind: str, known_columns, files_optional: bool = False
 ) -> tuple[pd.DataFrame, list[Transform] | None]:
-    """poses.csv checked row by row, and the effector pose of every row (None without pose columns)."""
+    """poses.csv checked row by row, and the effector pose of every row (None without pose columns).
+
+    ``files_optional``: a row may leave ``file`` empty (observations.csv has its points).
+    """
     table = _read_table(path)
     known = [c for c in known_columns if c in table.columns]
-    _check_rows(table, path, _pose_columns(table, path) + known)
+    _check_rows(table, path, _pose_columns(table, path) + known, files_optional)
     _check_files(table, folder, path)
     effector = _effector_poses(table, path, robot, folder)
     if kind == "calibration" and effector is None:
@@ -139,19 +149,26 @@ _JPEG_END = b"\xff\xd9"
 FRAME_COLUMNS = ["row", "frame", "file", "status", "message"]
 
 
-def frame_problem(path, camera: Camera) -> tuple[str, str] | None:
+COLOUR_MODES = ("RGB", "RGBA", "P")
+# 8- and 16-bit grey as PIL names them: enough for targets without colour
+GREY_MODES = ("L", "LA", "I", "I;16", "I;16B", "I;16L", "I;16N")
+
+
+def frame_problem(path, size: tuple[int, int] | None, colour: bool = True) -> tuple[str, str] | None:
     """``(status, message)`` for an image that cannot be used, or None; cheap: no full decode.
 
     Reads the header (format, size, colour mode) and the last bytes (truncation). Status is
-    ``unreadable`` or ``wrong_size`` as in frames.csv (docs/outputs.md). Damage inside the
-    compressed data is only found by decoding, which the detection stage does anyway.
+    ``unreadable`` or ``wrong_size`` as in frames.csv (docs/outputs.md). ``size``: the (width,
+    height) session.yaml says, None where it says none; ``colour`` False accepts greyscale and
+    16-bit frames. Damage inside the compressed data is only found by decoding, which the
+    detection stage does anyway.
     """
     from PIL import Image, UnidentifiedImageError
 
     path = Path(path)
     try:
         with Image.open(path) as image:
-            fmt, size, mode = image.format, image.size, image.mode
+            fmt, image_size, mode = image.format, image.size, image.mode
         with open(path, "rb") as fh:
             fh.seek(max(path.stat().st_size - 64, 0))
             tail = fh.read().rstrip(b"\x00")
@@ -163,18 +180,34 @@ def frame_problem(path, camera: Camera) -> tuple[str, str] | None:
         return "unreadable", f"{fmt} image; frames must be PNG or JPEG"
     if not tail.endswith(_PNG_END if fmt == "PNG" else _JPEG_END):
         return "unreadable", f"truncated {fmt} file (no end marker)"
-    if mode not in ("RGB", "RGBA", "P"):
-        return "unreadable", f"not an 8-bit colour image (mode {mode})"
-    if size != (camera.width, camera.height):
-        return "wrong_size", f"image is {size[0]}x{size[1]}, session.yaml camera is {camera.width}x{camera.height}"
+    if mode not in COLOUR_MODES + (() if colour else GREY_MODES):
+        return "unreadable", f"not an 8-bit colour image (mode {mode})" if colour else f"unsupported image mode {mode}"
+    if size is not None and image_size != tuple(size):
+        w, h = image_size
+        return "wrong_size", f"image is {w}x{h}, session.yaml camera is {size[0]}x{size[1]}"
     return None
 
 
 def check_frames(session: Session) -> pd.DataFrame:
-    """One row per unusable frame: ``row`` (of poses.csv, from 1), ``frame, file, status, message``."""
+    """One row per unusable frame: ``row`` (of poses.csv, from 1), ``frame, file, status, message``.
+
+    A session with observations.csv reads no image, so it has none.
+    """
     rows = []
-    for i, (frame, name) in enumerate(zip(session.frames["frame"], session.frames["file"])):
-        found = frame_problem(session.folder / str(name), session.camera)
+    listed = [] if session.observations is not None else session.frames["file"]
+    for i, (frame, name) in enumerate(zip(session.frames["frame"], listed)):
+        found = frame_problem(session.folder / str(name), session.frame_size, session.target.colour)
         if found is not None:
             rows.append([i + 1, int(frame), str(name), *found])
     return pd.DataFrame(rows, columns=FRAME_COLUMNS)
+
+
+def read_image_size(path) -> tuple[int, int] | None:
+    """(width, height) from an image's header, or None when it cannot be read."""
+    from PIL import Image, UnidentifiedImageError
+
+    try:
+        with Image.open(path) as image:
+            return image.size
+    except (FileNotFoundError, UnidentifiedImageError, OSError, ValueError):
+        return None

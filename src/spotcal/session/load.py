@@ -1,5 +1,6 @@
-"""The one loader of ``spotcal-session/1`` (docs/session-format.md): session.yaml, the legacy
-spots.cfg beside it and poses.csv, validated; and the discovery of sessions in a raw folder.
+"""The one loader of ``spotcal-session/1`` and ``/2`` (docs/session-format.md): session.yaml, the
+legacy spots.cfg beside it, poses.csv and, in /2, the target's files and observations.csv,
+validated; and the discovery of sessions in a raw folder.
 
 Every problem found is raised as `SessionError` naming the file and, where there is one, the row,
 so that callers can report it without a traceback.
@@ -21,9 +22,11 @@ from ..core.camera import Camera
 from ..core.errors import SessionError
 from ..core.io import read_yaml
 from ..core.transforms import Transform
-from .frames import read_frames_table
+from . import format2
+from .frames import blank_files, read_frames_table
 from .legacy import read_legacy_config
-from .model import FORMAT, STATIC_COLUMNS, Capture, Detection, HSVBox, Plate, RobotRef, Session
+from .model import FORMAT, FORMAT_2, FORMATS, STATIC_COLUMNS, Capture, Detection, HSVBox, Plate, RobotRef, Session
+from .observations import read_observations
 
 NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]+")
 
@@ -47,13 +50,14 @@ def validate_session_yaml(doc, path: Path) -> dict:
     if not isinstance(doc, dict):
         raise SessionError(path, "expected a mapping with at least 'format: spotcal-session/1'")
     fmt = doc.get("format")
-    if fmt != FORMAT:
-        raise SessionError(path, f"unknown format {fmt!r}; this version reads '{FORMAT}'")
+    if fmt not in FORMATS:
+        raise SessionError(path, f"unknown format {fmt!r}; this version reads '{FORMAT}' and '{FORMAT_2}'")
     errors = sorted(jsonschema.Draft202012Validator(_schema()).iter_errors(doc), key=lambda e: list(e.path))
     if errors:
         err = errors[0]
         where = "/".join(str(p) for p in err.path) or "(top level)"
         raise SessionError(path, f"{where}: {err.message}")
+    format2.refuse_other_format_keys(doc, path)
     return doc
 
 
@@ -115,11 +119,21 @@ def _check_settings(camera: Camera, detection: Detection, capture: Capture, path
 
 
 def load_session(folder) -> Session:
-    """Read and validate ``folder/session.yaml`` and ``folder/poses.csv``."""
+    """Read and validate ``folder/session.yaml``, ``folder/poses.csv`` and the files they name."""
     folder = Path(folder)
     check_session_name(folder.absolute().name, folder)
     yaml_path = folder / "session.yaml"
     doc = validate_session_yaml(read_yaml(yaml_path), yaml_path)
+    if doc["format"] == FORMAT:
+        return _four_dot_session(folder, doc, yaml_path)
+    if doc.get("target", {}).get("type", "four_dots") == "four_dots":
+        session = _four_dot_session(folder, _four_dots_as_1(doc, yaml_path), yaml_path)
+        session.format = FORMAT_2
+        return session
+    return _board_session(folder, doc, yaml_path)
+
+
+def _four_dot_session(folder: Path, doc: dict, yaml_path: Path) -> Session:
     camera, plate, detection, capture = _settings(doc, yaml_path, _legacy_settings(folder))
     robot = RobotRef(**doc["robot"]) if "robot" in doc else None
     kind = doc.get("kind", "calibration")
@@ -137,6 +151,63 @@ def load_session(folder) -> Session:
         effector,
         doc.get("calibration"),
     )
+
+
+def _four_dots_as_1(doc: dict, yaml_path: Path) -> dict:
+    """A /2 four-dot session.yaml as the /1 one it means: the plate from ``target``, a full camera."""
+    format2.check_setup(doc, "four_dots", yaml_path)
+    format2.camera_2(doc, False, yaml_path)
+    spec = doc.get("target", {})
+    format2.check_target_keys(spec | {"type": "four_dots"}, "eye_to_hand", yaml_path)
+    plate = {"side": spec.get("side", Plate().side_m), "in_effector_known": spec.get("mount_known", True)}
+    if "in_effector" in spec:
+        plate["in_effector"] = spec["in_effector"]
+    return {k: v for k, v in doc.items() if k not in format2.ONLY_2} | {"plate": plate}
+
+
+def _board_session(folder: Path, doc: dict, yaml_path: Path) -> Session:
+    """A /2 session whose target is a board or a set of points."""
+    target = format2.board_target(doc, folder, yaml_path)
+    format2.check_setup(doc, target.type, yaml_path)
+    camera, image_size = format2.camera_2(doc, target.planar, yaml_path)
+    if camera is not None:
+        _check_settings(camera, Detection(), Capture(), yaml_path)
+    robot = RobotRef(**doc["robot"]) if "robot" in doc else None
+    observations = _observations_path(doc, folder, yaml_path)
+    table, effector = read_frames_table(
+        folder / "poses.csv", folder, robot, "calibration", (), files_optional=observations is not None
+    )
+    if observations is not None:
+        read_observations(observations, table, target.count)
+        if camera is None and image_size is None and blank_files(table).all():
+            raise SessionError(yaml_path, "camera: no frame has an image to take the size from; give width and height")
+    return Session(
+        folder.absolute().name,
+        folder,
+        "calibration",
+        camera,
+        Plate(),
+        Detection(),
+        Capture(),
+        robot,
+        table,
+        effector,
+        setup=format2.setup_of(doc),
+        target=target,
+        observations=observations,
+        format=FORMAT_2,
+        image_size=image_size,
+        distortion=format2.distortion_of(doc, yaml_path),
+    )
+
+
+def _observations_path(doc: dict, folder: Path, yaml_path: Path) -> Path | None:
+    if "observations" not in doc:
+        return None
+    name = Path(doc["observations"])
+    if name.is_absolute() or ".." in name.parts:
+        raise SessionError(yaml_path, f"observations: {name} must be a file inside the session folder")
+    return folder / name
 
 
 def _legacy_settings(folder: Path) -> dict:

@@ -1,4 +1,5 @@
-"""The session format ``spotcal-session/1`` as data: what a loaded session is (docs/session-format.md)."""
+"""The session formats ``spotcal-session/1`` and ``/2`` as data: what a loaded session is
+(docs/session-format.md). A ``/1`` session is a ``/2`` one with the four-dot plate, eye-to-hand."""
 
 from __future__ import annotations
 
@@ -11,8 +12,12 @@ import pandas as pd
 
 from ..core.camera import Camera
 from ..core.transforms import Transform
+from .targets import Target
 
 FORMAT = "spotcal-session/1"
+FORMAT_2 = "spotcal-session/2"
+FORMATS = (FORMAT, FORMAT_2)
+DISTORTION = ("k1", "k2", "p1", "p2", "k3")  # OpenCV's order; what the intrinsics estimate by default
 POSE_COLUMNS = ["x", "y", "z", "qx", "qy", "qz", "qw"]
 BASE_COLUMNS = ["frame", "pose", "file"]
 STATIC_COLUMNS = ["height", "tilt", "gx", "gy", "gz"]  # what is known of a static session's plate
@@ -37,6 +42,11 @@ class Plate:
         """Dots 1..4 in the plate frame (thesis Fig. 7): dot 1 (red) on +x, counter-clockwise."""
         r = self.side_m * math.sqrt(2) / 2
         return np.array([[r, 0, 0], [0, r, 0], [-r, 0, 0], [0, -r, 0]])
+
+
+def four_dot_target(plate: Plate) -> Target:
+    """The plate as a `Target`: dots 1..4 are points 0..3, mounted as ``plate_in_effector``."""
+    return Target("four_dots", plate.dots_in_plate_m, plate.in_effector, plate.in_effector_known)
 
 
 @dataclass(frozen=True)
@@ -76,12 +86,17 @@ class RobotRef:
 
 @dataclass
 class Session:
-    """A loaded, validated session. ``frames`` has one row per frame, in file order."""
+    """A loaded, validated session. ``frames`` has one row per frame, in file order.
+
+    ``camera`` is None where a ``/2`` session leaves the intrinsics to be estimated from its own
+    board views (``image_size`` then holds the stated width and height, if any). ``target`` of a
+    four-dot session is always the one `plate` describes.
+    """
 
     name: str
     folder: Path
     kind: str
-    camera: Camera
+    camera: Camera | None
     plate: Plate
     detection: Detection
     capture: Capture
@@ -89,6 +104,21 @@ class Session:
     frames: pd.DataFrame
     effector_in_base: list[Transform] | None = None  # one per row of ``frames``; None for static
     calibration: str | None = None  # static sessions: the calibration session that maps them to base
+    setup: str = "eye_to_hand"  # or eye_in_hand: camera on the effector, target fixed in the base
+    target: Target | None = None
+    observations: Path | None = None  # observations.csv: points already detected (no image is read)
+    format: str = FORMAT
+    image_size: tuple[int, int] | None = None  # (width, height) stated without intrinsics
+    distortion: tuple[str, ...] = DISTORTION  # coefficients the intrinsics estimate; the others are 0
+
+    def __post_init__(self):
+        if self.target is None or self.target.type == "four_dots":
+            self.target = four_dot_target(self.plate)
+
+    @property
+    def frame_size(self) -> tuple[int, int] | None:
+        """(width, height) every frame must have, where session.yaml says."""
+        return (self.camera.width, self.camera.height) if self.camera is not None else self.image_size
 
     def frame_path(self, row: int) -> Path:
         return self.folder / str(self.frames["file"].iloc[row])

@@ -1,8 +1,10 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
-title: spotcal-session/1 session.yaml
+title: spotcal-session/1 and /2 session.yaml
 description: >
   A captured or simulated session (docs/session-format.md). Lengths in metres,
   angles in radians except HSV hue (degrees, 0..360), pixels for image sizes.
+  Keys only /2 has (setup, target, observations, intrinsics) and the /1-only plate are
+  refused in the other format by the loader, per type keys of target too.
 type: object
 required: [format]
 additionalProperties: false
@@ -25,7 +27,7 @@ $defs:
     maxItems: 4
     items: {type: array, minItems: 4, maxItems: 4, items: {type: number}}
 properties:
-  format: {const: spotcal-session/1}
+  format: {enum: [spotcal-session/1, spotcal-session/2]}
   kind: {enum: [calibration, static], default: calibration}
   description: {type: string}
   camera:
@@ -39,6 +41,40 @@ properties:
       cx: {type: number}
       cy: {type: number}
       dist: {type: array, items: {type: number}, minItems: 5, maxItems: 5, description: "k1 k2 p1 p2 k3"}
+  setup: {enum: [eye_to_hand, eye_in_hand], default: eye_to_hand, description: "/2: eye_in_hand = camera on the effector"}
+  target:
+    type: object
+    additionalProperties: false
+    required: [type]
+    description: "/2: what the camera sees; keys per type in docs/session-format.md"
+    properties:
+      type: {enum: [four_dots, chessboard, charuco, circles, asymmetric_circles, points]}
+      pattern:
+        type: array
+        items: {type: integer, minimum: 2}
+        minItems: 2
+        maxItems: 2
+        description: "OpenCV patternSize: inner corners or circles per row, per column"
+      square: {type: number, exclusiveMinimum: 0, description: "chessboard, charuco: square side, metres"}
+      marker: {type: number, exclusiveMinimum: 0, description: "charuco: marker side, metres"}
+      dictionary: {type: string, pattern: "^DICT_[A-Z0-9_]+$", description: "charuco: e.g. DICT_5X5_100"}
+      legacy: {type: boolean, description: "charuco: drawn by OpenCV before 4.6"}
+      spacing: {type: number, exclusiveMinimum: 0, description: "circle grids, metres"}
+      side: {type: number, exclusiveMinimum: 0, description: "four_dots: dot spacing a, metres"}
+      points: {type: string, description: "points: target_points.csv (point,x,y,z, metres)"}
+      mount_known: {type: boolean, description: "false: the calibration estimates the mount"}
+      in_effector: {$ref: "#/$defs/matrix4", description: "eye_to_hand: target_in_effector"}
+      in_base: {$ref: "#/$defs/matrix4", description: "eye_in_hand: target_in_base"}
+  observations: {type: string, description: "/2: observations.csv (frame,point,u,v[,x,y,z])"}
+  intrinsics:
+    type: object
+    additionalProperties: false
+    properties:
+      distortion:
+        type: array
+        uniqueItems: true
+        items: {enum: [k1, k2, p1, p2, k3]}
+        description: "/2: coefficients the intrinsics estimate (the others are 0)"
   plate:
     type: object
     additionalProperties: false

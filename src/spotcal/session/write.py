@@ -1,4 +1,4 @@
-"""Writing a session folder: session.yaml and poses.csv from a loaded `Session`."""
+"""Writing a session folder: session.yaml and poses.csv from a loaded `Session` (either format)."""
 
 from __future__ import annotations
 
@@ -7,11 +7,31 @@ from pathlib import Path
 import numpy as np
 
 from ..core.io import write_csv, write_yaml
-from .model import FORMAT, POSE_COLUMNS, Session, joint_columns
+from .model import DISTORTION, FORMAT, FORMAT_2, POSE_COLUMNS, Session, joint_columns
+from .targets import MOUNT_KEY
+
+# session.yaml target key -> Target attribute
+BOARD_KEYS = {
+    "pattern": "pattern",
+    "square": "square_m",
+    "marker": "marker_m",
+    "dictionary": "dictionary",
+    "spacing": "spacing_m",
+}
 
 
 def session_document(session: Session) -> dict:
     """The session.yaml mapping that `load_session` reads back as ``session``'s settings."""
+    if session.format == FORMAT_2 and session.target.type != "four_dots":
+        return _document_2(session)
+    if session.format == FORMAT_2:
+        doc = _document_1(session)
+        del doc["plate"]
+        return {**doc, "format": FORMAT_2, "setup": session.setup, "target": _target_block(session)}
+    return _document_1(session)
+
+
+def _document_1(session: Session) -> dict:
     cam, plate, det, cap = session.camera, session.plate, session.detection, session.capture
     doc = {
         "format": FORMAT,
@@ -32,6 +52,41 @@ def session_document(session: Session) -> dict:
         doc["robot"] = vars(session.robot).copy()
     if session.calibration is not None:
         doc["calibration"] = session.calibration
+    return doc
+
+
+def _target_block(session: Session) -> dict:
+    target = session.target
+    block = {"type": target.type}
+    if target.type == "four_dots":
+        block["side"] = session.plate.side_m
+    for key, attribute in BOARD_KEYS.items():
+        if getattr(target, attribute) is not None:
+            value = getattr(target, attribute)
+            block[key] = list(value) if key == "pattern" else value
+    if target.type == "charuco":
+        block["legacy"] = target.legacy
+    if target.points_file is not None:
+        block["points"] = target.points_file.relative_to(session.folder).as_posix()
+    if target.mount_stated:
+        block[MOUNT_KEY[session.setup]] = target.mount.matrix.tolist()
+    block["mount_known"] = target.mount_known
+    return block
+
+
+def _document_2(session: Session) -> dict:
+    doc = {"format": FORMAT_2, "kind": session.kind, "setup": session.setup}
+    if session.camera is not None:
+        doc["camera"] = {**vars(session.camera), "dist": list(session.camera.dist)}
+    elif session.image_size is not None:
+        doc["camera"] = dict(zip(("width", "height"), session.image_size))
+    doc["target"] = _target_block(session)
+    if session.observations is not None:
+        doc["observations"] = session.observations.relative_to(session.folder).as_posix()
+    if session.distortion != DISTORTION:
+        doc["intrinsics"] = {"distortion": list(session.distortion)}
+    if session.robot is not None:
+        doc["robot"] = vars(session.robot).copy()
     return doc
 
 

@@ -1,0 +1,167 @@
+"""A board or points session -> frames.csv and points.csv (docs/outputs.md).
+
+Every frame of poses.csv gets a status: ``ok`` (its points are in points.csv) or why not
+(``unreadable``, ``wrong_size``, ``not_found``, ``ambiguous_numbering``,
+``inconsistent_numbering``; ``no_points`` for a frame observations.csv has nothing for). Points are
+numbered as the target (`spotcal.session.targets`), tied to the physical board in every view
+(`spotcal.detect.numbering`). A session with observations.csv reads no image: both tables come
+from it.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pandas as pd
+
+from ..intrinsics.estimate import MIN_VIEWS, Views, estimate, fit_given
+from ..session.frames import frame_problem
+from ..session.model import Session
+from ..session.observations import XYZ, read_observations
+from ..session.targets import point_symmetries
+from .boards import BoardView, find_board, read_grey
+from .numbering import TOLERANCE_DEG, consistent_across_views, fix_view
+
+log = logging.getLogger("spotcal.detect")
+
+FRAME_COLUMNS = ["frame", "pose", "file", "status", "points", "message"]
+POINT_COLUMNS = ["frame", "pose", "point", "u", "v"]
+DECIMALS_PX = 4  # as the four-dot frames.csv: far below any corner noise, stable across platforms
+
+
+def _examine(session: Session, i: int, size: tuple[int, int] | None) -> tuple[BoardView, tuple[int, int] | None]:
+    """One frame's detection, and the frame's size (the first readable frame sets it when session.yaml does not)."""
+    path = session.frame_path(i)
+    problem = frame_problem(path, size, colour=False)
+    if problem:
+        return BoardView(*problem), size
+    grey = read_grey(path)
+    if grey is None:
+        return BoardView("unreadable", "the image could not be decoded"), size
+    size = size or (grey.shape[1], grey.shape[0])
+    view = find_board(grey, session.target)
+    if view.status == "ok" and session.target.type != "charuco":
+        status, message, pixels = fix_view(session.target, grey, view.ids, view.pixels_px)
+        view = BoardView(status, message, view.ids if pixels is not None else None, pixels)
+    return view, size
+
+
+def detect_views(session: Session) -> list[BoardView]:
+    """Every frame of the session, in poses.csv order, numbered physically (across views too)."""
+    size = session.frame_size
+    views = []
+    for i in range(len(session.frames)):
+        view, size = _examine(session, i, size)
+        views.append(view)
+        if view.status != "ok":
+            log.debug("frame %s: %s: %s", session.frames["frame"].iloc[i], view.status, view.message)
+    _across_views(session, views, size)
+    return views
+
+
+def _view_set(session: Session, views: list[BoardView], rows: list[int]) -> Views:
+    frames = session.frames
+    return Views(
+        frames["frame"].to_numpy()[rows],
+        frames["pose"].to_numpy()[rows],
+        [session.target.points_m[views[r].ids] for r in rows],
+        [views[r].pixels_px for r in rows],
+    )
+
+
+def _across_views(session: Session, views: list[BoardView], size) -> None:
+    """Numbering against the robot (`consistent_across_views`), in place: half-turn symmetric grids
+    are turned as the robot says, views that disagree with it are refused."""
+    rows = [i for i, v in enumerate(views) if v.status in ("ok", "half_turn_open")]
+    open_turn = "half_turn" in point_symmetries(session.target.points_m) and any(
+        views[r].status == "half_turn_open" for r in rows
+    )
+    if len(rows) < MIN_VIEWS or session.effector_in_base is None:
+        for r in rows:
+            if views[r].status == "half_turn_open":
+                views[r] = BoardView(
+                    "ambiguous_numbering",
+                    f"the grid's two ends look alike and {len(rows)} views "
+                    f"are too few to tell them apart by the robot motion (need {MIN_VIEWS})",
+                )
+        return
+    fit = _poses_fit(session, views, rows, size)
+    effector = np.array([session.effector_in_base[r].rotation for r in rows])
+    board = np.array([pose.rotation for pose in fit.target_in_camera])
+    turns, mismatch = consistent_across_views(board, effector, open_turn)
+    half_turn = point_symmetries(session.target.points_m).get("half_turn")
+    for r, turn, off in zip(rows, turns, mismatch):
+        view = views[r]
+        if off > TOLERANCE_DEG:
+            views[r] = BoardView(
+                "inconsistent_numbering",
+                f"its turn against the other views differs from the robot's by {off:.1f} deg (median): its "
+                "numbering is turned, or its robot reading is wrong",
+            )
+            continue
+        pixels = view.pixels_px[half_turn] if turn else view.pixels_px
+        views[r] = BoardView("ok", "", view.ids, pixels)
+
+
+def _poses_fit(session: Session, views: list[BoardView], rows: list[int], size):
+    """Each view's board pose, with the given camera or one estimated from these views (a half-turn
+    symmetric grid numbered either way is the same point set, so the intrinsics do not care)."""
+    chosen = _view_set(session, views, rows)
+    if session.camera is not None:
+        return fit_given(chosen, session.camera)
+    return estimate(chosen, size, session.distortion)
+
+
+def tables(session: Session, views: list[BoardView]) -> tuple[pd.DataFrame, pd.DataFrame]:
+    frames = session.frames[["frame", "pose", "file"]].reset_index(drop=True).copy()
+    frames["status"] = [v.status for v in views]
+    frames["points"] = [v.count if v.status == "ok" else 0 for v in views]
+    frames["message"] = [v.message for v in views]
+    parts = [
+        pd.DataFrame({"frame": f, "pose": p, "point": v.ids, "u": v.pixels_px[:, 0], "v": v.pixels_px[:, 1]})
+        for f, p, v in zip(frames["frame"], frames["pose"], views)
+        if v.status == "ok"
+    ]
+    points = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=POINT_COLUMNS)
+    return _sorted(frames[FRAME_COLUMNS], ["frame"]), _sorted(_rounded(points), ["frame", "point"])
+
+
+def _rounded(points: pd.DataFrame) -> pd.DataFrame:
+    points = points.astype({"frame": int, "pose": int, "point": int})
+    points[["u", "v"]] = points[["u", "v"]].astype(float).round(DECIMALS_PX)
+    return points
+
+
+def _sorted(table: pd.DataFrame, keys) -> pd.DataFrame:
+    return table.sort_values(keys, kind="stable").reset_index(drop=True)
+
+
+def from_observations(session: Session) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """frames.csv and points.csv of a session whose points observations.csv already gives."""
+    points = read_observations(session.observations, session.frames, session.target.count)
+    counts = points.groupby("frame").size()
+    frames = session.frames[["frame", "pose", "file"]].reset_index(drop=True).copy()
+    frames["points"] = frames["frame"].map(counts).fillna(0).astype(int)
+    frames["status"] = np.where(frames["points"] > 0, "ok", "no_points")
+    frames["message"] = np.where(frames["points"] > 0, "", "observations.csv has no point of this frame")
+    columns = POINT_COLUMNS + [c for c in XYZ if c in points.columns]
+    return _sorted(frames[FRAME_COLUMNS], ["frame"]), _rounded(points[columns])
+
+
+def detect_points_of(session: Session) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(frames, points) of a session that is not the four-dot plate's."""
+    if session.observations is not None:
+        return from_observations(session)
+    return tables(session, detect_views(session))
+
+
+def dots_as_points(frames: pd.DataFrame) -> pd.DataFrame:
+    """points.csv of a four-dot session: the ok frames' dots 1..4 as points 0..3."""
+    ok = frames[frames["status"] == "ok"]
+    parts = [
+        pd.DataFrame({"frame": ok["frame"], "pose": ok["pose"], "point": k, "u": ok[f"u{k + 1}"], "v": ok[f"v{k + 1}"]})
+        for k in range(4)
+    ]
+    points = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=POINT_COLUMNS)
+    return _sorted(_rounded(points[POINT_COLUMNS]), ["frame", "point"])

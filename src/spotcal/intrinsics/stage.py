@@ -1,0 +1,92 @@
+"""What the proposed estimate_intrinsics rule calls: exactly its inputs and outputs."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import cv2
+
+from ..core.errors import SessionError
+from ..core.io import read_csv_checked, write_json
+from ..problems import guard
+from ..session.frames import read_image_size
+from ..session.load import load_session
+from ..session.model import Session
+from .estimate import MIN_VIEWS, Fit, Views, estimate, fit_given, views_of
+from .figures import write_figures
+from .outputs import camera_document
+
+log = logging.getLogger("spotcal.intrinsics")
+
+POINT_COLUMNS = ["frame", "pose", "point", "u", "v"]
+WARN_RMS_PX = 1.0  # a board fit this poor means wrong board settings or too simple a lens model
+WARN_RELATIVE_FOCAL = 0.01  # 1σ of fx or fy above 1 %: too few views, or too little tilt between them
+
+
+def _size(session: Session, frames_csv: Path, views: Views) -> tuple[int, int]:
+    if session.frame_size is not None:
+        return session.frame_size
+    table = read_csv_checked(frames_csv, ["frame", "file", "status"], "written by the detect stage")
+    used = table[table["frame"].isin(views.frames) & (table["file"].fillna("") != "")]
+    for name in used["file"]:
+        size = read_image_size(session.folder / str(name))
+        if size is not None:
+            return size
+    raise SessionError(session.folder / "session.yaml", "camera: no image to take the size from; give width and height")
+
+
+def fit_session(session: Session, frames_csv, points_csv) -> tuple[Fit, Views, str]:
+    """The camera of a session and its fit: session.yaml's as given, else estimated from its views."""
+    points = read_csv_checked(points_csv, POINT_COLUMNS, "written by the detect stage")
+    views = views_of(points, session.target.points_m)
+    if session.camera is not None:
+        return fit_given(views, session.camera), views, "session.yaml"
+    if len(views) < MIN_VIEWS:
+        raise SessionError(
+            frames_csv,
+            f"{len(views)} view(s) with the target found; estimating the intrinsics needs at least "
+            f"{MIN_VIEWS} (ten or more, tilted differently, to fix them well)",
+        )
+    try:
+        return estimate(views, _size(session, Path(frames_csv), views), session.distortion), views, "estimated"
+    except cv2.error as exc:
+        raise SessionError(
+            points_csv, f"OpenCV could not estimate the intrinsics from these views ({exc.err})"
+        ) from None
+
+
+def _warnings(fit: Fit, recorder, points_csv) -> None:
+    if fit.rms_px > WARN_RMS_PX:
+        recorder.add(
+            points_csv,
+            f"warning: the camera fits the views to {fit.rms_px:.2f} px RMS only; check the "
+            "target's size settings, or free more distortion terms (intrinsics: distortion)",
+        )
+    if fit.sigma is not None:
+        worst = max(fit.sigma["fx"] / fit.camera.fx, fit.sigma["fy"] / fit.camera.fy)
+        if worst > WARN_RELATIVE_FOCAL:
+            recorder.add(
+                points_csv,
+                f"warning: the focal length is uncertain by {worst:.1%} (1 sigma); "
+                "add views with the board tilted more and nearer the image corners",
+            )
+
+
+def estimate_intrinsics(session_yaml, frames, points, camera_json, figures=None, poses=None) -> dict:
+    """camera.json of a session, and its figures (listed in ``figures``) unless ``figures`` is None.
+
+    ``frames``, ``points``: the detect stage's frames.csv and points.csv; ``poses``: poses.csv,
+    which the loader reads beside ``session_yaml``. Bad input ends in problems.csv.
+    """
+    folder = Path(session_yaml).parent
+    with guard("intrinsics", Path(camera_json).parent / "problems.csv", folder.name) as recorder:
+        session = load_session(folder)
+        fit, views, source = fit_session(session, frames, points)
+        _warnings(fit, recorder, points)
+        doc = camera_document(fit, source, views, session.distortion)
+        write_json(camera_json, doc)
+        log.info("%s: camera %s, %d views, RMS %.4f px", session.name, source, len(views), fit.rms_px)
+        if figures is not None:
+            write_figures(fit, views, source, figures)
+    return doc
