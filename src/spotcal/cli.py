@@ -11,7 +11,12 @@ from pathlib import Path
 # sub-command -> (module with `add_arguments(parser)` and `run(args) -> int`, help, reads and writes results)
 COMMANDS = {
     "simulate": ("spotcal.sim.cli", "render a simulated session with ground truth into the folder SESSION", False),
-    "detect": ("spotcal.detect.cli", "find the four numbered dots in every frame of a session", True),
+    "detect": ("spotcal.detect.cli", "find the numbered dots or board points in every frame of a session", True),
+    "intrinsics": (
+        "spotcal.intrinsics.cli",
+        "camera.json: the session's camera, or one estimated from its views",
+        True,
+    ),
     "localise": ("spotcal.localise.cli", "dot positions in the camera frame (thesis §3.2)", True),
     "calibrate": ("spotcal.calibrate.cli", "camera_in_base from a detected session (thesis §4.1)", True),
     "plan": ("spotcal.plan.cli", "propose the next arm poses and say when to stop", True),

@@ -8,6 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 # rule -> keyword -> ("raw" | "results", file name); tests/workflow/test_paths.py checks them against the rules
+# (detect_points and estimate_intrinsics: rules proposed for spotcal-session/2, not yet in workflow/rules)
 RULES = {
     "detect_dots": {
         "session_yaml": ("raw", "session.yaml"),
@@ -15,6 +16,19 @@ RULES = {
         "detection_poses": ("results", "detection_poses.csv"),
         "figures": ("results", "detect_figures.json"),
         "steps": ("results", "plots/detect_steps.png"),
+    },
+    "detect_points": {
+        "session_yaml": ("raw", "session.yaml"),
+        "frames": ("results", "frames.csv"),
+        "points": ("results", "points.csv"),
+        "figures": ("results", "detect_figures.json"),
+    },
+    "estimate_intrinsics": {
+        "session_yaml": ("raw", "session.yaml"),
+        "frames": ("results", "frames.csv"),
+        "points": ("results", "points.csv"),
+        "camera_json": ("results", "camera.json"),
+        "figures": ("results", "intrinsics_figures.json"),
     },
     "localise_dots": {
         "session_yaml": ("raw", "session.yaml"),

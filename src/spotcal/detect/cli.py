@@ -1,25 +1,40 @@
-"""``spotcal detect SESSION``: the four numbered dots in every frame of a session (thesis §3.1)."""
+"""``spotcal detect SESSION``: the numbered points in every frame of a session: the four dots
+(thesis §3.1) or a board's points (spotcal-session/2; or its observations.csv)."""
 
 from __future__ import annotations
 
 import logging
 
+from ..core.errors import SessionError
 from ..paths import rule_files
-from .stage import detect_dots
+from ..session.load import load_session
+from .stage import detect_dots, detect_points
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--no-figures", action="store_true", help="write only frames.csv and detection_poses.csv")
+    parser.add_argument("--no-figures", action="store_true", help="write only the tables")
     parser.add_argument("-v", "--verbose", action="store_true", help="log every rejected frame")
+
+
+def _rule(folder) -> str:
+    """The detect rule of a session; one that does not load goes to detect_dots, whose guard records why."""
+    try:
+        return "detect_dots" if load_session(folder).target.type == "four_dots" else "detect_points"
+    except SessionError:
+        return "detect_dots"
 
 
 def run(args) -> int:
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO, format="%(name)s: %(message)s")
     out = args.results_dir / args.session.resolve().name
-    files = rule_files("detect_dots", args.session, out)
-    frames, poses = detect_dots(**{**files, "figures": None if args.no_figures else files["figures"]})
-    print(
-        f"{out / 'frames.csv'}: {int((frames['status'] == 'ok').sum())} of {len(frames)} frames ok, "
-        f"{int((poses['status'] == 'ok').sum())} of {len(poses)} poses ok"
-    )
+    rule = _rule(args.session)
+    files = rule_files(rule, args.session, out)
+    stage = detect_dots if rule == "detect_dots" else detect_points
+    frames, second = stage(**{**files, "figures": None if args.no_figures else files["figures"]})
+    ok = int((frames["status"] == "ok").sum())
+    if rule == "detect_dots":
+        poses_ok = int((second["status"] == "ok").sum())
+        print(f"{out / 'frames.csv'}: {ok} of {len(frames)} frames ok, {poses_ok} of {len(second)} poses ok")
+    else:
+        print(f"{out / 'frames.csv'}: {ok} of {len(frames)} frames ok; {out / 'points.csv'}: {len(second)} points")
     return 0

@@ -20,19 +20,20 @@ def plot_view_rms(frames, rms_px, overall_px: float, title: str) -> plt.Figure:
     return fig
 
 
-CELLS = 16  # across the image's width, for the mean residual per cell
-MIN_PER_CELL = 10  # fewer points make a cell's mean mostly noise
+CELLS = 12  # across the image's width, for the mean residual per cell
+MIN_PER_CELL = 5  # fewer points make a cell's mean mostly noise (unless no cell has more)
 
 
 def mean_residual_per_cell(pixels_px: np.ndarray, residuals_px: np.ndarray, size):
-    """Cell centres (K, 2), mean residuals (K, 2) and point counts (K,) of the cells with `MIN_PER_CELL` points."""
+    """Cell centres (K, 2), mean residuals (K, 2) and point counts (K,) of the cells with `MIN_PER_CELL` points
+    (all cells, where none has that many)."""
     width, height = size
     cell = width / CELLS
     index = np.floor(pixels_px / cell).astype(int)
     keys, inverse, counts = np.unique(index, axis=0, return_inverse=True, return_counts=True)
     sums = np.zeros((len(keys), 2))
     np.add.at(sums, inverse.ravel(), residuals_px)
-    full = counts >= MIN_PER_CELL
+    full = counts >= min(MIN_PER_CELL, counts.max())
     return (keys[full] + 0.5) * cell, sums[full] / counts[full, None], counts[full]
 
 

@@ -62,7 +62,8 @@ def _check_rows(table: pd.DataFrame, path: Path, numeric: list[str], files_optio
     blank = blank_files(table)
     if blank.any() and not files_optional:
         raise SessionError(path, "empty 'file'", int(np.flatnonzero(blank)[0]) + 1)
-    table.loc[blank, "file"] = ""
+    if blank.any():
+        table["file"] = np.where(blank, "", table["file"].astype(str))
 
 
 def blank_files(table: pd.DataFrame) -> pd.Series:

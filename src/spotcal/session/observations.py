@@ -69,7 +69,9 @@ def read_observations(path, frames: pd.DataFrame, point_count: int) -> pd.DataFr
     twice = table.duplicated(["frame", "point"])
     if twice.any():
         row = table.iloc[_first(twice) - 1]
-        raise SessionError(path, f"point {row['point']} of frame {row['frame']} is given twice", _first(twice))
+        raise SessionError(
+            path, f"point {int(row['point'])} of frame {int(row['frame'])} is given twice", _first(twice)
+        )
     if has_xyz:
         some = table[XYZ].notna().sum(axis=1)
         partial = (some > 0) & (some < 3)

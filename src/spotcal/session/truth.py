@@ -1,4 +1,5 @@
-"""Ground truth of a simulated session (truth.yaml, truth_dots.csv; docs/session-format.md).
+"""Ground truth of a simulated session (truth.yaml with truth_dots.csv, or for a board session
+truth_points.csv; docs/session-format.md).
 
 Only accuracy pages and tests read this; the analysis never does.
 """
@@ -10,6 +11,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..core.camera import Camera
 from ..core.errors import SessionError
 from ..core.io import read_csv_checked, read_yaml
 from ..core.transforms import Transform
@@ -82,4 +84,69 @@ def load_truth(folder) -> Truth:
         poses=_poses(doc, path),
         noise=dict(doc.get("noise") or {}),
         dots=read_csv_checked(folder / "truth_dots.csv", DOT_COLUMNS),
+    )
+
+
+POINT_COLUMNS = ["frame", "point", "u", "v", "visible"]
+
+
+@dataclass(frozen=True)
+class TargetPoseTruth:
+    """True poses at one pose id of a board session."""
+
+    target_in_camera: Transform
+    effector_in_base: Transform
+
+
+@dataclass(frozen=True)
+class TargetTruth:
+    """Ground truth of a simulated spotcal-session/2 board session (truth.yaml, truth_points.csv).
+
+    ``rig``: camera_in_base (eye-to-hand) or camera_in_effector (eye-in-hand); ``mount``:
+    target_in_effector or target_in_base, the true one (session.yaml may state another).
+    """
+
+    setup: str
+    camera: Camera
+    rig: Transform
+    mount: Transform
+    poses: dict[int, TargetPoseTruth]
+    noise: dict
+    points: pd.DataFrame  # truth_points.csv: distorted pixels of every target point in every frame
+
+
+RIG = {"eye_to_hand": ("camera_in_base", "camera", "base"), "eye_in_hand": ("camera_in_effector", "camera", "effector")}
+MOUNT = {
+    "eye_to_hand": ("target_in_effector", "target", "effector"),
+    "eye_in_hand": ("target_in_base", "target", "base"),
+}
+
+
+def load_target_truth(folder) -> TargetTruth:
+    """Read ``folder/truth.yaml`` and ``folder/truth_points.csv`` of a simulated board session."""
+    folder = Path(folder)
+    path = folder / "truth.yaml"
+    doc = read_yaml(path)
+    if not isinstance(doc, dict) or doc.get("setup") not in RIG:
+        raise SessionError(path, "expected a board session's truth: setup, camera, the rig, the mount, poses")
+    setup = doc["setup"]
+    poses = {}
+    for pose_id, entry in (doc.get("poses") or {}).items():
+        where = f"poses/{pose_id}/"
+        poses[int(pose_id)] = TargetPoseTruth(
+            _transform(entry, "target_in_camera", "target", "camera", path, where),
+            _transform(entry, "effector_in_base", "effector", "base", path, where),
+        )
+    try:
+        camera = Camera(**{**doc["camera"], "dist": tuple(doc["camera"]["dist"])})
+    except (KeyError, TypeError) as exc:
+        raise SessionError(path, f"camera: {exc}") from None
+    return TargetTruth(
+        setup,
+        camera,
+        _transform(doc, *RIG[setup], path),
+        _transform(doc, *MOUNT[setup], path),
+        poses,
+        dict(doc.get("noise") or {}),
+        read_csv_checked(folder / "truth_points.csv", POINT_COLUMNS),
     )

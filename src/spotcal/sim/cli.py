@@ -9,8 +9,7 @@ import sys
 import typing
 
 from .options import Options
-from .scenarios import SCENARIOS
-from .simulate import simulate_session
+from .simulate import SCENARIO_NAMES, simulate_session
 
 _TYPES = {
     "int": int,
@@ -23,7 +22,7 @@ _TYPES = {
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--scenario", required=True, choices=sorted(SCENARIOS), help="which experiment to render")
+    parser.add_argument("--scenario", required=True, choices=sorted(SCENARIO_NAMES), help="which experiment to render")
     parser.add_argument("--seed", type=int, default=0, help="random seed; the same seed gives byte-identical files")
     hints = typing.get_type_hints(Options)
     for f in dataclasses.fields(Options):

@@ -5,9 +5,17 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
+BOARD_SCENARIOS = ("chessboard", "charuco", "circles", "asymmetric_circles")
+
 
 def _opt(default, help_text: str, **extra):
     return field(default=default, metadata={"help": help_text, **extra})
+
+
+def _board_opt(default, help_text: str):
+    """An option of the board scenarios only: recorded only in their sessions, so the four-dot
+    scenarios' files stay as they were."""
+    return _opt(default, f"board scenarios: {help_text}", scenarios=BOARD_SCENARIOS)
 
 
 @dataclass(frozen=True)
@@ -47,6 +55,13 @@ class Options:
         0.0, "true plate_in_effector is off the session.yaml one by this much (then in_effector_known: false)"
     )
     plate_offset_deg: float = _opt(0.0, "rotation part of that offset, degrees")
+    # board targets (spotcal-session/2)
+    setup: str = _board_opt(
+        "eye_to_hand", "eye_to_hand (board on the effector, the lab camera) or eye_in_hand (camera on the effector)"
+    )
+    camera_in_session: bool = _board_opt(
+        True, "write the camera into session.yaml (false: leave it out, to be estimated from the board views)"
+    )
 
     def __post_init__(self):
         if not 0 <= self.missing_dot <= 4:
@@ -59,6 +74,8 @@ class Options:
             raise ValueError(f"upside_down_poses must be >= 0, got {self.upside_down_poses}")
         if self.supersample < 1:
             raise ValueError("supersample must be at least 1")
+        if self.setup not in ("eye_to_hand", "eye_in_hand"):
+            raise ValueError(f"setup must be eye_to_hand or eye_in_hand, got {self.setup!r}")
 
     @classmethod
     def from_keywords(cls, **keywords) -> "Options":
@@ -70,9 +87,13 @@ class Options:
             keywords["joint_offsets_deg"] = tuple(float(x) for x in keywords["joint_offsets_deg"])
         return cls(**keywords)
 
-    def record(self) -> dict:
-        """The options as plain YAML-able values (session.yaml ``simulation.options``)."""
-        out = dataclasses.asdict(self)
+    def record(self, scenario: str) -> dict:
+        """The options of ``scenario`` as plain YAML-able values (session.yaml ``simulation.options``)."""
+        out = {
+            f.name: getattr(self, f.name)
+            for f in dataclasses.fields(self)
+            if scenario in f.metadata.get("scenarios", (scenario,))
+        }
         if out["joint_offsets_deg"] is not None:
             out["joint_offsets_deg"] = list(out["joint_offsets_deg"])
         return out

@@ -94,29 +94,31 @@ def _fits(camera: Camera, plate: Plate, plate_in_camera: Transform) -> bool:
     return scene.inside_image(camera, project_px(camera, plate_in_camera.apply(corners)), IMAGE_MARGIN_PX)
 
 
-def _lab_candidate(camera: Camera, rng) -> tuple[np.ndarray, np.ndarray]:
-    """A plate centre (base frame) inside the view and a plate-facing-up effector rotation for it.
+def held_candidate(
+    camera: Camera, rng, distance_m=LAB_DISTANCE_M, spin_deg: float = 40, tilt_deg: float = 15, margin_px: float = 70
+) -> tuple[np.ndarray, np.ndarray]:
+    """A target centre (base frame) inside the view and a target-facing-up effector rotation for it.
 
     The nominal gripper points radially away from the robot with its x axis (the plate normal of
     E_P T) up; the operator's hand adds a spin about the normal and a tilt.
     """
-    u = rng.uniform(70, camera.width - 70)
-    v = rng.uniform(70, camera.height - 70)
+    u = rng.uniform(margin_px, camera.width - margin_px)
+    v = rng.uniform(margin_px, camera.height - margin_px)
     ray = scene.rays(camera, np.array(u), np.array(v))
-    centre = scene.LAB_CAMERA_IN_BASE.apply(rng.uniform(*LAB_DISTANCE_M) * ray)[0]
+    centre = scene.LAB_CAMERA_IN_BASE.apply(rng.uniform(*distance_m) * ray)[0]
     radial = np.array([centre[0], centre[1], 0.0]) / np.hypot(centre[0], centre[1])
     up = np.array([0.0, 0.0, 1.0])
     nominal = np.column_stack([up, np.cross(radial, up), radial])
-    spin = Rotation.from_rotvec([np.radians(rng.uniform(-40, 40)), 0, 0]).as_matrix()
+    spin = Rotation.from_rotvec([np.radians(rng.uniform(-spin_deg, spin_deg)), 0, 0]).as_matrix()
     axis = rng.normal(size=2)
     tilt_axis = np.array([*axis / np.linalg.norm(axis), 0.0])
-    tilt = Rotation.from_rotvec(np.radians(rng.uniform(0, 15)) * tilt_axis).as_matrix()
+    tilt = Rotation.from_rotvec(np.radians(rng.uniform(0, tilt_deg)) * tilt_axis).as_matrix()
     return centre, tilt @ nominal @ spin
 
 
 def _lab_pose(index: int, robot, mounting: Transform, camera: Camera, rng) -> SimPose | None:
     """One candidate arm pose, or None when the arm cannot reach it or the plate would not show well."""
-    centre, effector_rotation = _lab_candidate(camera, rng)
+    centre, effector_rotation = held_candidate(camera, rng)
     wanted_plate = Transform.from_rotation_translation(effector_rotation @ mounting.rotation, centre, "plate", "base")
     guess = np.array([np.arctan2(centre[1], centre[0]), -1.4, 0.3, 0.0, 0.0, 0.0])
     q = arm.solve_ik(robot, wanted_plate @ mounting.inverse(), [guess, *arm.random_starts(robot, rng, 3)])
@@ -131,8 +133,9 @@ def _lab_pose(index: int, robot, mounting: Transform, camera: Camera, rng) -> Si
     return SimPose(index, plate_in_camera, plate_in_base, effector_in_base, q_true_rad=q, arm_points_in_camera_m=points)
 
 
-def _report(robot, pose: SimPose, rng, opts: Options) -> np.ndarray:
-    """Joint angles as the controller reports them (repeatability, a corrupted reading, offsets)."""
+def reported_joints(robot, pose, rng, opts: Options) -> np.ndarray:
+    """Joint angles as the controller reports them (repeatability, a corrupted reading, offsets);
+    ``pose`` has ``pose`` (its id), ``effector_in_base`` and ``q_true_rad``."""
     q_true = pose.q_true_rad
     offsets = np.radians(opts.joint_offsets_deg or np.zeros(6))
     for _ in range(50):
@@ -166,7 +169,7 @@ def lab(camera: Camera, seed: int, opts: Options) -> Scenario:
         raise RuntimeError(f"lab: found only {len(poses)} of {n_poses} reachable poses with the plate in view")
     report_rng = stream(seed, "reported poses")
     for pose in poses:
-        pose.q_reported_rad = _report(robot, pose, report_rng, opts)
+        pose.q_reported_rad = reported_joints(robot, pose, report_rng, opts)
     plate = replace(Plate(), in_effector_known=opts.in_effector_known)
     _turn_upside_down(poses, seed, opts)
     return Scenario("lab", "calibration", camera, plate, scene.LAB_CAMERA_IN_BASE, mounting, poses, frames)

@@ -1,4 +1,5 @@
-"""simulate_session: one scenario, rendered and written as a spotcal-session/1 folder with truth."""
+"""simulate_session: one scenario, rendered and written as a session folder with truth: the four-dot
+scenarios as spotcal-session/1, the board ones as /2 (`board_session`)."""
 
 from __future__ import annotations
 
@@ -8,18 +9,17 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pandas as pd
-import yaml
 
 from ..core.camera import Camera, project_px
 from ..session.model import FORMAT
-from . import render, scene
+from . import board_session, render, scene
 from .arm import URDF
-from .options import Options
+from .boards import board_scenario
+from .files import PNG_PARAMS, camera_block, frame_file, matrix, poses_table, write_table, write_yaml
+from .options import BOARD_SCENARIOS, Options
 from .scenarios import SCENARIOS, Scenario, stream
 
-# The sensor noise is correlated along lines, which PNG's "sub" filter predicts best: 7 % smaller
-# files than OpenCV's default at the same speed (default sessions must stay under 200 MB).
-PNG_PARAMS = [cv2.IMWRITE_PNG_COMPRESSION, 3, cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_SUB]
+SCENARIO_NAMES = (*SCENARIOS, *BOARD_SCENARIOS)
 
 
 @dataclass
@@ -35,20 +35,35 @@ def simulate_session(out_dir, scenario: str = "lab", seed: int = 0, **options) -
 
     ``options`` are the fields of `spotcal.sim.options.Options` (docs/simulator.md).
     """
-    if scenario not in SCENARIOS:
-        raise ValueError(f"unknown scenario {scenario!r}; known: {', '.join(SCENARIOS)}")
+    if scenario not in SCENARIO_NAMES:
+        raise ValueError(f"unknown scenario {scenario!r}; known: {', '.join(SCENARIO_NAMES)}")
     opts = Options.from_keywords(**options)
+    out = _fresh_folder(Path(out_dir))
+    if scenario in BOARD_SCENARIOS:
+        return _board_session(out, scenario, seed, opts)
     sc = SCENARIOS[scenario](Camera(), seed, opts)
-    out = Path(out_dir)
+    dots = _render_frames(sc, seed, opts, out)
+    write_table(out / "truth_dots.csv", dots)
+    write_table(out / "poses.csv", poses_table(sc.poses, sc.frames_per_pose))
+    write_yaml(out / "truth.yaml", _truth(sc, opts))
+    write_yaml(out / "session.yaml", _session_yaml(sc, scenario, seed, opts))
+    return out
+
+
+def _fresh_folder(out: Path) -> Path:
     frames_dir = out / "frames"
     frames_dir.mkdir(parents=True, exist_ok=True)
     for stale in frames_dir.glob("*.png"):
         stale.unlink()
-    dots = _render_frames(sc, seed, opts, out)
-    _write_table(out / "truth_dots.csv", dots)
-    _write_table(out / "poses.csv", _poses_table(sc))
-    _write_yaml(out / "truth.yaml", _truth(sc, opts))
-    _write_yaml(out / "session.yaml", _session_yaml(sc, scenario, seed, opts))
+    return out
+
+
+def _board_session(out: Path, scenario: str, seed: int, opts: Options) -> Path:
+    sc = board_scenario(scenario, Camera(), seed, opts)
+    write_table(out / "truth_points.csv", board_session.render_frames(sc, seed, opts, out))
+    write_table(out / "poses.csv", poses_table(sc.poses, sc.frames_per_pose))
+    write_yaml(out / "truth.yaml", board_session.truth_document(sc, opts))
+    write_yaml(out / "session.yaml", board_session.session_document(sc, seed, opts))
     return out
 
 
@@ -77,10 +92,6 @@ def _events(sc: Scenario, seed: int, opts: Options) -> list[FrameEvent]:
                 event.blur_angle_rad = angle
             events.append(event)
     return events
-
-
-def frame_file(frame: int) -> str:
-    return f"frames/{frame:04d}.png"
 
 
 def _pose_image(sc: Scenario, view: render.PoseView, base: np.ndarray, falloff, opts: Options) -> np.ndarray:
@@ -131,37 +142,21 @@ def _dot_pixels(sc: Scenario, plate_in_camera) -> dict:
     return dict(zip(names, px.ravel().tolist()))
 
 
-def _poses_table(sc: Scenario) -> pd.DataFrame:
-    rows, frame = [], 0
-    for pose in sc.poses:
-        extra = dict(pose.known)
-        if pose.q_reported_rad is not None:
-            extra = {f"q{j + 1}": float(q) for j, q in enumerate(pose.q_reported_rad)}
-        for _ in range(sc.frames_per_pose):
-            rows.append({"frame": frame, "pose": pose.pose, "file": frame_file(frame), **extra})
-            frame += 1
-    return pd.DataFrame(rows)
-
-
-def _matrix(transform) -> list:
-    return [[float(round(x, 12)) + 0.0 for x in row] for row in transform.matrix]
-
-
 def _truth(sc: Scenario, opts: Options) -> dict:
-    doc = {"scenario": sc.name, "camera_in_base": _matrix(sc.camera_in_base)}
+    doc = {"scenario": sc.name, "camera_in_base": matrix(sc.camera_in_base)}
     if sc.plate_in_effector is not None:
-        doc["plate_in_effector"] = _matrix(sc.plate_in_effector)
+        doc["plate_in_effector"] = matrix(sc.plate_in_effector)
     poses = {}
     for pose in sc.poses:
-        entry = {"plate_in_camera": _matrix(pose.plate_in_camera), "plate_in_base": _matrix(pose.plate_in_base)}
+        entry = {"plate_in_camera": matrix(pose.plate_in_camera), "plate_in_base": matrix(pose.plate_in_base)}
         if pose.effector_in_base is not None:
-            entry["effector_in_base"] = _matrix(pose.effector_in_base)
+            entry["effector_in_base"] = matrix(pose.effector_in_base)
             entry["q_true"] = [round(float(q), 12) for q in pose.q_true_rad]
         if pose.upside_down:
             entry["upside_down"] = True
         poses[pose.pose] = entry
     doc["poses"] = poses
-    doc["noise"] = opts.record()
+    doc["noise"] = opts.record(sc.name)
     return doc
 
 
@@ -171,32 +166,15 @@ def _session_yaml(sc: Scenario, scenario: str, seed: int, opts: Options) -> dict
         "format": FORMAT,
         "kind": sc.kind,
         "description": f"simulated '{scenario}' session (spotcal.sim, seed {seed}); ground truth in truth.yaml",
-        "camera": {
-            "width": cam.width,
-            "height": cam.height,
-            "fx": cam.fx,
-            "fy": cam.fy,
-            "cx": cam.cx,
-            "cy": cam.cy,
-            "dist": list(cam.dist),
-        },
+        "camera": camera_block(cam),
         "plate": {
             "side": sc.plate.side_m,
-            "in_effector": _matrix(sc.plate.in_effector),
+            "in_effector": matrix(sc.plate.in_effector),
             "in_effector_known": sc.plate.in_effector_known,
         },
     }
     if sc.kind == "calibration":
         doc["robot"] = {"urdf": URDF, "frame": "effector"}
     doc.update(sc.extra)
-    doc["simulation"] = {"scenario": scenario, "seed": seed, "options": opts.record()}
+    doc["simulation"] = {"scenario": scenario, "seed": seed, "options": opts.record(scenario)}
     return doc
-
-
-def _write_yaml(path: Path, doc: dict) -> None:
-    with open(path, "w", encoding="utf-8") as fh:
-        yaml.safe_dump(doc, fh, sort_keys=False, default_flow_style=None, width=120)
-
-
-def _write_table(path: Path, table: pd.DataFrame) -> None:
-    table.to_csv(path, index=False, float_format="%.9f", lineterminator="\n")

@@ -1,0 +1,48 @@
+"""How the simulator writes a session's files, for the four-dot and the board scenarios alike."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import pandas as pd
+import yaml
+
+# The sensor noise is correlated along lines, which PNG's "sub" filter predicts best: 7 % smaller
+# files than OpenCV's default at the same speed (docs/simulator.md, the disk budget).
+PNG_PARAMS = [cv2.IMWRITE_PNG_COMPRESSION, 3, cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_SUB]
+
+
+def frame_file(frame: int) -> str:
+    return f"frames/{frame:04d}.png"
+
+
+def matrix(transform) -> list:
+    return [[float(round(x, 12)) + 0.0 for x in row] for row in transform.matrix]
+
+
+def camera_block(camera) -> dict:
+    return {**{k: getattr(camera, k) for k in ("width", "height", "fx", "fy", "cx", "cy")}, "dist": list(camera.dist)}
+
+
+def poses_table(poses, frames_per_pose: int) -> pd.DataFrame:
+    """poses.csv: ``frames_per_pose`` rows per pose, with the reported joints (or what a static
+    session knows, ``pose.known``)."""
+    rows, frame = [], 0
+    for pose in poses:
+        extra = dict(getattr(pose, "known", {}))
+        if pose.q_reported_rad is not None:
+            extra = {f"q{j + 1}": float(q) for j, q in enumerate(pose.q_reported_rad)}
+        for _ in range(frames_per_pose):
+            rows.append({"frame": frame, "pose": pose.pose, "file": frame_file(frame), **extra})
+            frame += 1
+    return pd.DataFrame(rows)
+
+
+def write_yaml(path: Path, doc: dict) -> None:
+    with open(path, "w", encoding="utf-8") as fh:
+        yaml.safe_dump(doc, fh, sort_keys=False, default_flow_style=None, width=120)
+
+
+def write_table(path: Path, table: pd.DataFrame) -> None:
+    table.to_csv(path, index=False, float_format="%.9f", lineterminator="\n")
