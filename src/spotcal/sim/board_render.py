@@ -87,8 +87,9 @@ def draw_board(image, camera: Camera, target: Target, target_in_camera: Transfor
     """The card and its print over ``image`` (float BGR, in place); ``gain`` scales the paper's brightness.
 
     A pixel whose four corners see the same thing (one square, one marker cell, or off the card) is
-    that; only the others, which an edge crosses, are sub-sampled ``factor`` x ``factor``: the same
-    image as sub-sampling every pixel (no feature is under a pixel wide), several times faster.
+    that, unless a neighbour's corners differ (a region's corner can poke into a pixel between its
+    corners, but its edges then cross the neighbours); only the others are sub-sampled ``factor`` x
+    ``factor``: the image of sub-sampling every pixel (no feature is under a pixel wide), faster.
     """
     u0, v0, u1, v1 = _box(camera, target, target_in_camera)
     if u1 <= u0 or v1 <= v0:
@@ -98,7 +99,7 @@ def draw_board(image, camera: Camera, target: Target, target_in_camera: Transfor
     quad = np.stack([at[:-1, :-1], at[:-1, 1:], at[1:, :-1], at[1:, 1:]])
     same = np.all(quad == quad[0], axis=0) | np.all(np.isnan(quad), axis=0)
     level, cover = np.nan_to_num(quad[0]), np.isfinite(quad[0]).astype(np.float32)
-    rows, cols = np.nonzero(~same)
+    rows, cols = np.nonzero(cv2.dilate((~same).astype(np.uint8), np.ones((3, 3), np.uint8)))
     if len(rows):
         offsets = (np.arange(factor) + 0.5) / factor - 0.5
         du, dv = np.meshgrid(offsets, offsets)
