@@ -1,5 +1,6 @@
 """Simulator goals of issue 2: the lab session renders in <= 20 s on one core, and all default
-sessions of config/config.yaml take <= 200 MB on disk.
+sessions of config/config.yaml take <= 400 MB on disk (200 MB before issue 13 put the thesis
+camera's colour noise into the default lab session).
 
     .venv/bin/python benchmarks/simulate.py [--out benchmarks/out/simulate]
 
@@ -24,7 +25,7 @@ import yaml  # noqa: E402
 from spotcal.sim import simulate_session  # noqa: E402
 
 LAB_GOAL_S = 20.0
-DISK_GOAL_MB = 200.0
+DISK_GOAL_MB = 400.0
 ROOT = Path(__file__).resolve().parents[1]
 
 
