@@ -14,7 +14,7 @@ from fixtures.boards import write_board_session
 from spotcal.detect.boards import find_board, read_grey
 from spotcal.detect.numbering import TOLERANCE_DEG, colour_agreement, consistent_across_views, fix_view
 from spotcal.detect.points import detect_points_of
-from spotcal.detect.stage import detect_points
+from spotcal.detect.stage import detect_dots, detect_points
 from spotcal.paths import rule_files
 from spotcal.session.load import load_session
 from spotcal.session.targets import point_symmetries
@@ -71,10 +71,10 @@ def test_a_chessboard_numbered_from_the_wrong_end_or_mirrored_is_put_right(make_
     session = load_session(folder)
     grey = read_grey(folder / "frames/0000.png")
     view = find_board(grey, session.target)
-    _, _, right = fix_view(session.target, grey, view.ids, view.pixels_px)
+    _, _, right = fix_view(session.target, grey, view.pixels_px)
     turns = point_symmetries(session.target.points_m)
     for wrong in (right[turns["half_turn"]], right[turns["mirror_x"]], right[turns["mirror_y"]]):
-        status, _, fixed = fix_view(session.target, grey, view.ids, wrong)
+        status, _, fixed = fix_view(session.target, grey, wrong)
         assert status == "ok" and np.array_equal(fixed, right)
     assert colour_agreement(grey, session.target.pattern, right) > 0.95
     assert colour_agreement(grey, session.target.pattern, right[turns["half_turn"]]) < 0.05
@@ -86,7 +86,7 @@ def test_a_view_whose_colours_do_not_tell_the_ends_apart_is_refused(make_session
     grey = read_grey(folder / "frames/0000.png")
     view = find_board(grey, session.target)
     flat = np.full_like(grey, 128)
-    status, message, _ = fix_view(session.target, flat, view.ids, view.pixels_px)
+    status, message, _ = fix_view(session.target, flat, view.pixels_px)
     assert status == "ambiguous_numbering" and "which end" in message
 
 
@@ -160,3 +160,14 @@ def test_observations_give_frames_and_points_without_reading_an_image(tmp_path):
     assert np.isnan(points.loc[1, "x"]) and points.loc[0, "u"] == 3.0
     written = pd.read_csv(tmp_path / "results" / "points.csv")
     assert len(written) == 3 and (tmp_path / "results" / "plots" / "detect_points.png").is_file()
+
+
+def test_a_four_dot_session_can_write_its_dots_as_points_0_to_3(make_session, tmp_path):
+    folder = make_session("lab", 1, poses=4, frames=2)
+    files = {**rule_files("detect_dots", folder, tmp_path), "figures": None, "points": tmp_path / "points.csv"}
+    frames, _ = detect_dots(**files)
+    points = pd.read_csv(tmp_path / "points.csv")
+    ok = frames[frames["status"] == "ok"]
+    assert len(points) == 4 * len(ok) and list(points.columns) == ["frame", "pose", "point", "u", "v"]
+    dot_3 = points[points["point"] == 2].set_index("frame")
+    np.testing.assert_allclose(dot_3.loc[ok["frame"], ["u", "v"]].to_numpy(), ok[["u3", "v3"]].to_numpy())

@@ -58,7 +58,7 @@ def test_a_view_turned_half_a_turn_numbers_the_same_physical_corners(kuka2, fram
     grey = read_grey(folder / f"frames/frame_{frame + 1:02d}.png")
     turned = cv2.rotate(grey, cv2.ROTATE_180)
     view = find_board(turned, session.target)
-    status, _, pixels = fix_view(session.target, turned, view.ids, view.pixels_px)
+    status, _, pixels = fix_view(session.target, turned, view.pixels_px)
     height, width = grey.shape
     expected = [width - 1, height - 1] - points[points["frame"] == frame][["u", "v"]].to_numpy()
     # the same corners to the detector's sub-pixel repeatability; another numbering would be >= 25 px off

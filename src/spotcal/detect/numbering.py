@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ..session.targets import Target, chessboard_colours_break_half_turn, point_symmetries
 
@@ -68,7 +67,7 @@ def colour_agreement(grey: np.ndarray, pattern, pixels_px: np.ndarray) -> float:
     return float(np.mean((values > np.median(values)) == white))
 
 
-def fix_view(target: Target, grey: np.ndarray, ids: np.ndarray, pixels_px: np.ndarray):
+def fix_view(target: Target, grey: np.ndarray, pixels_px: np.ndarray):
     """(status, message, pixels) of one view with a full grid numbered physically, where the image can
     tell; ``half_turn_open`` when only the robot can (`consistent_across_views`)."""
     if target.type == "charuco":
@@ -135,7 +134,3 @@ def consistent_across_views(board_rotations, effector_rotations, may_turn: bool)
         if flips.sum() * 2 > len(flips):
             flips = ~flips
     return flips, _median_off_diagonal(_mismatch(board, flips, effector_angles))
-
-
-def rotation_matrices(rvecs) -> np.ndarray:
-    return Rotation.from_rotvec(np.asarray(rvecs, float).reshape(-1, 3)).as_matrix()

@@ -12,16 +12,17 @@ from __future__ import annotations
 
 import logging
 
+import cv2
 import numpy as np
 import pandas as pd
 
-from ..intrinsics.estimate import MIN_VIEWS, Views, estimate, fit_given
+from ..intrinsics.estimate import Views, estimate, fit_given
 from ..session.frames import frame_problem
 from ..session.model import Session
 from ..session.observations import XYZ, read_observations
 from ..session.targets import point_symmetries
 from .boards import BoardView, find_board, read_grey
-from .numbering import TOLERANCE_DEG, consistent_across_views, fix_view
+from .numbering import MIN_VIEWS, TOLERANCE_DEG, consistent_across_views, fix_view
 
 log = logging.getLogger("spotcal.detect")
 
@@ -42,7 +43,7 @@ def _examine(session: Session, i: int, size: tuple[int, int] | None) -> tuple[Bo
     size = size or (grey.shape[1], grey.shape[0])
     view = find_board(grey, session.target)
     if view.status == "ok" and session.target.type != "charuco":
-        status, message, pixels = fix_view(session.target, grey, view.ids, view.pixels_px)
+        status, message, pixels = fix_view(session.target, grey, view.pixels_px)
         view = BoardView(status, message, view.ids if pixels is not None else None, pixels)
     return view, size
 
@@ -70,25 +71,28 @@ def _view_set(session: Session, views: list[BoardView], rows: list[int]) -> View
     )
 
 
+def _unresolved(views: list[BoardView], rows: list[int], why: str) -> None:
+    for r in rows:
+        if views[r].status == "half_turn_open":
+            views[r] = BoardView("ambiguous_numbering", f"the grid's two ends look alike and {why}")
+
+
 def _across_views(session: Session, views: list[BoardView], size) -> None:
     """Numbering against the robot (`consistent_across_views`), in place: half-turn symmetric grids
     are turned as the robot says, views that disagree with it are refused."""
     rows = [i for i, v in enumerate(views) if v.status in ("ok", "half_turn_open")]
-    open_turn = "half_turn" in point_symmetries(session.target.points_m) and any(
-        views[r].status == "half_turn_open" for r in rows
-    )
     if len(rows) < MIN_VIEWS or session.effector_in_base is None:
-        for r in rows:
-            if views[r].status == "half_turn_open":
-                views[r] = BoardView(
-                    "ambiguous_numbering",
-                    f"the grid's two ends look alike and {len(rows)} views "
-                    f"are too few to tell them apart by the robot motion (need {MIN_VIEWS})",
-                )
+        _unresolved(views, rows, f"{len(rows)} views are too few to tell them apart by the robot (need {MIN_VIEWS})")
         return
-    fit = _poses_fit(session, views, rows, size)
+    try:
+        fit = _poses_fit(session, views, rows, size)
+    except cv2.error as exc:
+        log.warning("%s: no board poses to check the numbering against the robot (%s)", session.name, exc.err)
+        _unresolved(views, rows, "the views' board poses could not be fitted to compare them with the robot")
+        return
     effector = np.array([session.effector_in_base[r].rotation for r in rows])
     board = np.array([pose.rotation for pose in fit.target_in_camera])
+    open_turn = any(views[r].status == "half_turn_open" for r in rows)
     turns, mismatch = consistent_across_views(board, effector, open_turn)
     half_turn = point_symmetries(session.target.points_m).get("half_turn")
     for r, turn, off in zip(rows, turns, mismatch):
@@ -100,8 +104,7 @@ def _across_views(session: Session, views: list[BoardView], size) -> None:
                 "numbering is turned, or its robot reading is wrong",
             )
             continue
-        pixels = view.pixels_px[half_turn] if turn else view.pixels_px
-        views[r] = BoardView("ok", "", view.ids, pixels)
+        views[r] = BoardView("ok", "", view.ids, view.pixels_px[half_turn] if turn else view.pixels_px)
 
 
 def _poses_fit(session: Session, views: list[BoardView], rows: list[int], size):

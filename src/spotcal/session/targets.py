@@ -19,7 +19,6 @@ from ..core.transforms import Transform
 
 TARGET_TYPES = ("four_dots", "chessboard", "charuco", "circles", "asymmetric_circles", "points")
 IMAGED_BOARDS = ("chessboard", "charuco", "circles", "asymmetric_circles")  # found in images by OpenCV
-SETUPS = ("eye_to_hand", "eye_in_hand")
 MOUNT_PARENT = {"eye_to_hand": "effector", "eye_in_hand": "base"}
 MOUNT_KEY = {"eye_to_hand": "in_effector", "eye_in_hand": "in_base"}
 _SAME_POINT_M = 1e-9
