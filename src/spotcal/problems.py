@@ -29,7 +29,7 @@ from .session.model import Session
 from .session.outline import truth_notes
 
 COLUMNS = ["file", "row", "stage", "message"]
-STAGES = ("simulate", "detect", "localise", "calibrate", "plan", "report")  # order of rows in the file
+STAGES = ("simulate", "detect", "intrinsics", "localise", "calibrate", "plan", "report")  # order of rows in the file
 EXIT_BAD_INPUT = 3  # not 1 (a crash) nor 2 (argparse usage error)
 EXIT_FAILED = 1  # anything else that stopped a stage, recorded as a problem all the same
 MESSAGE_CHARS = 300  # of an unforeseen exception's text in problems.csv (the log has all of it)

@@ -189,7 +189,7 @@ def examine(path, session: Session) -> FrameResult:
     bytes), so that a FIFO, a device or an image of too many pixels is never opened for decoding;
     libjpeg would also decode a truncated JPEG (grey to the bottom) without failing.
     """
-    problem = frame_problem(path, session.camera)
+    problem = frame_problem(path, session.frame_size)
     image = None if problem else read_frame(path)
     if problem is None and image is None:
         problem = "unreadable", "the image cannot be decoded"
