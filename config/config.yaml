@@ -15,6 +15,9 @@ simulated_sessions:
   height: {scenario: height, seed: 17}          # Fig. 17
   tilt: {scenario: tilt, seed: 18}              # Fig. 18
   dot_search: {scenario: dot_search, seed: 22, calibration: lab}   # Table 2
+  # Beyond the thesis (issue 13): other targets, and the camera on the arm (spotcal-session/2).
+  charuco: {scenario: charuco, seed: 31}                                # board on the arm, camera fixed
+  chessboard_in_hand: {scenario: chessboard, seed: 32, setup: eye_in_hand}   # camera on the arm
 # Next-best-pose planning (docs/planning.md); every key optional.
 plan:
   target_mm: 1.0            # stopping rule: predicted 1 sigma of each translation component
@@ -22,3 +25,7 @@ plan:
   study: auto               # the simulated planner study (results/plan_study/) in calibration reports:
                             # auto = when sessions are simulated; computed once, then from the cache
   study_seeds: 20
+# The answer for robot software (results/<session>/export/): tf frame names; every key optional.
+export:
+  child_frame_id: camera_optical_frame   # the camera's optical frame (z forward, x right, y down)
+

@@ -53,6 +53,14 @@ report.show_rejections(s)
 report.show_figures(s, "detect", "detection figures")
 
 # %% [markdown]
+# ## The camera's intrinsics
+# As session.yaml gives them, or estimated from the session's own board views (camera.json).
+
+# %%
+report.show_camera(s)
+report.show_figures(s, "intrinsics", "intrinsics figures (sessions of a board target)")
+
+# %% [markdown]
 # ## Dot positions in the camera frame (thesis §3.2, Fig. 13–18)
 
 # %%

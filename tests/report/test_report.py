@@ -32,7 +32,7 @@ def mini(tmp_path):
 def test_headline_numbers_come_from_the_stage_outputs(mini):
     h = headline(mini)
     assert (h["frames_ok"], h["frames_rejected"]) == (6, 2)
-    assert h["camera_in_base_m"] == pytest.approx([0.77, 0.0, 1.19])
+    assert h["camera_pose"] == "camera_in_base" and h["camera_position_m"] == pytest.approx([0.77, 0.0, 1.19])
     assert h["err_tot_mm"] == pytest.approx(19.9)  # the last step of Table 1's shape
     assert h["sigma_translation_mm"] == [0.4, 0.5, 0.9]
     assert h["poses_rejected"] == 1
@@ -40,7 +40,7 @@ def test_headline_numbers_come_from_the_stage_outputs(mini):
 
 def test_missing_stage_outputs_are_none_not_errors(tmp_path):
     h = headline(SessionResults.of("absent", tmp_path / "results", tmp_path / "raw"))
-    assert h["frames_ok"] is None and h["camera_in_base_m"] is None and h["kind"] == "calibration"
+    assert h["frames_ok"] is None and h["camera_position_m"] is None and h["kind"] == "calibration"
 
 
 def test_accuracy_against_truth(mini):

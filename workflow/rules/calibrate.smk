@@ -1,5 +1,7 @@
 # calibrate stage (thesis §4.1, §5): docs/calibration.md, outputs in docs/outputs.md.
 rule calibrate_camera:
+    wildcard_constraints:
+        session=sessions_of(points=False),
     input:
         unpack(session_inputs),
         frames=res("{session}", "frames.csv"),
@@ -32,6 +34,8 @@ rule calibrate_camera:
 # The true error of every method against truth.yaml's camera_in_base (simulated, or measured say
 # by a laser tracker), and the ideal-estimator bounds where truth_dots.csv gives the true dots too.
 rule calibrate_accuracy:
+    wildcard_constraints:
+        session=sessions_of(points=False),
     input:
         unpack(session_inputs),
         frames=res("{session}", "frames.csv"),
@@ -52,6 +56,8 @@ rule calibrate_accuracy:
 
 # Fig. 22-25, Table 1 (+ the accuracy table where there is truth) and calibrate_figures.json.
 rule calibrate_figures:
+    wildcard_constraints:
+        session=sessions_of(points=False),
     input:
         unpack(session_inputs),
         pose_positions=res("{session}", "pose_positions.csv"),
@@ -87,3 +93,48 @@ rule calibrate_dot_search:
         "../../envs/calibrate.yaml"
     script:
         "../scripts/calibrate_dot_search.py"
+
+
+# Any target, either setup (the calibration engine): the sensor, the target's mount, every method
+# judged by leave-one-pose-out; docs/calibration.md, "Any target".
+rule calibrate_points:
+    wildcard_constraints:
+        session=sessions_of(points=True),
+    input:
+        unpack(session_inputs),
+        points=res("{session}", "points.csv"),
+        camera=res("{session}", "camera.json"),
+    output:
+        calibration=res("{session}", "calibration.json"),
+        ros=res("{session}", "camera_pose.ros.yaml"),
+        matrix=res("{session}", "camera_pose.txt"),
+        figures=res("{session}", "calibrate_figures.json"),
+    log:
+        log_file("calibrate_points"),
+    benchmark:
+        bench_file("calibrate_points")
+    conda:
+        "../../envs/calibrate.yaml"
+    script:
+        "../scripts/calibrate_points.py"
+
+
+# The true error of every method's sensor and mount: sessions of any target with truth.
+rule calibrate_points_accuracy:
+    wildcard_constraints:
+        session=sessions_of(points=True),
+    input:
+        unpack(session_inputs),
+        calibration=res("{session}", "calibration.json"),
+        truth=raw("{session}", "truth.yaml"),
+        truth_points=raw("{session}", "truth_points.csv"),
+    output:
+        accuracy=res("{session}", "accuracy.json"),
+    log:
+        log_file("calibrate_points_accuracy"),
+    benchmark:
+        bench_file("calibrate_points_accuracy")
+    conda:
+        "../../envs/calibrate.yaml"
+    script:
+        "../scripts/calibrate_points_accuracy.py"

@@ -8,7 +8,7 @@ import re
 import sys
 from pathlib import Path
 
-from spotcal.session.outline import Outline, discover_sessions, outline, skipped_sessions, usable_file
+from spotcal.session.outline import TARGET_TYPES, Outline, discover_sessions, outline, skipped_sessions, usable_file
 
 RAW = Path(config["raw_dir"])
 RESULTS = Path(config["results_dir"])
@@ -22,9 +22,15 @@ SKIPPED = {name: why for name, why in skipped_sessions(RAW).items() if name not 
 SRC = Path(workflow.basedir) / "src"
 os.environ.update(PYTHONPATH=os.pathsep.join(filter(None, [str(SRC), os.environ.get("PYTHONPATH")])))
 
-# What each stage writes into results/<session>/ (docs/outputs.md), and which stages run per kind.
+# What each stage writes into results/<session>/ (docs/outputs.md), and which stages run per kind
+# (and target: the four-dot plate's thesis pipeline, or any other target's points and engine).
+EXPORT_FILES = ["static_transform.launch.py", "static_transform.sh", "camera_pose.yaml", "controller.yaml", "README.txt"]
 STAGE_OUTPUTS = {
     "detect": ["frames.csv", "detection_poses.csv", "detect_figures.json"],
+    "points": ["frames.csv", "points.csv", "detect_figures.json"],
+    "intrinsics": ["camera.json", "intrinsics_figures.json"],
+    "calibrate_points": ["calibration.json", "camera_pose.ros.yaml", "camera_pose.txt", "calibrate_figures.json"],
+    "export": [f"export/{name}" for name in EXPORT_FILES],
     "localise": ["positions.csv", "pose_positions.csv", "localise_figures.json"],
     "calibrate": [
         "calibration.json",
@@ -36,8 +42,9 @@ STAGE_OUTPUTS = {
     "dot_search": ["dot_search_figures.json"],
     "plan": ["plan.csv", "plan_figures.json"],
 }
-TRUTH_OUTPUTS = {"calibrate": ["accuracy.json"]}  # simulated sessions only: errors against truth
-KIND_STAGES = {"calibration": ["detect", "localise", "calibrate", "plan"], "static": ["detect", "localise"]}
+TRUTH_OUTPUTS = {"calibrate": ["accuracy.json"], "calibrate_points": ["accuracy.json"]}  # errors against truth
+KIND_STAGES = {"calibration": ["detect", "localise", "calibrate", "plan", "export"], "static": ["detect", "localise"]}
+POINT_STAGES = {"calibration": ["points", "intrinsics", "calibrate_points", "export"], "static": ["points", "intrinsics"]}
 # The simulated planner study (results/plan_study/), shown in every calibration session's report:
 # by default only where sessions are simulated (a captured-only run does not pay for it unless asked).
 _STUDY = str(config.get("plan", {}).get("study", "auto")).lower()
@@ -80,14 +87,29 @@ def session_outline(session) -> Outline:
     if session not in SIMULATED or usable_file(RAW / session, "session.yaml"):
         return outline(RAW / session)
     spec = SIMULATED[session]
-    kind = "calibration" if spec.get("scenario") == "lab" else "static"
+    board = spec.get("scenario") in TARGET_TYPES  # the twin's board scenarios are named after their target
+    kind = "calibration" if board or spec.get("scenario") == "lab" else "static"
     named = spec.get("calibration")
-    return Outline(kind, named, named is not None, truth=True, truth_dots=True)
+    target = spec["scenario"] if board else "four_dots"
+    return Outline(kind, named, named is not None, truth=True, truth_dots=not board, truth_points=board, target=target)
+
+
+def sessions_of(points):
+    """The run's sessions of the four-dot plate (``points`` False) or of any other target, as a
+    wildcard pattern: the rules of each write the same files, so each takes only its own."""
+    names = [s for s in SESSIONS if session_outline(s).points == points]
+    return "|".join(re.escape(name) for name in names) or "(?!)"
+
+
+def simulated(board):
+    """The declared simulated sessions of the four-dot plate's scenarios or of a board's, as a pattern."""
+    names = [n for n, spec in sorted(SIMULATED.items()) if (spec.get("scenario") in TARGET_TYPES) == board]
+    return "|".join(re.escape(name) for name in names) or "(?!)"
 
 
 def session_stages(session):
     found = session_outline(session)
-    stages = list(KIND_STAGES[found.kind])
+    stages = list((POINT_STAGES if found.points else KIND_STAGES)[found.kind])
     if found.kind == "static" and found.names_calibration:
         stages.append("dot_search")
     return stages
@@ -128,9 +150,18 @@ def truth_dots_input(wildcards):
 
 
 def truth_inputs(session):
-    """truth.yaml, and truth_dots.csv where there is one (read only by the accuracy pages)."""
+    """truth.yaml, and truth_dots.csv (truth_points.csv) where there is one (read only by the accuracy pages)."""
     found = session_outline(session)
-    return [raw(session, "truth.yaml")] * found.truth + [raw(session, "truth_dots.csv")] * found.truth_dots
+    return (
+        [raw(session, "truth.yaml")] * found.truth
+        + [raw(session, "truth_dots.csv")] * found.truth_dots
+        + [raw(session, "truth_points.csv")] * found.truth_points
+    )
+
+
+def named_inputs(wildcards):
+    """The files a spotcal-session/2 names (observations.csv, target_points.csv) that are usable."""
+    return {key: raw(wildcards.session, name) for key, name in session_outline(wildcards.session).named_files.items()}
 
 
 def study_inputs(session):

@@ -2,6 +2,8 @@
 
 
 rule detect_dots:
+    wildcard_constraints:
+        session=sessions_of(points=False),
     input:
         unpack(session_inputs),
     output:
@@ -32,3 +34,24 @@ rule detect_dots:
         "../../envs/detect.yaml"
     script:
         "../scripts/detect_dots.py"
+
+
+# Any other target (boards, points, or observations given): the numbered points of every view.
+rule detect_points:
+    wildcard_constraints:
+        session=sessions_of(points=True),
+    input:
+        unpack(session_inputs),
+        unpack(named_inputs),
+    output:
+        frames=res("{session}", "frames.csv"),
+        points=res("{session}", "points.csv"),
+        figures=res("{session}", "detect_figures.json"),
+    log:
+        log_file("detect_points"),
+    benchmark:
+        bench_file("detect_points")
+    conda:
+        "../../envs/detect.yaml"
+    script:
+        "../scripts/detect_points.py"

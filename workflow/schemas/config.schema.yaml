@@ -20,7 +20,8 @@ properties:
       type: object
       required: [scenario]
       properties:
-        scenario: {type: string, enum: [lab, still, height, tilt, dot_search]}
+        scenario: {type: string, enum: [lab, still, height, tilt, dot_search, chessboard, charuco, circles, asymmetric_circles]}
+        setup: {enum: [eye_to_hand, eye_in_hand], description: "board scenarios: where the camera is"}
         seed: {type: integer}
         distance_m: {type: number, exclusiveMinimum: 0}
         calibration:
@@ -43,3 +44,10 @@ properties:
         default: auto
         description: "run the simulated planner study (results/plan_study/) and show it in calibration reports; auto: when simulate is true"
       criterion: {enum: [a, d]}
+  export:
+    type: object
+    additionalProperties: false
+    description: "the answer for robot software (results/<session>/export/; docs/outputs.md)"
+    properties:
+      frame_id: {type: [string, "null"], description: "the receiving software's name of the base (eye-to-hand) or flange/tool frame (eye-in-hand); null: base_link / tool0"}
+      child_frame_id: {type: string, description: "its name of the camera's optical frame"}

@@ -20,7 +20,7 @@ import pandas as pd
 
 from ..core.transforms import Transform
 from ..session.model import Session
-from ..session.truth import Truth
+from ..session.truth import TargetTruth, Truth
 from .ideal import Bound, ideal_bound, measured_detection_noise, measured_noise
 from .observations import DOT_PX, first_effector_per_pose, pose_data, read_frames
 from .pipeline import centred_start
@@ -32,8 +32,14 @@ BOUNDS = {"ideal": "ideal, bias-free", "ideal_with_detector_bias": "ideal with t
 
 def true_errors(camera_in_base: Transform, truth: Truth) -> dict:
     """Error of an estimate: norm (mm, deg) and components (local parameters, base axes)."""
-    dt, da = camera_in_base.distance_to(truth.camera_in_base)
-    x = local_error(camera_in_base, truth.camera_in_base)
+    return pose_errors(camera_in_base, truth.camera_in_base)
+
+
+def pose_errors(estimate: Transform, true: Transform) -> dict:
+    """Error of a pose against the true one: norm (mm, deg) and components (local parameters, the
+    parent frame's axes)."""
+    dt, da = estimate.distance_to(true)
+    x = local_error(estimate, true)
     return {
         "translation_error_mm": dt * 1e3,
         "rotation_error_deg": da,
@@ -133,6 +139,32 @@ def accuracy_document(session: Session, truth: Truth, calibration: dict, frames_
     return document
 
 
+def point_accuracy_document(calibration: dict, truth: TargetTruth) -> dict:
+    """accuracy.json of a session of any target: the true error of every method's sensor
+    (camera_in_base or camera_in_effector) and target mount, and the recommended's in its 1σ."""
+    sensor, mount = truth.rig, truth.mount
+    errors = {}
+    for name, method in sorted(calibration["methods"].items()):
+        errors[name] = {
+            "sensor": pose_errors(Transform.from_matrix(method[sensor.name], sensor.child, sensor.parent), sensor),
+            "mount": pose_errors(Transform.from_matrix(method[mount.name], mount.child, mount.parent), mount),
+        }
+    best, sigma = calibration["method"], calibration["uncertainty"]
+    recommended = errors[best]["sensor"]
+    return {
+        "session": calibration["session"],
+        "setup": truth.setup,
+        "sensor": sensor.name,
+        "mount": mount.name,
+        "method": best,
+        "methods": errors,
+        "recommended_error_in_sigma": {
+            "translation": np.abs(recommended["translation_mm"]) / np.asarray(sigma["translation_mm"]),
+            "rotation": np.abs(recommended["rotation_deg"]) / np.asarray(sigma["rotation_deg"]),
+        },
+    }
+
+
 def has_bound_truth(truth: Truth, poses) -> bool:
     """Whether the ideal bounds can be computed: they need the true dots (truth_dots.csv), the true
     plate_in_effector and the true arm pose of every pose used, which a measured truth.yaml lacks."""
@@ -142,12 +174,13 @@ def has_bound_truth(truth: Truth, poses) -> bool:
 
 
 def accuracy_table(document: dict) -> pd.DataFrame:
-    """One row per method plus each ideal bound's RMS (those the document has): true error of camera_in_base."""
+    """One row per method plus each ideal bound's RMS (those the document has): true error of the
+    camera's pose (camera_in_base, or camera_in_effector of a session of any target: ``sensor``)."""
     rows = [
         {
             "estimator": name,
-            "translation_error_mm": e["translation_error_mm"],
-            "rotation_error_deg": e["rotation_error_deg"],
+            "translation_error_mm": e.get("sensor", e)["translation_error_mm"],
+            "rotation_error_deg": e.get("sensor", e)["rotation_error_deg"],
         }
         for name, e in document["methods"].items()
     ]

@@ -88,3 +88,20 @@ def write_dot_search(table: pd.DataFrame, calibration_session: str, manifest_pat
         f"'{calibration_session}', against the same points measured in base (δp = measured − computed).",
     )
     return manifest.write(manifest_path)
+
+
+def write_point_figures(calibration: dict, manifest_path) -> Path:
+    """A session of any target: every method's leave-one-pose-out error and the recommended
+    estimate's per-pose validation, and calibrate_figures.json."""
+    manifest = Manifest(Path(manifest_path).parent)
+    manifest.add(
+        plots.plot_methods(calibration["methods"], calibration["method"]),
+        "plots/methods_held_out.png",
+        "Every method, judged by the poses it did not see",
+        "Leave-one-pose-out error of each estimator (OpenCV's closed forms from per-view PnP, the plain "
+        "reprojection least squares, the maximum-likelihood fit with the noise model): median and 95th "
+        f"percentile over every held-out point. Recommended: {calibration['method']} "
+        f"({calibration['method_choice']['rule']}; paired t = {calibration['method_choice']['paired_t']:.2f}).",
+    )
+    add_validation(manifest, calibration["validation"])
+    return manifest.write(manifest_path)

@@ -102,3 +102,25 @@ def plot_held_out(per_pose: pd.DataFrame, headline: dict) -> plt.Figure:
     fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=4, fontsize="small")
     fig.subplots_adjust(bottom=0.17)
     return fig
+
+
+def plot_methods(methods: dict, recommended: str) -> plt.Figure:
+    """Every method's leave-one-pose-out error (median and 95th percentile, pixels), best first;
+    the recommended one marked."""
+    rows = sorted(
+        (
+            (m["validation"]["loo_px_median"], m["validation"]["loo_px_p95"], name)
+            for name, m in methods.items()
+            if "validation" in m
+        )
+    )
+    fig, ax = plt.subplots(figsize=(8, 0.35 * len(rows) + 1.5))
+    y = np.arange(len(rows))
+    ax.barh(y, [r[1] for r in rows], 0.6, color="0.8", label="95th percentile")
+    ax.barh(y, [r[0] for r in rows], 0.6, color="C0", label="median")
+    ax.set_yticks(y, [f"{name} (recommended)" if name == recommended else name for *_, name in rows])
+    ax.invert_yaxis()
+    ax.set(xlabel="held-out prediction error [px]", xscale="log")
+    ax.legend(fontsize="small", loc="lower right")
+    fig.tight_layout()
+    return fig

@@ -8,17 +8,20 @@ import numpy as np
 import pandas as pd
 
 from ..core.errors import SessionError
-from ..core.io import read_json, write_csv, write_json
+from ..core.io import read_csv_checked, read_json, write_csv, write_json
 from ..core.transforms import Transform
+from ..intrinsics.outputs import read_camera_json
 from ..problems import check_calibration_geometry, guard, require_detected_poses
 from ..session.load import load_session
-from ..session.truth import load_truth
-from .accuracy import accuracy_document, accuracy_table
+from ..session.truth import load_target_truth, load_truth
+from . import point_pipeline
+from .accuracy import accuracy_document, accuracy_table, point_accuracy_document
 from .methods import centres_in_base
 from .metrics import INCREMENTAL_COLUMNS, dot_search_table
 from .observations import first_effector_per_pose, pose_data, read_pose_positions
-from .outputs import write_outputs
+from .outputs import write_outputs, write_point_outputs
 from .pipeline import calibrate
+from .points import POINT_COLUMNS, point_data, unseen_poses
 
 DEFAULT_BOOTSTRAP = 200
 DEFAULT_TRIALS = 200
@@ -126,3 +129,43 @@ def calibrate_dot_search(session_yaml, pose_positions, figures, calibration=None
             camera_in_base, used, located.loc[used, ["X", "Y", "Z"]].to_numpy(float), measured.loc[used].to_numpy(float)
         )
         return write_dot_search(table, found["session"], figures)
+
+
+def calibrate_points(
+    session_yaml, points, camera, calibration, ros, matrix, figures, poses=None, bootstrap: int = DEFAULT_BOOTSTRAP
+) -> list[Path]:
+    """A session of any target and either setup (docs/calibration.md, "Any target"): calibration.json
+    with the sensor and the target's mount, the sensor's ROS YAML and 4x4 text, and the
+    leave-one-pose-out figure (``figures``). ``points``: the detect stage's points.csv; ``camera``:
+    the intrinsics stage's camera.json (given or estimated)."""
+    # matplotlib only where figures are drawn: keeps the command line (and the other rules) fast
+    from .figures import write_point_figures
+
+    with guard("calibrate", _problems(calibration), Path(session_yaml).parent.name):
+        session = load_session(Path(session_yaml).parent)
+        target = session.target
+        effector = first_effector_per_pose(session)
+        table = read_csv_checked(points, POINT_COLUMNS, "run the detect stage first")
+        data = point_data(
+            table, effector, target.points_m, session.setup, points, "plate" if target.type == "four_dots" else "target"
+        )
+        result = point_pipeline.calibrate_points(
+            session.name,
+            data,
+            read_camera_json(camera),
+            mount=target.mount if target.mount_stated else None,
+            mount_known=target.mount_known,
+            dropped=unseen_poses(effector, data),
+            bootstrap_samples=bootstrap,
+            path=points,
+        )
+        written = write_point_outputs(result, calibration=calibration, ros=ros, matrix=matrix)
+        return [*written, write_point_figures(read_json(calibration), figures)]
+
+
+def calibrate_points_accuracy(session_yaml, calibration, truth, accuracy, truth_points=None, poses=None) -> Path:
+    """accuracy.json of a session of any target with truth: the true error of every method's sensor
+    and mount, and the recommended one's in its 1σ."""
+    with guard("calibrate", _problems(accuracy), Path(session_yaml).parent.name):
+        found = read_json(calibration, CALIBRATE_FIRST)
+        return write_json(accuracy, point_accuracy_document(found, load_target_truth(Path(truth).parent)))

@@ -56,12 +56,12 @@ def _log_counts(name: str, frames: pd.DataFrame) -> None:
 
 
 def detect_points(
-    session_yaml, frames, points, figures=None, poses=None, observations=None
+    session_yaml, frames, points, figures=None, poses=None, observations=None, target_points=None
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """frames.csv and points.csv of a session whose target is not the four-dot plate (or the points
     of its observations.csv), and its figures listed in ``figures`` unless that is None.
 
-    ``poses``, ``observations``: the files the loader reads beside ``session_yaml``.
+    ``poses``, ``observations``, ``target_points``: the files the loader reads beside ``session_yaml``.
     """
     folder = Path(session_yaml).parent
     with guard("detect", Path(frames).parent / "problems.csv", folder.name) as recorder:

@@ -15,10 +15,13 @@ _INDEX_COLUMNS = [
     ("kind", "kind"),
     ("frames_ok", "frames used"),
     ("frames_rejected", "frames rejected"),
-    ("camera_in_base_m", "camera position in base (m)"),
+    ("camera_pose", "answer"),
+    ("camera_position_m", "camera position (m)"),
     ("rotation_deg", "camera roll, pitch, yaw (deg)"),
     ("sigma_translation_mm", "1σ x, y, z (mm)"),
     ("sigma_rotation_deg", "1σ angles (deg)"),
+    ("loo_px", "held-out poses: median, p95 (px)"),
+    ("loo_mm", "held-out poses: median, p95 (mm)"),
     ("err_tot_mm", "err_tot (mm)"),
     ("poses_rejected", "poses rejected"),
 ]
@@ -29,7 +32,10 @@ _STYLE = (
 
 
 _CALIBRATION_ONLY = {
-    "camera_in_base_m",
+    "camera_pose",
+    "camera_position_m",
+    "loo_px",
+    "loo_mm",
     "rotation_deg",
     "sigma_translation_mm",
     "sigma_rotation_deg",

@@ -125,9 +125,9 @@ def show_headline(s: SessionResults) -> None:
 def show_result(s: SessionResults) -> None:
     calibration = s.calibration
     if not calibration:
-        show_missing("camera_in_base (calibration sessions only)")
+        show_missing("the camera's pose (calibration sessions only)")
         return
-    show_table(camera_pose_table(calibration), "camera_in_base per method (metres, degrees)")
+    show_table(camera_pose_table(calibration), "The camera's pose per method (metres, degrees)")
     unc = calibration.get("uncertainty") or {}
     show_table(
         pd.DataFrame(
@@ -140,6 +140,24 @@ def show_result(s: SessionResults) -> None:
         if unc
         else None,
         "Uncertainty of the recommended estimate",
+    )
+
+
+@_shows_problems
+def show_camera(s: SessionResults) -> None:
+    """camera.json: each intrinsic, its 1σ where estimated, where it came from and the fit's RMS."""
+    camera = read_json(s.results_dir / "camera.json")
+    if not camera:
+        show_missing("camera.json (sessions of any target but the four-dot plate)")
+        return
+    names = ["fx", "fy", "cx", "cy", *(f"dist[{k}]" for k in range(len(camera["dist"])))]
+    values = [camera[k] for k in ("fx", "fy", "cx", "cy")] + list(camera["dist"])
+    sigma = camera.get("sigma") or {}
+    sigmas = [sigma.get(k) for k in ("fx", "fy", "cx", "cy")] + list(sigma.get("dist") or [None] * len(camera["dist"]))
+    show_table(
+        pd.DataFrame({"intrinsic": names, "value": values, "1σ": sigmas}),
+        f"Camera {camera['width']}x{camera['height']} px from {camera['source']}: "
+        f"RMS {fmt(camera.get('rms_px'))} px over {camera.get('views')} views",
     )
 
 
@@ -176,7 +194,7 @@ def show_truth(s: SessionResults) -> None:
         from ..calibrate.accuracy import BOUNDS, accuracy_table
 
         show_table(
-            accuracy_table(accuracy), "camera_in_base against truth, beside the ideal estimators (accuracy.json)"
+            accuracy_table(accuracy), "The camera's pose against truth, beside the ideal estimators (accuracy.json)"
         )
         _display_html("".join(_ratio_html(accuracy, name, label) for name, label in BOUNDS.items()))
     show_table(truth_accuracy(s, with_pose=not accuracy), "Accuracy against the simulator's truth")

@@ -19,12 +19,12 @@ import pandas as pd
 from ..core import io
 from ..core.errors import SessionError
 from ..core.io import read_yaml
-from ..core.transforms import Transform
+from ..export.answer import SENSOR_KEYS, sensor_pose
 from ..session.limits import MAX_TRUTH_BYTES, MAX_TRUTH_VALUES
 from ..session.outline import outline, usable_file
 
 # The order in which stage manifests appear in the report (thesis order); others follow by name.
-STAGE_ORDER = ("detect", "localise", "calibrate", "dot_search", "plan")
+STAGE_ORDER = ("detect", "intrinsics", "localise", "calibrate", "dot_search", "plan")
 NOT_AVAILABLE = "not available"
 
 
@@ -121,11 +121,12 @@ def frame_statuses(frames: pd.DataFrame | None) -> pd.DataFrame | None:
 
 
 def camera_pose_table(calibration: dict) -> pd.DataFrame:
-    """camera_in_base of every method: translation (m), roll-pitch-yaw and ZYZ Euler angles (deg)."""
+    """The camera's pose (camera_in_base, or camera_in_effector of an eye-in-hand session) of every
+    method: translation (m), roll-pitch-yaw and ZYZ Euler angles (deg)."""
     rows = []
     methods = calibration.get("methods") or {calibration.get("method", "result"): calibration}
     for name, result in methods.items():
-        pose = Transform.from_matrix(result["camera_in_base"], "camera", "base")
+        pose = sensor_pose(result)
         tx, ty, tz = pose.translation_m
         roll, pitch, yaw = pose.euler_deg("xyz")
         with warnings.catch_warnings():  # a camera looking straight down is ZYZ's singular θ = 180°
@@ -145,6 +146,7 @@ def camera_pose_table(calibration: dict) -> pd.DataFrame:
                 "theta_deg": theta,
                 "psi_deg": psi,
                 "rms_reprojection_px": result.get("rms_reprojection_px"),
+                "loo_px_median": (result.get("validation") or {}).get("loo_px_median"),
                 "poses_used": _count(result.get("poses_used")),
             }
         )
@@ -163,10 +165,13 @@ def headline(s: SessionResults) -> dict:
         "kind": s.kind,
         "frames_ok": None,
         "frames_rejected": None,
-        "camera_in_base_m": None,
+        "camera_pose": None,
+        "camera_position_m": None,
         "rotation_deg": None,
         "sigma_translation_mm": None,
         "sigma_rotation_deg": None,
+        "loo_px": None,
+        "loo_mm": None,
         "err_tot_mm": None,
         "poses_rejected": None,
     }
@@ -175,10 +180,14 @@ def headline(s: SessionResults) -> dict:
         out.update(frames_ok=ok, frames_rejected=int(statuses["frames"].sum()) - ok)
     calibration = s.calibration
     if calibration:
-        pose = Transform.from_matrix(calibration["camera_in_base"], "camera", "base")
+        pose = sensor_pose(calibration)
         sigma = calibration.get("uncertainty") or {}
+        validation = calibration.get("validation") or {}
         out.update(
-            camera_in_base_m=pose.translation_m.tolist(),
+            camera_pose=pose.name,
+            camera_position_m=pose.translation_m.tolist(),
+            loo_px=[validation.get("loo_px_median"), validation.get("loo_px_p95")] if validation else None,
+            loo_mm=[validation.get("loo_mm_median"), validation.get("loo_mm_p95")] if validation else None,
             rotation_deg=pose.euler_deg("xyz").tolist(),
             sigma_translation_mm=sigma.get("translation_mm"),
             sigma_rotation_deg=sigma.get("rotation_deg"),
@@ -201,16 +210,16 @@ def truth_accuracy(s: SessionResults, with_pose: bool = True) -> pd.DataFrame | 
 
 def _pose_accuracy(s: SessionResults, truth: dict) -> list:
     calibration = s.calibration
-    if not calibration or "camera_in_base" not in truth:
+    if not calibration or not any(key in truth for key in SENSOR_KEYS):
         return []
-    true_pose = Transform.from_matrix(truth["camera_in_base"], "camera", "base")
+    true_pose = sensor_pose(truth)
     methods = calibration.get("methods") or {calibration.get("method", "result"): calibration}
     rows = []
     for name, result in methods.items():
-        dt, da = true_pose.distance_to(Transform.from_matrix(result["camera_in_base"], "camera", "base"))
+        dt, da = true_pose.distance_to(sensor_pose(result))
         rows += [
-            (f"camera_in_base translation, {name}", dt * 1000, "mm"),
-            (f"camera_in_base rotation, {name}", da, "deg"),
+            (f"{true_pose.name} translation, {name}", dt * 1000, "mm"),
+            (f"{true_pose.name} rotation, {name}", da, "deg"),
         ]
     return rows
 

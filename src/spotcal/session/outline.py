@@ -10,7 +10,7 @@ problems.csv; what no stage reads (a name, truth_dots.csv without truth.yaml) is
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..core.errors import SessionError
@@ -18,6 +18,7 @@ from ..core.io import check_regular_file, read_yaml
 from .limits import MAX_SESSION_YAML_BYTES, MAX_SESSION_YAML_VALUES, NAME_PATTERN, check_session_name, session_file
 
 KINDS = ("calibration", "static")
+TARGET_TYPES = ("four_dots", "chessboard", "charuco", "circles", "asymmetric_circles", "points")
 # results/<name>/ of these is not a session's: the planner study writes results/plan_study/
 RESERVED = {"plan_study": "results/plan_study/ holds the planner study (docs/planning.md); rename the folder"}
 
@@ -33,7 +34,18 @@ class Outline:
     names_calibration: bool = False
     truth: bool = False
     truth_dots: bool = False
+    truth_points: bool = False  # truth_points.csv beside truth.yaml (a simulated board session)
     settings_problem: str | None = None  # why session.yaml cannot be read or its kind used, if so
+    target: str = "four_dots"  # the target type of a spotcal-session/2 (four_dots when not one of TARGET_TYPES)
+    named_files: dict = field(
+        default_factory=dict
+    )  # observations, target_points: the /2 files it names that are usable
+
+    @property
+    def points(self) -> bool:
+        """Whether the session goes the way of any target (detect_points, intrinsics, the engine)
+        rather than the four-dot plate's (detect_dots, §3.2, the thesis's methods)."""
+        return self.target != "four_dots"
 
 
 def discover_sessions(raw_dir) -> list[str]:
@@ -73,8 +85,27 @@ def outline(folder) -> Outline:
         names_calibration="calibration" in doc,
         truth=truth,
         truth_dots=truth and usable_file(folder, "truth_dots.csv"),
+        truth_points=truth and usable_file(folder, "truth_points.csv"),
         settings_problem=problem,
+        target=target_type(doc),
+        named_files=named_files(doc, folder),
     )
+
+
+def named_files(doc: dict, folder: Path) -> dict:
+    """The files a spotcal-session/2 names (``observations``, ``target.points``) that are regular files
+    inside the session, by key; the loader says what is wrong with the others."""
+    target = doc.get("target") if isinstance(doc.get("target"), dict) else {}
+    named = {"observations": doc.get("observations"), "target_points": target.get("points")}
+    return {key: name for key, name in named.items() if isinstance(name, str) and usable_file(folder, name)}
+
+
+def target_type(doc: dict) -> str:
+    """The target type a session.yaml names (four_dots for /1, and where the type is not one the
+    loader knows: its detect stage then says why)."""
+    target = doc.get("target") if doc.get("format") == "spotcal-session/2" else None
+    kind = target.get("type", "four_dots") if isinstance(target, dict) else "four_dots"
+    return kind if isinstance(kind, str) and kind in TARGET_TYPES else "four_dots"
 
 
 def _settings(folder: Path) -> tuple[dict, str | None]:

@@ -17,7 +17,6 @@ import numpy as np
 
 from ..core.transforms import Transform
 
-TARGET_TYPES = ("four_dots", "chessboard", "charuco", "circles", "asymmetric_circles", "points")
 IMAGED_BOARDS = ("chessboard", "charuco", "circles", "asymmetric_circles")  # found in images by OpenCV
 MOUNT_PARENT = {"eye_to_hand": "effector", "eye_in_hand": "base"}
 MOUNT_KEY = {"eye_to_hand": "in_effector", "eye_in_hand": "in_base"}

@@ -1,4 +1,4 @@
-"""What the simulate rule calls (workflow/rules/simulate.smk): one declared session, written where
+"""What the simulate rules call (workflow/rules/simulate.smk): one declared session, written where
 the rule's outputs say."""
 
 from __future__ import annotations
@@ -12,9 +12,18 @@ log = logging.getLogger("spotcal.sim")
 
 
 def simulate_session(session_yaml, poses, truth, truth_dots, frames, spec: dict) -> Path:
-    """Render the session ``spec`` declares (config simulated_sessions: scenario, seed, options)
-    into the folder of ``session_yaml``; ``poses``, ``truth``, ``truth_dots``, ``frames`` are the
-    files and folder it writes there."""
+    """Render the four-dot session ``spec`` declares (config simulated_sessions: scenario, seed,
+    options) into the folder of ``session_yaml``; ``poses``, ``truth``, ``truth_dots``, ``frames``
+    are the files and folder it writes there."""
+    return _render(session_yaml, frames, spec)
+
+
+def simulate_board_session(session_yaml, poses, truth, truth_points, frames, spec: dict) -> Path:
+    """The same for a board scenario (spotcal-session/2), whose truth per frame is truth_points.csv."""
+    return _render(session_yaml, frames, spec)
+
+
+def _render(session_yaml, frames, spec: dict) -> Path:
     options = dict(spec)
     scenario, seed = options.pop("scenario"), options.pop("seed", 0)
     folder = render_session(Path(session_yaml).parent, scenario, seed, **options)
