@@ -75,7 +75,8 @@ def valid(schema: dict, root: dict):
     if kind == "object":
         return st.dictionaries(st.text("abc", max_size=3), JUNK, max_size=2)
     if kind == "array":
-        return st.lists(valid(schema["items"], root), min_size=schema["minItems"], max_size=schema["maxItems"])
+        least = schema.get("minItems", 0)
+        return st.lists(valid(schema["items"], root), min_size=least, max_size=schema.get("maxItems", least + 3))
     low = schema.get("minimum", schema.get("exclusiveMinimum", -50))
     low += int("exclusiveMinimum" in schema)
     if kind == "integer":

@@ -30,12 +30,18 @@ class Frames:
     child: str = "camera_optical_frame"
 
 
+def sensor_key(calibration: dict) -> str:
+    """Which answer a calibration.json holds: "camera_in_base" (eye-to-hand) or "camera_in_effector"."""
+    for key in SENSOR_KEYS:
+        if key in calibration:
+            return key
+    raise KeyError(f"calibration.json has none of {', '.join(SENSOR_KEYS)}")
+
+
 def sensor_pose(calibration: dict) -> Transform:
     """The answer of a calibration.json: camera_in_base (eye-to-hand) or camera_in_effector (eye-in-hand)."""
-    for key, parent in SENSOR_KEYS.items():
-        if key in calibration:
-            return Transform.from_matrix(calibration[key], "camera", parent)
-    raise KeyError(f"calibration.json has none of {', '.join(SENSOR_KEYS)}")
+    key = sensor_key(calibration)
+    return Transform.from_matrix(calibration[key], "camera", SENSOR_KEYS[key])
 
 
 def _number(value: float) -> str:

@@ -12,6 +12,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..core.errors import SessionError
+from ..export.answer import sensor_key
 from .results import (
     NOT_AVAILABLE,
     STUDY_DIR,
@@ -127,7 +128,7 @@ def show_result(s: SessionResults) -> None:
     if not calibration:
         show_missing("the camera's pose (calibration sessions only)")
         return
-    show_table(camera_pose_table(calibration), "The camera's pose per method (metres, degrees)")
+    show_table(camera_pose_table(calibration), f"{sensor_key(calibration)} per method (metres, degrees)")
     unc = calibration.get("uncertainty") or {}
     show_table(
         pd.DataFrame(
