@@ -17,7 +17,7 @@
    arms err mostly systematically (the same at nearby poses: joint offsets, link lengths), which
    the ML fit, discounting each pose's robot-like misfit, does not learn and the plain fit
    averages into the calibration: on jin2023 and kuka2 the plain fit predicts held-out poses
-   0.9 and 1.0 px median against the ML's 1.1 and 1.7 px (benchmarks/real_engine.py);
+   0.9 and 1.0 px median against the ML's 1.1 and 1.7 px (benchmarks/real.py);
 5. its 1σ: the cluster-robust sandwich (`uncertainty.covariance`), valid for either fit, with a
    bootstrap check.
 
