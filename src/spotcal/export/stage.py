@@ -9,19 +9,32 @@ from .answer import CONVENTION_TEXT, Frames, controller_document, pose_document,
 
 # The ROS names of the frame the answer is given in, per that frame (REP 105: base_link, tool0).
 DEFAULT_PARENTS = {"base": "base_link", "effector": "tool0"}
-README = """The calibration of session {session} for robot software ({pose}).
+# Each export file and where it goes (README.txt and the report list them).
+EXPORTS = {
+    "static_transform.launch.py": ["ROS 2 launch file: ros2 launch ./static_transform.launch.py"],
+    "static_transform.sh": ["the same as one command (ros2 run tf2_ros static_transform_publisher ...)"],
+    "camera_pose.yaml": ["translation (m), quaternion (x, y, z, w), roll-pitch-yaw (deg) and the 1 sigma"],
+    "controller.yaml": [
+        "position in mm with the rotation in each controller's convention:",
+        "kuka-abc (KUKA A, B, C), fanuc-wpr (FANUC W, P, R), quat-wxyz (ABB q1..q4),",
+        "rotvec (Universal Robots, radians), rpy-deg, zyx-deg, rpy-rad, quat-xyzw (ROS)",
+    ],
+}
+_LISTING = "\n".join(
+    f"  {name if k == 0 else '':<29}{line}" for name, lines in EXPORTS.items() for k, line in enumerate(lines)
+)
+README = (
+    """The calibration of session {session} for robot software ({pose}).
 
 {convention}.
 
-  static_transform.launch.py   ROS 2 launch file: ros2 launch ./static_transform.launch.py
-  static_transform.sh          the same as one command (ros2 run tf2_ros static_transform_publisher ...)
-  camera_pose.yaml             translation (m), quaternion (x, y, z, w), roll-pitch-yaw (deg) and the 1 sigma
-  controller.yaml              position in mm with the rotation in each controller's convention:
-                               kuka-abc (KUKA A, B, C), fanuc-wpr (FANUC W, P, R), quat-wxyz (ABB q1..q4),
-                               rotvec (Universal Robots, radians), rpy-deg, zyx-deg, rpy-rad, quat-xyzw (ROS)
+"""
+    + _LISTING.replace("{", "{{").replace("}", "}}")
+    + """
 
 Frames: {child} in {parent}; rename them with `spotcal export --frame-id ... --child-frame-id ...`.
 """
+)
 
 
 def export_answer(

@@ -1,4 +1,6 @@
-"""The lab report's sections (notebooks/report.py): one ``show_*`` call per section, HTML out.
+"""The lab report's sections (notebooks/report.py): `show_top` (the link back to the index, the
+contents, the answer box), then `show_section` for each section the session's kind has
+(`spotcal.report.sections`), HTML out.
 
 A bad results file shows as its message (file and row) in the report instead of failing it.
 """
@@ -12,7 +14,9 @@ from pathlib import Path
 import pandas as pd
 
 from ..core.errors import SessionError
-from ..export.answer import sensor_key
+from ..export.answer import SENSOR_KEYS, sensor_key
+from ..export.stage import EXPORTS
+from .answerbox import VALIDATION_FIGURE, answer_html, validation_text
 from .results import (
     NOT_AVAILABLE,
     STUDY_DIR,
@@ -21,7 +25,6 @@ from .results import (
     escape,
     fmt,
     frame_statuses,
-    headline,
     load_manifest,
     manifests,
     read_csv,
@@ -29,6 +32,7 @@ from .results import (
     study_check_table,
     truth_accuracy,
 )
+from .sections import Section, sections
 
 
 def _shows_problems(show):
@@ -65,7 +69,7 @@ def show_table(table: pd.DataFrame | None, what: str, max_rows: int = 60, folded
         return
     note = f"<p><em>first {max_rows} of {len(table)} rows</em></p>" if len(table) > max_rows else ""
     body = table.head(max_rows).to_html(index=False, escape=True, float_format=lambda x: f"{x:.4g}", na_rep="")
-    title = f"<strong>{escape(what)}</strong> ({len(table)} rows)"
+    title = f"<strong>{escape(what)}</strong> ({len(table)} row{'s' * (len(table) != 1)})"
     if folded:
         _display_html(f"<details><summary>{title}</summary>{body}{note}</details>")
     else:
@@ -88,9 +92,15 @@ def figure_html(path: Path, entry: dict) -> str:
         return f"<h4>{title}</h4><p><em>figure {escape(entry['file'])}: {NOT_AVAILABLE}.</em></p>"
     data = base64.b64encode(path.read_bytes()).decode("ascii")
     return (
-        f'<figure><h4>{title}</h4><img alt="{title}" style="max-width:100%" src="data:image/png;base64,{data}">'
+        f'<figure id="{figure_id(entry["file"])}"><h4>{title}</h4>'
+        f'<img alt="{title}" style="max-width:100%" src="data:image/png;base64,{data}">'
         f"<figcaption>{caption}</figcaption></figure>"
     )
+
+
+def figure_id(file: str) -> str:
+    """A figure's anchor on the page, from its file (unique within a session's results)."""
+    return "fig-" + escape(Path(file).stem)
 
 
 @_shows_problems
@@ -115,32 +125,150 @@ def show_study(s: SessionResults) -> None:
     )
 
 
-@_shows_problems
-def show_headline(s: SessionResults) -> None:
-    h = headline(s)
-    rows = [(k, fmt(v)) for k, v in h.items() if k != "session"]
-    show_table(pd.DataFrame(rows, columns=["", "value"]), f"Session {s.name}")
+# The page's own look: nbconvert's lab template styles the rest, and nothing is fetched.
+STYLE = """<style>
+.spotcal-nav { font-size: 0.95em; line-height: 1.5; }
+h1.spotcal-title { font-size: 1.6em; margin: 0.3em 0 0.2em; }
+.spotcal-answer { border: 2px solid #2e7d32; border-radius: 6px; padding: 0.4em 1em 0.6em; margin: 0.6em 0; }
+.spotcal-answer h2 { margin-top: 0.3em; font-size: 1.4em; }
+.spotcal-answer-body > div { flex: 0 1 auto; max-width: 720px; }
+.spotcal-small { font-size: 0.9em; line-height: 1.4; }
+.spotcal-answer-body { display: flex; flex-wrap: wrap; gap: 1em; align-items: flex-start; }
+.spotcal-answer-body table { font-size: 1.05em; }
+.spotcal-answer-body td, .spotcal-answer-body th { text-align: left; padding: 0.25em 0.6em; white-space: nowrap; }
+.spotcal-answer-body figure { margin: 0; flex: 1 1 300px; min-width: 0; max-width: 440px; }
+.spotcal-answer-body figure img { max-width: 100%; max-height: 240px; }
+.spotcal-answer-body figcaption { font-size: 0.9em; }
+.spotcal-warnings { background: #fff3e0; border-left: 4px solid #e65100; padding: 0.4em 0.4em 0.4em 1.6em; }
+</style>"""
+
+
+def sections_of(s: SessionResults, study: bool = False) -> list[Section]:
+    """The sections of ``s``'s report (`spotcal.report.sections`) from its raw folder's outline."""
+    return sections(s.outline, study)
+
+
+def contents_html(chosen: list[Section]) -> str:
+    """The link back to the index and the table of contents, one line each."""
+    links = " · ".join(f'<a href="#{escape(x.id)}" title="{escape(x.title)}">{escape(x.short)}</a>' for x in chosen)
+    return (
+        '<nav class="spotcal-nav"><a href="../index.html">← all sessions (index)</a><br>'
+        f"<strong>Contents:</strong> {links}</nav>"
+    )
 
 
 @_shows_problems
-def show_result(s: SessionResults) -> None:
+def show_top(s: SessionResults, chosen: list[Section]) -> None:
+    """The top of the page: link back, contents, what the session is and, for a calibration, the answer."""
+    _display_html(
+        STYLE
+        + contents_html(chosen)
+        + f'<h1 class="spotcal-title">Session {escape(s.name)}</h1><p>{escape(summary(s))}</p>'
+    )
+    if any(x.id == "answer" for x in chosen):
+        show_answer(s)
+
+
+SETUPS = {"eye_to_hand": ", the camera fixed (eye-to-hand)", "eye_in_hand": ", the camera on the arm (eye-in-hand)"}
+
+
+def summary(s: SessionResults) -> str:
+    """One sentence: the session's kind, target and setup, and its frames."""
+    found = s.outline
+    target = "the four-dot plate" if not found.points else f"a {found.target} target"
+    what = (
+        "the camera's pose from the robot's poses"
+        if found.kind == "calibration"
+        else "where the target is in the camera frame (no camera pose is estimated)"
+    )
+    statuses = frame_statuses(s.table("frames.csv"))
+    frames = ""
+    if statuses is not None:
+        ok = int(statuses.loc[statuses["status"] == "ok", "frames"].sum())
+        frames = f"; {ok} of {int(statuses['frames'].sum())} frames accepted"
+    named = f", searching with calibration session {found.calibration}" if found.calibration else ""
+    setup = SETUPS.get((s.calibration or {}).get("setup"), "") if found.kind == "calibration" else ""
+    return f"A {found.kind} session with {target}{setup}{named}: {what}{frames}."
+
+
+def show_answer(s: SessionResults) -> None:
+    """The answer box (`spotcal.report.answerbox`) with the leave-one-pose-out figure beside it."""
     calibration = s.calibration
     if not calibration:
-        show_missing("the camera's pose (calibration sessions only)")
+        show_missing("the answer (calibration.json; see the problems under Frames)")
         return
-    show_table(camera_pose_table(calibration), f"{sensor_key(calibration)} per method (metres, degrees)")
-    unc = calibration.get("uncertainty") or {}
-    show_table(
-        pd.DataFrame(
-            {
-                "component": ["x", "y", "z"],
-                "translation_mm (1σ)": unc.get("translation_mm"),
-                "rotation_deg (1σ)": unc.get("rotation_deg"),
-            }
+    entry = next((e for _, es in manifests(s.results_dir) for e in es if e["file"] == VALIDATION_FIGURE), None)
+    path = s.results_dir / VALIDATION_FIGURE
+    validation = ""
+    if entry and path.is_file():
+        data = base64.b64encode(path.read_bytes()).decode("ascii")
+        validation = (
+            f'<figure><a href="#{figure_id(VALIDATION_FIGURE)}"><img alt="{escape(entry["title"])} (thumbnail)" '
+            f'src="data:image/png;base64,{data}"></a><figcaption>{escape(entry["title"])}: '
+            f"{escape(validation_text(calibration.get('validation')))}.</figcaption></figure>"
         )
-        if unc
-        else None,
-        "Uncertainty of the recommended estimate",
+    exports = (
+        "<p><strong>For robot software:</strong> the files in "
+        f'<a href="export/README.txt"><code>results/{escape(s.name)}/export/</code></a>, '
+        "the ROS 2 launch file or command, a YAML with the 1σ, mm with each controller's rotation convention "
+        '(<a href="#exports">which file where</a>).</p>'
+    )
+    _display_html(answer_html(calibration, validation, exports))
+
+
+@_shows_problems
+def show_section(s: SessionResults, section: Section) -> None:
+    """A section's heading and content (the answer is in `show_top`'s box)."""
+    if section.id == "answer":
+        return
+    intro = f"<p>{escape(section.intro)}</p>" if section.intro else ""
+    _display_html(f'<h2 id="{escape(section.id)}">{escape(section.title)}</h2>{intro}')
+    SHOWS[section.id](s)
+
+
+def show_methods(s: SessionResults) -> None:
+    """Every method's pose beside the recommended one, and the 1σ two ways."""
+    calibration = s.calibration
+    if not calibration:
+        show_missing("calibration.json")
+        return
+    show_table(
+        camera_pose_table(calibration),
+        f"{sensor_key(calibration)} per method (mm, degrees; the distance to the recommended estimate)",
+    )
+    unc = calibration.get("uncertainty") or {}
+    boot = unc.get("bootstrap") or {}
+    rows = {
+        "component": ["x", "y", "z"],
+        "translation_mm": unc.get("translation_mm"),
+        "rotation_deg": unc.get("rotation_deg"),
+    }
+    if boot:
+        rows.update(
+            translation_mm_bootstrap=boot.get("translation_mm"), rotation_deg_bootstrap=boot.get("rotation_deg")
+        )
+    show_table(
+        pd.DataFrame(rows) if unc else None,
+        f"1σ of the recommended estimate: shifts along and small rotations about the "
+        f"{SENSOR_KEYS[sensor_key(calibration)]} axes ({unc.get('model', 'model not named')}"
+        + (f"; bootstrap over {boot.get('samples')} resamplings of the poses" if boot else "")
+        + ")",
+    )
+
+
+def show_exports(s: SessionResults) -> None:
+    """The export files, each with where it goes, linked."""
+    folder = s.results_dir / "export"
+    rows = "".join(
+        f'<tr><td><a href="export/{escape(name)}"><code>{escape(name)}</code></a>'
+        f"{'' if (folder / name).is_file() else ' (' + NOT_AVAILABLE + ')'}</td><td>{escape(' '.join(lines))}</td></tr>"
+        for name, lines in EXPORTS.items()
+    )
+    _display_html(
+        f"<p>In <code>results/{escape(s.name)}/export/</code> (its README.txt says the same). The camera frame is "
+        "OpenCV's optical frame: z along the viewing direction, x to the right of the image, y down it; "
+        "in ROS a <code>*_optical_frame</code>, not <code>camera_link</code>.</p>"
+        f"<table><tr><th>file</th><th>use it for</th></tr>{rows}</table>"
     )
 
 
@@ -164,17 +292,21 @@ def show_camera(s: SessionResults) -> None:
 
 @_shows_problems
 def show_rejections(s: SessionResults) -> None:
+    """Frames per status, the poses given up (four-dot plate) or rejected (calibration), and problems.csv."""
+    found = s.outline
     show_table(frame_statuses(s.table("frames.csv")), "Frames per status (frames.csv)")
-    poses = s.table("detection_poses.csv")
-    show_table(
-        poses[poses["status"] != "ok"] if poses is not None and "status" in poses else None,
-        "Poses given up during detection (detection_poses.csv)",
-    )
-    calibration = s.calibration
-    show_table(
-        pd.DataFrame(calibration.get("poses_rejected") or [], columns=["pose", "reason"]) if calibration else None,
-        "Poses rejected by the calibration (calibration.json)",
-    )
+    if not found.points:
+        poses = s.table("detection_poses.csv")
+        show_table(
+            poses[poses["status"] != "ok"] if poses is not None and "status" in poses else None,
+            "Poses given up during detection (detection_poses.csv)",
+        )
+    if found.kind == "calibration":
+        calibration = s.calibration
+        show_table(
+            pd.DataFrame(calibration.get("poses_rejected") or [], columns=["pose", "reason"]) if calibration else None,
+            "Poses rejected by the calibration (calibration.json)",
+        )
     show_table(s.table("problems.csv"), "Problems with the input (problems.csv)")
 
 
@@ -212,3 +344,36 @@ def _ratio_html(accuracy: dict, name: str, label: str) -> str:
         f"<p>Recommended estimate over the {escape(label)} bound (per-pose floor {escape(fmt(floor))} px): "
         f"translation {escape(fmt(ratio.get('translation')))}, rotation {escape(fmt(ratio.get('rotation')))}.</p>"
     )
+
+
+def show_calibrate(s: SessionResults) -> None:
+    show_figures(s, "calibrate", "calibration figures")
+    if not s.outline.points:
+        show_table(s.table("incremental.csv"), "Table 1: incremental calibration (incremental.csv)")
+
+
+def show_plan(s: SessionResults) -> None:
+    show_figures(s, "plan", "pose planning")
+    show_table(s.table("plan.csv"), "Proposed next poses and predicted 1σ (plan.csv)")
+
+
+def show_intrinsics(s: SessionResults) -> None:
+    show_camera(s)
+    show_figures(s, "intrinsics", "intrinsics figures")
+
+
+# What each section shows (`spotcal.report.sections` decides which a session has).
+SHOWS = {
+    "frames": show_rejections,
+    "detect": lambda s: show_figures(s, "detect", "detection figures"),
+    "camera": show_intrinsics,
+    "localise": lambda s: show_figures(s, "localise", "localisation figures"),
+    "calibrate": show_calibrate,
+    "methods": show_methods,
+    "dot_search": lambda s: show_figures(s, "dot_search", "dot-search validation"),
+    "plan": show_plan,
+    "study": show_study,
+    "exports": show_exports,
+    "tables": show_tables,
+    "truth": show_truth,
+}

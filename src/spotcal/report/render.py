@@ -13,6 +13,7 @@ from pathlib import Path
 # jsonschema works as when that package is not installed.
 sys.modules.setdefault("rfc3987_syntax", None)
 
+import jinja2  # noqa: E402
 import jupytext  # noqa: E402
 import nbformat  # noqa: E402
 import papermill  # noqa: E402
@@ -23,8 +24,9 @@ from ..core import io  # noqa: E402
 KERNEL = "spotcal-python"
 
 
-def execute_notebook(notebook, executed, parameters: dict, cwd=None) -> None:
-    """Run a jupytext (.py) or .ipynb notebook with papermill, logging each cell as it runs.
+def execute_notebook(notebook, executed, parameters: dict) -> None:
+    """Run a jupytext (.py) or .ipynb notebook with papermill in ``executed``'s folder (relative
+    paths in ``parameters`` are relative to it), logging each cell as it runs.
 
     The kernel is this interpreter, declared in a temporary kernelspec put first on JUPYTER_PATH:
     a user's own "python3" kernel (another Python, without spotcal) is never picked instead.
@@ -48,7 +50,7 @@ def execute_notebook(notebook, executed, parameters: dict, cwd=None) -> None:
                 kernel_name=KERNEL,
                 progress_bar=False,
                 log_output=True,
-                cwd=None if cwd is None else str(cwd),
+                cwd=str(Path(executed).resolve().parent),
             )
         finally:
             if before is None:
@@ -65,11 +67,13 @@ _RUN_KEYS = ("start_time", "end_time", "duration")
 def reproducible(notebook_node, notebook, executed):
     """The executed notebook without what differs between two runs on the same inputs: cells
     numbered ``cell-0, cell-1, ...`` instead of random ids, no start/end times or durations, and
-    papermill's input and output paths as given (not the temporary copy it ran)."""
+    papermill's input path as the project names it (notebooks/report.py, not the temporary copy
+    it ran nor any folder of the machine) and its output path as the file's own name."""
     meta = notebook_node.metadata.setdefault("papermill", {})
     for key in _RUN_KEYS:
         meta.pop(key, None)
-    meta.update(input_path=str(notebook), output_path=str(executed))
+    notebook = Path(notebook)
+    meta.update(input_path=f"{notebook.resolve().parent.name}/{notebook.name}", output_path=Path(executed).name)
     for number, cell in enumerate(notebook_node.cells):
         cell.id = f"cell-{number}"
         cell.metadata.pop("execution", None)  # the kernel's iopub and shell timestamps
@@ -78,9 +82,26 @@ def reproducible(notebook_node, notebook, executed):
     return notebook_node
 
 
+# nbconvert's lab page without what it would fetch: require.js, MathJax and mermaid from a CDN, the
+# widgets' manager (the report has no math, diagrams or widgets); its CSS is inlined already.
+OFFLINE_TEMPLATE = """{%- extends 'lab/index.html.j2' -%}
+{%- block html_head_js -%}{%- endblock html_head_js -%}
+{%- block html_head_js_mathjax -%}{%- endblock html_head_js_mathjax -%}
+{%- block html_head_js_mermaidjs -%}{%- endblock html_head_js_mermaidjs -%}
+{%- block jupyter_widgets -%}{%- endblock jupyter_widgets -%}
+"""
+
+
 def render_html(executed, html_path) -> None:
-    """The executed notebook as one self-contained HTML page, without the code cells."""
-    exporter = HTMLExporter(exclude_input=True, exclude_input_prompt=True, exclude_output_prompt=True)
+    """The executed notebook as one self-contained HTML page that requests nothing from the
+    network, without the code cells."""
+    exporter = HTMLExporter(
+        extra_loaders=[jinja2.DictLoader({"spotcal_offline.html.j2": OFFLINE_TEMPLATE})],
+        template_file="spotcal_offline.html.j2",
+        exclude_input=True,
+        exclude_input_prompt=True,
+        exclude_output_prompt=True,
+    )
     notebook = nbformat.read(str(executed), as_version=4)
     session = notebook.metadata.get("papermill", {}).get("parameters", {}).get("session", "")
     body, _ = exporter.from_notebook_node(notebook, resources={"metadata": {"name": f"spotcal lab report {session}"}})

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import html
 import json
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,7 +20,7 @@ from ..core.errors import SessionError
 from ..core.io import read_yaml
 from ..export.answer import SENSOR_KEYS, sensor_pose
 from ..session.limits import MAX_TRUTH_BYTES, MAX_TRUTH_VALUES
-from ..session.outline import outline, usable_file
+from ..session.outline import Outline, outline, usable_file
 
 # The order in which stage manifests appear in the report (thesis order); others follow by name.
 STAGE_ORDER = ("detect", "intrinsics", "localise", "calibrate", "dot_search", "plan")
@@ -106,8 +105,13 @@ class SessionResults:
         return read_yaml(self.raw_dir / "truth.yaml", MAX_TRUTH_BYTES, MAX_TRUTH_VALUES)
 
     @property
+    def outline(self) -> Outline:
+        """What decides the session's jobs, hence its report's sections (`spotcal.session.outline`)."""
+        return outline(self.raw_dir)
+
+    @property
     def kind(self) -> str:
-        found = outline(self.raw_dir)
+        found = self.outline
         return f"unknown ({found.settings_problem})" if found.settings_problem else found.kind
 
 
@@ -122,29 +126,28 @@ def frame_statuses(frames: pd.DataFrame | None) -> pd.DataFrame | None:
 
 def camera_pose_table(calibration: dict) -> pd.DataFrame:
     """The camera's pose (camera_in_base, or camera_in_effector of an eye-in-hand session) of every
-    method: translation (m), roll-pitch-yaw and ZYZ Euler angles (deg)."""
+    method: translation (mm), roll-pitch-yaw (deg), and how far each is from the recommended
+    estimate. No ZYZ angles: at a camera looking straight down (θ = 180°) φ and ψ jump freely."""
     rows = []
     methods = calibration.get("methods") or {calibration.get("method", "result"): calibration}
+    recommended = sensor_pose(calibration)
     for name, result in methods.items():
         pose = sensor_pose(result)
-        tx, ty, tz = pose.translation_m
+        tx, ty, tz = pose.translation_m * 1e3
         roll, pitch, yaw = pose.euler_deg("xyz")
-        with warnings.catch_warnings():  # a camera looking straight down is ZYZ's singular θ = 180°
-            warnings.simplefilter("ignore", UserWarning)
-            phi, theta, psi = pose.euler_deg("ZYZ")
+        shift_m, turn_deg = recommended.distance_to(pose)
         rows.append(
             {
                 "method": name,
                 "recommended": name == calibration.get("method"),
-                "tx_m": tx,
-                "ty_m": ty,
-                "tz_m": tz,
+                "x_mm": tx,
+                "y_mm": ty,
+                "z_mm": tz,
                 "roll_deg": roll,
                 "pitch_deg": pitch,
                 "yaw_deg": yaw,
-                "phi_deg": phi,
-                "theta_deg": theta,
-                "psi_deg": psi,
+                "from_recommended_mm": shift_m * 1e3,
+                "from_recommended_deg": turn_deg,
                 "rms_reprojection_px": result.get("rms_reprojection_px"),
                 "loo_px_median": (result.get("validation") or {}).get("loo_px_median"),
                 "poses_used": _count(result.get("poses_used")),

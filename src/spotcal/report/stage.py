@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from ..problems import guard
@@ -11,14 +12,20 @@ from .index import write_index
 def report_session(notebook, executed, html, session: str, results_dir, raw_dir, stages=(), truth=(), study=()) -> None:
     """The report notebook executed for ``session`` and rendered as one self-contained page, in one
     process (``stages``, ``truth``, ``study``: what it shows, inputs so that the report waits for
-    them). A failure is a problem of the session (`guard`)."""
+    them; ``study`` also says whether it has the planning study). A failure is a problem of the
+    session (`guard`).
+
+    The notebook runs in the report's own folder and is given its paths relative to it: the
+    executed report.ipynb names no folder of the machine that made it, and reruns where it lies."""
     # papermill and nbconvert only here: keeps the index rule, like the command line, fast
     from .render import execute_notebook, render_html
 
+    here = Path(executed).resolve().parent
     parameters = {
         "session": session,
-        "results_dir": str(Path(results_dir).resolve()),
-        "raw_dir": str(Path(raw_dir).resolve()),
+        "results_dir": os.path.relpath(Path(results_dir).resolve(), here),
+        "raw_dir": os.path.relpath(Path(raw_dir).resolve(), here),
+        "study": bool(study),
     }
     with guard("report", Path(html).parent / "problems.csv", session):
         execute_notebook(notebook, executed, parameters)

@@ -1,0 +1,90 @@
+"""Which sections a session's report has, from what decides its jobs (`spotcal.session.outline`):
+a page per session kind and target, so that no section stands empty for what the kind never has."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..session.outline import Outline
+
+# Each section's name in the table of contents, which fits on one line above the answer box.
+SHORT = {
+    "answer": "Answer",
+    "frames": "Frames",
+    "detect": "Detection",
+    "camera": "Intrinsics",
+    "localise": "Localisation",
+    "calibrate": "Calibration",
+    "methods": "Methods",
+    "dot_search": "Dot search",
+    "plan": "Next poses",
+    "study": "Planning study",
+    "exports": "Exports",
+    "tables": "Tables",
+    "truth": "Truth",
+}
+
+
+@dataclass(frozen=True)
+class Section:
+    """One heading of the report: ``id`` its anchor (and what `notebook.show_section` shows)."""
+
+    id: str
+    title: str
+    intro: str = ""
+
+    @property
+    def short(self) -> str:
+        return SHORT[self.id]
+
+
+def sections(found: Outline, study: bool = False) -> list[Section]:
+    """The report's sections in page order for a session of ``found``'s kind and target; ``study``:
+    whether the run made the simulated planning study (results/plan_study/) for it."""
+    calibration, dots = found.kind == "calibration", not found.points
+    plan = calibration and dots  # the planner works on the four-dot plate's sessions (workflow: KIND_STAGES)
+    chosen = [
+        Section("answer", "The answer") if calibration else None,
+        Section("frames", "Frames and poses used and rejected", _frames_intro(dots, calibration)),
+        Section("detect", "One frame, step by step (thesis §3.1, Fig. 9)")
+        if dots
+        else Section("detect", f"The {found.target} target's points in the images"),
+        None
+        if dots
+        else Section(
+            "camera",
+            "The camera's intrinsics",
+            "As session.yaml gives them, or estimated from the session's own views.",
+        ),
+        Section("localise", "Dot positions in the camera frame (thesis §3.2, Fig. 13–18)") if dots else None,
+        (
+            Section("calibrate", "Calibration (thesis §4.1, §5: Fig. 22–25, Table 1)")
+            if dots
+            else Section("calibrate", "Calibration: every method, judged by the poses it did not see")
+        )
+        if calibration
+        else None,
+        Section("methods", "Every method's answer") if calibration else None,
+        Section("dot_search", "Dot search (thesis §5.2.2, Table 2)")
+        if not calibration and found.names_calibration
+        else None,
+        Section("plan", "Next poses and when to stop (beyond the thesis, §5.5)") if plan else None,
+        Section(
+            "study",
+            "How many poses, and which: the simulated study",
+            "Planner-chosen poses against random reachable ones and a thesis-like hand spread, true error "
+            "against the number of poses over many seeds (results/plan_study/, docs/planning.md).",
+        )
+        if plan and study
+        else None,
+        Section("exports", "The answer for robot software (export/)") if calibration else None,
+        Section("tables", "Tables"),
+        Section("truth", "Accuracy against the simulator's truth") if found.truth else None,
+    ]
+    return [section for section in chosen if section is not None]
+
+
+def _frames_intro(dots: bool, calibration: bool) -> str:
+    rules = ["the per-pose rule of §4.2"] * dots + ["the calibration's rejection of bad poses"] * calibration
+    listed = f"; {' and '.join(rules)} {'are' if len(rules) > 1 else 'is'} listed with the reasons" if rules else ""
+    return f"Every frame is accounted for in frames.csv with its status{listed}."
