@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from fixtures.reports import HOSTILE, make_results
+from fixtures.reports import EXPORT_FILES, HOSTILE, KINDS, make_results
 from spotcal.core.errors import SessionError
 from spotcal.problems import Problem, record_problems
 from spotcal.report import notebook
@@ -211,3 +211,71 @@ def test_the_accuracy_section_shows_both_ideal_bounds_labelled(mini, monkeypatch
     assert "<td>ideal, bias-free (ML Monte-Carlo RMS)</td>" in page and "translation 1.5, rotation 2." in page
     assert ("per-pose bias (ML Monte-Carlo RMS)</td>" in page) == with_bias
     assert ("floor 0.006 px): translation 1.2, rotation 1.25." in page) == with_bias
+
+
+def _page(rendered, name) -> str:
+    return (rendered / name / "report.html").read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize("name", KINDS)
+def test_every_report_starts_with_the_way_back_and_contents_that_lead_somewhere(rendered, name):
+    page = _page(rendered, name)
+    top = page[: page.index("<h2")]
+    assert 'href="../index.html"' in top and "Contents:" in top
+    targets = re.findall(r'<a href="#([^"]+)"', top)
+    assert targets and all(f'id="{target}"' in page for target in targets)
+
+
+@pytest.mark.parametrize("name", [name for name in KINDS if name != "mini"])  # mini lacks localise and plan
+def test_a_report_has_no_placeholder_for_what_its_kind_never_has(rendered, name):
+    page = _page(rendered, name)
+    assert NOT_AVAILABLE not in page
+    headings = re.findall(r'<h2 id="([^"]+)"', page)
+    assert len(headings) == len(set(headings)) >= 4
+
+
+def test_a_static_report_has_no_answer_and_no_calibration_sections(rendered):
+    page = _page(rendered, "still")
+    assert 'id="answer"' not in page and "camera_in_base" not in page and "rejected by the calibration" not in page
+    assert not {"calibrate", "methods", "plan", "exports", "camera"} & set(re.findall(r'<h2 id="([^"]+)"', page))
+    assert "no camera pose is estimated" in page
+
+
+def test_a_board_report_has_intrinsics_and_no_thesis_localisation(rendered):
+    headings = set(re.findall(r'<h2 id="([^"]+)"', _page(rendered, "board")))
+    assert {"camera", "calibrate", "methods", "exports"} <= headings and not {"localise", "plan"} & headings
+
+
+def test_the_answer_box_replaces_the_four_digit_headline(rendered):
+    page = _page(rendered, "mini")
+    box = page[page.index('id="answer"') : page.index("</section>")]
+    assert "770.0 ± 0.4" in box and "1190.0 ± 0.9" in box  # mm, at the precision of σ 0.4 and 0.9 mm
+    assert "0.77, 0, 1.19" not in page and "phi_deg" not in page and "psi_deg" not in page
+
+
+def test_the_answer_box_shows_the_warnings_validation_and_exports(rendered):
+    page = _page(rendered, "board")
+    box = page[page.index('id="answer"') : page.index("</section>")]
+    assert "Pose 2 moved the target by 4 mm" in box and HOSTILE not in page
+    assert 'alt="calibrate validation_per_pose (thumbnail)"' in box and 'href="#fig-validation_per_pose"' in box
+    assert "median 0.46 px / 0.30 mm" in box and "results/board/export/" in box
+    exports = page[page.index('<h2 id="exports"') :]
+    assert all(f'href="export/{name}"' in exports for name in EXPORT_FILES)
+
+
+def test_an_eye_in_hand_report_gives_camera_in_effector(rendered):
+    page = _page(rendered, "inhand")
+    assert "The answer: camera_in_effector" in page and "camera_in_effector per method" in page
+    assert "camera on the arm (eye-in-hand)" in page
+
+
+@pytest.mark.parametrize("name", KINDS)
+def test_the_executed_notebook_and_page_name_no_folder_of_the_machine(rendered, name):
+    """Issue 16 item 5: the notebook ran in its own folder on paths relative to it."""
+    root = str(rendered.parent)  # the tmp folder that holds raw/ and results/
+    for file in ("report.ipynb", "report.html"):
+        text = re.sub(r"base64,[A-Za-z0-9+/=\\n]+", "", (rendered / name / file).read_text(encoding="utf-8"))
+        assert root not in text and str(Path.home()) not in text and str(Path.cwd()) not in text, file
+    meta = json.loads((rendered / name / "report.ipynb").read_text())["metadata"]["papermill"]
+    assert meta["input_path"] == "notebooks/report.py" and meta["output_path"] == "report.ipynb"
+    assert meta["parameters"]["results_dir"] == ".." and meta["parameters"]["raw_dir"] == "../../raw"

@@ -262,7 +262,7 @@ def show_exports(s: SessionResults) -> None:
     rows = "".join(
         f'<tr><td><a href="export/{escape(name)}"><code>{escape(name)}</code></a>'
         f"{'' if (folder / name).is_file() else ' (' + NOT_AVAILABLE + ')'}</td><td>{escape(' '.join(lines))}</td></tr>"
-        for name, lines in EXPORTS.items()
+        for name, lines in {**EXPORTS, "README.txt": ["this list and the frames, beside the files"]}.items()
     )
     _display_html(
         f"<p>In <code>results/{escape(s.name)}/export/</code> (its README.txt says the same). The camera frame is "

@@ -1,0 +1,40 @@
+"""A page per session kind (spotcal.report.sections): each kind's report has the sections of the
+stages its kind runs (workflow/rules/common.smk, KIND_STAGES and POINT_STAGES), and no others."""
+
+import pytest
+
+from spotcal.report.notebook import SHOWS
+from spotcal.report.sections import SHORT, sections
+from spotcal.session.outline import Outline
+
+DOTS_CALIBRATION = ["answer", "frames", "detect", "localise", "calibrate", "methods", "plan", "exports", "tables"]
+POINTS_CALIBRATION = ["answer", "frames", "detect", "camera", "calibrate", "methods", "exports", "tables"]
+
+
+@pytest.mark.parametrize(
+    "found, study, ids",
+    [
+        (Outline(kind="static"), False, ["frames", "detect", "localise", "tables"]),
+        (
+            Outline(kind="static", calibration="lab", names_calibration=True, truth=True),
+            False,
+            ["frames", "detect", "localise", "dot_search", "tables", "truth"],
+        ),
+        (Outline(kind="static", target="chessboard"), False, ["frames", "detect", "camera", "tables"]),
+        (Outline(kind="calibration"), False, DOTS_CALIBRATION),
+        (Outline(kind="calibration"), True, [*DOTS_CALIBRATION[:7], "study", *DOTS_CALIBRATION[7:]]),
+        (Outline(kind="calibration", target="charuco"), True, POINTS_CALIBRATION),  # no planner for boards yet
+    ],
+    ids=["static", "static naming a calibration", "static board", "calibration", "with study", "board"],
+)
+def test_each_kind_has_the_sections_of_its_stages(found, study, ids):
+    assert [section.id for section in sections(found, study)] == ids
+
+
+def test_every_section_has_something_to_show_and_a_name_in_the_contents():
+    every = {"answer"} | set(SHOWS)
+    for kind in ("static", "calibration"):
+        for target in ("four_dots", "points"):
+            found = Outline(kind=kind, target=target, calibration="lab", names_calibration=True, truth=True)
+            assert {section.id for section in sections(found, True)} <= every
+    assert set(SHORT) == every
