@@ -59,6 +59,16 @@ def test_the_numbers_read_back_to_the_pose_within_their_precision():
     assert shown["rotation_sigma_deg"] == ["0.008", "0.02", "0.005"]
 
 
+def test_a_rough_answer_is_shown_roughly_and_one_without_sigma_in_full():
+    rough = _calibration()
+    rough["uncertainty"] = {"translation_mm": [3.0, 3.0, 3.0], "rotation_deg": [4.0, 3.0, 5.0]}
+    shown = answer(rough)
+    assert shown["position_mm"][0] == "770 ± 3" and shown["rpy_deg"][2] == "90"  # 3° σ: whole degrees
+    del rough["uncertainty"]
+    shown = answer(rough)
+    assert shown["position_mm"][0] == "770.000000" and shown["rotation_sigma_deg"] == [None, None, None]
+
+
 def test_the_box_labels_the_rotation_sigma_as_small_rotations_about_the_parent_axes():
     page = answer_html(_calibration())
     assert "small rotations about the base frame's x, y, z axes" in page and "not the 1σ of roll, pitch or yaw" in page

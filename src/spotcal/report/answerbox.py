@@ -4,7 +4,7 @@ robot software takes, each number at the precision its 1σ supports.
 The rotation 1σ of calibration.json are not uncertainties of the roll, pitch and yaw angles: they
 are small rotations about the parent frame's own axes (`spotcal.calibrate.uncertainty`), and the
 box says so. The thesis's ZYZ angles are left out here: near θ = 180° (a camera looking straight
-down) φ and ψ trade off freely, so two nearly equal poses can differ by 180° in each.
+down) only φ − ψ is defined, so two nearly equal poses can differ by up to 180° in φ and in ψ.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ VALIDATION_FIGURE = "plots/validation_per_pose.png"
 UNSURE_DECIMALS = 6  # where no 1σ is known: enough to copy the number without loss that matters
 
 
-def decimals(sigma) -> int:
+def decimals(sigma) -> int | None:
     """Decimal places that show ``sigma`` with one significant digit, two when that digit is 1
     (0.07 → 2, 0.15 → 2, 0.4 → 1, 3 → 0, 23 → -1: tens). None for a missing or non-positive σ."""
     if sigma is None or not math.isfinite(sigma) or sigma <= 0:
@@ -53,6 +53,12 @@ def with_sigma(value: float, sigma) -> str:
     return f"{rounded(value, places)} ± {rounded(sigma, places)}"
 
 
+def _places(sigma) -> int:
+    """`decimals` of ``sigma``, `UNSURE_DECIMALS` where there is no σ."""
+    places = decimals(sigma)
+    return UNSURE_DECIMALS if places is None else places
+
+
 def _smallest(sigmas, scale: float = 1.0):
     """The smallest usable 1σ of a list (scaled), or None: the precision of numbers all three move."""
     usable = [s * scale for s in sigmas or [] if s is not None and math.isfinite(s) and s > 0]
@@ -71,8 +77,8 @@ def answer(calibration: dict) -> dict:
     sigma = calibration.get("uncertainty") or {}
     translation_sigma = list(sigma.get("translation_mm") or [None] * 3)
     rotation_sigma = list(sigma.get("rotation_deg") or [None] * 3)
-    angle_places = decimals(_smallest(rotation_sigma)) or UNSURE_DECIMALS
-    quat_places = decimals(_smallest(rotation_sigma, math.radians(1) / 2)) or UNSURE_DECIMALS
+    angle_places = _places(_smallest(rotation_sigma))
+    quat_places = _places(_smallest(rotation_sigma, math.radians(1) / 2))
     rpy = from_matrices(pose.rotation, "rpy-deg")[0]
     return {
         "key": key,

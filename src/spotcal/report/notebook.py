@@ -14,7 +14,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..core.errors import SessionError
-from ..export.answer import SENSOR_KEYS, sensor_key
+from ..export.answer import CONVENTION_TEXT, SENSOR_KEYS, sensor_key
 from ..export.stage import EXPORTS
 from .answerbox import VALIDATION_FIGURE, answer_html, validation_text
 from .results import (
@@ -265,9 +265,8 @@ def show_exports(s: SessionResults) -> None:
         for name, lines in {**EXPORTS, "README.txt": ["this list and the frames, beside the files"]}.items()
     )
     _display_html(
-        f"<p>In <code>results/{escape(s.name)}/export/</code> (its README.txt says the same). The camera frame is "
-        "OpenCV's optical frame: z along the viewing direction, x to the right of the image, y down it; "
-        "in ROS a <code>*_optical_frame</code>, not <code>camera_link</code>.</p>"
+        f"<p>In <code>results/{escape(s.name)}/export/</code> (its README.txt says the same): the "
+        f"{escape(CONVENTION_TEXT)}.</p>"
         f"<table><tr><th>file</th><th>use it for</th></tr>{rows}</table>"
     )
 

@@ -24,9 +24,9 @@ from ..core import io  # noqa: E402
 KERNEL = "spotcal-python"
 
 
-def execute_notebook(notebook, executed, parameters: dict) -> None:
-    """Run a jupytext (.py) or .ipynb notebook with papermill in ``executed``'s folder (relative
-    paths in ``parameters`` are relative to it), logging each cell as it runs.
+def execute_notebook(notebook, executed, parameters: dict, cwd=None) -> None:
+    """Run a jupytext (.py) or .ipynb notebook with papermill in ``cwd``, by default ``executed``'s
+    folder (relative paths in ``parameters`` are relative to it), logging each cell as it runs.
 
     The kernel is this interpreter, declared in a temporary kernelspec put first on JUPYTER_PATH:
     a user's own "python3" kernel (another Python, without spotcal) is never picked instead.
@@ -50,7 +50,7 @@ def execute_notebook(notebook, executed, parameters: dict) -> None:
                 kernel_name=KERNEL,
                 progress_bar=False,
                 log_output=True,
-                cwd=str(Path(executed).resolve().parent),
+                cwd=str(Path(executed).resolve().parent if cwd is None else cwd),
             )
         finally:
             if before is None:

@@ -58,7 +58,14 @@ def sections(found: Outline, study: bool = False) -> list[Section]:
         ),
         Section("localise", "Dot positions in the camera frame (thesis §3.2, Fig. 13–18)") if dots else None,
         (
-            Section("calibrate", "Calibration (thesis §4.1, §5: Fig. 22–25, Table 1)")
+            Section(
+                "calibrate",
+                "Calibration (thesis §4.1, §5: Fig. 22–25, Table 1)",
+                "Fig. 23 gives the thesis's ZYZ Euler angles φ θ ψ: with the camera looking straight down θ is "
+                "near its singular 180°, where only φ − ψ is defined, so φ and ψ swinging together there (by "
+                "up to 180°) is the same rotation, not a failure; the answer box gives roll-pitch-yaw and the "
+                "quaternion instead.",
+            )
             if dots
             else Section("calibrate", "Calibration: every method, judged by the poses it did not see")
         )
