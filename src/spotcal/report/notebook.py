@@ -329,7 +329,9 @@ def show_truth(s: SessionResults) -> None:
             accuracy_table(accuracy), "The camera's pose against truth, beside the ideal estimators (accuracy.json)"
         )
         _display_html("".join(_ratio_html(accuracy, name, label) for name, label in BOUNDS.items()))
-    show_table(truth_accuracy(s, with_pose=not accuracy), "Accuracy against the simulator's truth")
+    rest = truth_accuracy(s, with_pose=not accuracy)  # dots and plate positions: the four-dot plate's only
+    if rest is not None or not accuracy:
+        show_table(rest, "Accuracy against the simulator's truth")
 
 
 def _ratio_html(accuracy: dict, name: str, label: str) -> str:
