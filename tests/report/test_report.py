@@ -267,6 +267,8 @@ def test_an_eye_in_hand_report_gives_camera_in_effector(rendered):
     page = _page(rendered, "inhand")
     assert "The answer: camera_in_effector" in page and "camera_in_effector per method" in page
     assert "camera on the arm (eye-in-hand)" in page
+    methods = page[page.index('<h2 id="methods"') : page.index('<h2 id="exports"')]
+    assert "<td>65.00</td>" in methods and "<td>35.00</td>" in methods  # mm at 0.01 mm, not 4 digits
 
 
 @pytest.mark.parametrize("name", KINDS)

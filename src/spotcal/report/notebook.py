@@ -19,6 +19,7 @@ from ..export.stage import EXPORTS
 from .answerbox import VALIDATION_FIGURE, answer_html, validation_text
 from .results import (
     NOT_AVAILABLE,
+    POSE_TABLE_DECIMALS,
     STUDY_DIR,
     SessionResults,
     camera_pose_table,
@@ -58,9 +59,11 @@ def show_missing(what: str) -> None:
     _display_html(f"<p><em>{escape(what)}: {NOT_AVAILABLE}.</em></p>")
 
 
-def show_table(table: pd.DataFrame | None, what: str, max_rows: int = 60, folded: bool = False) -> None:
+def show_table(
+    table: pd.DataFrame | None, what: str, max_rows: int = 60, folded: bool = False, decimals: dict | None = None
+) -> None:
     """A table (text escaped), or "not available"; long tables are cut with a note, ``folded`` ones
-    open on a click."""
+    open on a click. Numbers show 4 significant digits, those of the ``decimals`` columns that many places."""
     if table is None:
         show_missing(what)
         return
@@ -68,12 +71,19 @@ def show_table(table: pd.DataFrame | None, what: str, max_rows: int = 60, folded
         _display_html(f"<p><strong>{escape(what)}</strong>: none.</p>")
         return
     note = f"<p><em>first {max_rows} of {len(table)} rows</em></p>" if len(table) > max_rows else ""
-    body = table.head(max_rows).to_html(index=False, escape=True, float_format=lambda x: f"{x:.4g}", na_rep="")
+    formatters = {column: functools.partial(_fixed, places=places) for column, places in (decimals or {}).items()}
+    body = table.head(max_rows).to_html(
+        index=False, escape=True, float_format=lambda x: f"{x:.4g}", na_rep="", formatters=formatters
+    )
     title = f"<strong>{escape(what)}</strong> ({len(table)} row{'s' * (len(table) != 1)})"
     if folded:
         _display_html(f"<details><summary>{title}</summary>{body}{note}</details>")
     else:
         _display_html(f"<p>{title}</p>{body}{note}")
+
+
+def _fixed(value, places: int) -> str:
+    return "" if pd.isna(value) else f"{value:.{places}f}"
 
 
 @_shows_problems
@@ -234,7 +244,9 @@ def show_methods(s: SessionResults) -> None:
         return
     show_table(
         camera_pose_table(calibration),
-        f"{sensor_key(calibration)} per method (mm, degrees; the distance to the recommended estimate)",
+        f"{sensor_key(calibration)} per method (mm, degrees; an angle near ±180° may show either sign: "
+        "from_recommended_mm and _deg say how far each is from the recommended estimate)",
+        decimals=POSE_TABLE_DECIMALS,
     )
     unc = calibration.get("uncertainty") or {}
     boot = unc.get("bootstrap") or {}

@@ -124,6 +124,14 @@ def frame_statuses(frames: pd.DataFrame | None) -> pd.DataFrame | None:
     return pd.DataFrame({"status": order, "frames": [int(counts[s]) for s in order]})
 
 
+# camera_pose_table's numbers at the scale methods differ by: 0.01 mm, 0.001°, 0.01 px.
+POSE_TABLE_DECIMALS = {
+    **dict.fromkeys(["x_mm", "y_mm", "z_mm", "from_recommended_mm"], 2),
+    **dict.fromkeys(["roll_deg", "pitch_deg", "yaw_deg", "from_recommended_deg"], 3),
+    **dict.fromkeys(["rms_reprojection_px", "loo_px_median"], 2),
+}
+
+
 def camera_pose_table(calibration: dict) -> pd.DataFrame:
     """The camera's pose (camera_in_base, or camera_in_effector of an eye-in-hand session) of every
     method: translation (mm), roll-pitch-yaw (deg), and how far each is from the recommended
