@@ -1,6 +1,7 @@
 """The `spotcal` console command: ``spotcal <stage> SESSION [--results-dir DIR]``, one sub-command
 per stage, each with its own arguments in ``spotcal/<stage>/cli.py``; ``spotcal import`` and
-``spotcal import-bag`` make a new session folder SESSION (``spotcal/session/import_cli.py``, ``bag_cli.py``)."""
+``spotcal import-bag`` make a new session folder SESSION (``spotcal/session/import_cli.py``, ``bag_cli.py``);
+``spotcal target OUT`` a printable target (``spotcal/target/cli.py``)."""
 
 from __future__ import annotations
 
@@ -27,7 +28,10 @@ COMMANDS = {
         "a new session SESSION from a ROS 2 bag (images, camera_info, tf)",
         False,
     ),
+    "target": ("spotcal.target.cli", "OUT.pdf and OUT.svg: a target to print at exact scale", False),
 }
+# sub-commands that read no session folder: they name their own positional arguments
+NO_SESSION = {"target"}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -38,7 +42,8 @@ def main(argv: list[str] | None = None) -> int:
     modules = {}
     for name, (module_name, help_text, results) in COMMANDS.items():
         sp = sub.add_parser(name, help=help_text, description=help_text)
-        sp.add_argument("session", type=Path, metavar="SESSION", help="the session folder (data/raw/<name>)")
+        if name not in NO_SESSION:
+            sp.add_argument("session", type=Path, metavar="SESSION", help="the session folder (data/raw/<name>)")
         if results:
             sp.add_argument(
                 "--results-dir",
