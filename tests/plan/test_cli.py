@@ -1,15 +1,18 @@
 """`spotcal plan` on small simulated sessions (issue 8)."""
 
 import json
+import shutil
 
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
 from spotcal.cli import main
 from spotcal.core.robot import load_robot, urdf_path
 from spotcal.core.transforms import Transform
 from spotcal.problems import EXIT_BAD_INPUT
+from spotcal.session.load import load_session
 from spotcal.sim import scene
 
 
@@ -105,7 +108,6 @@ def test_plan_uses_the_calibration_result_and_refuses_a_broken_one(small_lab, tm
 def test_plan_takes_the_detection_noise_from_the_frames_scatter(small_lab, tmp_path):
     from spotcal.plan.next_poses import plan_session
     from spotcal.plan.planner import Target
-    from spotcal.session.load import load_session
 
     rng = np.random.default_rng(2)
     frames = pd.DataFrame({"frame": range(6), "pose": [0, 0, 1, 1, 2, 2], "status": "ok"})
@@ -117,3 +119,66 @@ def test_plan_takes_the_detection_noise_from_the_frames_scatter(small_lab, tmp_p
     )
     assert plan.sources["noise"].startswith(f"detection frame scatter in {tmp_path / 'frames.csv'}")
     assert 0.1 < plan.noise.pixel_px < 0.6 and plan.noise.robot_translation_m == pytest.approx(2e-4)
+
+
+def real_rig(small_lab, folder, drop=("robot", "simulation", "camera")):
+    """The small lab as a real rig's session: poses as effector_in_base (no joint angles, so no
+    URDF needed to load it), no simulation record, and without the keys ``drop``."""
+    session = load_session(small_lab)
+    shutil.copytree(small_lab / "frames", folder / "frames")
+    doc = yaml.safe_load((small_lab / "session.yaml").read_text())
+    (folder / "session.yaml").write_text(yaml.safe_dump({k: v for k, v in doc.items() if k not in drop}))
+    poses = session.frames[["frame", "pose", "file"]].copy()
+    for column, values in zip(
+        ["x", "y", "z", "qx", "qy", "qz", "qw"],
+        np.array([[*e.translation_m, *e.quat_xyzw] for e in session.effector_in_base]).T,
+    ):
+        poses[column] = values
+    poses.to_csv(folder / "poses.csv", index=False)
+    return doc
+
+
+def plan(folder, tmp_path, *extra):
+    return main(
+        ["plan", str(folder), "--results-dir", str(tmp_path / "results"), "--count", "1", "--candidates", "4", *extra]
+    )
+
+
+def refused(folder, tmp_path, capsys, *extra) -> str:
+    with pytest.raises(SystemExit) as stop:
+        plan(folder, tmp_path, *extra)
+    assert stop.value.code == EXIT_BAD_INPUT
+    return capsys.readouterr().err
+
+
+def test_plan_refuses_to_guess_the_robot(small_lab, tmp_path, capsys):
+    folder = tmp_path / "rig"
+    real_rig(small_lab, folder, drop=("robot", "simulation"))
+    said = refused(folder, tmp_path, capsys)
+    assert "robot: planning needs the arm's URDF" in said and "--robot irp6p" in said
+    said = refused(folder, tmp_path, capsys, "--robot", str(tmp_path / "nowhere.urdf"))
+    assert "nowhere.urdf not found" in said
+
+
+def test_plan_refuses_to_guess_the_camera_intrinsics(small_lab, tmp_path, capsys):
+    folder = tmp_path / "rig"
+    doc = real_rig(small_lab, folder)
+    said = refused(folder, tmp_path, capsys, "--robot", "irp6p")
+    assert "camera: planning needs the camera's intrinsics" in said and "--camera FILE" in said
+    (tmp_path / "camera.yaml").write_text(yaml.safe_dump({"camera": {k: doc["camera"][k] for k in ("fx", "fy")}}))
+    said = refused(folder, tmp_path, capsys, "--robot", "irp6p", "--camera", str(tmp_path / "camera.yaml"))
+    assert "camera: missing width, height, cx, cy, dist" in said
+
+
+def test_plan_refuses_to_guess_the_camera_pose_then_plans_from_a_rough_one(small_lab, tmp_path, capsys):
+    folder = tmp_path / "rig"
+    doc = real_rig(small_lab, folder)
+    camera = tmp_path / "camera.yaml"
+    camera.write_text(yaml.safe_dump({"camera": doc["camera"]}))
+    said = refused(folder, tmp_path, capsys, "--robot", "irp6p", "--camera", str(camera))
+    assert "no camera_in_base to plan around" in said and "spotcal calibrate" in said
+    rough = scene.LAB_CAMERA_IN_BASE.matrix
+    rough[:3, 3] += [0.05, -0.03, 0.02]
+    camera.write_text(yaml.safe_dump({"camera": doc["camera"], "in_base": rough.tolist()}))
+    assert plan(folder, tmp_path, "--robot", "irp6p", "--camera", str(camera)) == 0
+    assert f"camera_in_base from prior: in_base of {camera}" in capsys.readouterr().out

@@ -112,6 +112,8 @@ def session_stages(session):
     stages = list((POINT_STAGES if found.points else KIND_STAGES)[found.kind])
     if found.kind == "static" and found.names_calibration:
         stages.append("dot_search")
+    if "plan" in stages and not (found.robot or session in SIMULATED):  # the planner guesses no robot
+        stages.remove("plan")
     return stages
 
 

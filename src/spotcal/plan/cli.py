@@ -19,6 +19,16 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--criterion", choices=CRITERIA, default="a", help="a: A-optimal in target units (default); d: D-optimal"
     )
+    parser.add_argument(
+        "--robot", help="the arm's URDF where session.yaml names none (irp6p, irp6ot: the thesis's IRp-6 models)"
+    )
+    parser.add_argument("--robot-frame", help="the URDF link whose pose poses.csv gives (default: session's, effector)")
+    parser.add_argument(
+        "--camera",
+        type=Path,
+        help="YAML with the camera block (width, height, fx, fy, cx, cy, dist) where session.yaml has none, "
+        "and optionally in_base: a rough camera_in_base (4x4, m) to plan before the first calibration",
+    )
     parser.add_argument("--out", type=Path, help="plan table (default <results-dir>/<name>/plan.csv)")
 
 
@@ -34,6 +44,9 @@ def run(args) -> int:
         seed=args.seed,
         candidates=args.candidates,
         criterion=args.criterion,
+        robot=args.robot,
+        robot_frame=args.robot_frame,
+        camera=args.camera,
     )
     for line in lines:
         print(line)

@@ -3,11 +3,16 @@
 Inputs, each from the best source there is (the table printed and docs/planning.md say which):
 
 * camera_in_base (and plate_in_effector when it was estimated): ``calibration.json`` of the
-  session's results if present, else the simulated lab's rig (thesis Table 2) as the prior guess;
+  session's results if present, else a rough ``in_base`` in the ``--camera`` file, else, for a
+  session the simulator wrote, the simulated lab's rig (thesis Table 2) as the prior guess;
 * noise levels: the calibration's ML ``noise_model`` if present; else the frames' scatter from
   ``frames.csv`` for the detection and the simulator's repeatability (``session.yaml``
   ``simulation.options`` or its defaults) for the robot; else `DEFAULT_PIXEL_PX`;
-* the robot: the session's URDF, else ``irp6p``; frames per pose: ``capture.pic_count``.
+* the robot: the session's URDF, or the one ``--robot`` names; frames per pose: ``capture.pic_count``;
+* the camera's intrinsics: session.yaml's (or spots.cfg's) ``camera`` block, or the ``--camera`` file.
+
+Nothing is guessed for a real rig: without a robot, a camera, or a camera_in_base to plan around,
+planning is refused with what is missing and how to give it.
 """
 
 from __future__ import annotations
@@ -22,10 +27,14 @@ import pandas as pd
 from ..calibrate.observations import DOT_PX, first_effector_per_pose, pooled_scatter_px, read_frames
 from ..calibrate.uncertainty import pose_information
 from ..calibrate.weighting import NoiseModel
+from ..core.camera import Camera
 from ..core.errors import SessionError
 from ..core.io import read_yaml
-from ..core.robot import load_robot, urdf_path
+from ..core.robot import BUILTIN_URDFS, load_robot, urdf_path
 from ..core.transforms import Transform
+from ..session.format2 import CAMERA_KEYS
+from ..session.legacy import read_legacy_config
+from ..session.limits import optional_session_file
 from ..session.model import Session, joint_columns
 from ..sim import scene
 from ..sim.options import Options
@@ -68,9 +77,64 @@ def read_calibration(path: Path) -> dict | None:
     return doc
 
 
-def _camera_and_plate(session: Session, calibration: dict | None, path: Path) -> tuple[Transform, C.Plate, str]:
+@dataclass(frozen=True)
+class Rig:
+    """What the command line gives where the session does not say: ``robot`` (a URDF path or a
+    built-in name) and its ``frame``; ``camera``: a YAML file with the camera block (and optionally
+    ``in_base``, a rough camera_in_base, 4x4 in metres)."""
+
+    robot: str | None = None
+    frame: str | None = None
+    camera: Path | None = None
+
+
+def _session_doc(session: Session) -> dict:
+    return read_yaml(session.folder / "session.yaml") or {}
+
+
+def _camera_file(path: Path) -> dict:
+    """The ``--camera`` file: the camera block at the top level or under ``camera`` (a session.yaml,
+    camera.json of the intrinsics stage), with ``in_base`` beside it if given."""
+    doc = read_yaml(path)
+    if not isinstance(doc, dict):
+        raise SessionError(path, f"expected a mapping with {', '.join(CAMERA_KEYS)} (and optionally in_base)")
+    block = doc["camera"] if isinstance(doc.get("camera"), dict) else doc
+    return {**block, **({"in_base": doc["in_base"]} if "in_base" in doc else {})}
+
+
+def _stated_camera(session: Session) -> dict:
+    """The camera keys session.yaml and a spots.cfg beside it state (the loader fills the rest in)."""
+    cfg = optional_session_file(session.folder, "spots.cfg")
+    legacy = read_legacy_config(cfg).get("camera", {}) if cfg else {}
+    return {**legacy, **(_session_doc(session).get("camera") or {})}
+
+
+def _camera(session: Session, rig: Rig) -> Camera:
+    if rig.camera is not None:
+        spec = _camera_file(rig.camera)
+        missing = [k for k in CAMERA_KEYS if k not in spec]
+        if missing:
+            raise SessionError(rig.camera, f"camera: missing {', '.join(missing)}")
+        try:
+            return Camera(**{k: tuple(spec[k]) if k == "dist" else spec[k] for k in CAMERA_KEYS})
+        except (TypeError, ValueError) as exc:
+            raise SessionError(rig.camera, f"camera: {exc}") from None
+    missing = [k for k in CAMERA_KEYS if k not in _stated_camera(session)]
+    if missing:
+        raise SessionError(
+            session.folder / "session.yaml",
+            f"camera: planning needs the camera's intrinsics, and session.yaml does not state {', '.join(missing)}; "
+            "add them to its camera block, or give --camera FILE (a YAML with width, height, fx, fy, cx, cy, dist)",
+        )
+    return session.camera
+
+
+def _camera_and_plate(
+    session: Session, calibration: dict | None, path: Path, rig: Rig
+) -> tuple[Transform, C.Plate, str]:
     if calibration is None:
-        return scene.LAB_CAMERA_IN_BASE, session.plate, "prior: the simulated lab's rig (thesis Table 2)"
+        camera_in_base, source = _prior(session, rig, path)
+        return camera_in_base, session.plate, source
     camera_in_base = _matrix(calibration["camera_in_base"], path, "camera_in_base", "camera", "base")
     plate = session.plate
     if calibration.get("plate_in_effector_estimated") and "plate_in_effector" in calibration:
@@ -78,6 +142,20 @@ def _camera_and_plate(session: Session, calibration: dict | None, path: Path) ->
             plate, in_effector=_matrix(calibration["plate_in_effector"], path, "plate_in_effector", "plate", "effector")
         )
     return camera_in_base, plate, f"{path}"
+
+
+def _prior(session: Session, rig: Rig, calibration_json: Path) -> tuple[Transform, str]:
+    """A rough camera_in_base before any calibration, and where it came from: the user's, or the
+    lab's for a session simulated in it."""
+    if rig.camera is not None and "in_base" in (spec := _camera_file(rig.camera)):
+        return _matrix(spec["in_base"], rig.camera, "in_base", "camera", "base"), f"prior: in_base of {rig.camera}"
+    if "simulation" in _session_doc(session):
+        return scene.LAB_CAMERA_IN_BASE, "prior: the simulated lab's rig (thesis Table 2)"
+    raise SessionError(
+        calibration_json,
+        "no camera_in_base to plan around: calibrate the poses taken so far first (spotcal calibrate), "
+        "or give a rough in_base (camera_in_base, 4x4 in metres) in the --camera file",
+    )
 
 
 def _robot_noise(session: Session) -> Options:
@@ -111,12 +189,24 @@ def _noise(
     return simulator_noise(pixel, 0.0, _robot_noise(session)), f"detection {source}; robot: simulator repeatability"
 
 
-def _robot(session: Session):
+def _robot(session: Session, rig: Rig):
     ref = session.robot
-    urdf = urdf_path(ref.urdf if ref else "irp6p", session.folder)
+    if rig.robot is None and ref is None:
+        raise SessionError(
+            session.folder / "session.yaml",
+            "robot: planning needs the arm's URDF, and session.yaml names none; add "
+            "'robot: {urdf: <file>.urdf, frame: <the link poses.csv gives>}', or give --robot URDF "
+            f"({' or '.join(f'--robot {name}' for name in BUILTIN_URDFS)} for the thesis's IRp-6)",
+        )
+    urdf = urdf_path(rig.robot, Path.cwd()) if rig.robot else urdf_path(ref.urdf, session.folder)
+    where = "--robot" if rig.robot else session.folder / "session.yaml"
     if not urdf.is_file():
-        raise SessionError(session.folder / "session.yaml", f"robot/urdf: {urdf} not found")
-    return load_robot(str(urdf), ref.frame if ref else "effector")
+        raise SessionError(Path(str(where)), f"robot/urdf: {urdf} not found")
+    frame = rig.frame or (ref.frame if ref else "effector")
+    try:
+        return load_robot(str(urdf), frame)
+    except (ValueError, KeyError, RuntimeError) as exc:
+        raise SessionError(Path(str(where)), f"robot: {urdf} frame {frame!r}: {exc}") from None
 
 
 def plan_session(
@@ -128,18 +218,26 @@ def plan_session(
     seed: int = 0,
     candidates: int = 150,
     criterion: str = "a",
+    rig: Rig = Rig(),
 ) -> Plan:
     """The next poses for ``session`` (``count`` of them, or until ``target`` is met), from its
-    calibration.json and frames.csv where they exist."""
+    calibration.json and frames.csv where they exist, and what ``rig`` gives where the session is silent."""
     calibration_json, frames_csv = Path(calibration_json), Path(frames_csv)
     if session.kind != "calibration" or session.effector_in_base is None:
         raise SessionError(
             session.folder / "session.yaml", "planning needs a calibration session (kind: calibration, arm poses)"
         )
+    if session.target.type != "four_dots":
+        raise SessionError(
+            session.folder / "session.yaml",
+            f"target: the planner models the four-dot plate, not a {session.target.type}: choose its poses by hand",
+        )
+    robot, camera = _robot(session, rig), _camera(session, rig)
+    session = replace(session, camera=camera)
     calibration = read_calibration(calibration_json)
-    camera_in_base, plate, camera_source = _camera_and_plate(session, calibration, calibration_json)
+    camera_in_base, plate, camera_source = _camera_and_plate(session, calibration, calibration_json, rig)
     noise, noise_source = _noise(session, calibration, calibration_json, frames_csv)
-    cell = C.Cell(_robot(session), session.camera, plate, session.detection, camera_in_base)
+    cell = C.Cell(robot, camera, plate, session.detection, camera_in_base)
     existing = np.stack(list(first_effector_per_pose(session).values()))
     frames = session.capture.pic_count
     estimate_plate = not plate.in_effector_known

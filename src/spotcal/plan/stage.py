@@ -10,7 +10,7 @@ from ..core.io import write_csv
 from ..problems import guard
 from ..session.load import load_session
 from .figures import write_plan_figures, write_study
-from .next_poses import Plan, plan_session, plan_table
+from .next_poses import Plan, Rig, plan_session, plan_table
 from .planner import Target
 from .study import study_results, summarise
 
@@ -32,18 +32,23 @@ def plan_poses(
     seed: int = 0,
     candidates: int = 150,
     criterion: str = "a",
+    robot: str | None = None,
+    robot_frame: str | None = None,
+    camera=None,
 ) -> list[str]:
     """plan.csv (the next poses and the predicted 1σ after each), the convergence plot and
     plan_figures.json; returns the summary lines `spotcal plan` prints. ``planned``: how many poses
     to propose (None: until the predicted 1σ meets the target).
 
     ``frames``, ``calibration``: the session's frames.csv and calibration.json, used where they exist.
+    ``robot``, ``robot_frame``, ``camera``: what the session does not state (`next_poses.Rig`).
     """
     folder = Path(session_yaml).parent
     target = Target(target_mm, target_deg)
     with guard("plan", Path(plan).parent / "problems.csv", folder.name):
         session = load_session(folder)
-        proposal = plan_session(session, calibration, frames, planned, target, seed, candidates, criterion)
+        rig = Rig(robot, robot_frame, None if camera is None else Path(camera))
+        proposal = plan_session(session, calibration, frames, planned, target, seed, candidates, criterion, rig)
         write_csv(plan, plan_table(proposal, session))
         write_plan_figures(proposal, target, figures)
     return summary_lines(proposal, target)

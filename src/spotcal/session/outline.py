@@ -40,6 +40,7 @@ class Outline:
     named_files: dict = field(
         default_factory=dict
     )  # observations, target_points: the /2 files it names that are usable
+    robot: bool = False  # session.yaml names the arm's URDF: the planner has a robot to plan for
 
     @property
     def points(self) -> bool:
@@ -89,6 +90,7 @@ def outline(folder) -> Outline:
         settings_problem=problem,
         target=target_type(doc),
         named_files=named_files(doc, folder),
+        robot=isinstance(doc.get("robot"), dict),
     )
 
 
