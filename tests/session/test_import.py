@@ -142,6 +142,19 @@ def test_without_settings_the_session_has_the_thesis_plate_and_no_camera_and_the
     assert len(load_session(folder).effector_in_base) == 4
 
 
+def test_a_board_session_without_camera_is_told_its_camera_is_estimated_not_the_thesis_one(tmp_path, poses):
+    template = tmp_path / "board.yaml"
+    board = {"type": "chessboard", "pattern": [9, 6], "square": 0.025}
+    template.write_text(yaml.safe_dump({"format": "spotcal-session/2", "target": board}))
+    (tmp_path / "poses.txt").write_text(pose_text(poses, "rotvec"))
+    write_images(tmp_path / "images", 4)
+    folder = tmp_path / "raw" / "s1"
+    args = ["--poses", str(tmp_path / "poses.txt"), "--images", str(tmp_path / "images"), "--settings", str(template)]
+    assert main(["import", str(folder), *args, *BASIC]) == 0
+    report = (folder / REPORT).read_text()
+    assert "estimates it from the board views" in report and "thesis camera" not in report
+
+
 def test_lines_with_the_same_reading_are_one_pose_and_the_file_column_names_the_images(tmp_path, poses):
     text = pose_text([poses[0], poses[0], poses[1], poses[1]], "rotvec", header=False, sep=" ").splitlines()
     named = [f"{line} f{3 - i}.png" for i, line in enumerate(text)]

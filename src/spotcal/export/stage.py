@@ -20,7 +20,7 @@ README = """The calibration of session {session} for robot software ({pose}).
                                kuka-abc (KUKA A, B, C), fanuc-wpr (FANUC W, P, R), quat-wxyz (ABB q1..q4),
                                rotvec (Universal Robots, radians), rpy-deg, zyx-deg, rpy-rad, quat-xyzw (ROS)
 
-Frames: {child} in {parent}; rename them with `spotcal export --frame-id ... --child-frame-id ...`.
+Frames: {child} in {parent}; rename them in config/config.yaml: `export: {{frame_id: ..., child_frame_id: ...}}`.
 """
 
 

@@ -30,7 +30,7 @@ from . import bag as rosbag
 from .controller import IMAGE_SUFFIXES, PoseFormat, Readings, list_images, read_poses
 from .frames import check_frames
 from .load import check_session_name, load_session, validate_session_yaml
-from .model import BASE_COLUMNS, POSE_COLUMNS, Capture, Detection, Plate, Session
+from .model import BASE_COLUMNS, FORMAT, POSE_COLUMNS, Capture, Detection, Plate, Session
 from .tftree import TfGap
 from .write import session_document
 
@@ -40,6 +40,9 @@ NO_CAMERA = (
     "session.yaml has no camera block, so the loader would use the thesis camera (768x576, Appendix C), "
     "which is not yours: add your camera's width, height, fx, fy, cx, cy and dist (k1 k2 p1 p2 k3) "
     "to session.yaml before running the analysis"
+)
+ESTIMATED_CAMERA = (
+    "session.yaml has no camera block: the intrinsics stage estimates it from the board views (camera.json)"
 )
 
 
@@ -193,7 +196,11 @@ def import_poses(
         f"arm poses: {max(ids) + 1}" + _merged(readings, frames, ids),
         *([f"ignored in {images}: {', '.join(ignored)}"] if ignored and readings.files is None else []),
         *notes,
-        *([] if "camera" in document else ["NOTE: " + NO_CAMERA]),
+        *(
+            []
+            if "camera" in document
+            else ["NOTE: " + (NO_CAMERA if document["format"] == FORMAT else ESTIMATED_CAMERA)]
+        ),
     ]
     with new_session(folder) as staged:
         for _, name in frames:

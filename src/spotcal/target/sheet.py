@@ -39,9 +39,9 @@ MARGIN_MM = 10.0  # most printers leave 3-6 mm of every edge blank
 FRAME_MM = 10.0  # above and left of the target: its frame's arrows
 SCALE_BAR_MM = 100.0
 TEXT_PT, TITLE_PT = 7.0, 9.0
-LINE_MM = 3.4  # one caption line at TEXT_PT
+LINE_MM = 3.0  # one caption line at TEXT_PT
 CHAR_MM = 0.6 * TEXT_PT * 25.4 / 72  # a character's width, about: 0.6 em
-SCALE_BAND_MM = 14.0
+SCALE_BAND_MM = 10.0
 CHARUCO_PX_PER_MM = 10  # OpenCV's board image, embedded at 254 dpi: every edge within 0.05 mm
 CUT_GREY = "0.75"
 MM_PER_M = 1000.0
@@ -107,18 +107,26 @@ def _fits(extent_mm, caption_mm: float, size_mm) -> bool:
     return bool(np.all(np.asarray(extent_mm) <= _room_mm(caption_mm, size_mm)))
 
 
-def page_size(extent_mm, caption_mm: float, paper: str) -> tuple[float, float]:
-    """Portrait if the target fits, else landscape; `DoesNotFit` names a paper that would do."""
+def _caption_mm(prose: list[str], block: list[str]) -> float:
+    return (len(prose) + len(block) + 2) * LINE_MM + SCALE_BAND_MM
+
+
+def layout(target: Target, spec: dict, setup: str, extent_mm, paper: str):
+    """(page size, prose, block, caption height): portrait if the target fits, else landscape, the
+    caption wrapped to the page; `DoesNotFit` names a paper that would do."""
     width, height = PAPERS_MM[paper]
+    rooms = []
     for size in ((width, height), (height, width)):
+        prose, block = caption_lines(target, spec, setup, size[0] - 2 * MARGIN_MM)
+        caption_mm = _caption_mm(prose, block)
         if _fits(extent_mm, caption_mm, size):
-            return size
-    bigger = [name for name, (w, h) in PAPERS_MM.items() if _fits(extent_mm, caption_mm, (w, h))]
+            return size, prose, block, caption_mm
+        rooms.append(_room_mm(caption_mm, size))
+    bigger = [name for name, size in PAPERS_MM.items() if _fits(extent_mm, caption_mm, size)]
     hint = f"--paper {bigger[0]}" if bigger else "a smaller target"
-    portrait, landscape = _room_mm(caption_mm, (width, height)), _room_mm(caption_mm, (height, width))
     raise DoesNotFit(
         f"the target is {extent_mm[0]:.0f} x {extent_mm[1]:.0f} mm (card and margin); {paper} holds at most "
-        f"{portrait[0]:.0f} x {portrait[1]:.0f} mm upright or {landscape[0]:.0f} x {landscape[1]:.0f} mm across, "
+        f"{rooms[0][0]:.0f} x {rooms[0][1]:.0f} mm upright or {rooms[1][0]:.0f} x {rooms[1][1]:.0f} mm across, "
         f"beside its {MARGIN_MM:g} mm margins and the caption: choose {hint}, or smaller squares or spacing"
     )
 
@@ -127,12 +135,8 @@ def make_sheet(target: Target, spec: dict, setup: str = "eye_to_hand", paper: st
     """The printable sheet of ``target`` (``spec``: its session.yaml block) on ``paper``."""
     corners = to_page_mm(target, outline_m(target))
     lo, hi = corners.min(axis=0), corners.max(axis=0)
-    narrowest = min(PAPERS_MM[paper]) - 2 * MARGIN_MM
-    prose, block = caption_lines(target, spec, setup, narrowest)
-    caption_mm = (len(prose) + len(block) + 2) * LINE_MM + SCALE_BAND_MM
-    size = page_size(hi - lo, caption_mm, paper)
-    room = _room_mm(caption_mm, size)
-    origin = MARGIN_MM + FRAME_MM + room / 2 - (lo + hi) / 2
+    size, prose, block, caption_mm = layout(target, spec, setup, hi - lo, paper)
+    origin = MARGIN_MM + FRAME_MM + _room_mm(caption_mm, size) / 2 - (lo + hi) / 2
     figure = Figure(figsize=(size[0] / 25.4, size[1] / 25.4))
     ax = figure.add_axes((0, 0, 1, 1))
     ax.set_xlim(0, size[0])
