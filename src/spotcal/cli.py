@@ -34,10 +34,10 @@ COMMANDS = {
 NO_SESSION = {"target"}
 
 
-def main(argv: list[str] | None = None) -> int:
+def parse(argv: list[str]) -> tuple[argparse.Namespace, object]:
+    """The arguments of ``spotcal ARGV`` and the sub-command's module (argparse exits on bad ones)."""
     parser = argparse.ArgumentParser(prog="spotcal", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    argv = sys.argv[1:] if argv is None else argv
     wanted = argv[0] if argv and argv[0] in COMMANDS else None
     modules = {}
     for name, (module_name, help_text, results) in COMMANDS.items():
@@ -58,7 +58,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if COMMANDS[args.command][2]:  # the session's own results folder, named as the workflow names it
         args.results = args.results_dir / args.session.absolute().name
-    return int(modules[args.command].run(args) or 0)
+    return args, modules[args.command]
+
+
+def main(argv: list[str] | None = None) -> int:
+    args, module = parse(sys.argv[1:] if argv is None else argv)
+    return int(module.run(args) or 0)
 
 
 if __name__ == "__main__":
