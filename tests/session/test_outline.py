@@ -64,3 +64,10 @@ def test_discovery_lists_folders_it_skips_with_why(tmp_path):
     assert set(skipped) == {"bad name", "plan_study"}
     assert skipped["bad name"] == "skipped: session name 'bad name' may only contain letters, digits, '_' and '-'"
     assert skipped["plan_study"].startswith("skipped: the name 'plan_study' is reserved: results/plan_study/")
+
+
+def test_the_outline_says_whether_session_yaml_names_a_robot(tmp_path):
+    session_yaml(tmp_path / "a")
+    session_yaml(tmp_path / "b", robot={"urdf": "irp6p"})
+    session_yaml(tmp_path / "c", robot="irp6p")  # not a mapping: the loader says why, the planner is not run
+    assert [outline(tmp_path / n).robot for n in "abc"] == [False, True, False]

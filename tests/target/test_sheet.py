@@ -10,6 +10,7 @@ import pytest
 
 from spotcal.detect.boards import find_board
 from spotcal.detect.numbering import COLOUR_AGREEMENT, colour_agreement
+from spotcal.sim.boards import card_corners_m
 from spotcal.target.sheet import PAPERS_MM, DoesNotFit, make_sheet, write_sheet
 from spotcal.target.spec import checked_target
 
@@ -20,6 +21,7 @@ SVG = "{http://www.w3.org/2000/svg}"
 CHESSBOARD = {"type": "chessboard", "pattern": [6, 5], "square": 0.02}  # cols + rows odd: colours fix the ends
 CHARUCO = {"type": "charuco", "pattern": [5, 3], "square": 0.025, "marker": 0.018, "dictionary": "DICT_4X4_50"}
 CIRCLES = {"type": "circles", "pattern": [7, 5], "spacing": 0.02}
+ASYMMETRIC = {"type": "asymmetric_circles", "pattern": [4, 11], "spacing": 0.015}
 
 
 def sheet_of(spec, paper="A4"):
@@ -88,6 +90,22 @@ def test_detector_finds_every_point_where_the_spec_puts_it(tmp_path, spec):
     # a chessboard or circle grid is found up to its symmetries; the ChArUco ids are physical
     candidates = [expected] if spec is CHARUCO else [expected, expected[::-1]]
     assert min(np.abs(view.pixels_px - c).max() for c in candidates) < 1.0
+
+
+@pytest.mark.parametrize("spec", [CIRCLES, ASYMMETRIC], ids=lambda s: s["type"])
+def test_every_circle_is_printed_where_the_spec_puts_it(tmp_path, spec):
+    """The circles' own centroids, whatever OpenCV's grid finder makes of the print (it misses this
+    asymmetric grid at 100 and 110 dpi, finds it from 50 to 90 and 120 to 200)."""
+    sheet = sheet_of(spec)
+    grey = grey_png(sheet, tmp_path)
+    card = np.round(sheet.page_mm(card_corners_m(sheet.target)) * DPI / 25.4).astype(int)
+    (u0, v0), (u1, v1) = card.min(axis=0) + 2, card.max(axis=0) - 2
+    count, _, _, centroids = cv2.connectedComponentsWithStats((grey[v0:v1, u0:u1] < 128).astype(np.uint8))
+    found = centroids[1:] + [u0, v0]  # pixel indices: centres at integers, as page_px
+    assert count - 1 == sheet.target.count
+    expected = page_px(sheet, sheet.target.points_m)
+    distance = np.linalg.norm(expected[:, None] - found[None], axis=-1).min(axis=1)
+    assert distance.max() < 0.5
 
 
 def test_chessboard_colours_number_it_as_the_detector_does(tmp_path):

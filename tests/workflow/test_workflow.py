@@ -65,6 +65,22 @@ def test_dag_has_the_sessions_under_raw_dir_and_simulation_can_be_off(tmp_path):
     assert set(re.findall(r"\\nsession: ([\w-]+)", run.stdout)) == {"bench_a", "bench-b"}
 
 
+def test_a_session_without_a_robot_is_not_planned_but_still_reported(tmp_path):
+    """The planner guesses no robot (docs/planning.md): a lab's session whose session.yaml names no
+    URDF gets every other stage and its report; one that names a robot is planned."""
+    raw = tmp_path / "raw"
+    for name, robot in (("bench_a", None), ("bench_b", {"urdf": "irp6p"})):
+        (raw / name).mkdir(parents=True)
+        doc = {"format": "spotcal-session/1", **({"robot": robot} if robot else {})}
+        (raw / name / "session.yaml").write_text(yaml.safe_dump(doc))
+    run = snakemake("-n", config=elsewhere(tmp_path, f"raw_dir={raw}", "simulate=false"))
+    assert run.returncode == 0, run.stderr
+    planned = planned_outputs(run.stdout)
+    results = tmp_path / "results"
+    assert {f"{results}/bench_a/report.html", f"{results}/bench_a/calibration.json"} <= planned
+    assert f"{results}/bench_a/plan.csv" not in planned and f"{results}/bench_b/plan.csv" in planned
+
+
 CALIBRATION_OUTPUTS = [
     "frames.csv",
     "detection_poses.csv",
