@@ -10,7 +10,7 @@ import pytest
 
 from spotcal.detect.boards import find_board
 from spotcal.detect.numbering import COLOUR_AGREEMENT, colour_agreement
-from spotcal.sim.boards import card_corners_m
+from spotcal.session.targets import card_corners_m
 from spotcal.target.sheet import PAPERS_MM, DoesNotFit, make_sheet, write_sheet
 from spotcal.target.spec import checked_target
 

@@ -21,6 +21,9 @@ IMAGED_BOARDS = ("chessboard", "charuco", "circles", "asymmetric_circles")  # fo
 MOUNT_PARENT = {"eye_to_hand": "effector", "eye_in_hand": "base"}
 MOUNT_KEY = {"eye_to_hand": "in_effector", "eye_in_hand": "in_base"}
 _SAME_POINT_M = 1e-9
+# The boards as printed (`spotcal target`) and as the simulator draws them
+CIRCLE_DIAMETER = 0.5  # of the spacing (of the row spacing for the asymmetric grid)
+MARGIN_SQUARES = 0.5  # white card around the printed squares
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,6 +110,19 @@ def dictionary_size(dictionary: str) -> int:
 
 def known_dictionaries() -> list[str]:
     return sorted(n for n in dir(cv2.aruco) if n.startswith("DICT_") and n == n.upper())
+
+
+def pitch_m(target: Target) -> float:
+    return target.square_m or target.spacing_m
+
+
+def card_corners_m(target: Target) -> np.ndarray:
+    """The board's card outline in the target frame: the pattern and a white margin around it
+    (a square's width beyond a chessboard's outer squares; one pitch beyond the outer circles)."""
+    lo, hi = target.points_m[:, :2].min(axis=0), target.points_m[:, :2].max(axis=0)
+    border = (1 + MARGIN_SQUARES) * pitch_m(target) if target.square_m else 1.2 * pitch_m(target)
+    lo, hi = lo - border, hi + border
+    return np.array([[lo[0], lo[1], 0], [hi[0], lo[1], 0], [hi[0], hi[1], 0], [lo[0], hi[1], 0]])
 
 
 def point_symmetries(points_m: np.ndarray) -> dict[str, np.ndarray]:

@@ -12,9 +12,8 @@ import numpy as np
 
 from ..core.camera import Camera, project_px
 from ..core.transforms import Transform
-from ..session.targets import Target, charuco_board, charuco_origin_in_board_m
+from ..session.targets import CIRCLE_DIAMETER, Target, card_corners_m, charuco_board, charuco_origin_in_board_m
 from . import scene
-from .boards import CIRCLE_DIAMETER, card_corners_m
 
 WHITE, BLACK = 215.0, 18.0  # grey levels of the paper and the ink at the lamp's reference distance
 

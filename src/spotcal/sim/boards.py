@@ -26,6 +26,7 @@ from ..session.targets import (
     MOUNT_PARENT,
     Target,
     asymmetric_circles_points_m,
+    card_corners_m,
     charuco_board,
     charuco_points_m,
     chessboard_colours_break_half_turn,
@@ -46,9 +47,7 @@ BOARDS = {
     "circles": {"type": "circles", "pattern": [7, 5], "spacing": 0.035},
     "asymmetric_circles": {"type": "asymmetric_circles", "pattern": [4, 11], "spacing": 0.02},
 }
-CIRCLE_DIAMETER = 0.5  # of the spacing (of the row spacing for the asymmetric grid)
 DEFAULT_POSES = 20
-MARGIN_SQUARES = 0.5  # white card around the printed squares
 E2H_DISTANCE_M = (0.55, 0.8)
 E2H_SPIN_DEG, E2H_TILT_DEG, E2H_MAX_FACING_DEG = 60.0, 35.0, 50.0
 E2H_GRIP_M = 0.24  # board centre along the gripper axis: the card clears the 6 cm fingers
@@ -110,19 +109,6 @@ def mount_can_be_known(target: Target) -> bool:
     """False for a grid whose numbering only the robot fixes, up to a half turn (`spotcal.detect.numbering`)."""
     symmetric = "half_turn" in point_symmetries(target.points_m)
     return not symmetric or (target.type == "chessboard" and chessboard_colours_break_half_turn(target.pattern))
-
-
-def pitch_m(target: Target) -> float:
-    return target.square_m or target.spacing_m
-
-
-def card_corners_m(target: Target) -> np.ndarray:
-    """The board's card outline in the target frame: the pattern and a white margin around it
-    (a square's width beyond a chessboard's outer squares; one pitch beyond the outer circles)."""
-    lo, hi = target.points_m[:, :2].min(axis=0), target.points_m[:, :2].max(axis=0)
-    border = (1 + MARGIN_SQUARES) * pitch_m(target) if target.square_m else 1.2 * pitch_m(target)
-    lo, hi = lo - border, hi + border
-    return np.array([[lo[0], lo[1], 0], [hi[0], lo[1], 0], [hi[0], hi[1], 0], [lo[0], hi[1], 0]])
 
 
 def grid_centre_m(target: Target) -> np.ndarray:

@@ -19,9 +19,8 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyArrow, Polygon, Rectangle
 
 from ..session.model import Plate
-from ..session.targets import Target, charuco_board, charuco_origin_in_board_m
+from ..session.targets import CIRCLE_DIAMETER, Target, card_corners_m, charuco_board, charuco_origin_in_board_m, pitch_m
 from ..sim import render, scene
-from ..sim.boards import CIRCLE_DIAMETER, card_corners_m, pitch_m
 from .spec import block_text, describe, frame_words
 
 PAPERS_MM = {  # portrait (width, height)
