@@ -1,6 +1,7 @@
 """The `spotcal` console command: ``spotcal <stage> SESSION [--results-dir DIR]``, one sub-command
 per stage, each with its own arguments in ``spotcal/<stage>/cli.py``; ``spotcal import`` and
-``spotcal import-bag`` make a new session folder SESSION (``spotcal/session/import_cli.py``, ``bag_cli.py``)."""
+``spotcal import-bag`` make a new session folder SESSION (``spotcal/session/import_cli.py``, ``bag_cli.py``);
+``spotcal target OUT`` a printable target (``spotcal/target/cli.py``)."""
 
 from __future__ import annotations
 
@@ -27,18 +28,22 @@ COMMANDS = {
         "a new session SESSION from a ROS 2 bag (images, camera_info, tf)",
         False,
     ),
+    "target": ("spotcal.target.cli", "OUT.pdf and OUT.svg: a target to print at exact scale", False),
 }
+# sub-commands that read no session folder: they name their own positional arguments
+NO_SESSION = {"target"}
 
 
-def main(argv: list[str] | None = None) -> int:
+def parse(argv: list[str]) -> tuple[argparse.Namespace, object]:
+    """The arguments of ``spotcal ARGV`` and the sub-command's module (argparse exits on bad ones)."""
     parser = argparse.ArgumentParser(prog="spotcal", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    argv = sys.argv[1:] if argv is None else argv
     wanted = argv[0] if argv and argv[0] in COMMANDS else None
     modules = {}
     for name, (module_name, help_text, results) in COMMANDS.items():
         sp = sub.add_parser(name, help=help_text, description=help_text)
-        sp.add_argument("session", type=Path, metavar="SESSION", help="the session folder (data/raw/<name>)")
+        if name not in NO_SESSION:
+            sp.add_argument("session", type=Path, metavar="SESSION", help="the session folder (data/raw/<name>)")
         if results:
             sp.add_argument(
                 "--results-dir",
@@ -53,7 +58,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if COMMANDS[args.command][2]:  # the session's own results folder, named as the workflow names it
         args.results = args.results_dir / args.session.absolute().name
-    return int(modules[args.command].run(args) or 0)
+    return args, modules[args.command]
+
+
+def main(argv: list[str] | None = None) -> int:
+    args, module = parse(sys.argv[1:] if argv is None else argv)
+    return int(module.run(args) or 0)
 
 
 if __name__ == "__main__":

@@ -32,7 +32,7 @@ README = (
     + _LISTING.replace("{", "{{").replace("}", "}}")
     + """
 
-Frames: {child} in {parent}; rename them with `spotcal export --frame-id ... --child-frame-id ...`.
+Frames: {child} in {parent}; rename them in config/config.yaml: `export: {{frame_id: ..., child_frame_id: ...}}`.
 """
 )
 
