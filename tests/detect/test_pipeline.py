@@ -164,4 +164,4 @@ def test_the_status_figure_draws_a_session_without_an_ok_frame():
     """Issue 15: every frame rejected (a wrong fx, a plate upside down everywhere) was a KeyError."""
     frames = pd.DataFrame({"pose": [0, 0, 1], "status": ["not_a_square", "upside_down", "not_a_square"]})
     figure = plot_status(frames)
-    assert [t.get_text() for t in figure.axes[0].get_legend().get_texts()] == ["not_a_square", "upside_down"]
+    assert [t.get_text() for t in figure.legends[0].get_texts()] == ["not a square", "upside down"]

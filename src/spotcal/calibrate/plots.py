@@ -7,6 +7,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from ..core.labels import label
 from ..core.transforms import Transform
 from .metrics import RPY, TRANSLATION, ZYZ, drift
 
@@ -15,7 +16,7 @@ MM = 1e3
 
 def plot_positions(centres_in_base_m, camera_in_base: Transform) -> plt.Figure:
     """Fig. 22: plate centres in the base frame, the robot base (square) and the camera (triangle)."""
-    fig = plt.figure(figsize=(7, 6))
+    fig = plt.figure(figsize=(7, 6), layout="constrained")
     ax = fig.add_subplot(projection="3d")
     c = np.asarray(centres_in_base_m)
     ax.plot(c[:, 0], c[:, 1], c[:, 2], "o", mfc="none", label="plate centres")
@@ -24,7 +25,10 @@ def plot_positions(centres_in_base_m, camera_in_base: Transform) -> plt.Figure:
     ax.plot([cam[0]], [cam[1]], [cam[2]], "^", ms=10, label="camera")
     axis = camera_in_base.rotation[:, 2] * 0.3
     ax.plot([cam[0], cam[0] + axis[0]], [cam[1], cam[1] + axis[1]], [cam[2], cam[2] + axis[2]], "k-", lw=1)
-    ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]", title="Measurement positions in the base frame")
+    ax.set(title="Measurement positions in the base frame")
+    ax.locator_params(nbins=5)  # a 3-D axis fits fewer tick labels than a flat one before they meet its label
+    for name in "xyz":  # the labels clear the tick labels, which a 3-D axis draws obliquely
+        getattr(ax, f"set_{name}label")(f"{name} [m]", labelpad=12)
     ax.legend()
     return fig
 
@@ -32,7 +36,7 @@ def plot_positions(centres_in_base_m, camera_in_base: Transform) -> plt.Figure:
 def plot_drift(incremental: pd.DataFrame) -> plt.Figure:
     """Fig. 23: |i − i0| of translation and Euler angles against the number of poses."""
     d = drift(incremental)
-    fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
+    fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True, layout="constrained")
     for ax, columns, scale, unit in (
         (axes[0], TRANSLATION, MM, "mm"),
         (axes[1], ZYZ, 1, "deg"),
@@ -51,7 +55,7 @@ def plot_drift(incremental: pd.DataFrame) -> plt.Figure:
 
 def plot_errors(incremental: pd.DataFrame) -> plt.Figure:
     """Fig. 24: err_curr (circles) and err_tot (crosses) per step."""
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
     ax.plot(incremental["step"], incremental["err_curr_m"] * MM, "o-", label="err_curr")
     ax.plot(incremental["step"], incremental["err_tot_m"] * MM, "x-", label="err_tot")
     ax.set(xlabel="step j", ylabel="mean Δp [mm]", title="Errors during the calibration (Table 1)")
@@ -61,7 +65,7 @@ def plot_errors(incremental: pd.DataFrame) -> plt.Figure:
 
 def plot_error_vs_position(table: pd.DataFrame) -> plt.Figure:
     """Fig. 25: Δp against the localised C_z (top), C_x (left) and C_y (right)."""
-    fig = plt.figure(figsize=(8, 7))
+    fig = plt.figure(figsize=(8, 7), layout="constrained")
     grid = fig.add_gridspec(2, 2)
     for spec, axis in ((grid[0, :], "z"), (grid[1, 0], "x"), (grid[1, 1], "y")):
         ax = fig.add_subplot(spec)
@@ -72,15 +76,19 @@ def plot_error_vs_position(table: pd.DataFrame) -> plt.Figure:
 
 def plot_dot_search(table: pd.DataFrame, calibration_session: str) -> plt.Figure:
     """Table 2: δp of every point (measured − computed in base) per axis, and its length."""
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
     width = 0.25
     x = np.arange(len(table))
     for k, axis in enumerate("xyz"):
         ax.bar(x + (k - 1) * width, table[f"d{axis}_m"] * MM, width, label=f"δ{axis}")
     ax.plot(x, table["dp_m"] * MM, "k_", ms=20, label="Δp")
-    ax.set_xticks(x, [f"pose {p}" for p in table["pose"]])
+    ax.set_xticks(x, [str(p) for p in table["pose"]])
     ax.axhline(0, color="k", lw=0.5)
-    ax.set(ylabel="G_p measured − computed [mm]", title=f"Dot search with the calibration of '{calibration_session}'")
+    ax.set(
+        xlabel="point (pose)",
+        ylabel="G_p measured − computed [mm]",
+        title=f"Dot search with the calibration of '{calibration_session}'",
+    )
     ax.legend()
     return fig
 
@@ -88,7 +96,7 @@ def plot_dot_search(table: pd.DataFrame, calibration_session: str) -> plt.Figure
 def plot_held_out(per_pose: pd.DataFrame, headline: dict) -> plt.Figure:
     """Each held-out pose's prediction error (`spotcal.calibrate.validation.per_pose`): median and
     largest over its points, pixels above, millimetres below, with the session's median and p95."""
-    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True, layout="constrained")
     x = np.arange(len(per_pose))
     for ax, unit in zip(axes, ("px", "mm")):
         ax.bar(x, per_pose[f"{unit}_median"], 0.6, label="median over the pose's points")
@@ -99,8 +107,7 @@ def plot_held_out(per_pose: pd.DataFrame, headline: dict) -> plt.Figure:
     axes[0].set_title("Leave-one-pose-out: each pose predicted from the other poses and its robot reading")
     axes[1].set_xticks(x, [str(p) for p in per_pose["pose"]], rotation=90 if len(x) > 25 else 0)
     axes[1].set(xlabel="held-out pose")
-    fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=4, fontsize="small")
-    fig.subplots_adjust(bottom=0.17)
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=4, fontsize="small")
     return fig
 
 
@@ -114,13 +121,12 @@ def plot_methods(methods: dict, recommended: str) -> plt.Figure:
             if "validation" in m
         )
     )
-    fig, ax = plt.subplots(figsize=(8, 0.35 * len(rows) + 1.5))
+    fig, ax = plt.subplots(figsize=(8, 0.35 * len(rows) + 1.5), layout="constrained")
     y = np.arange(len(rows))
     ax.barh(y, [r[1] for r in rows], 0.6, color="0.8", label="95th percentile")
     ax.barh(y, [r[0] for r in rows], 0.6, color="C0", label="median")
-    ax.set_yticks(y, [f"{name} (recommended)" if name == recommended else name for *_, name in rows])
+    ax.set_yticks(y, [f"{label(name)} (recommended)" if name == recommended else label(name) for *_, name in rows])
     ax.invert_yaxis()
-    ax.set(xlabel="held-out prediction error [px]", xscale="log")
-    ax.legend(fontsize="small", loc="lower right")
-    fig.tight_layout()
+    ax.set(xlabel="held-out prediction error [px]", ylabel="method", xscale="log")
+    fig.legend(loc="outside upper center", ncols=2, fontsize="small")
     return fig

@@ -7,6 +7,8 @@ import textwrap
 
 import matplotlib.pyplot as plt
 
+from ..core.labels import label
+
 ZOOMED = ("numbered dots",)  # a close-up of the plate: its dots are a few pixels wide
 
 
@@ -43,12 +45,12 @@ def plot_status(frames) -> plt.Figure:
     fig, ax = plt.subplots(figsize=(8, 3.2), layout="constrained")
     bottom = None
     for status in counts.columns:
-        ax.bar(range(len(counts)), counts[status], bottom=bottom, label=status)
+        ax.bar(range(len(counts)), counts[status], bottom=bottom, label=label(status))
         bottom = counts[status] if bottom is None else bottom + counts[status]
     ax.set_xticks(range(len(counts)), [str(p) for p in counts.index], fontsize=7)
     ax.set_xlabel("pose")
     ax.set_ylabel("frames")
-    ax.legend(fontsize=7, ncols=min(len(order), 5))
+    fig.legend(loc="outside upper center", fontsize=8, ncols=min(len(order), 5))
     return fig
 
 

@@ -17,7 +17,7 @@ def plot_convergence(curve, target, session_poses: int, enough_at: int | None) -
 
     Poses up to ``session_poses`` are the session's own; later ones are the planned ones.
     """
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharex=True)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharex=True, layout="constrained")
     limits = (target.translation_mm, target.rotation_deg)
     for ax, columns, limit, unit in zip(axes, PANELS, limits, ("mm", "deg")):
         for column in columns:
@@ -29,17 +29,16 @@ def plot_convergence(curve, target, session_poses: int, enough_at: int | None) -
             ax.axvline(enough_at, color="tab:red", lw=1, label=f"enough at {enough_at} poses")
         ax.set_yscale("log")
         ax.set_xlabel("poses")
-        ax.set_ylabel(f"predicted 1σ, {unit}")
+        ax.set_ylabel(f"predicted 1σ [{unit}]")
         ax.legend(fontsize=7)
     axes[0].set_title("translation of camera_in_base (base axes)", fontsize=9)
     axes[1].set_title("rotation of camera_in_base (about base axes)", fontsize=9)
-    fig.tight_layout()
     return fig
 
 
 def plot_study(summary, planner_poses: int = 8, random_poses: int = 17) -> plt.Figure:
     """Median true error (quartile band) against poses per strategy; dotted: random at ``random_poses``."""
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharex=True)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharex=True, layout="constrained")
     for ax, column, unit in zip(axes, ("translation_error_mm", "rotation_error_deg"), ("mm", "deg")):
         for strategy, part in summary.groupby("strategy", sort=True):
             colour, label = STRATEGY_STYLE.get(strategy, ("k", strategy))
@@ -56,11 +55,10 @@ def plot_study(summary, planner_poses: int = 8, random_poses: int = 17) -> plt.F
             )
         ax.axvline(planner_poses, color="0.6", lw=0.8)
         ax.set_xlabel("poses")
-        ax.set_ylabel(f"true error of camera_in_base, {unit}")
+        ax.set_ylabel(f"true error of camera_in_base [{unit}]")
         ax.set_ylim(bottom=0)
         ax.legend(fontsize=7)
     seeds = int(summary["seeds"].max()) if len(summary) else 0
     axes[0].set_title(f"position error (median, quartiles; {seeds} seeds)", fontsize=9)
     axes[1].set_title("rotation error angle", fontsize=9)
-    fig.tight_layout()
     return fig
