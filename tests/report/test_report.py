@@ -77,6 +77,57 @@ def test_index_escapes_input_text_and_links_reports(mini, tmp_path):
     assert "<script" not in page
 
 
+def _add_figure(mini, stage: str, file: str) -> None:
+    from fixtures.reports import _png
+
+    _png(mini.results_dir / file, 4)
+    path = mini.results_dir / f"{stage}_figures.json"
+    entries = json.loads(path.read_text()) if path.is_file() else []
+    path.write_text(json.dumps([*entries, {"file": file, "title": f"{stage}: {file}"}]))
+
+
+def _thumbnail_cell(page: str) -> str:
+    return page[page.index("<tr><td><a") :].split("</tr>")[0].rsplit("<td>", 1)[1]
+
+
+def test_index_thumbnail_is_readable_and_links_the_report_and_the_full_figure(mini):
+    (mini.results_dir / "report.html").write_text("<html></html>")
+    cell = _thumbnail_cell(index_html([mini]))
+    assert cell.startswith('<a href="mini/report.html"><img src="mini/plots/calibrate.png"')
+    assert 'width="320"' in cell and 'alt="calibrate figure"' in cell
+    assert '<a href="mini/plots/calibrate.png">full size</a>' in cell
+
+
+def test_a_calibration_row_shows_its_validation_not_the_planner_curve(mini):
+    """Issue 16: the lab row showed the planner's curve (the latest stage's figure)."""
+    (mini.results_dir / "report.html").write_text("<html></html>")
+    _add_figure(mini, "plan", "plots/plan_convergence.png")
+    assert 'src="mini/plots/calibrate.png"' in _thumbnail_cell(index_html([mini]))  # the planner's advice last
+    _add_figure(mini, "calibrate", "plots/validation_per_pose.png")
+    assert 'src="mini/plots/validation_per_pose.png"' in _thumbnail_cell(index_html([mini]))
+
+
+def test_a_dot_search_row_shows_its_validation(tmp_path):
+    """Issue 16: a static session's dot search (thesis Table 2) read "—" on the index."""
+    results, raw = make_results(tmp_path, "search")
+    search = SessionResults.of("search", results, raw)
+    (raw / "search" / "session.yaml").write_text(
+        json.dumps({"format": "spotcal-session/1", "kind": "static", "calibration": "lab"})
+    )
+    (search.results_dir / "calibration.json").unlink()
+    (search.results_dir / "incremental.csv").unlink()
+    (search.results_dir / "report.html").write_text("<html></html>")
+    (search.results_dir / "tables" / "table2_dot_search.csv").write_text(
+        "pose,dx_m,dy_m,dz_m,dp_m\n0,0.001,0,0,0.001\n1,0,0.002,0,0.002\n2,0,0,0.004,0.004\n"
+    )
+    _add_figure(search, "dot_search", "plots/table2_dot_search.png")
+    assert headline(search)["dot_search_mm"] == pytest.approx([2.0, 4.0])
+    page = index_html([search])
+    row = page[page.index("<tr><td><a") :].split("</tr>")[0]
+    assert "<td>2, 4</td>" in row and 'src="search/plots/table2_dot_search.png"' in row
+    assert "<td>—</td>" in row  # no calibration of its own
+
+
 def test_rendered_report_shows_sections_without_code_and_escapes(rendered):
     page = (rendered / "mini" / "report.html").read_text()
     assert "from spotcal.report import notebook" not in page  # input cells hidden

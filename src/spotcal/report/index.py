@@ -24,10 +24,12 @@ _INDEX_COLUMNS = [
     ("loo_mm", "held-out poses: median, p95 (mm)"),
     ("err_tot_mm", "err_tot (mm)"),
     ("poses_rejected", "poses rejected"),
+    ("dot_search_mm", "dot search Δp: median, max (mm)"),
 ]
+THUMBNAIL_PX = 320
 _STYLE = (
     "body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
-    "td,th{border:1px solid #bbb;padding:4px 8px;vertical-align:top}img{max-width:220px}"
+    f"td,th{{border:1px solid #bbb;padding:4px 8px;vertical-align:top}}img{{width:{THUMBNAIL_PX}px}}"
 )
 
 
@@ -44,18 +46,35 @@ _CALIBRATION_ONLY = {
 }
 
 
+# The figures that show a session's answer, best first: a calibration's held-out validation
+# (calibrate.figures.add_validation), a static session's dot search (calibrate.figures.write_dot_search).
+ANSWER_FIGURES = ("plots/validation_per_pose.png", "plots/table2_dot_search.png")
+ADVICE = {"plan"}  # the planner's next poses: advice for the next session, not this one's result
+
+
 def _cell(h: dict, key: str) -> str:
-    """A static session has no calibration of its own: its calibration columns read "—"."""
-    return "—" if h[key] is None and key in _CALIBRATION_ONLY and h["kind"] == "static" else fmt(h[key])
+    """A column that does not apply to the session reads "—": a static session has no calibration of
+    its own, and only a static session that names one has a dot search."""
+    not_applicable = key == "dot_search_mm" or (key in _CALIBRATION_ONLY and h["kind"] == "static")
+    return "—" if h[key] is None and not_applicable else fmt(h[key])
 
 
-def headline_figure(s: SessionResults) -> str | None:
-    """The first figure of the latest stage that has one (path relative to the session folder)."""
-    for _, entries in reversed(manifests(s.results_dir)):
-        for entry in entries:
-            if (s.results_dir / entry["file"]).is_file():
-                return entry["file"]
-    return None
+def headline_figure(s: SessionResults) -> dict | None:
+    """The manifest entry of the figure that shows the session's answer (`ANSWER_FIGURES`), else
+    the first figure of the latest stage that has one, the planner's advice only when nothing else."""
+
+    def rank(stage: str, entry: dict) -> int:
+        if entry["file"] in ANSWER_FIGURES:
+            return ANSWER_FIGURES.index(entry["file"])
+        return len(ANSWER_FIGURES) + (stage in ADVICE)
+
+    shown = [
+        (rank(stage, entry), entry)
+        for stage, entries in reversed(manifests(s.results_dir))
+        for entry in entries
+        if (s.results_dir / entry["file"]).is_file()
+    ]
+    return min(shown, key=lambda found: found[0])[1] if shown else None
 
 
 @dataclass
@@ -106,8 +125,18 @@ def _index_row(s: SessionResults) -> str:
     except SessionError as exc:
         return f'<tr><td>{name}</td><td colspan="{len(_INDEX_COLUMNS) + 1}">problem: {escape(exc)}</td></tr>'
     cells = "".join(f"<td>{escape(_cell(h, key))}</td>" for key, _ in _INDEX_COLUMNS)
-    img = f'<img src="{escape(quote(f"{s.name}/{figure}"))}" alt="headline figure">' if figure else NOT_AVAILABLE
-    return f"<tr><td>{name}</td>{cells}<td>{img}</td></tr>"
+    return f"<tr><td>{name}</td>{cells}<td>{_thumbnail(s, figure, state.has_report)}</td></tr>"
+
+
+def _thumbnail(s: SessionResults, figure: dict | None, has_report: bool) -> str:
+    """The figure at `THUMBNAIL_PX`, a link to the session's report (to the figure itself while there
+    is none), with a link to the full-size figure beneath."""
+    if figure is None:
+        return NOT_AVAILABLE
+    full = escape(quote(f"{s.name}/{figure['file']}"))
+    target = escape(quote(f"{s.name}/report.html")) if has_report else full
+    image = f'<img src="{full}" alt="{escape(figure["title"])}" width="{THUMBNAIL_PX}">'
+    return f'<a href="{target}">{image}</a><br><a href="{full}">full size</a>'
 
 
 def _skipped_row(name: str, why: str) -> str:

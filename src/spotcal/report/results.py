@@ -174,6 +174,7 @@ def headline(s: SessionResults) -> dict:
         "loo_mm": None,
         "err_tot_mm": None,
         "poses_rejected": None,
+        "dot_search_mm": dot_search_mm(s),
     }
     if statuses is not None:
         ok = int(statuses.loc[statuses["status"] == "ok", "frames"].sum())
@@ -197,6 +198,14 @@ def headline(s: SessionResults) -> dict:
     if incremental is not None and len(incremental) and "err_tot_m" in incremental:
         out["err_tot_mm"] = 1000 * float(incremental["err_tot_m"].iloc[-1])
     return out
+
+
+def dot_search_mm(s: SessionResults) -> list[float] | None:
+    """A dot-search session's validation (thesis Table 2): median and largest Δp over its points, mm."""
+    table = s.table("tables/table2_dot_search.csv")
+    if table is None or "dp_m" not in table or table["dp_m"].isna().all():
+        return None
+    return [1000 * float(table["dp_m"].median()), 1000 * float(table["dp_m"].max())]
 
 
 def truth_accuracy(s: SessionResults, with_pose: bool = True) -> pd.DataFrame | None:
