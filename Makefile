@@ -1,4 +1,4 @@
-# The two ways in: `make report` and `make test` (see README).
+# The ways in: `make report` (the lab's sessions), `make demo` (the thesis's, simulated) and `make test` (see README).
 PYTHON ?= python3.11
 VENV   := .venv
 BIN    := $(VENV)/bin
@@ -7,7 +7,7 @@ CORES  ?= 2
 
 LAB_SETTINGS := $(VENV)/share/jupyter/lab/settings
 
-.PHONY: report test test-all lint exercises report-zip clean-results
+.PHONY: report demo test test-all lint exercises report-zip clean-results
 
 $(STAMP): requirements.lock pyproject.toml notebooks/exercises/jupyterlab-overrides.json
 	$(PYTHON) -m venv $(VENV)
@@ -19,17 +19,25 @@ $(STAMP): requirements.lock pyproject.toml notebooks/exercises/jupyterlab-overri
 	mkdir -p $(LAB_SETTINGS) && cp notebooks/exercises/jupyterlab-overrides.json $(LAB_SETTINGS)/overrides.json
 	touch $(STAMP)
 
-# Prints where the report is even when a session failed (the others go on: --keep-going). A run
-# killed before (power cut, SIGKILL) left Snakemake's lock behind: it is cleared first, but only
-# when no run of this folder is alive (spotcal.runlock); the killed jobs are redone
-# (rerun-incomplete, profiles/default).
+# The sessions of data/raw/ (config/config.yaml). Prints where the report is even when a session
+# failed (the others go on: --keep-going). A run killed before (power cut, SIGKILL) left Snakemake's
+# lock behind: it is cleared first, but only when no run of this folder is alive (spotcal.runlock);
+# the killed jobs are redone (rerun-incomplete, profiles/default).
+RESULTS := results
+LOGS    := logs
+CONFIG  :=
 report: $(STAMP)
-	@$(BIN)/python -m spotcal.runlock sh -c '$(BIN)/snakemake --unlock >/dev/null 2>&1'
-	@$(BIN)/snakemake --cores $(CORES) --keep-going; status=$$?; \
-	  if [ -f results/index.html ]; then echo "Report: $(CURDIR)/results/index.html"; \
-	  else for r in results/*/report.html; do [ -f "$$r" ] && echo "Report: $(CURDIR)/$$r"; done; fi; \
-	  if [ $$status -ne 0 ]; then echo "Some jobs failed: see the 'Error in rule' lines above and logs/"; fi; \
+	@$(BIN)/python -m spotcal.runlock sh -c '$(BIN)/snakemake $(CONFIG) --unlock >/dev/null 2>&1'
+	@$(BIN)/snakemake --cores $(CORES) --keep-going $(CONFIG); status=$$?; \
+	  if [ -f $(RESULTS)/index.html ]; then echo "Report: $(CURDIR)/$(RESULTS)/index.html"; \
+	  else for r in $(RESULTS)/*/report.html; do [ -f "$$r" ] && echo "Report: $(CURDIR)/$$r"; done; fi; \
+	  if [ $$status -ne 0 ]; then echo "Some jobs failed: see the 'Error in rule' lines above and $(LOGS)/"; fi; \
 	  exit $$status
+
+# The thesis's experiments on the digital twin and the simulated planning study (config/demo.yaml),
+# in demo/ (raw, results, logs), apart from the lab's own sessions.
+demo:
+	@$(MAKE) --no-print-directory report CONFIG="--configfile config/demo.yaml" RESULTS=demo/results LOGS=demo/logs
 
 # On $(CORES) workers (pytest-xdist; a test file stays on one worker, so do its fixtures). The slow
 # statistical studies (pytest -m slow, a minute or more each) run in CI (CI=true) and in test-all.
@@ -57,4 +65,4 @@ report-zip: report
 	@echo "Snakemake report: $(CURDIR)/results/report.zip"
 
 clean-results:
-	rm -rf results logs benchmarks/out
+	rm -rf results logs demo/results demo/logs benchmarks/out

@@ -1,4 +1,4 @@
-"""Detection speed and accuracy on the default sessions, against three other ways of doing it.
+"""Detection speed and accuracy on the demo sessions (config/demo.yaml), against three other ways of doing it.
 
 For every frame of every session, all in this run, on one core (cv2.setNumThreads(1); CPU time of
 this process, so that other jobs on a shared machine do not count):
@@ -9,9 +9,9 @@ this process, so that other jobs on a shared machine do not count):
 Prints frames per second per core, each method's time as a ratio to decoding, and accuracy
 against truth_dots.csv: median and 95th-percentile dot-centre error of the frames a method
 accepts, and the wrong-dot rate (a dot > 3 px from its true position, e.g. a stray object).
-Sessions missing from data/raw are simulated into a temporary folder first (not timed).
+Sessions missing from demo/raw (`make demo`) are simulated into a temporary folder first (not timed).
 
-    .venv/bin/python benchmarks/detect.py                       # all default sessions
+    .venv/bin/python benchmarks/detect.py                       # all demo sessions
     .venv/bin/python benchmarks/detect.py --sessions lab --extra-hard
 """
 
@@ -35,6 +35,7 @@ from spotcal.detect.threshold import box_mask, to_hsv
 from spotcal.session.load import load_session
 
 ROOT = Path(__file__).resolve().parents[1]
+DEMO = yaml.safe_load((ROOT / "config" / "demo.yaml").read_text())  # the simulated sessions of `make demo`
 HARD = {"stray_objects": 8, "glare": True, "occluded_frames": 0.3, "motion_blur_px": 4.0}
 
 
@@ -111,7 +112,7 @@ def accuracy(found, truth: pd.DataFrame) -> dict:
 
 
 def session_folder(name: str, spec: dict, scratch: Path) -> Path:
-    raw = ROOT / "data" / "raw" / name
+    raw = ROOT / DEMO["raw_dir"] / name
     if (raw / "truth_dots.csv").is_file():
         return raw
     from spotcal.sim import simulate_session
@@ -146,7 +147,7 @@ def bench_session(folder: Path) -> list[dict]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["simulated_sessions"]
+    config = DEMO["simulated_sessions"]
     parser.add_argument("--sessions", nargs="*", default=list(config), help="default: every declared session")
     parser.add_argument(
         "--extra-hard", action="store_true", help="add a lab session with stray objects, glare, occlusions, blur"

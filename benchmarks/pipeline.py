@@ -12,8 +12,9 @@
 4. `spotcal detect` on the 170-frame session (fresh results folder) against decoding its frames.
 5. Start-up: a fresh process importing each stage module and parsing the 170-frame session, against
    one importing only numpy, pandas, OpenCV, PyYAML and Pinocchio (the libraries every stage needs).
-6. The default `make report` after set-up: the default configuration into a fresh folder, with an
-   empty spotcal cache as on a new machine (so the planning study is computed).
+6. `make demo` after set-up (the default `make report` before issue 16): config/demo.yaml's simulated
+   sessions into a fresh folder, with an empty spotcal cache as on a new machine (so the planning
+   study is computed).
 
 Wall times on a shared machine are only as good as its idle cores: every line also gives the CPU
 time, and says when the wall time is far above CPU time / cores.
@@ -41,6 +42,7 @@ BIN = Path(sys.executable).parent
 SNAKEMAKE = str(BIN / "snakemake")
 SESSIONS = {"cap17": (17, 101, None), "cap16": (16, 102, (1280, 720)), "cap14": (14, 103, None)}
 DETECTED = "cap17"
+DEMO = ROOT / "config" / "demo.yaml"  # the simulated sessions of `make demo`
 GOALS = {"fresh": 3.0, "detect": 1.3, "rerun_s": 5.0, "make_report_s": 60.0, "startup_s": 0.3}
 STAGES = ("spotcal.detect.stage", "spotcal.localise.stage", "spotcal.calibrate.stage", "spotcal.plan.stage")
 FLOOR_IMPORTS = "import numpy, pandas, cv2, yaml, pinocchio"
@@ -108,9 +110,10 @@ def decode(files: list[str]) -> tuple[float, float]:
     return float(wall), float(cpu)
 
 
-def pipeline(raw: Path, work: Path, cores: int, config=(), env=None) -> tuple[float, float, str]:
+def pipeline(raw: Path, work: Path, cores: int, config=(), env=None, configfile=None) -> tuple[float, float, str]:
     settings = [f"raw_dir={raw}", f"results_dir={work / 'results'}", f"logs_dir={work / 'logs'}", *config]
-    wall, cpu, done = timed([SNAKEMAKE, "--cores", str(cores), "--config", *settings], env=env)
+    layered = ["--configfile", str(configfile)] if configfile else []
+    wall, cpu, done = timed([SNAKEMAKE, "--cores", str(cores), *layered, "--config", *settings], env=env)
     return wall, cpu, done.stdout + done.stderr
 
 
@@ -147,7 +150,7 @@ def main() -> int:
     parser.add_argument("--cores", type=int, default=2)
     parser.add_argument("--sessions", type=Path, default=ROOT / "benchmarks" / "out" / "sessions")
     parser.add_argument("--keep", type=Path, help="work in this folder (kept) instead of a temporary one")
-    parser.add_argument("--no-make-report", action="store_true", help="leave out the default make report")
+    parser.add_argument("--no-make-report", action="store_true", help="leave out make demo")
     args = parser.parse_args()
     raw = args.sessions.resolve()
     render_sessions(raw)
@@ -166,7 +169,7 @@ def main() -> int:
         make = None
         if not args.no_make_report:
             env = {**os.environ, "SPOTCAL_CACHE": str(work / "empty-cache")}
-            make = pipeline(work / "default" / "raw", work / "default", args.cores, env=env)
+            make = pipeline(work / "default" / "raw", work / "default", args.cores, env=env, configfile=DEMO)
         floor_s, floor_cpu = (before[0] + after[0]) / 2, (before[1] + after[1]) / 2
         print(
             f"floor: {len(files)} frames of {len(SESSIONS)} sessions decoded once: {floor_s:.2f} s wall "
@@ -193,7 +196,7 @@ def main() -> int:
             print(f"  {module}: {cpu:.2f} (goal <= {GOALS['startup_s']:g})")
         if make:
             print(
-                f"default make report (fresh folder, empty cache): {make[0]:.1f} s wall, {make[1]:.1f} s CPU, "
+                f"make demo (fresh folder, empty cache): {make[0]:.1f} s wall, {make[1]:.1f} s CPU, "
                 f"{make[1] / args.cores:.0f} s on idle cores (goal <= {GOALS['make_report_s']:g} s)"
                 + shared_note(make[0], make[1], args.cores)
             )
@@ -201,7 +204,7 @@ def main() -> int:
         print("\nper rule, fresh pipeline (s; jobs overlap on the cores):")
         print(per_rule(work / "fresh" / "logs").round(1).to_string())
         if make:
-            print("\nper rule, default make report:")
+            print("\nper rule, make demo:")
             print(per_rule(work / "default" / "logs").round(1).to_string())
     return 0
 

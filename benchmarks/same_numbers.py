@@ -5,7 +5,7 @@ pose_positions.csv and calibration.json (and, for information, the other CSV and
     .venv/bin/python benchmarks/same_numbers.py --base HEAD~1 [--work DIR] [--tolerance 1e-9]
 
 The base commit is checked out with ``git worktree`` into the work folder and runs with its own
-``src/`` first on the path; it renders the default sessions (simulate=true), which this checkout
+``src/`` first on the path; it renders the demo sessions (simulate=true), which this checkout
 then analyses as captured ones (simulate=false), so both read the same bytes. Numbers are compared
 as numbers (absolute difference), text exactly. Prints one row per file and the largest difference
 of each; exits 1 when a contract file differs by more than the tolerance.
@@ -39,9 +39,10 @@ def run_pipeline(checkout: Path, raw: Path, results: Path, logs: Path, simulate:
         "plan={study: false}",
     ]
     env = {**os.environ, "PYTHONPATH": str(checkout / "src")}
-    done = subprocess.run(
-        [SNAKEMAKE, "--cores", "2", "--config", *config], cwd=checkout, env=env, capture_output=True, text=True
-    )
+    demo = checkout / "config" / "demo.yaml"  # the simulated sessions, since issue 16 (before: config.yaml's)
+    layered = ["--configfile", str(demo)] if demo.is_file() else []
+    command = [SNAKEMAKE, "--cores", "2", *layered, "--config", *config]
+    done = subprocess.run(command, cwd=checkout, env=env, capture_output=True, text=True)
     if done.returncode != 0:
         sys.exit(f"snakemake in {checkout} failed ({done.returncode}):\n{done.stderr[-3000:]}")
 

@@ -1,5 +1,5 @@
-"""Simulator goals of issue 2: the lab session renders in <= 20 s on one core, and all default
-sessions of config/config.yaml take <= 400 MB on disk (200 MB before issue 13 put the thesis
+"""Simulator goals of issue 2: the lab session renders in <= 20 s on one core, and all the demo
+sessions of config/demo.yaml take <= 400 MB on disk (200 MB before issue 13 put the thesis
 camera's colour noise into the default lab session).
 
     .venv/bin/python benchmarks/simulate.py [--out benchmarks/out/simulate]
@@ -39,7 +39,7 @@ def main() -> None:
     args = parser.parse_args()
     cv2.setNumThreads(1)
     os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
-    sessions = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["simulated_sessions"]
+    sessions = yaml.safe_load((ROOT / "config" / "demo.yaml").read_text())["simulated_sessions"]
     shutil.rmtree(args.out, ignore_errors=True)
     sizes = {}
     for name, spec in sessions.items():

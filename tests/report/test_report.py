@@ -98,6 +98,11 @@ def test_index_thumbnail_is_readable_and_links_the_report_and_the_full_figure(mi
     assert '<a href="mini/plots/calibrate.png">full size</a>' in cell
 
 
+def test_an_index_without_sessions_says_how_to_add_one():
+    page = index_html([])
+    assert "No session yet" in page and "make demo" in page and "docs/session-format.md" in page
+
+
 def test_a_calibration_row_shows_its_validation_not_the_planner_curve(mini):
     """Issue 16: the lab row showed the planner's curve (the latest stage's figure)."""
     (mini.results_dir / "report.html").write_text("<html></html>")

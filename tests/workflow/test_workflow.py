@@ -34,9 +34,18 @@ def test_lint_reports_nothing():
     assert run.returncode == 0 and "Lints for" not in run.stdout + run.stderr, run.stdout + run.stderr
 
 
-def test_dry_run_through_the_slurm_profile_plans_every_report(tmp_path):
+def test_dry_run_of_the_demo_through_the_slurm_profile_plans_every_report(tmp_path):
     run = subprocess.run(
-        [SNAKEMAKE, "--profile", "profiles/slurm", "-n", "--config", *elsewhere(tmp_path)],
+        [
+            SNAKEMAKE,
+            "--profile",
+            "profiles/slurm",
+            "-n",
+            "--configfile",
+            "config/demo.yaml",
+            "--config",
+            *elsewhere(tmp_path),
+        ],
         cwd=ROOT,
         capture_output=True,
         text=True,
@@ -46,6 +55,28 @@ def test_dry_run_through_the_slurm_profile_plans_every_report(tmp_path):
     planned = planned_outputs(run.stdout)
     assert f"{tmp_path}/results/index.html" in planned
     assert {f"{tmp_path}/results/{s}/report.html" for s in ("lab", "still_110", "dot_search")} <= planned
+    assert f"{tmp_path}/results/plan_study/headline.json" in planned  # the study: sessions are simulated
+
+
+def test_a_labs_run_has_only_its_own_sessions_and_no_simulated_study(tmp_path):
+    """Issue 16: `make report` on a lab's sessions rendered the thesis's too, and the simulated IRp-6
+    study appeared in the lab's report."""
+    (tmp_path / "raw" / "cell_1").mkdir(parents=True)
+    session = {"format": "spotcal-session/1", "kind": "calibration"}
+    (tmp_path / "raw" / "cell_1" / "session.yaml").write_text(yaml.safe_dump(session))
+    run = snakemake("-n", config=elsewhere(tmp_path, f"raw_dir={tmp_path / 'raw'}"))
+    assert run.returncode == 0, run.stderr
+    planned = planned_outputs(run.stdout)
+    assert {p for p in planned if p.endswith("report.html")} == {f"{tmp_path}/results/cell_1/report.html"}
+    assert not [p for p in planned if "plan_study" in p]
+
+
+def test_a_run_without_sessions_says_how_to_add_one(tmp_path):
+    (tmp_path / "raw").mkdir()
+    run = snakemake(config=elsewhere(tmp_path, f"raw_dir={tmp_path / 'raw'}"))
+    assert run.returncode == 0 and "Traceback" not in run.stderr, run.stderr
+    assert f"No session in {tmp_path / 'raw'}/" in run.stderr and "make demo" in run.stderr
+    assert "No session yet" in (tmp_path / "results" / "index.html").read_text()
 
 
 def test_config_is_validated_against_the_schema(tmp_path):

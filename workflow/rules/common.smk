@@ -46,9 +46,9 @@ TRUTH_OUTPUTS = {"calibrate": ["accuracy.json"], "calibrate_points": ["accuracy.
 KIND_STAGES = {"calibration": ["detect", "localise", "calibrate", "plan", "export"], "static": ["detect", "localise"]}
 POINT_STAGES = {"calibration": ["points", "intrinsics", "calibrate_points", "export"], "static": ["points", "intrinsics"]}
 # The simulated planner study (results/plan_study/), shown in every calibration session's report:
-# by default only where sessions are simulated (a captured-only run does not pay for it unless asked).
+# by default only where sessions are simulated (make demo): a lab's report shows the lab's sessions.
 _STUDY = str(config.get("plan", {}).get("study", "auto")).lower()
-STUDY = SIMULATE if _STUDY == "auto" else _STUDY == "true"
+STUDY = bool(SIMULATED) if _STUDY == "auto" else _STUDY == "true"
 STUDY_OUTPUTS = ["plan_study_figures.json", "plots/plan_study.png", "tables/plan_study.csv", "headline.json"]
 
 
@@ -196,11 +196,20 @@ def hold_run_lock():
         raise WorkflowError(f"spotcal: {exc}") from None
 
 
+NO_SESSIONS = """
+No session in {raw}/ (and none simulated). Put each session in a folder of its own there: session.yaml
+and poses.csv beside its frames (docs/session-format.md; `spotcal import` makes one from a pose file
+and images), then run `make report` again. Or run `make demo` for the thesis's experiments on the
+digital twin (config/demo.yaml)."""
+
+
 def print_problems():
     """At the end of a run: which sessions had bad input, with file, row and message, and which
-    folders were skipped."""
+    folders were skipped; that there was no session at all, and how to add one."""
     from spotcal.problems import summary
 
+    if not SESSIONS:
+        print(NO_SESSIONS.format(raw=RAW), file=sys.stderr)
     text = summary(RESULTS, SESSIONS)
     if text:
         print(f"\nProblems found (also in results/<session>/problems.csv):\n{text}", file=sys.stderr)

@@ -42,7 +42,7 @@ properties:
       study:  # `--config plan="{study: false}"` arrives as the string "false"
         enum: [true, false, "true", "false", auto]
         default: auto
-        description: "run the simulated planner study (results/plan_study/) and show it in calibration reports; auto: when simulate is true"
+        description: "run the simulated planner study (results/plan_study/) and show it in calibration reports; auto: when some session is simulated"
       criterion: {enum: [a, d]}
   export:
     type: object

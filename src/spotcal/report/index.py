@@ -27,6 +27,11 @@ _INDEX_COLUMNS = [
     ("dot_search_mm", "dot search Δp: median, max (mm)"),
 ]
 THUMBNAIL_PX = 320
+NO_SESSIONS = (
+    "No session yet: put each in a folder of its own under the raw folder (data/raw/, docs/session-format.md) "
+    "and run <code>make report</code> again, or run <code>make demo</code> for the thesis's experiments "
+    "on the digital twin."
+)
 _STYLE = (
     "body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
     f"td,th{{border:1px solid #bbb;padding:4px 8px;vertical-align:top}}img{{width:{THUMBNAIL_PX}px}}"
@@ -150,6 +155,7 @@ def index_html(sessions: list[SessionResults], skipped: dict[str, str] | None = 
     head = "".join(f"<th>{escape(label)}</th>" for _, label in _INDEX_COLUMNS)
     rows = "".join(_index_row(s) for s in sessions)
     rows += "".join(_skipped_row(name, why) for name, why in sorted((skipped or {}).items()))
+    rows = rows or f'<tr><td colspan="{len(_INDEX_COLUMNS) + 2}">{NO_SESSIONS}</td></tr>'
     return (
         "<!DOCTYPE html><html><head><meta charset='utf-8'><title>spotcal results</title>"
         f"<style>{_STYLE}</style></head><body><h1>spotcal: calibration and validation sessions</h1>"
