@@ -32,6 +32,8 @@ from spotcal.session.model import Detection
 RNG = np.random.default_rng(16)
 POSES, FRAMES = 17, 10
 TOLERANCE_PX = 1.0  # boxes that share at most a pixel's width touch; more is an overlap
+UNIT = re.compile(r"\[[^\]]+\]$")  # "plate raised by [mm]"
+COUNT = re.compile(r"^(held-out )?(frames?|poses?|step|point|method)\b")  # counts and indices need no unit
 IDENTIFIER = re.compile(r"\b[a-z0-9]+(?:_[a-z0-9]+){2,}\b")  # snake_case with two or more underscores
 
 
@@ -97,8 +99,9 @@ def validation() -> tuple[pd.DataFrame, dict]:
     return per_pose, headline
 
 
-def methods() -> tuple[dict, str]:
-    """The methods of a board session (`calibrate.point_pipeline`), with their held-out errors."""
+def methods(spread: float = 3.0) -> tuple[dict, str]:
+    """The methods of a board session (`calibrate.point_pipeline`), with held-out errors within
+    ``spread`` of each other (a simulated chessboard's: 0.82-0.88 px median, 1.4-1.6 px p95)."""
     names = [
         "hand_eye_tsai",
         "hand_eye_park",
@@ -112,7 +115,8 @@ def methods() -> tuple[dict, str]:
         "points_3d_ls",
         "maximum_likelihood",
     ]
-    found = {n: {"validation": {"loo_px_median": m, "loo_px_p95": 3 * m}} for n, m in zip(names, RNG.gamma(2, 1, 11))}
+    medians = 0.8 * spread ** RNG.random(len(names))
+    found = {n: {"validation": {"loo_px_median": m, "loo_px_p95": 1.8 * m}} for n, m in zip(names, medians)}
     return found, "maximum_likelihood"
 
 
@@ -217,7 +221,8 @@ def residuals():
 
 
 def cases():
-    """Each plot function by name, with a call that draws it on realistic inputs."""
+    """Each plot function by name (and, where its layout depends on the data, a variant in
+    brackets), with a call that draws it on realistic inputs."""
     from spotcal.calibrate import plots as calibrate
     from spotcal.detect import plots as detect
     from spotcal.intrinsics import plots as intrinsics
@@ -235,7 +240,8 @@ def cases():
         "calibrate.plot_error_vs_position": lambda: calibrate.plot_error_vs_position(by_position()),
         "calibrate.plot_dot_search": lambda: calibrate.plot_dot_search(dot_search(), "lab"),
         "calibrate.plot_held_out": lambda: calibrate.plot_held_out(*validation()),
-        "calibrate.plot_methods": lambda: calibrate.plot_methods(*methods()),
+        "calibrate.plot_methods": lambda: calibrate.plot_methods(*methods(1.1)),
+        "calibrate.plot_methods[a decade and more apart]": lambda: calibrate.plot_methods(*methods(30.0)),
         "detect.plot_explanation": lambda: detect.plot_explanation(
             explanation(), "testing mode: frame 0 (frames/0000.png), pose 0"
         ),
@@ -324,6 +330,12 @@ def unlabelled(fig) -> list[str]:
     return found
 
 
+def without_unit(fig) -> list[str]:
+    """Axis labels that give no unit in brackets, other than counts and indices (frames, poses, methods)."""
+    labels = {getattr(ax, f"get_{n}label")() for ax in fig.axes for n in "xyz" if hasattr(ax, f"get_{n}label")}
+    return sorted(text for text in labels if text and not UNIT.search(text) and not COUNT.match(text))
+
+
 def _labelled(ax, name: str) -> bool:
     """The axis has a label, or shares it with one that has (the bottom row of ``sharex``)."""
     shared = getattr(ax, f"get_shared_{name}_axes")().get_siblings(ax)
@@ -346,6 +358,7 @@ def test_figure_is_legible(name):
         + on_other_axes(fig, texts)
         + [f"outside the figure: {t}" for t in outside(fig, texts)]
         + unlabelled(fig)
+        + [f"axis label without a unit: {t!r}" for t in without_unit(fig)]
         + [f"legend names a code identifier: {t!r}" for t in legend_identifiers(fig)]
     )
     plt.close(fig)
@@ -365,16 +378,20 @@ def test_every_plot_function_is_drawn_here():
             for n, f in inspect.getmembers(plots, inspect.isfunction)
             if n.startswith("plot_") and f.__module__ == plots.__name__
         }
-    assert found == set(cases())
+    assert found == {name.split("[")[0] for name in cases()}
 
 
 def test_the_checks_catch_what_they_look_for():
-    """Touching tick labels, an unlabelled axis and an identifier in a legend are each found."""
-    fig, ax = plt.subplots(figsize=(2, 2))
+    """Touching tick labels, a label in the neighbour's plot, an unlabelled axis, a label without a
+    unit and an identifier in a legend are each found."""
+    fig, (ax, right) = plt.subplots(1, 2, figsize=(3, 2))
     ax.plot(range(3), label="nm_thesis_ippe_starts")
     ax.set_xticks(range(3), ["a long tick label"] * 3)
     ax.legend()
+    right.plot(range(3))
+    right.set(xlabel="frame", ylabel="a long label without its unit")
     with drawn_texts() as texts:
         fig.canvas.draw()
     assert overlaps(texts) and unlabelled(fig) and legend_identifiers(fig) == ["nm_thesis_ippe_starts"]
+    assert on_other_axes(fig, texts) and without_unit(fig) == ["a long label without its unit"]
     plt.close(fig)

@@ -127,6 +127,9 @@ def plot_methods(methods: dict, recommended: str) -> plt.Figure:
     ax.barh(y, [r[0] for r in rows], 0.6, color="C0", label="median")
     ax.set_yticks(y, [f"{label(name)} (recommended)" if name == recommended else label(name) for *_, name in rows])
     ax.invert_yaxis()
-    ax.set(xlabel="held-out prediction error [px]", ylabel="method", xscale="log")
+    spread = max(r[1] for r in rows) / max(min(r[0] for r in rows), 1e-12) if rows else 1.0
+    # a log axis only where the methods differ by more than a decade: within one, its minor tick
+    # labels crowd (8×10⁻¹, 9×10⁻¹) and bar lengths stop reading as errors
+    ax.set(xlabel="held-out prediction error [px]", ylabel="method", xscale="log" if spread > 10 else "linear")
     fig.legend(loc="outside upper center", ncols=2, fontsize="small")
     return fig

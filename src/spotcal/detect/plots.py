@@ -91,6 +91,6 @@ def plot_board_view(grey, pixels_px, ids, pattern, size, title: str) -> plt.Figu
     ax.set_ylim(height - 0.5, -0.5)
     ax.set_aspect("equal")
     ax.set_title(title, fontsize=10)
-    ax.set_xlabel("u (px)")
-    ax.set_ylabel("v (px)")
+    ax.set_xlabel("u [px]")
+    ax.set_ylabel("v [px]")
     return fig

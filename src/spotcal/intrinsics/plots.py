@@ -14,7 +14,7 @@ def plot_view_rms(frames, rms_px, overall_px: float, title: str) -> plt.Figure:
     ax.axhline(overall_px, color="k", lw=1, ls="--", label=f"all points: {overall_px:.3f} px")
     ax.set_xticks(range(len(frames)), [str(f) for f in frames], fontsize=7, rotation=90 if len(frames) > 30 else 0)
     ax.set_xlabel("frame")
-    ax.set_ylabel("RMS reprojection error (px)")
+    ax.set_ylabel("RMS reprojection error [px]")
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
     return fig
@@ -58,12 +58,12 @@ def plot_residuals(pixels_px: np.ndarray, residuals_px: np.ndarray, size, title:
         cmap="viridis",
         width=0.004,
     )
-    fig.colorbar(arrows, ax=ax, shrink=0.7, label="mean residual (px)")
+    fig.colorbar(arrows, ax=ax, shrink=0.7, label="mean residual [px]")
     ax.set_xlim(0, width)
     ax.set_ylim(height, 0)
     ax.set_aspect("equal")
-    ax.set_xlabel("u (px)")
-    ax.set_ylabel("v (px)")
+    ax.set_xlabel("u [px]")
+    ax.set_ylabel("v [px]")
     ax.set_title(
         f"{title}\n(mean per cell of {width / CELLS:.0f} px, arrows {scale:.0f}x; "
         f"RMS of all residuals {np.sqrt(np.mean(np.sum(residuals_px**2, axis=1))):.3f} px)",
