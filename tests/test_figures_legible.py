@@ -1,5 +1,6 @@
-"""Every figure the pipeline makes is legible (issue 16 item 4): no two pieces of text overlap, every
-axis that carries data is labelled, and no legend names a code identifier.
+"""Every figure the pipeline makes is legible (issue 16 item 4): no two pieces of text overlap (titles,
+axis and tick labels, legends, annotations), no text reaches into another axes' plot or out of the
+figure, every axis that carries data is labelled with its unit, and no legend names a code identifier.
 
 Each ``plot_*`` of every stage's ``plots.py`` is drawn here from inputs of the size and shape the
 stages give it (17 poses, 10 frames each, the real method names and titles); a ``plot_*`` without a
@@ -308,6 +309,7 @@ def on_other_axes(fig, texts) -> list[str]:
 
 
 def outside(fig, texts) -> list[str]:
+    """Texts cut off by the figure's edge."""
     box = fig.bbox
     return [
         repr(t.get_text())
