@@ -87,7 +87,7 @@ def _add_figure(mini, stage: str, file: str) -> None:
 
 
 def _thumbnail_cell(page: str) -> str:
-    return page[page.index("<tr><td><a") :].split("</tr>")[0].rsplit("<td>", 1)[1]
+    return page[page.index("<tr><td><a") :].split("</td><td>")[1]
 
 
 def test_index_thumbnail_is_readable_and_links_the_report_and_the_full_figure(mini):

@@ -130,7 +130,8 @@ def _index_row(s: SessionResults) -> str:
     except SessionError as exc:
         return f'<tr><td>{name}</td><td colspan="{len(_INDEX_COLUMNS) + 1}">problem: {escape(exc)}</td></tr>'
     cells = "".join(f"<td>{escape(_cell(h, key))}</td>" for key, _ in _INDEX_COLUMNS)
-    return f"<tr><td>{name}</td>{cells}<td>{_thumbnail(s, figure, state.has_report)}</td></tr>"
+    # the figure beside the name: on a laptop's screen the numbers' columns would push it out of view
+    return f"<tr><td>{name}</td><td>{_thumbnail(s, figure, state.has_report)}</td>{cells}</tr>"
 
 
 def _thumbnail(s: SessionResults, figure: dict | None, has_report: bool) -> str:
@@ -159,7 +160,7 @@ def index_html(sessions: list[SessionResults], skipped: dict[str, str] | None = 
     return (
         "<!DOCTYPE html><html><head><meta charset='utf-8'><title>spotcal results</title>"
         f"<style>{_STYLE}</style></head><body><h1>spotcal: calibration and validation sessions</h1>"
-        f"<table><tr><th>session</th>{head}<th>headline figure</th></tr>{rows}</table>"
+        f"<table><tr><th>session</th><th>figure</th>{head}</tr>{rows}</table>"
         "</body></html>\n"
     )
 
