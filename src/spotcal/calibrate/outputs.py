@@ -31,7 +31,8 @@ def method_entry(estimate: Estimate, rms_px: float, **poses) -> dict:
     return {**poses, "rms_reprojection_px": rms_px, "poses_used": estimate.poses_used}
 
 
-def calibration_document(calibration: Calibration) -> dict:
+def calibration_document(calibration: Calibration, warnings=()) -> dict:
+    """calibration.json of a four-dot session; ``warnings``: why the fit may not be believed (`plausibility`)."""
     best = calibration.recommended
     return {
         "session": calibration.session,
@@ -46,12 +47,14 @@ def calibration_document(calibration: Calibration) -> dict:
         "uncertainty": uncertainty_summary(calibration),
         "validation": summary(calibration.validation, NOISE_FIXED),
         "poses_rejected": calibration.rejected,
+        "warnings": list(warnings),
         "frames": frames_sentence(best.sensor),
     }
 
 
-def point_calibration_document(calibration: PointCalibration) -> dict:
-    """calibration.json of a general session: the sensor and the mount under their own names."""
+def point_calibration_document(calibration: PointCalibration, warnings=()) -> dict:
+    """calibration.json of a general session: the sensor and the mount under their own names, and
+    ``warnings`` (`plausibility`)."""
     best = calibration.recommended
     sensor, mount = best.sensor.name, best.mount.name
     document = {
@@ -74,6 +77,7 @@ def point_calibration_document(calibration: PointCalibration) -> dict:
         "uncertainty": point_uncertainty(calibration),
         "validation": summary(calibration.validation, UNWEIGHTED if calibration.fit.weights is None else NOISE_FIXED),
         "poses_rejected": calibration.rejected,
+        "warnings": list(warnings),
         "frames": frames_sentence(best.sensor, best.mount),
     }
     if calibration.depth_scale is not None:
@@ -105,21 +109,21 @@ def matrix_text(pose: Transform) -> str:
     return f"# {pose.name}: p_{pose.parent} = M @ p_{pose.child}, metres\n" + "\n".join(rows) + "\n"
 
 
-def write_point_outputs(result: PointCalibration, calibration, ros, matrix) -> list[Path]:
+def write_point_outputs(result: PointCalibration, calibration, ros, matrix, warnings=()) -> list[Path]:
     """calibration.json, the ROS YAML and the 4x4 text of the sensor pose, at the paths given."""
     best = result.recommended.sensor
     return [
-        write_json(calibration, point_calibration_document(result)),
+        write_json(calibration, point_calibration_document(result, warnings)),
         write_yaml(ros, ros_document(best)),
         write_text(matrix, matrix_text(best)),
     ]
 
 
-def write_outputs(result: Calibration, calibration, incremental, ros, matrix) -> list[Path]:
+def write_outputs(result: Calibration, calibration, incremental, ros, matrix, warnings=()) -> list[Path]:
     """The four contract files at the paths given (calibration.json, incremental.csv, the ROS YAML, the 4x4)."""
     best = result.recommended.sensor
     return [
-        write_json(calibration, calibration_document(result)),
+        write_json(calibration, calibration_document(result, warnings)),
         write_csv(incremental, incremental_csv_table(result)),
         write_yaml(ros, ros_document(best)),
         write_text(matrix, matrix_text(best)),

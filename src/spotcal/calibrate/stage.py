@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -14,13 +15,14 @@ from ..intrinsics.outputs import read_camera_json
 from ..problems import check_calibration_geometry, guard, require_detected_poses
 from ..session.load import load_session
 from ..session.truth import load_target_truth, load_truth
-from . import point_pipeline
+from . import plausibility, point_pipeline
 from .accuracy import accuracy_document, accuracy_table, point_accuracy_document
+from .closed_forms import view_poses
 from .methods import centres_in_base
 from .metrics import INCREMENTAL_COLUMNS, dot_search_table
 from .observations import first_effector_per_pose, pose_data, read_pose_positions
 from .outputs import write_outputs, write_point_outputs
-from .pipeline import calibrate
+from .pipeline import RECOMMENDED, calibrate
 from .points import POINT_COLUMNS, point_data, unseen_poses
 
 DEFAULT_BOOTSTRAP = 200
@@ -51,10 +53,28 @@ def calibrate_camera(
     with guard("calibrate", _problems(calibration), Path(session_yaml).parent.name) as recorder:
         session = load_session(Path(session_yaml).parent)
         require_detected_poses(session, frames)
+        check_reach(session)
         data, dropped, pixel_px = pose_data(session, frames, pose_positions)
         check_calibration_geometry(session, centres_in_base(data, session.plate.in_effector), frames, recorder)
         result = calibrate(session, data, dropped, pixel_px, frames, bootstrap)
-        return write_outputs(result, calibration=calibration, incremental=incremental, ros=ros, matrix=matrix)
+        points = replace(data.points(session.plate.dots_in_plate_m), pixel_px=pixel_px)
+        warnings = plausibility.warnings(
+            points,
+            session.camera,
+            view_poses(points, session.camera),
+            result.fit,
+            result.noise,
+            result.rms_px[RECOMMENDED],
+            result.validation,
+            plausibility.reading_alternatives(session, points.poses),
+            np.searchsorted(points.poses, result.data.poses),
+        )
+        return write_outputs(result, calibration, incremental, ros, matrix, warnings)
+
+
+def check_reach(session) -> None:
+    """`plausibility.check_reach` of every row of the session's poses.csv."""
+    plausibility.check_reach(np.stack([e.matrix for e in session.effector_in_base]), session.folder / "poses.csv")
 
 
 def calibrate_accuracy(
@@ -143,23 +163,36 @@ def calibrate_points(
 
     with guard("calibrate", _problems(calibration), Path(session_yaml).parent.name):
         session = load_session(Path(session_yaml).parent)
+        check_reach(session)
         target = session.target
         effector = first_effector_per_pose(session)
         table = read_csv_checked(points, POINT_COLUMNS, "run the detect stage first")
         data = point_data(
             table, effector, target.points_m, session.setup, points, "plate" if target.type == "four_dots" else "target"
         )
+        lens = read_camera_json(camera)
         result = point_pipeline.calibrate_points(
             session.name,
             data,
-            read_camera_json(camera),
+            lens,
             mount=target.mount if target.mount_stated else None,
             mount_known=target.mount_known,
             dropped=unseen_poses(effector, data),
             bootstrap_samples=bootstrap,
             path=points,
         )
-        written = write_point_outputs(result, calibration=calibration, ros=ros, matrix=matrix)
+        warnings = plausibility.warnings(
+            data,
+            lens,
+            view_poses(data, lens),
+            result.fit,
+            result.noise,
+            result.rms_px[result.method],
+            result.validation,
+            plausibility.reading_alternatives(session, data.poses),
+            np.searchsorted(data.poses, result.data.poses),
+        )
+        written = write_point_outputs(result, calibration, ros, matrix, warnings)
         return [*written, write_point_figures(read_json(calibration), figures)]
 
 

@@ -1,0 +1,241 @@
+"""Whether a calibration is believable, in plain sentences (calibration.json's ``warnings``).
+
+A least-squares fit always returns an answer; these checks say when it should not be believed,
+and, where a cause can be tested cheaply, which cause it is (docs/calibration.md, "Warnings"):
+
+* the fit itself: a noise level at the upper bound of its search (`weighting.LEVEL_BOUNDS`: the
+  data are worse than any noise the model allows), a robot error larger than an arm's
+  (`ARM_TRANSLATION_M`, `ARM_ROTATION_RAD`), a reprojection rms above what the measured detection
+  noise and an arm's error together explain (a χ² bound), poses predicted from the others farther
+  than an arm's error (the leave-one-pose-out validation);
+* the readings against the images, independently of the calibration: the rotation angle between
+  two poses is the same whether the robot reports it or the camera sees it (for either setup the
+  relative motions chain_i · chain_j⁻¹ and view_i · view_j⁻¹ are conjugate by the sensor pose, so
+  their angles agree whatever it is). Readings that disagree are tested under the other readings
+  a user may have meant (quaternions w-first, joint angles in degrees, the readings shifted by one
+  pose); one that agrees is named as the cause, else the readings are said not to match the images.
+
+Positions farther from the base than any arm reaches (`MAX_REACH_M`) are refused (`check_reach`):
+no answer from them is meaningful.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from scipy.spatial.transform import Rotation
+
+from ..core.camera import Camera
+from ..core.errors import SessionError
+from ..core.robot import load_robot, urdf_path
+from ..core.transforms import Transform
+from ..session.model import POSE_COLUMNS, Session, joint_columns
+from .points import PointData
+from .refine import PIXEL, Fit, rows
+from .weighting import LEVEL_BOUNDS, NoiseModel, robot_jacobians
+
+MAX_REACH_M = 5.0  # the largest industrial arms reach ~3.5 m from their base
+ARM_TRANSLATION_M = 0.005  # an arm's absolute accuracy is ~1 mm; "a few mm" is already a bad reading
+ARM_ROTATION_RAD = np.radians(0.5)
+AT_BOUND = 0.95  # of the upper bound: the levels are searched in log space to ±5 % (`weighting.estimate_noise`)
+# two readings each wrong by an arm's rotation error make their relative angle wrong by up to twice that
+ANGLE_MISMATCH_RAD = 2 * ARM_ROTATION_RAD
+CHI2_Z = 3.09  # one-sided 0.1 % normal quantile: the χ² bound's z (Wilson–Hilferty)
+LEVEL_WORDS = {
+    "floor_px": ("per-pose pixel floor", "px", 1.0),
+    "robot_translation_m": ("robot translation error", "mm", 1e3),
+    "robot_rotation_rad": ("robot rotation error", "°", np.degrees(1.0)),
+}
+
+
+def check_reach(effector_in_base, poses_csv) -> None:
+    """Refuse readings farther from the base than any arm reaches (``effector_in_base`` (N, 4, 4),
+    one per row of ``poses_csv``): positions in millimetres, most likely."""
+    distance_m = np.linalg.norm(np.asarray(effector_in_base, float)[:, :3, 3], axis=1)
+    far = np.flatnonzero(distance_m > MAX_REACH_M)
+    if far.size:
+        raise SessionError(
+            poses_csv,
+            f"the effector is {distance_m[far[0]]:.4g} m from the base, farther than any arm reaches "
+            f"({MAX_REACH_M:g} m): positions must be in metres (millimetres given?)",
+            int(far[0]) + 1,
+        )
+
+
+def level_warnings(noise: NoiseModel) -> list[str]:
+    """Noise levels at the upper bound of their search, and robot errors larger than an arm's."""
+    out = []
+    for name, (_, upper) in LEVEL_BOUNDS.items():
+        value = getattr(noise, name)
+        words, unit, scale = LEVEL_WORDS[name]
+        if value >= AT_BOUND * upper:
+            out.append(
+                f"The fitted {words} is at the largest the noise model allows ({upper * scale:g} {unit}): "
+                "the data disagree with the model by more than any noise it admits."
+            )
+    translation, rotation = noise.robot_translation_m, noise.robot_rotation_rad
+    if translation > ARM_TRANSLATION_M or rotation > ARM_ROTATION_RAD:
+        out.append(
+            f"The robot readings are wrong by {translation * 1e3:.3g} mm and {np.degrees(rotation):.3g}° per axis "
+            f"(1σ), more than an arm errs ({ARM_TRANSLATION_M * 1e3:g} mm, {np.degrees(ARM_ROTATION_RAD):g}°)."
+        )
+    return out
+
+
+def explained_rms_px(data: PointData, camera: Camera, sensor: Transform, mount: Transform, pixel_px: float) -> float:
+    """The reprojection rms (px per coordinate) that detection noise (``pixel_px`` per frame) and
+    reading errors of an arm's size (`ARM_TRANSLATION_M`, `ARM_ROTATION_RAD` per axis) give at the
+    fit (the mean over observed pixel rows of their variance under that noise)."""
+    robot = robot_jacobians(data, camera, sensor, mount)
+    mask, kinds = rows(data, False)
+    pixels = mask & (kinds == PIXEL)
+    rotation = np.sum(robot[..., :3] ** 2, axis=-1)[pixels]
+    translation = np.sum(robot[..., 3:] ** 2, axis=-1)[pixels]
+    detection = (np.nan_to_num(pixel_px) ** 2 / np.broadcast_to(data.frames[:, None], pixels.shape))[pixels]
+    variance = detection + rotation * ARM_ROTATION_RAD**2 + translation * ARM_TRANSLATION_M**2
+    return float(np.sqrt(np.mean(variance)))
+
+
+def chi2_factor(dof: int) -> float:
+    """The rms ratio √(χ²/dof) that a fit exceeds by chance 0.1 % of the time (Wilson–Hilferty)."""
+    k = max(dof, 1)
+    return float(np.sqrt((1 - 2 / (9 * k) + CHI2_Z * np.sqrt(2 / (9 * k))) ** 3))
+
+
+def reprojection_warnings(rms_px: float, explained_px: float, dof: int) -> list[str]:
+    """The fit's reprojection rms against `explained_rms_px`, with the χ² bound of ``dof`` residuals."""
+    if rms_px <= explained_px * chi2_factor(dof):
+        return []
+    return [
+        f"The fit leaves {rms_px:.3g} px rms, more than detection noise and an arm's reading error together "
+        f"explain ({explained_px:.3g} px): the readings, the target or the camera model do not fit the images."
+    ]
+
+
+def validation_warnings(held_out: pd.DataFrame) -> list[str]:
+    """Poses predicted from the others farther than an arm errs (``held_out``: `validation.leave_one_out`)."""
+    per_pose = held_out.groupby("pose")["error_mm"].median()
+    far = per_pose[per_pose > ARM_TRANSLATION_M * 1e3]
+    if far.empty:
+        return []
+    return [
+        f"The poses disagree with each other: predicted from the other poses, {len(far)} of {len(per_pose)} "
+        f"land more than an arm's error ({ARM_TRANSLATION_M * 1e3:g} mm) from where they were seen "
+        f"(median {per_pose.median():.3g} mm, worst pose {far.idxmax()}: {far.max():.3g} mm)."
+    ]
+
+
+def relative_rotvecs(transforms) -> np.ndarray:
+    """(P, 3) rotation vectors of T_i · T_j⁻¹ for every pair i < j of (N, 4, 4) transforms (rad)."""
+    r = np.asarray(transforms, float)[:, :3, :3]
+    i, j = np.triu_indices(len(r), 1)
+    return Rotation.from_matrix(r[i] @ np.swapaxes(r[j], 1, 2)).as_rotvec()
+
+
+def rotation_mismatch_rad(chain, views) -> float:
+    """How far the robot's relative rotations are from the camera's under the best sensor rotation:
+    the median over pose pairs of |c − R v| (rad), c and v the rotation vectors of chain_i · chain_j⁻¹
+    and view_i · view_j⁻¹ (`relative_rotvecs`), R fitted to all pairs (Kabsch: the rotation part of
+    Park's closed-form hand-eye solution). NaN under three usable views.
+
+    ``chain`` (N, 4, 4) the readings as `PointData.chain`, ``views`` (N, 4, 4) each view's
+    target_in_camera (NaN where it has none, `closed_forms.view_poses`)."""
+    usable = np.isfinite(views).all(axis=(1, 2))
+    if usable.sum() < 3:
+        return float("nan")
+    robot, camera = relative_rotvecs(np.asarray(chain)[usable]), relative_rotvecs(np.asarray(views)[usable])
+    sensor, _ = Rotation.align_vectors(robot, camera)
+    return float(np.median(np.linalg.norm(robot - sensor.apply(camera), axis=1)))
+
+
+def shifted(chain, views) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """The readings paired with the images one pose later and one earlier: (chain, views) each."""
+    return {
+        "the robot readings are shifted by one pose (each image belongs to the reading before it)": (
+            chain[:-1],
+            views[1:],
+        ),
+        "the robot readings are shifted by one pose (each image belongs to the reading after it)": (
+            chain[1:],
+            views[:-1],
+        ),
+    }
+
+
+def reading_warnings(chain, views, alternatives: dict[str, np.ndarray]) -> list[str]:
+    """Readings whose relative rotations disagree with the images', with the cause where another
+    reading agrees: ``alternatives`` (what the user may have meant -> its chain, (N, 4, 4)) and
+    the one-pose shifts (`shifted`)."""
+    chain, views = np.asarray(chain, float), np.asarray(views, float)
+    as_read = rotation_mismatch_rad(chain, views)
+    if not as_read > ANGLE_MISMATCH_RAD:
+        return []
+    tried = {name: (other, views) for name, other in alternatives.items()} | shifted(chain, views)
+    scores = {name: rotation_mismatch_rad(*pair) for name, pair in tried.items()}
+    found = {name: s for name, s in scores.items() if s <= ANGLE_MISMATCH_RAD}
+    seen = (
+        f"the rotations between poses as the robot reports them differ from those the camera sees by "
+        f"{np.degrees(as_read):.3g}° (median over pose pairs; "
+        f"an arm's readings by {np.degrees(ANGLE_MISMATCH_RAD):g}° at most)"
+    )
+    if not found:
+        return [f"The robot readings do not match the images: {seen}; are the readings shuffled between poses?"]
+    name = min(found, key=found.get)
+    return [f"Most likely {name}: {seen}, and {np.degrees(found[name]):.3g}° read that way."]
+
+
+def first_rows(session: Session, poses) -> np.ndarray:
+    """The row of poses.csv of each pose's first frame (the reading the calibration uses)."""
+    first = session.frames.reset_index(drop=True).groupby("pose", sort=True).head(1)
+    by_pose = dict(zip(first["pose"].astype(int), first.index))
+    return np.array([by_pose[int(p)] for p in poses], int)
+
+
+def reading_alternatives(session: Session, poses) -> dict[str, np.ndarray]:
+    """effector_in_base (N, 4, 4) of ``poses`` under the other readings a user may have meant:
+    the quaternion columns holding (w, x, y, z), or the joint columns holding degrees."""
+    table = session.frames.iloc[first_rows(session, poses)]
+    joints = joint_columns(table.columns)
+    if all(c in table.columns for c in POSE_COLUMNS):
+        quat = table[["qy", "qz", "qw", "qx"]].to_numpy(float)
+        out = np.tile(np.eye(4), (len(table), 1, 1))
+        out[:, :3, :3] = Rotation.from_quat(quat).as_matrix()
+        out[:, :3, 3] = table[["x", "y", "z"]].to_numpy(float)
+        return {"the quaternions are written w-first (qw, qx, qy, qz) where x-first (qx, qy, qz, qw) is read": out}
+    if joints and session.robot is not None:
+        robot = load_robot(str(urdf_path(session.robot.urdf, session.folder)), session.robot.frame)
+        q_rad = np.radians(table[joints].to_numpy(float))
+        degrees = np.stack([robot.effector_in_base(q).matrix for q in q_rad])
+        return {"the joint angles are in degrees where radians are read": degrees}
+    return {}
+
+
+def as_chain(effector_in_base, setup: str) -> np.ndarray:
+    """`PointData.chain` of other readings."""
+    return effector_in_base if setup == "eye_to_hand" else np.linalg.inv(effector_in_base)
+
+
+def warnings(
+    data: PointData,
+    camera: Camera,
+    views,
+    fit: Fit,
+    noise: NoiseModel,
+    rms_px: float,
+    held_out: pd.DataFrame,
+    alternatives: dict[str, np.ndarray],
+    used,
+) -> list[str]:
+    """Every warning of one calibration (module docstring): ``data`` all detected poses, ``views``
+    their target_in_camera (`closed_forms.view_poses`), ``fit`` the recommended fit on the poses of
+    indices ``used``, ``rms_px`` its reprojection rms, ``held_out`` its leave-one-pose-out errors,
+    ``alternatives`` effector_in_base of ``data``'s poses as `reading_alternatives` gives them."""
+    kept = data.subset(used)
+    dof = int(kept.seen.sum()) * 2 - (12 if fit.estimate_mount else 6)
+    explained = explained_rms_px(kept, camera, fit.sensor, fit.mount, data.pixel_px)
+    return [
+        *level_warnings(noise),
+        *reprojection_warnings(rms_px, explained, dof),
+        *validation_warnings(held_out),
+        *reading_warnings(data.chain, views, {name: as_chain(e, data.setup) for name, e in alternatives.items()}),
+    ]
