@@ -184,29 +184,35 @@ def reading_warnings(chain, views, alternatives: dict[str, np.ndarray]) -> list[
     return [f"Most likely {name}: {seen}, and {np.degrees(found[name]):.3g}° read that way."]
 
 
-def first_rows(session: Session, poses) -> np.ndarray:
-    """The row of poses.csv of each pose's first frame (the reading the calibration uses)."""
-    first = session.frames.reset_index(drop=True).groupby("pose", sort=True).head(1)
-    by_pose = dict(zip(first["pose"].astype(int), first.index))
-    return np.array([by_pose[int(p)] for p in poses], int)
+W_FIRST = "the quaternions are written w-first (qw, qx, qy, qz) where x-first (qx, qy, qz, qw) is read"
+DEGREES = "the joint angles are in degrees where radians are read"
+
+
+def w_first(effector_in_base) -> np.ndarray:
+    """(N, 4, 4) the readings had their quaternions been written w-first: the loader read
+    (x, y, z, w) = (w', x', y', z'), so the meant quaternion is the read one turned back by one place
+    (a quaternion's sign is the same rotation, so either of the two ``as_quat`` gives does)."""
+    out = np.array(effector_in_base, float)
+    read = Rotation.from_matrix(out[:, :3, :3]).as_quat()
+    out[:, :3, :3] = Rotation.from_quat(np.roll(read, -1, axis=1)).as_matrix()
+    return out
 
 
 def reading_alternatives(session: Session, poses) -> dict[str, np.ndarray]:
-    """effector_in_base (N, 4, 4) of ``poses`` under the other readings a user may have meant:
-    the quaternion columns holding (w, x, y, z), or the joint columns holding degrees."""
-    table = session.frames.iloc[first_rows(session, poses)]
+    """effector_in_base (N, 4, 4) of ``poses`` (their first row in poses.csv, the reading the
+    calibration uses) under the other readings a user may have meant: the quaternion columns
+    holding (w, x, y, z) (`w_first`), or the joint columns holding degrees."""
+    first = session.frames.reset_index(drop=True).groupby("pose", sort=True).head(1)
+    rows = dict(zip(first["pose"].astype(int), first.index))
+    index = [rows[int(p)] for p in poses]
+    table = session.frames.iloc[index]
     joints = joint_columns(table.columns)
     if all(c in table.columns for c in POSE_COLUMNS):
-        quat = table[["qy", "qz", "qw", "qx"]].to_numpy(float)
-        out = np.tile(np.eye(4), (len(table), 1, 1))
-        out[:, :3, :3] = Rotation.from_quat(quat).as_matrix()
-        out[:, :3, 3] = table[["x", "y", "z"]].to_numpy(float)
-        return {"the quaternions are written w-first (qw, qx, qy, qz) where x-first (qx, qy, qz, qw) is read": out}
+        return {W_FIRST: w_first(np.stack([session.effector_in_base[i].matrix for i in index]))}
     if joints and session.robot is not None:
         robot = load_robot(str(urdf_path(session.robot.urdf, session.folder)), session.robot.frame)
         q_rad = np.radians(table[joints].to_numpy(float))
-        degrees = np.stack([robot.effector_in_base(q).matrix for q in q_rad])
-        return {"the joint angles are in degrees where radians are read": degrees}
+        return {DEGREES: np.stack([robot.effector_in_base(q).matrix for q in q_rad])}
     return {}
 
 
@@ -233,9 +239,9 @@ def warnings(
     kept = data.subset(used)
     dof = int(kept.seen.sum()) * 2 - (12 if fit.estimate_mount else 6)
     explained = explained_rms_px(kept, camera, fit.sensor, fit.mount, data.pixel_px)
-    return [
+    return [  # the cause first: it says what to do
+        *reading_warnings(data.chain, views, {name: as_chain(e, data.setup) for name, e in alternatives.items()}),
         *level_warnings(noise),
         *reprojection_warnings(rms_px, explained, dof),
         *validation_warnings(held_out),
-        *reading_warnings(data.chain, views, {name: as_chain(e, data.setup) for name, e in alternatives.items()}),
     ]
