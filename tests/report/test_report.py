@@ -211,3 +211,24 @@ def test_the_accuracy_section_shows_both_ideal_bounds_labelled(mini, monkeypatch
     assert "<td>ideal, bias-free (ML Monte-Carlo RMS)</td>" in page and "translation 1.5, rotation 2." in page
     assert ("per-pose bias (ML Monte-Carlo RMS)</td>" in page) == with_bias
     assert ("floor 0.006 px): translation 1.2, rotation 1.25." in page) == with_bias
+
+
+def test_the_warnings_show_above_the_answer_and_on_the_index(mini, monkeypatch):
+    """Issue 15: a fit that is not believable says so, in the answer and on the index (escaped)."""
+    path = mini.results_dir / "calibration.json"
+    found = json.loads(path.read_text())
+    shown = []
+    monkeypatch.setattr(notebook, "_display_html", shown.append)
+    for warnings, answer, index in (
+        ([], "No warnings", "<td>none</td>"),
+        ([f"Most likely {HOSTILE}", "second"], "Do not use this answer", "⚠ 2: Most likely &lt;"),
+    ):
+        path.write_text(json.dumps({**found, "warnings": warnings}))
+        shown.clear()
+        notebook.show_result(mini)
+        assert answer in shown[0] and HOSTILE not in "".join(shown)
+        assert index in index_html([mini])
+    path.write_text(json.dumps(found))  # calibration.json from before the warnings
+    shown.clear()
+    notebook.show_result(mini)
+    assert headline(mini)["warnings"] is None and not any("warnings" in s.lower() for s in shown)

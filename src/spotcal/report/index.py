@@ -24,6 +24,7 @@ _INDEX_COLUMNS = [
     ("loo_mm", "held-out poses: median, p95 (mm)"),
     ("err_tot_mm", "err_tot (mm)"),
     ("poses_rejected", "poses rejected"),
+    ("warnings", "warnings (calibration.json)"),
 ]
 _STYLE = (
     "body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
@@ -41,12 +42,22 @@ _CALIBRATION_ONLY = {
     "sigma_rotation_deg",
     "err_tot_mm",
     "poses_rejected",
+    "warnings",
 }
 
 
 def _cell(h: dict, key: str) -> str:
     """A static session has no calibration of its own: its calibration columns read "—"."""
-    return "—" if h[key] is None and key in _CALIBRATION_ONLY and h["kind"] == "static" else fmt(h[key])
+    if h[key] is None and key in _CALIBRATION_ONLY and h["kind"] == "static":
+        return "—"
+    return warnings_cell(h[key]) if key == "warnings" else fmt(h[key])
+
+
+def warnings_cell(warnings: list[str] | None) -> str:
+    """ "none", or a mark with how many there are and the first (the cause, where one was found)."""
+    if warnings is None:
+        return NOT_AVAILABLE
+    return f"⚠ {len(warnings)}: {warnings[0]}" if warnings else "none"
 
 
 def headline_figure(s: SessionResults) -> str | None:

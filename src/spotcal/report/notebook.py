@@ -128,6 +128,7 @@ def show_result(s: SessionResults) -> None:
     if not calibration:
         show_missing("the camera's pose (calibration sessions only)")
         return
+    show_warnings(calibration.get("warnings"))
     show_table(camera_pose_table(calibration), f"{sensor_key(calibration)} per method (metres, degrees)")
     unc = calibration.get("uncertainty") or {}
     show_table(
@@ -142,6 +143,17 @@ def show_result(s: SessionResults) -> None:
         else None,
         "Uncertainty of the recommended estimate",
     )
+
+
+def show_warnings(warnings: list[str] | None) -> None:
+    """calibration.json's warnings above the answer: why it may not be believed (nothing for a file without them)."""
+    if warnings is None:
+        return
+    if not warnings:
+        _display_html("<p>No warnings: the fit is consistent with the noise model and an arm's errors.</p>")
+        return
+    items = "".join(f"<li>{escape(w)}</li>" for w in warnings)
+    _display_html(f"<div><p><strong>⚠ Do not use this answer as it is:</strong></p><ul>{items}</ul></div>")
 
 
 @_shows_problems

@@ -174,6 +174,7 @@ def headline(s: SessionResults) -> dict:
         "loo_mm": None,
         "err_tot_mm": None,
         "poses_rejected": None,
+        "warnings": None,
     }
     if statuses is not None:
         ok = int(statuses.loc[statuses["status"] == "ok", "frames"].sum())
@@ -192,6 +193,7 @@ def headline(s: SessionResults) -> dict:
             sigma_translation_mm=sigma.get("translation_mm"),
             sigma_rotation_deg=sigma.get("rotation_deg"),
             poses_rejected=len(calibration.get("poses_rejected") or []),
+            warnings=calibration.get("warnings"),
         )
     incremental = s.table("incremental.csv")
     if incremental is not None and len(incremental) and "err_tot_m" in incremental:
