@@ -1,0 +1,137 @@
+"""Issue 15's mistakes in poses.csv on small twin sessions, through the calibrate stages, and what
+calibration.json's warnings say (docs/calibration.md, "Warnings"):
+
+    .venv/bin/python benchmarks/plausibility.py [--seeds 1 2 3] [--poses 8] [--frames 3]
+
+For each seed a lab session of ``--poses`` x ``--frames`` is rendered, its readings written as
+x, y, z, qx, qy, qz, qw, and calibrated clean and with each mistake (positions in mm, quaternions
+w-first, readings shuffled, shifted by one pose, joint angles in degrees). Printed per run: refused
+(the problems.csv message) or the fit's rms, its bound (`plausibility.explained_rms_px` times the
+χ² factor), the rotation misfit of the readings against the images (`rotation_mismatch_rad`, the
+limit `ANGLE_MISMATCH_RAD`) and every warning. Exits 1 when the clean copy warns or a mistake
+passes silently.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.spatial.transform import Rotation
+
+from spotcal.calibrate import plausibility
+from spotcal.calibrate.closed_forms import view_poses
+from spotcal.calibrate.observations import pose_data
+from spotcal.calibrate.stage import calibrate_camera
+from spotcal.core.io import read_json
+from spotcal.core.transforms import Transform
+from spotcal.detect.stage import detect_dots
+from spotcal.localise.stage import localise_dots
+from spotcal.paths import rule_files
+from spotcal.problems import read_problems
+from spotcal.session.load import load_session
+from spotcal.sim import simulate_session
+
+POSE = ["x", "y", "z", "qx", "qy", "qz", "qw"]
+
+
+def positions(folder: Path) -> pd.DataFrame:
+    session = load_session(folder)
+    matrices = np.stack([e.matrix for e in session.effector_in_base])
+    table = session.frames[["frame", "pose", "file"]].copy()
+    table[POSE[:3]] = matrices[:, :3, 3]
+    table[POSE[3:]] = Rotation.from_matrix(matrices[:, :3, :3]).as_quat()
+    return table
+
+
+def per_pose(table: pd.DataFrame, order) -> pd.DataFrame:
+    """``table`` with each pose given the reading of pose ``order[pose]``."""
+    readings = table.groupby("pose").head(1).set_index("pose")[POSE]
+    table[POSE] = readings.iloc[np.asarray(order)].to_numpy()[table["pose"].to_numpy()]
+    return table
+
+
+def mistakes(folder: Path, rng) -> dict[str, pd.DataFrame]:
+    poses = load_session(folder).frames["pose"].nunique()
+    degrees = pd.read_csv(folder / "poses.csv")
+    joints = [c for c in degrees.columns if c[0] == "q" and c[1:].isdigit()]
+    degrees[joints] = np.degrees(degrees[joints])
+    mm, w_first = positions(folder), positions(folder)
+    mm[POSE[:3]] *= 1000
+    w_first[POSE[3:]] = w_first[["qw", "qx", "qy", "qz"]].to_numpy()
+    shuffle = rng.permutation(poses)
+    while (shuffle == np.arange(poses)).any():
+        shuffle = rng.permutation(poses)
+    return {
+        "clean": positions(folder),
+        "millimetres": mm,
+        "w_first": w_first,
+        "shuffled": per_pose(positions(folder), shuffle),
+        "shifted": per_pose(positions(folder), np.roll(np.arange(poses), 1)),
+        "degrees": degrees,
+    }
+
+
+def margins(folder: Path, out: Path, found: dict) -> str:
+    """The fit's rms against its bound, and the readings' rotation misfit against its limit."""
+    session = load_session(folder)
+    data, _, pixel_px = pose_data(session, out / "frames.csv", out / "pose_positions.csv")
+    points = replace(data.points(session.plate.dots_in_plate_m), pixel_px=pixel_px)
+    kept = points.subset(np.searchsorted(points.poses, found["methods"][found["method"]]["poses_used"]))
+    sensor = Transform.from_matrix(found["camera_in_base"], "camera", "base")
+    mount = Transform.from_matrix(found["plate_in_effector"], "plate", "effector")
+    dof = int(kept.seen.sum()) * 2 - (12 if found["plate_in_effector_estimated"] else 6)
+    bound = plausibility.explained_rms_px(kept, session.camera, sensor, mount, pixel_px)
+    bound *= plausibility.chi2_factor(dof)
+    misfit = plausibility.rotation_mismatch_rad(points.chain, view_poses(points, session.camera))
+    rms = found["methods"][found["method"]]["rms_reprojection_px"]
+    return (
+        f"rms {rms:.3g} px (bound {bound:.3g}), rotation misfit {np.degrees(misfit):.3g}° "
+        f"(limit {np.degrees(plausibility.ANGLE_MISMATCH_RAD):g}°)"
+    )
+
+
+def run(folder: Path, out: Path) -> tuple[dict | None, str]:
+    detect_dots(**{**rule_files("detect_dots", folder, out), "figures": None})
+    localise_dots(**rule_files("localise_dots", folder, out))
+    try:
+        calibrate_camera(**rule_files("calibrate_camera", folder, out), bootstrap=10)
+    except SystemExit:
+        return None, "; ".join(p.message for p in read_problems(out / "problems.csv") if p.stage == "calibrate")
+    found = read_json(out / "calibration.json")
+    return found, margins(folder, out, found)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    parser.add_argument("--poses", type=int, default=8)
+    parser.add_argument("--frames", type=int, default=3)
+    args = parser.parse_args(argv)
+    failed = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        for seed in args.seeds:
+            good = Path(tmp) / f"good{seed}" / "lab"
+            simulate_session(good, "lab", seed, poses=args.poses, frames=args.frames)
+            for name, table in mistakes(good, np.random.default_rng(seed)).items():
+                folder = Path(tmp) / f"{seed}_{name}" / "lab"
+                shutil.copytree(good, folder)
+                table.to_csv(folder / "poses.csv", index=False, float_format="%.9f")
+                found, said = run(folder, folder.parent / "results")
+                warnings = [] if found is None else found["warnings"]
+                print(f"seed {seed} {name}: {'refused: ' if found is None else ''}{said}")
+                for sentence in warnings:
+                    print(f"    {sentence}")
+                failed += (name == "clean") == (found is None or bool(warnings))
+    print("every mistake refused or warned, the clean copies silent" if not failed else f"{failed} runs wrong")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
