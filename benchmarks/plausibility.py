@@ -128,7 +128,8 @@ def main(argv=None) -> int:
                 print(f"seed {seed} {name}: {'refused: ' if found is None else ''}{said}")
                 for sentence in warnings:
                     print(f"    {sentence}")
-                failed += (name == "clean") == (found is None or bool(warnings))
+                named = bool(warnings) or (found is None and not said.startswith("failed"))  # not a crash
+                failed += (name == "clean") == named
     print("every mistake refused or warned, the clean copies silent" if not failed else f"{failed} runs wrong")
     return 1 if failed else 0
 

@@ -91,10 +91,12 @@ def mistaken(setup, seed, mistake):
     "mistake, cause",
     [(None, None), ("w_first", "w-first"), ("shuffled", "shuffled"), ("shifted", "shifted by one pose")],
 )
-def test_the_readings_against_the_images_name_the_mistake(setup, seed, mistake, cause):
+@pytest.mark.parametrize("implausible", [False, True], ids=["fit plausible", "fit warned"])
+def test_the_readings_against_the_images_name_the_mistake(setup, seed, mistake, cause, implausible):
     """The rotations between poses agree, up to the sensor's rotation, however the sensor sits
-    (Park's closed form): readings as meant are silent, and the mistaken ones name their cause."""
-    found = p.reading_warnings(*mistaken(setup, seed, mistake))
+    (Park's closed form): readings as meant are silent, even when the fit is not believable for
+    another reason, and the mistaken ones name their cause."""
+    found = p.reading_warnings(*mistaken(setup, seed, mistake), implausible)
     if cause is None:
         assert found == []
     else:

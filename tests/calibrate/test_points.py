@@ -274,3 +274,9 @@ def test_a_known_mount_is_used_as_given_and_unseen_poses_are_named():
     assert unseen_poses(dict(enumerate(data.effector_in_base)), result.data) == [
         {"pose": 0, "reason": "no target point detected in any frame"}
     ]
+
+
+def test_a_solver_that_returns_nan_counts_as_failed_not_a_crash():
+    """OpenCV's hand-eye solvers return NaN on readings that contradict the images (issue 15's
+    w-first quaternions, seed 4): that method is left out, the others go on."""
+    assert cf._solved(lambda: (cf._rigid(np.full((3, 3), np.nan), np.zeros(3)), np.eye(4))) is None

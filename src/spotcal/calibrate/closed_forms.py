@@ -149,8 +149,10 @@ def _with_mean_mount(chain, target_in_camera, method: int) -> tuple[np.ndarray, 
 
 
 def _solved(solve) -> tuple[np.ndarray, np.ndarray] | None:
+    """A solver's (sensor, mount), or None where it fails: OpenCV raises, or returns NaN, which
+    `_rigid`'s SVD then refuses (readings that contradict the images, e.g. w-first quaternions)."""
     try:
         pair = solve()
-    except cv2.error:
+    except (cv2.error, np.linalg.LinAlgError):
         return None
     return pair if all(np.isfinite(m).all() for m in pair) else None

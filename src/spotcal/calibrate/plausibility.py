@@ -162,26 +162,32 @@ def shifted(chain, views) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     }
 
 
-def reading_warnings(chain, views, alternatives: dict[str, np.ndarray]) -> list[str]:
+def reading_warnings(chain, views, alternatives: dict[str, np.ndarray], implausible: bool = False) -> list[str]:
     """Readings whose relative rotations disagree with the images', with the cause where another
     reading agrees: ``alternatives`` (what the user may have meant -> its chain, (N, 4, 4)) and
-    the one-pose shifts (`shifted`)."""
+    the one-pose shifts (`shifted`). They are tried when the readings as read disagree by more than
+    `ANGLE_MISMATCH_RAD` or the fit is ``implausible`` for other reasons (a reordered quaternion
+    keeps every angle between two rotations and turns only their axes, so its misfit can be small);
+    one is named when it agrees within `ANGLE_MISMATCH_RAD` and better than the readings as read."""
     chain, views = np.asarray(chain, float), np.asarray(views, float)
     as_read = rotation_mismatch_rad(chain, views)
-    if not as_read > ANGLE_MISMATCH_RAD:
+    disagree = bool(as_read > ANGLE_MISMATCH_RAD)
+    if not (disagree or implausible) or np.isnan(as_read):
         return []
     tried = {name: (other, views) for name, other in alternatives.items()} | shifted(chain, views)
     scores = {name: rotation_mismatch_rad(*pair) for name, pair in tried.items()}
-    found = {name: s for name, s in scores.items() if s <= ANGLE_MISMATCH_RAD}
+    found = {name: s for name, s in scores.items() if s <= ANGLE_MISMATCH_RAD and s < as_read}
     seen = (
         f"the rotations between poses as the robot reports them differ from those the camera sees by "
         f"{np.degrees(as_read):.3g}° (median over pose pairs; "
         f"an arm's readings by {np.degrees(ANGLE_MISMATCH_RAD):g}° at most)"
     )
-    if not found:
+    if found:
+        name = min(found, key=found.get)
+        return [f"Most likely {name}: {seen}, and {np.degrees(found[name]):.3g}° read that way."]
+    if disagree:
         return [f"The robot readings do not match the images: {seen}; are the readings shuffled between poses?"]
-    name = min(found, key=found.get)
-    return [f"Most likely {name}: {seen}, and {np.degrees(found[name]):.3g}° read that way."]
+    return []
 
 
 W_FIRST = "the quaternions are written w-first (qw, qx, qy, qz) where x-first (qx, qy, qz, qw) is read"
@@ -239,9 +245,6 @@ def warnings(
     kept = data.subset(used)
     dof = int(kept.seen.sum()) * 2 - (12 if fit.estimate_mount else 6)
     explained = explained_rms_px(kept, camera, fit.sensor, fit.mount, data.pixel_px)
-    return [  # the cause first: it says what to do
-        *reading_warnings(data.chain, views, {name: as_chain(e, data.setup) for name, e in alternatives.items()}),
-        *level_warnings(noise),
-        *reprojection_warnings(rms_px, explained, dof),
-        *validation_warnings(held_out),
-    ]
+    judged = [*level_warnings(noise), *reprojection_warnings(rms_px, explained, dof), *validation_warnings(held_out)]
+    meant = {name: as_chain(e, data.setup) for name, e in alternatives.items()}
+    return [*reading_warnings(data.chain, views, meant, bool(judged)), *judged]  # the cause first: it says what to do
