@@ -21,6 +21,7 @@ no answer from them is meaningful.
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pandas as pd
 from scipy.spatial.transform import Rotation
@@ -29,6 +30,8 @@ from ..core.camera import Camera
 from ..core.errors import SessionError
 from ..core.robot import load_robot, urdf_path
 from ..core.transforms import Transform
+from ..intrinsics.estimate import MIN_VIEWS as MIN_INTRINSIC_VIEWS
+from ..intrinsics.estimate import Views, estimate, fit_given
 from ..session.model import POSE_COLUMNS, Session, joint_columns
 from .points import PointData
 from .refine import PIXEL, Fit, rows
@@ -162,13 +165,17 @@ def shifted(chain, views) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     }
 
 
-def reading_warnings(chain, views, alternatives: dict[str, np.ndarray], implausible: bool = False) -> list[str]:
+def reading_warnings(
+    chain, views, alternatives: dict[str, np.ndarray], implausible: bool = False, lens_fits: bool = True
+) -> list[str]:
     """Readings whose relative rotations disagree with the images', with the cause where another
     reading agrees: ``alternatives`` (what the user may have meant -> its chain, (N, 4, 4)) and
     the one-pose shifts (`shifted`). They are tried when the readings as read disagree by more than
     `ANGLE_MISMATCH_RAD` or the fit is ``implausible`` for other reasons (a reordered quaternion
     keeps every angle between two rotations and turns only their axes, so its misfit can be small);
-    one is named when it agrees within `ANGLE_MISMATCH_RAD` and better than the readings as read."""
+    one is named when it agrees within `ANGLE_MISMATCH_RAD` and better than the readings as read.
+    Without one, the readings are said not to match the images, unless the camera model does not
+    fit the views (not ``lens_fits``): then the views' own rotations are bent and may be why."""
     chain, views = np.asarray(chain, float), np.asarray(views, float)
     as_read = rotation_mismatch_rad(chain, views)
     disagree = bool(as_read > ANGLE_MISMATCH_RAD)
@@ -185,9 +192,34 @@ def reading_warnings(chain, views, alternatives: dict[str, np.ndarray], implausi
     if found:
         name = min(found, key=found.get)
         return [f"Most likely {name}: {seen}, and {np.degrees(found[name]):.3g}° read that way."]
-    if disagree:
+    if disagree and lens_fits:
         return [f"The robot readings do not match the images: {seen}; are the readings shuffled between poses?"]
     return []
+
+
+def lens_warnings(views: Views, camera: Camera, distortion) -> list[str]:
+    """A stated camera that fits the views significantly worse than intrinsics fitted to the same
+    views (`intrinsics.estimate`: fx, fy, cx, cy and the ``distortion`` terms session.yaml frees):
+    the F statistic of the two fits' squared residuals against its 0.1 % bound (`chi2_factor`,
+    the denominator's many degrees of freedom making F ≈ χ²/k)."""
+    points = sum(len(p) for p in views.pixels_px)
+    free = 4 + len(distortion)
+    dof = 2 * points - 6 * len(views) - free
+    if len(views) < MIN_INTRINSIC_VIEWS or dof <= 0:
+        return []
+    try:
+        refitted = estimate(views, (camera.width, camera.height), distortion)
+    except cv2.error:
+        return []
+    given = fit_given(views, camera)
+    stated, own = given.rms_px**2 * points, refitted.rms_px**2 * points
+    if own <= 0 or (stated - own) / free <= chi2_factor(free) ** 2 * own / dof:
+        return []
+    return [
+        f"The camera model does not fit the views: with the stated intrinsics each view's own pose leaves "
+        f"{given.rms_px:.3g} px rms, with intrinsics fitted to these views {refitted.rms_px:.3g} px (more than "
+        f"chance allows): check fx, fy, cx, cy and dist in session.yaml, or leave them out to have them estimated."
+    ]
 
 
 W_FIRST = "the quaternions are written w-first (qw, qx, qy, qz) where x-first (qx, qy, qz, qw) is read"
@@ -237,14 +269,17 @@ def warnings(
     held_out: pd.DataFrame,
     alternatives: dict[str, np.ndarray],
     used,
+    lens: list[str] = (),
 ) -> list[str]:
     """Every warning of one calibration (module docstring): ``data`` all detected poses, ``views``
     their target_in_camera (`closed_forms.view_poses`), ``fit`` the recommended fit on the poses of
     indices ``used``, ``rms_px`` its reprojection rms, ``held_out`` its leave-one-pose-out errors,
-    ``alternatives`` effector_in_base of ``data``'s poses as `reading_alternatives` gives them."""
+    ``alternatives`` effector_in_base of ``data``'s poses as `reading_alternatives` gives them,
+    ``lens`` the `lens_warnings` where the camera was stated (a board's views can test it)."""
     kept = data.subset(used)
     dof = int(kept.seen.sum()) * 2 - (12 if fit.estimate_mount else 6)
     explained = explained_rms_px(kept, camera, fit.sensor, fit.mount, data.pixel_px)
     judged = [*level_warnings(noise), *reprojection_warnings(rms_px, explained, dof), *validation_warnings(held_out)]
     meant = {name: as_chain(e, data.setup) for name, e in alternatives.items()}
-    return [*reading_warnings(data.chain, views, meant, bool(judged)), *judged]  # the cause first: it says what to do
+    causes = [*reading_warnings(data.chain, views, meant, bool(judged or lens), not lens), *lens]
+    return [*causes, *judged]  # the cause first: it says what to do

@@ -11,6 +11,7 @@ import pandas as pd
 from ..core.errors import SessionError
 from ..core.io import read_csv_checked, read_json, write_csv, write_json
 from ..core.transforms import Transform
+from ..intrinsics.estimate import views_of
 from ..intrinsics.outputs import read_camera_json
 from ..problems import check_calibration_geometry, guard, require_detected_poses
 from ..session.load import load_session
@@ -191,9 +192,17 @@ def calibrate_points(
             result.validation,
             plausibility.reading_alternatives(session, data.poses),
             np.searchsorted(data.poses, result.data.poses),
+            stated_lens_warnings(session, table, lens, camera),
         )
         written = write_point_outputs(result, calibration, ros, matrix, warnings)
         return [*written, write_point_figures(read_json(calibration), figures)]
+
+
+def stated_lens_warnings(session, points_table, lens, camera_json) -> list[str]:
+    """`plausibility.lens_warnings` of a camera session.yaml states (an estimated one is the views' own)."""
+    if read_json(camera_json).get("source") != "session.yaml":
+        return []
+    return plausibility.lens_warnings(views_of(points_table, session.target.points_m), lens, session.distortion)
 
 
 def calibrate_points_accuracy(session_yaml, calibration, truth, accuracy, truth_points=None, poses=None) -> Path:
