@@ -1,6 +1,8 @@
 """Whether a calibration is believable: each check of `spotcal.calibrate.plausibility` on rigs with
 known truth, the clean one silent."""
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -13,6 +15,7 @@ from spotcal.calibrate.refine import refine
 from spotcal.calibrate.synthetic import random_rig, synthetic_point_data
 from spotcal.calibrate.weighting import LEVEL_BOUNDS, NoiseModel
 from spotcal.core.errors import SessionError
+from spotcal.intrinsics.estimate import Views
 
 SETUPS = ["eye_to_hand", "eye_in_hand"]
 ARM = NoiseModel(0.1, 0.02, 2e-4, np.radians(0.02))  # a board detector's 0.1 px, a good arm's repeatability
@@ -109,3 +112,24 @@ def test_the_rotation_check_does_not_depend_on_the_sensor(setup):
     rig = random_rig(setup, np.random.default_rng(5), poses=8)
     exact = synthetic_point_data(rig, NoiseModel(0.0), np.random.default_rng(6))
     assert p.rotation_mismatch_rad(exact.chain, view_poses(exact, rig.camera)) < 1e-6
+
+
+def board_views(seed, noise_px=0.05):
+    """The views of a twin board rig (12 poses, 24 corners) with ``noise_px`` per coordinate."""
+    rig, data = rig_data("eye_to_hand", seed, NoiseModel(noise_px * np.sqrt(3)))
+    target = [rig.target_points_m] * len(data)
+    return rig.camera, Views(data.poses, data.poses, target, list(data.pixels_px))
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+@pytest.mark.parametrize(
+    "change, warned", [({}, False), ({"fx": 1.01}, True), ({"k1": 2.0}, True), ({"k1": 0.0}, True)]
+)
+def test_a_stated_camera_that_does_not_fit_the_views_is_named(seed, change, warned):
+    """fx 1 % off, k1 doubled or left out: each view's own pose fits worse than intrinsics fitted
+    to the views, by more than chance and than the detection noise; the right camera is silent."""
+    camera, views = board_views(seed)
+    dist = (camera.dist[0] * change.get("k1", 1.0), *camera.dist[1:])
+    stated = replace(camera, fx=camera.fx * change.get("fx", 1.0), dist=dist)
+    found = p.lens_warnings(views, stated, ("k1", "k2", "p1", "p2", "k3"))
+    assert bool(found) == warned and all("does not fit the views" in f for f in found)

@@ -44,6 +44,7 @@ AT_BOUND = 0.95  # of the upper bound: the levels are searched in log space to �
 # two readings each wrong by an arm's rotation error make their relative angle wrong by up to twice that
 ANGLE_MISMATCH_RAD = 2 * ARM_ROTATION_RAD
 CHI2_Z = 3.09  # one-sided 0.1 % normal quantile: the χ² bound's z (Wilson–Hilferty)
+LENS_EXCESS = 2.0  # stated/refitted squared residuals: the lens's own error adds as much as the detection noise
 LEVEL_WORDS = {
     "floor_px": ("per-pose pixel floor", "px", 1.0),
     "robot_translation_m": ("robot translation error", "mm", 1e3),
@@ -201,7 +202,9 @@ def lens_warnings(views: Views, camera: Camera, distortion) -> list[str]:
     """A stated camera that fits the views significantly worse than intrinsics fitted to the same
     views (`intrinsics.estimate`: fx, fy, cx, cy and the ``distortion`` terms session.yaml frees):
     the F statistic of the two fits' squared residuals against its 0.1 % bound (`chi2_factor`,
-    the denominator's many degrees of freedom making F ≈ χ²/k)."""
+    the denominator's many degrees of freedom making F ≈ χ²/k), and by a lens error at least as
+    large as the detection noise (`LENS_EXCESS`: with thousands of points a real lens differs
+    significantly from any model, jin2023's by 0.0449 against 0.0443 px, which matters to nobody)."""
     points = sum(len(p) for p in views.pixels_px)
     free = 4 + len(distortion)
     dof = 2 * points - 6 * len(views) - free
@@ -213,7 +216,8 @@ def lens_warnings(views: Views, camera: Camera, distortion) -> list[str]:
         return []
     given = fit_given(views, camera)
     stated, own = given.rms_px**2 * points, refitted.rms_px**2 * points
-    if own <= 0 or (stated - own) / free <= chi2_factor(free) ** 2 * own / dof:
+    significant = own > 0 and (stated - own) / free > chi2_factor(free) ** 2 * own / dof
+    if not significant or stated < LENS_EXCESS * own:
         return []
     return [
         f"The camera model does not fit the views: with the stated intrinsics each view's own pose leaves "
