@@ -80,19 +80,31 @@ def mistaken(setup, seed, mistake):
         effector[:, :3, :3] = Rotation.from_quat(
             np.roll(Rotation.from_matrix(effector[:, :3, :3]).as_quat(), 1, axis=1)
         ).as_matrix()
+    elif mistake == "conjugated":
+        effector = effector.copy()
+        effector[:, :3, :3] = np.swapaxes(effector[:, :3, :3], 1, 2)
+    elif mistake == "inverted":
+        effector = np.linalg.inv(effector)
     elif mistake == "shuffled":
         effector = effector[DERANGEMENT]
     elif mistake == "shifted":
         effector = np.roll(effector, 1, axis=0)
     chain = p.as_chain(effector, setup)
-    return chain, views, {p.W_FIRST: p.as_chain(p.w_first(effector), setup)}
+    return chain, views, {name: p.as_chain(e, setup) for name, e in p.pose_alternatives(effector).items()}
 
 
 @pytest.mark.parametrize("setup", SETUPS)
 @pytest.mark.parametrize("seed", [1, 2, 3])
 @pytest.mark.parametrize(
     "mistake, cause",
-    [(None, None), ("w_first", "w-first"), ("shuffled", "shuffled"), ("shifted", "shifted by one pose")],
+    [
+        (None, None),
+        ("w_first", "w-first"),
+        ("conjugated", "conjugated"),
+        ("inverted", "base_in_effector"),
+        ("shuffled", "shuffled"),
+        ("shifted", "shifted by one pose"),
+    ],
 )
 @pytest.mark.parametrize("implausible", [False, True], ids=["fit plausible", "fit warned"])
 def test_the_readings_against_the_images_name_the_mistake(setup, seed, mistake, cause, implausible):

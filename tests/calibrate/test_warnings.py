@@ -43,6 +43,11 @@ def w_first(table):
     return table
 
 
+def conjugated(table):
+    table[["qx", "qy", "qz"]] *= -1
+    return table
+
+
 def shuffled(table):
     readings = table.groupby("pose").head(1).set_index("pose")[POSE]
     table[POSE] = readings.iloc[DERANGEMENT].to_numpy()[table["pose"].to_numpy()]
@@ -60,6 +65,7 @@ MISTAKES = {
     "millimetres": (as_positions, millimetres),
     "w_first": (as_positions, w_first),
     "shuffled": (as_positions, shuffled),
+    "conjugated": (as_positions, conjugated),
     "degrees": (lambda folder: pd.read_csv(folder / "poses.csv"), degrees),
 }
 
@@ -89,6 +95,7 @@ def calibrate_with(good, tmp_path, mistake):
         ("w_first", "the quaternions are written w-first"),
         ("shuffled", "are the readings shuffled between poses?"),
         ("degrees", "the joint angles are in degrees"),
+        ("conjugated", "the quaternions are conjugated"),
     ],
 )
 def test_a_mistake_in_the_readings_is_warned_with_its_cause_and_the_clean_copy_is_not(good, tmp_path, mistake, cause):

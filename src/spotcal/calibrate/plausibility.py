@@ -8,12 +8,14 @@ and, where a cause can be tested cheaply, which cause it is (docs/calibration.md
   (`ARM_TRANSLATION_M`, `ARM_ROTATION_RAD`), a reprojection rms above what the measured detection
   noise and an arm's error together explain (a χ² bound), poses predicted from the others farther
   than an arm's error (the leave-one-pose-out validation);
-* the readings against the images, independently of the calibration: the rotation angle between
-  two poses is the same whether the robot reports it or the camera sees it (for either setup the
-  relative motions chain_i · chain_j⁻¹ and view_i · view_j⁻¹ are conjugate by the sensor pose, so
-  their angles agree whatever it is). Readings that disagree are tested under the other readings
-  a user may have meant (quaternions w-first, joint angles in degrees, the readings shifted by one
-  pose); one that agrees is named as the cause, else the readings are said not to match the images.
+* the readings against the images, independently of the calibration: for either setup the
+  relative motions chain_i · chain_j⁻¹ (as the robot reports them) and view_i · view_j⁻¹ (as the
+  camera sees them) are conjugate by the sensor pose, so one rotation maps the rotation vectors
+  of the one onto the other's whatever the sensor (`hand_eye_misfit`). Readings that disagree are
+  tested under the other readings a user may have meant (quaternions w-first or conjugated, the
+  inverse transform, joint angles in degrees, the readings shifted by one pose); one that agrees
+  is named as the cause, else the readings are said not to match the images;
+* the camera, where a board's views can test it (`lens_warnings`).
 
 Positions farther from the base than any arm reaches (`MAX_REACH_M`) are refused (`check_reach`):
 no answer from them is meaningful.
@@ -129,27 +131,39 @@ def validation_warnings(held_out: pd.DataFrame) -> list[str]:
     ]
 
 
-def relative_rotvecs(transforms) -> np.ndarray:
-    """(P, 3) rotation vectors of T_i · T_j⁻¹ for every pair i < j of (N, 4, 4) transforms (rad)."""
-    r = np.asarray(transforms, float)[:, :3, :3]
-    i, j = np.triu_indices(len(r), 1)
-    return Rotation.from_matrix(r[i] @ np.swapaxes(r[j], 1, 2)).as_rotvec()
+def relative_motions(transforms) -> np.ndarray:
+    """(P, 4, 4) T_i · T_j⁻¹ for every pair i < j of (N, 4, 4) transforms."""
+    t = np.asarray(transforms, float)
+    i, j = np.triu_indices(len(t), 1)
+    return t[i] @ np.linalg.inv(t[j])
+
+
+def hand_eye_misfit(chain, views) -> tuple[float, float]:
+    """How far the robot's relative motions are from the camera's under the best sensor pose:
+    (rotation rad, translation m), medians over pose pairs; NaN under three usable views.
+
+    Park's closed form, as residuals: with A = chain_i · chain_j⁻¹ and B = view_i · view_j⁻¹,
+    A · sensor = sensor · B, so the rotation vectors satisfy a = R b (R fitted to all pairs by
+    Kabsch) and the translations (R_A − I) t = R t_B − t_A (t by least squares). ``chain``
+    (N, 4, 4) the readings as `PointData.chain`, ``views`` (N, 4, 4) each view's target_in_camera
+    (NaN where it has none, `closed_forms.view_poses`)."""
+    usable = np.isfinite(views).all(axis=(1, 2))
+    if usable.sum() < 3:
+        return float("nan"), float("nan")
+    robot, camera = relative_motions(np.asarray(chain)[usable]), relative_motions(np.asarray(views)[usable])
+    a, b = (Rotation.from_matrix(m[:, :3, :3]).as_rotvec() for m in (robot, camera))
+    sensor, _ = Rotation.align_vectors(a, b)
+    lhs = robot[:, :3, :3] - np.eye(3)
+    rhs = sensor.apply(camera[:, :3, 3]) - robot[:, :3, 3]
+    t = np.linalg.lstsq(lhs.reshape(-1, 3), rhs.ravel(), rcond=None)[0]
+    rotation = np.linalg.norm(a - sensor.apply(b), axis=1)
+    translation = np.linalg.norm(lhs @ t - rhs, axis=1)
+    return float(np.median(rotation)), float(np.median(translation))
 
 
 def rotation_mismatch_rad(chain, views) -> float:
-    """How far the robot's relative rotations are from the camera's under the best sensor rotation:
-    the median over pose pairs of |c − R v| (rad), c and v the rotation vectors of chain_i · chain_j⁻¹
-    and view_i · view_j⁻¹ (`relative_rotvecs`), R fitted to all pairs (Kabsch: the rotation part of
-    Park's closed-form hand-eye solution). NaN under three usable views.
-
-    ``chain`` (N, 4, 4) the readings as `PointData.chain`, ``views`` (N, 4, 4) each view's
-    target_in_camera (NaN where it has none, `closed_forms.view_poses`)."""
-    usable = np.isfinite(views).all(axis=(1, 2))
-    if usable.sum() < 3:
-        return float("nan")
-    robot, camera = relative_rotvecs(np.asarray(chain)[usable]), relative_rotvecs(np.asarray(views)[usable])
-    sensor, _ = Rotation.align_vectors(robot, camera)
-    return float(np.median(np.linalg.norm(robot - sensor.apply(camera), axis=1)))
+    """The rotation half of `hand_eye_misfit`."""
+    return hand_eye_misfit(chain, views)[0]
 
 
 def shifted(chain, views) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -183,15 +197,17 @@ def reading_warnings(
     if not (disagree or implausible) or np.isnan(as_read):
         return []
     tried = {name: (other, views) for name, other in alternatives.items()} | shifted(chain, views)
-    scores = {name: rotation_mismatch_rad(*pair) for name, pair in tried.items()}
-    found = {name: s for name, s in scores.items() if s <= ANGLE_MISMATCH_RAD and s < as_read}
+    scores = {name: hand_eye_misfit(*pair) for name, pair in tried.items()}
+    found = {name: r for name, (r, _) in scores.items() if r <= ANGLE_MISMATCH_RAD and r < as_read}
     seen = (
         f"the rotations between poses as the robot reports them differ from those the camera sees by "
         f"{np.degrees(as_read):.3g}° (median over pose pairs; "
         f"an arm's readings by {np.degrees(ANGLE_MISMATCH_RAD):g}° at most)"
     )
     if found:
-        name = min(found, key=found.get)
+        # rotations alone cannot tell w-first from conjugated quaternions (each is the other up to
+        # fixed rotations on either side, which the sensor and the mount absorb): the translations can
+        name = min(found, key=lambda n: scores[n][1])
         return [f"Most likely {name}: {seen}, and {np.degrees(found[name]):.3g}° read that way."]
     if disagree and lens_fits:
         return [f"The robot readings do not match the images: {seen}; are the readings shuffled between poses?"]
@@ -227,6 +243,8 @@ def lens_warnings(views: Views, camera: Camera, distortion) -> list[str]:
 
 
 W_FIRST = "the quaternions are written w-first (qw, qx, qy, qz) where x-first (qx, qy, qz, qw) is read"
+CONJUGATED = "the quaternions are conjugated (each rotation inverted, the positions as they are)"
+INVERTED = "the readings are base_in_effector (the inverse) where effector_in_base is read"
 DEGREES = "the joint angles are in degrees where radians are read"
 
 
@@ -240,17 +258,27 @@ def w_first(effector_in_base) -> np.ndarray:
     return out
 
 
+def pose_alternatives(effector_in_base) -> dict[str, np.ndarray]:
+    """(N, 4, 4) readings given as positions and quaternions, had they been meant another way:
+    w-first (`w_first`), conjugated, or the inverse transform."""
+    read = np.asarray(effector_in_base, float)
+    conjugated = read.copy()
+    conjugated[:, :3, :3] = np.swapaxes(read[:, :3, :3], 1, 2)
+    return {W_FIRST: w_first(read), CONJUGATED: conjugated, INVERTED: np.linalg.inv(read)}
+
+
 def reading_alternatives(session: Session, poses) -> dict[str, np.ndarray]:
     """effector_in_base (N, 4, 4) of ``poses`` (their first row in poses.csv, the reading the
     calibration uses) under the other readings a user may have meant: the quaternion columns
-    holding (w, x, y, z) (`w_first`), or the joint columns holding degrees."""
+    holding (w, x, y, z), conjugated or inverse readings (`pose_alternatives`), or the joint columns
+    holding degrees."""
     first = session.frames.reset_index(drop=True).groupby("pose", sort=True).head(1)
     rows = dict(zip(first["pose"].astype(int), first.index))
     index = [rows[int(p)] for p in poses]
     table = session.frames.iloc[index]
     joints = joint_columns(table.columns)
     if all(c in table.columns for c in POSE_COLUMNS):
-        return {W_FIRST: w_first(np.stack([session.effector_in_base[i].matrix for i in index]))}
+        return pose_alternatives(np.stack([session.effector_in_base[i].matrix for i in index]))
     if joints and session.robot is not None:
         robot = load_robot(str(urdf_path(session.robot.urdf, session.folder)), session.robot.frame)
         q_rad = np.radians(table[joints].to_numpy(float))
