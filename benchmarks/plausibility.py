@@ -5,7 +5,7 @@ calibration.json's warnings say (docs/calibration.md, "Warnings"):
 
 For each seed a lab session of ``--poses`` x ``--frames`` is rendered, its readings written as
 x, y, z, qx, qy, qz, qw, and calibrated clean and with each mistake (positions in mm, quaternions
-w-first, readings shuffled, shifted by one pose, joint angles in degrees). Printed per run: refused
+w-first or conjugated, readings shuffled, shifted by one pose, joint angles in degrees). Printed per run: refused
 (the problems.csv message) or the fit's rms, its bound (`plausibility.explained_rms_px` times the
 χ² factor), the rotation misfit of the readings against the images (`rotation_mismatch_rad`, the
 limit `ANGLE_MISMATCH_RAD`) and every warning. Exits 1 when the clean copy warns or a mistake
@@ -62,9 +62,10 @@ def mistakes(folder: Path, rng) -> dict[str, pd.DataFrame]:
     degrees = pd.read_csv(folder / "poses.csv")
     joints = [c for c in degrees.columns if c[0] == "q" and c[1:].isdigit()]
     degrees[joints] = np.degrees(degrees[joints])
-    mm, w_first = positions(folder), positions(folder)
+    mm, w_first, conjugated = positions(folder), positions(folder), positions(folder)
     mm[POSE[:3]] *= 1000
     w_first[POSE[3:]] = w_first[["qw", "qx", "qy", "qz"]].to_numpy()
+    conjugated[["qx", "qy", "qz"]] *= -1
     shuffle = rng.permutation(poses)
     while (shuffle == np.arange(poses)).any():
         shuffle = rng.permutation(poses)
@@ -72,6 +73,7 @@ def mistakes(folder: Path, rng) -> dict[str, pd.DataFrame]:
         "clean": positions(folder),
         "millimetres": mm,
         "w_first": w_first,
+        "conjugated": conjugated,
         "shuffled": per_pose(positions(folder), shuffle),
         "shifted": per_pose(positions(folder), np.roll(np.arange(poses), 1)),
         "degrees": degrees,
