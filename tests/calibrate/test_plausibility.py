@@ -71,7 +71,7 @@ def test_poses_predicted_farther_than_an_arm_errs_are_named():
 
 
 def mistaken(setup, seed, mistake):
-    """(chain as read, views, alternatives) of a rig whose readings carry ``mistake``."""
+    """(chain as read, views, pose ids, alternatives) of a rig whose readings carry ``mistake``."""
     rig, data = rig_data(setup, seed)
     views = view_poses(data, rig.camera)
     effector = data.effector_in_base
@@ -90,7 +90,8 @@ def mistaken(setup, seed, mistake):
     elif mistake == "shifted":
         effector = np.roll(effector, 1, axis=0)
     chain = p.as_chain(effector, setup)
-    return chain, views, {name: p.as_chain(e, setup) for name, e in p.pose_alternatives(effector).items()}
+    alternatives = {name: p.as_chain(e, setup) for name, e in p.pose_alternatives(effector).items()}
+    return chain, views, data.poses, alternatives
 
 
 @pytest.mark.parametrize("setup", SETUPS)

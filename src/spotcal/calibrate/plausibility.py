@@ -166,37 +166,39 @@ def rotation_mismatch_rad(chain, views) -> float:
     return hand_eye_misfit(chain, views)[0]
 
 
-def shifted(chain, views) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """The readings paired with the images one pose later and one earlier: (chain, views) each."""
+SHIFTED = "the robot readings are shifted by one pose (each image belongs to the reading {})"
+
+
+def shifted(chain, views, poses) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """The readings paired with the images of the next pose id and of the one before: (chain,
+    views) of the poses that have such a neighbour (a pose the detection dropped has none)."""
+    poses = np.asarray(poses)
+    before = np.flatnonzero(np.isin(poses + 1, poses))
+    after = np.searchsorted(poses, poses[before] + 1)
     return {
-        "the robot readings are shifted by one pose (each image belongs to the reading before it)": (
-            chain[:-1],
-            views[1:],
-        ),
-        "the robot readings are shifted by one pose (each image belongs to the reading after it)": (
-            chain[1:],
-            views[:-1],
-        ),
+        SHIFTED.format("before it"): (chain[before], views[after]),
+        SHIFTED.format("after it"): (chain[after], views[before]),
     }
 
 
 def reading_warnings(
-    chain, views, alternatives: dict[str, np.ndarray], implausible: bool = False, lens_fits: bool = True
+    chain, views, poses, alternatives: dict[str, np.ndarray], implausible: bool = False, lens_fits: bool = True
 ) -> list[str]:
     """Readings whose relative rotations disagree with the images', with the cause where another
     reading agrees: ``alternatives`` (what the user may have meant -> its chain, (N, 4, 4)) and
-    the one-pose shifts (`shifted`). They are tried when the readings as read disagree by more than
-    `ANGLE_MISMATCH_RAD` or the fit is ``implausible`` for other reasons (a reordered quaternion
-    keeps every angle between two rotations and turns only their axes, so its misfit can be small);
-    one is named when it agrees within `ANGLE_MISMATCH_RAD` and better than the readings as read.
-    Without one, the readings are said not to match the images, unless the camera model does not
-    fit the views (not ``lens_fits``): then the views' own rotations are bent and may be why."""
+    the one-pose shifts (`shifted`; ``poses`` the pose ids). They are tried when the readings as
+    read disagree by more than `ANGLE_MISMATCH_RAD` or the fit is ``implausible`` for other
+    reasons (a reordered quaternion keeps every angle between two rotations and turns only their
+    axes, so its misfit can be small); of those that agree within `ANGLE_MISMATCH_RAD`, better than
+    the readings as read, the one whose translations agree best is named. Without one, the readings
+    are said not to match the images, unless the camera model does not fit the views (not
+    ``lens_fits``): then the views' own rotations are bent and may be why."""
     chain, views = np.asarray(chain, float), np.asarray(views, float)
     as_read = rotation_mismatch_rad(chain, views)
     disagree = bool(as_read > ANGLE_MISMATCH_RAD)
     if not (disagree or implausible) or np.isnan(as_read):
         return []
-    tried = {name: (other, views) for name, other in alternatives.items()} | shifted(chain, views)
+    tried = {name: (other, views) for name, other in alternatives.items()} | shifted(chain, views, poses)
     scores = {name: hand_eye_misfit(*pair) for name, pair in tried.items()}
     found = {name: r for name, (r, _) in scores.items() if r <= ANGLE_MISMATCH_RAD and r < as_read}
     seen = (
@@ -313,5 +315,5 @@ def warnings(
     explained = explained_rms_px(kept, camera, fit.sensor, fit.mount, data.pixel_px)
     judged = [*level_warnings(noise), *reprojection_warnings(rms_px, explained, dof), *validation_warnings(held_out)]
     meant = {name: as_chain(e, data.setup) for name, e in alternatives.items()}
-    causes = [*reading_warnings(data.chain, views, meant, bool(judged or lens), not lens), *lens]
+    causes = [*reading_warnings(data.chain, views, data.poses, meant, bool(judged or lens), not lens), *lens]
     return [*causes, *judged]  # the cause first: it says what to do
