@@ -171,11 +171,11 @@ def calibrate_points(
         data = point_data(
             table, effector, target.points_m, session.setup, points, "plate" if target.type == "four_dots" else "target"
         )
-        lens = read_camera_json(camera)
+        intrinsics = read_camera_json(camera)
         result = point_pipeline.calibrate_points(
             session.name,
             data,
-            lens,
+            intrinsics,
             mount=target.mount if target.mount_stated else None,
             mount_known=target.mount_known,
             dropped=unseen_poses(effector, data),
@@ -184,25 +184,25 @@ def calibrate_points(
         )
         warnings = plausibility.warnings(
             data,
-            lens,
-            view_poses(data, lens),
+            intrinsics,
+            view_poses(data, intrinsics),
             result.fit,
             result.noise,
             result.rms_px[result.method],
             result.validation,
             plausibility.reading_alternatives(session, data.poses),
             np.searchsorted(data.poses, result.data.poses),
-            stated_lens_warnings(session, table, lens, camera),
+            stated_lens_warnings(session, table, intrinsics, camera),
         )
         written = write_point_outputs(result, calibration, ros, matrix, warnings)
         return [*written, write_point_figures(read_json(calibration), figures)]
 
 
-def stated_lens_warnings(session, points_table, lens, camera_json) -> list[str]:
+def stated_lens_warnings(session, points_table, intrinsics, camera_json) -> list[str]:
     """`plausibility.lens_warnings` of a camera session.yaml states (an estimated one is the views' own)."""
     if read_json(camera_json).get("source") != "session.yaml":
         return []
-    return plausibility.lens_warnings(views_of(points_table, session.target.points_m), lens, session.distortion)
+    return plausibility.lens_warnings(views_of(points_table, session.target.points_m), intrinsics, session.distortion)
 
 
 def calibrate_points_accuracy(session_yaml, calibration, truth, accuracy, truth_points=None, poses=None) -> Path:
