@@ -10,6 +10,7 @@ from fixtures.reports import EXPORT_FILES, HOSTILE, KINDS, make_results
 from spotcal.core.errors import SessionError
 from spotcal.problems import Problem, record_problems
 from spotcal.report import notebook
+from spotcal.report.answerbox import answer_html
 from spotcal.report.index import index_html, write_index
 from spotcal.report.notebook import show_study, show_truth
 from spotcal.report.results import (
@@ -337,3 +338,16 @@ def test_the_executed_notebook_and_page_name_no_folder_of_the_machine(rendered, 
     meta = json.loads((rendered / name / "report.ipynb").read_text())["metadata"]["papermill"]
     assert meta["input_path"] == "notebooks/report.py" and meta["output_path"] == "report.ipynb"
     assert meta["parameters"]["results_dir"] == ".." and meta["parameters"]["raw_dir"] == "../../raw"
+
+
+def test_the_warnings_show_in_the_answer_box_and_on_the_index(mini):
+    """Issue 15: a fit that is not believable says so, in the answer and on the index (escaped)."""
+    path = mini.results_dir / "calibration.json"
+    found = json.loads(path.read_text())
+    for warnings, index in (([], "<td>none</td>"), ([f"Most likely {HOSTILE}", "second"], "⚠ 2: Most likely &lt;")):
+        path.write_text(json.dumps({**found, "warnings": warnings}))
+        box = answer_html(json.loads(path.read_text()))
+        assert ("Do not use this answer" in box) == bool(warnings) and HOSTILE not in box
+        assert index in index_html([mini])
+    path.write_text(json.dumps(found))  # calibration.json from before the warnings
+    assert headline(mini)["warnings"] is None and "Do not use" not in answer_html(found)

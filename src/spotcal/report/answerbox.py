@@ -115,7 +115,11 @@ def answer_html(calibration: dict, validation: str = "", exports: str = "") -> s
     ]
     notes = calibration.get("warnings") or []
     warnings = (
-        '<ul class="spotcal-warnings">' + "".join(f"<li>{escape(w)}</li>" for w in notes) + "</ul>" if notes else ""
+        '<div class="spotcal-warnings"><strong>⚠ Do not use this answer as it is:</strong><ul>'
+        + "".join(f"<li>{escape(w)}</li>" for w in notes)
+        + "</ul></div>"
+        if notes
+        else ""
     )
     conventions = (
         f'<p class="spotcal-small">* small rotations about the {parent} frame\'s x, y, z axes that cover the '

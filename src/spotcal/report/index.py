@@ -25,6 +25,7 @@ _INDEX_COLUMNS = [
     ("err_tot_mm", "err_tot (mm)"),
     ("poses_rejected", "poses rejected"),
     ("dot_search_mm", "dot search Δp: median, max (mm)"),
+    ("warnings", "warnings (calibration.json)"),
 ]
 THUMBNAIL_PX = 320
 NO_SESSIONS = (
@@ -48,6 +49,7 @@ _CALIBRATION_ONLY = {
     "sigma_rotation_deg",
     "err_tot_mm",
     "poses_rejected",
+    "warnings",
 }
 
 
@@ -61,7 +63,16 @@ def _cell(h: dict, key: str) -> str:
     """A column that does not apply to the session reads "—": a static session has no calibration of
     its own, and only a static session that names one has a dot search."""
     not_applicable = key == "dot_search_mm" or (key in _CALIBRATION_ONLY and h["kind"] == "static")
-    return "—" if h[key] is None and not_applicable else fmt(h[key])
+    if h[key] is None and not_applicable:
+        return "—"
+    return warnings_cell(h[key]) if key == "warnings" else fmt(h[key])
+
+
+def warnings_cell(warnings: list[str] | None) -> str:
+    """ "none", or a mark with how many there are and the first (the cause, where one was found)."""
+    if warnings is None:
+        return NOT_AVAILABLE
+    return f"⚠ {len(warnings)}: {warnings[0]}" if warnings else "none"
 
 
 def headline_figure(s: SessionResults) -> dict | None:

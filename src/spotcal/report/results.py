@@ -186,6 +186,7 @@ def headline(s: SessionResults) -> dict:
         "err_tot_mm": None,
         "poses_rejected": None,
         "dot_search_mm": dot_search_mm(s),
+        "warnings": None,
     }
     if statuses is not None:
         ok = int(statuses.loc[statuses["status"] == "ok", "frames"].sum())
@@ -204,6 +205,7 @@ def headline(s: SessionResults) -> dict:
             sigma_translation_mm=sigma.get("translation_mm"),
             sigma_rotation_deg=sigma.get("rotation_deg"),
             poses_rejected=len(calibration.get("poses_rejected") or []),
+            warnings=calibration.get("warnings"),
         )
     incremental = s.table("incremental.csv")
     if incremental is not None and len(incremental) and "err_tot_m" in incremental:
