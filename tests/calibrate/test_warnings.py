@@ -17,7 +17,7 @@ from spotcal.session.load import load_session
 from spotcal.sim import simulate_session
 
 ROOT = Path(__file__).resolve().parents[2]
-DEFAULTS = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["simulated_sessions"]
+DEFAULTS = yaml.safe_load((ROOT / "config" / "demo.yaml").read_text())["simulated_sessions"]
 DEFAULT_CALIBRATIONS = [n for n, o in DEFAULTS.items() if o["scenario"] in ("lab", "charuco", "chessboard")]
 POSE = ["x", "y", "z", "qx", "qy", "qz", "qw"]
 DERANGEMENT = [3, 7, 0, 5, 1, 6, 2, 4]  # no pose keeps its reading, and no one-pose shift
