@@ -23,7 +23,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy.spatial.transform import Rotation
 
 from spotcal.calibrate import plausibility
 from spotcal.calibrate.closed_forms import view_poses
@@ -35,19 +34,16 @@ from spotcal.detect.stage import detect_dots
 from spotcal.localise.stage import localise_dots
 from spotcal.paths import rule_files
 from spotcal.problems import read_problems
+from spotcal.session.importer import poses_table
 from spotcal.session.load import load_session
 from spotcal.sim import simulate_session
 
 POSE = ["x", "y", "z", "qx", "qy", "qz", "qw"]
 
 
-def positions(folder: Path) -> pd.DataFrame:
+def positions(folder) -> pd.DataFrame:
     session = load_session(folder)
-    matrices = np.stack([e.matrix for e in session.effector_in_base])
-    table = session.frames[["frame", "pose", "file"]].copy()
-    table[POSE[:3]] = matrices[:, :3, 3]
-    table[POSE[3:]] = Rotation.from_matrix(matrices[:, :3, :3]).as_quat()
-    return table
+    return poses_table(list(session.frames["file"]), list(session.frames["pose"]), session.effector_in_base)
 
 
 def per_pose(table: pd.DataFrame, order) -> pd.DataFrame:

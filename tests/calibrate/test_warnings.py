@@ -9,10 +9,10 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from scipy.spatial.transform import Rotation
 
 from fixtures.stages import calibrate_board_session, calibrate_session
 from spotcal.problems import read_problems
+from spotcal.session.importer import poses_table
 from spotcal.session.load import load_session
 from spotcal.sim import simulate_session
 
@@ -26,11 +26,7 @@ DERANGEMENT = [3, 7, 0, 5, 1, 6, 2, 4]  # no pose keeps its reading, and no one-
 def as_positions(folder) -> pd.DataFrame:
     """poses.csv of the session with its joint readings written as x, y, z, qx, qy, qz, qw."""
     session = load_session(folder)
-    matrices = np.stack([e.matrix for e in session.effector_in_base])
-    table = session.frames[["frame", "pose", "file"]].copy()
-    table[POSE[:3]] = matrices[:, :3, 3]
-    table[POSE[3:]] = Rotation.from_matrix(matrices[:, :3, :3]).as_quat()
-    return table
+    return poses_table(list(session.frames["file"]), list(session.frames["pose"]), session.effector_in_base)
 
 
 def millimetres(table):
