@@ -95,7 +95,7 @@ def test_plan_uses_the_calibration_result_and_refuses_a_broken_one(small_lab, tm
         main(["plan", str(small_lab), "--results-dir", str(results.parent), "--count", "1", "--candidates", "4"]) == 0
     )
     said = capsys.readouterr().out
-    assert f"camera_in_base from {results / 'calibration.json'}" in said and "calibration.json noise_model" in said
+    assert "camera_in_base from lab/calibration.json" in said and "calibration.json noise_model" in said
     (results / "calibration.json").write_text("{not json")
     with pytest.raises(SystemExit) as stop:
         main(["plan", str(small_lab), "--results-dir", str(results.parent), "--count", "1", "--candidates", "4"])
@@ -117,7 +117,9 @@ def test_plan_takes_the_detection_noise_from_the_frames_scatter(small_lab, tmp_p
     plan = plan_session(
         load_session(small_lab), tmp_path / "calibration.json", tmp_path / "frames.csv", 1, Target(), candidates=4
     )
-    assert plan.sources["noise"].startswith(f"detection frame scatter in {tmp_path / 'frames.csv'}")
+    # named as the report shows it: session folder and file, no folder of the machine
+    assert plan.sources["noise"].startswith(f"detection frame scatter in {tmp_path.name}/frames.csv")
+    assert str(tmp_path.parent) not in str(plan.sources)
     assert 0.1 < plan.noise.pixel_px < 0.6 and plan.noise.robot_translation_m == pytest.approx(2e-4)
 
 

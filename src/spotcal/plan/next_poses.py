@@ -129,6 +129,11 @@ def _camera(session: Session, rig: Rig) -> Camera:
     return session.camera
 
 
+def _shown(path: Path) -> str:
+    """A results file as the report names it: session/file, never the machine's folders (issue 16)."""
+    return f"{path.parent.name}/{path.name}"
+
+
 def _camera_and_plate(
     session: Session, calibration: dict | None, path: Path, rig: Rig
 ) -> tuple[Transform, C.Plate, str]:
@@ -141,7 +146,7 @@ def _camera_and_plate(
         plate = replace(
             plate, in_effector=_matrix(calibration["plate_in_effector"], path, "plate_in_effector", "plate", "effector")
         )
-    return camera_in_base, plate, f"{path}"
+    return camera_in_base, plate, _shown(path)
 
 
 def _prior(session: Session, rig: Rig, calibration_json: Path) -> tuple[Transform, str]:
@@ -185,7 +190,7 @@ def _noise(
             pooled_scatter_px(frames[DOT_PX].to_numpy(float), frames["pose"].to_numpy()) if len(frames) else np.nan
         )
         if np.isfinite(scatter):
-            pixel, source = scatter, f"frame scatter in {frames_csv}"
+            pixel, source = scatter, f"frame scatter in {_shown(frames_csv)}"
     return simulator_noise(pixel, 0.0, _robot_noise(session)), f"detection {source}; robot: simulator repeatability"
 
 
