@@ -11,6 +11,7 @@ from scipy.stats import chi2
 
 from spotcal.calibrate import plausibility as p
 from spotcal.calibrate.closed_forms import view_poses
+from spotcal.calibrate.points import chain_of
 from spotcal.calibrate.refine import refine
 from spotcal.calibrate.synthetic import random_rig, synthetic_point_data
 from spotcal.calibrate.weighting import LEVEL_BOUNDS, NoiseModel
@@ -89,8 +90,8 @@ def mistaken(setup, seed, mistake):
         effector = effector[DERANGEMENT]
     elif mistake == "shifted":
         effector = np.roll(effector, 1, axis=0)
-    chain = p.as_chain(effector, setup)
-    alternatives = {name: p.as_chain(e, setup) for name, e in p.pose_alternatives(effector).items()}
+    chain = chain_of(effector, setup)
+    alternatives = {name: chain_of(e, setup) for name, e in p.pose_alternatives(effector).items()}
     return chain, views, data.poses, alternatives
 
 

@@ -35,7 +35,7 @@ from ..core.transforms import Transform
 from ..intrinsics.estimate import MIN_VIEWS as MIN_INTRINSIC_VIEWS
 from ..intrinsics.estimate import Views, estimate, fit_given
 from ..session.model import POSE_COLUMNS, Session, joint_columns
-from .points import PointData
+from .points import PointData, chain_of
 from .refine import PIXEL, Fit, rows
 from .weighting import LEVEL_BOUNDS, NoiseModel, robot_jacobians
 
@@ -288,11 +288,6 @@ def reading_alternatives(session: Session, poses) -> dict[str, np.ndarray]:
     return {}
 
 
-def as_chain(effector_in_base, setup: str) -> np.ndarray:
-    """`PointData.chain` of other readings."""
-    return effector_in_base if setup == "eye_to_hand" else np.linalg.inv(effector_in_base)
-
-
 def warnings(
     data: PointData,
     camera: Camera,
@@ -314,6 +309,6 @@ def warnings(
     dof = int(kept.seen.sum()) * 2 - (12 if fit.estimate_mount else 6)
     explained = explained_rms_px(kept, camera, fit.sensor, fit.mount, data.pixel_px)
     judged = [*level_warnings(noise), *reprojection_warnings(rms_px, explained, dof), *validation_warnings(held_out)]
-    meant = {name: as_chain(e, data.setup) for name, e in alternatives.items()}
+    meant = {name: chain_of(e, data.setup) for name, e in alternatives.items()}
     causes = [*reading_warnings(data.chain, views, data.poses, meant, bool(judged or lens), not lens), *lens]
     return [*causes, *judged]  # the cause first: it says what to do

@@ -72,6 +72,7 @@ class PointCalibration:
     estimate_mount: bool
     noise: NoiseModel  # the levels the ML fit weighted the poses with
     depth_scale: float | None  # the factor the 3-D points were scaled by (None without 3-D points)
+    views: np.ndarray  # (N, 4, 4) every detected pose's target_in_camera (`closed_forms.view_poses`)
 
     @property
     def recommended(self) -> Estimate:
@@ -249,6 +250,7 @@ def calibrate_points(
         estimate_mount=estimate_mount,
         noise=noise,
         depth_scale=depth_scale,
+        views=views,
     )
 
 

@@ -38,6 +38,12 @@ CAMERA_COLUMNS = ["x", "y", "z"]
 POINT_COLUMNS = ["frame", "pose", "point", *PIXEL_COLUMNS]
 
 
+def chain_of(effector_in_base, setup: str) -> np.ndarray:
+    """(N, 4, 4) the chain of readings ``effector_in_base`` (N, 4, 4) in ``setup`` (module docstring):
+    the readings themselves eye-to-hand, their inverses eye-in-hand."""
+    return effector_in_base if setup == "eye_to_hand" else np.linalg.inv(effector_in_base)
+
+
 @dataclass(frozen=True)
 class Estimate:
     """What a calibration method found: the sensor pose, the mount it used or found, and its poses."""
@@ -94,9 +100,7 @@ class PointData:
     @property
     def chain(self) -> np.ndarray:
         """(N, 4, 4) the robot transform from the mount's parent frame to the sensor's (module docstring)."""
-        if self.setup == "eye_to_hand":
-            return self.effector_in_base
-        return np.linalg.inv(self.effector_in_base)
+        return chain_of(self.effector_in_base, self.setup)
 
     @property
     def sensor_frames(self) -> tuple[str, str]:

@@ -59,18 +59,19 @@ def calibrate_camera(
         check_calibration_geometry(session, centres_in_base(data, session.plate.in_effector), frames, recorder)
         result = calibrate(session, data, dropped, pixel_px, frames, bootstrap)
         points = replace(data.points(session.plate.dots_in_plate_m), pixel_px=pixel_px)
-        warnings = plausibility.warnings(
-            points,
-            session.camera,
-            view_poses(points, session.camera),
-            result.fit,
-            result.noise,
-            result.rms_px[RECOMMENDED],
-            result.validation,
-            plausibility.reading_alternatives(session, points.poses),
-            np.searchsorted(points.poses, result.data.poses),
-        )
+        views = view_poses(points, session.camera)
+        warnings = _warnings(session, points, session.camera, views, result, result.rms_px[RECOMMENDED])
         return write_outputs(result, calibration, incremental, ros, matrix, warnings)
+
+
+def _warnings(session, data, camera, views, result, rms_px: float, lens=()) -> list[str]:
+    """`plausibility.warnings` of a calibration ``result`` of ``data`` (every detected pose, whose
+    target_in_camera are ``views``) by the recommended fit of ``rms_px``."""
+    used = np.searchsorted(data.poses, result.data.poses)
+    alternatives = plausibility.reading_alternatives(session, data.poses)
+    return plausibility.warnings(
+        data, camera, views, result.fit, result.noise, rms_px, result.validation, alternatives, used, lens
+    )
 
 
 def check_reach(session) -> None:
@@ -182,18 +183,8 @@ def calibrate_points(
             bootstrap_samples=bootstrap,
             path=points,
         )
-        warnings = plausibility.warnings(
-            data,
-            intrinsics,
-            view_poses(data, intrinsics),
-            result.fit,
-            result.noise,
-            result.rms_px[result.method],
-            result.validation,
-            plausibility.reading_alternatives(session, data.poses),
-            np.searchsorted(data.poses, result.data.poses),
-            stated_lens_warnings(session, table, intrinsics, camera),
-        )
+        lens = stated_lens_warnings(session, table, intrinsics, camera)
+        warnings = _warnings(session, data, intrinsics, result.views, result, result.rms_px[result.method], lens)
         written = write_point_outputs(result, calibration, ros, matrix, warnings)
         return [*written, write_point_figures(read_json(calibration), figures)]
 

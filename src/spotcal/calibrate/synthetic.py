@@ -19,7 +19,7 @@ from scipy.spatial.transform import Rotation
 from ..core.camera import Camera, project_px
 from ..core.transforms import Transform
 from .ideal import noisy_readings
-from .points import MOUNT_PARENT, SENSOR_PARENT, PointData
+from .points import MOUNT_PARENT, SENSOR_PARENT, PointData, chain_of
 from .refine import camera_points, points_in_parent
 from .weighting import NoiseModel
 
@@ -45,7 +45,7 @@ class Rig:
     target_points_m: np.ndarray  # (M, 3)
 
     def chain(self) -> np.ndarray:
-        return self.effector_in_base if self.setup == "eye_to_hand" else np.linalg.inv(self.effector_in_base)
+        return chain_of(self.effector_in_base, self.setup)
 
 
 def _random_pose(rng, scale_m: float) -> np.ndarray:
@@ -88,7 +88,7 @@ def random_rig(
         setup,
         Transform.from_matrix(sensor, "camera", SENSOR_PARENT[setup]),
         Transform.from_matrix(mount, "target", MOUNT_PARENT[setup]),
-        chains if setup == "eye_to_hand" else np.linalg.inv(chains),
+        chain_of(chains, setup),  # the effector_in_base of these chains: the inversion is its own inverse
         camera,
         target,
     )

@@ -84,9 +84,7 @@ def answer(calibration: dict) -> dict:
         "key": key,
         "parent": SENSOR_KEYS[key],
         "position_mm": [with_sigma(v, s) for v, s in zip(pose.translation_m * 1e3, translation_sigma)],
-        "quaternion_xyzw": [
-            rounded(q, UNSURE_DECIMALS if quat_places is None else quat_places) for q in pose.quat_xyzw
-        ],
+        "quaternion_xyzw": [rounded(q, quat_places) for q in pose.quat_xyzw],
         "rpy_deg": [rounded(a, angle_places) for a in rpy],
         "rotation_sigma_deg": [None if s is None else rounded(s, decimals(s)) for s in rotation_sigma],
     }
