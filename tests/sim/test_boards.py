@@ -76,7 +76,7 @@ def test_eye_in_hand_charuco_views_may_show_part_of_the_board(make_session):
 
 def test_board_sessions_are_deterministic_and_the_lab_records_no_board_option(tmp_path):
     a = simulate_session(tmp_path / "a", "charuco", 5, poses=2, camera_in_session=False)
-    b = simulate_session(tmp_path / "b", "charuco", 5, poses=2, camera_in_session=False)
+    b = simulate_session(tmp_path / "b", "charuco", 5, poses=2, camera_in_session=False, threads=2)
     names = ["session.yaml", "poses.csv", "truth.yaml", "truth_points.csv", "frames/0000.png", "frames/0001.png"]
     _, mismatch, errors = filecmp.cmpfiles(a, b, names, shallow=False)
     assert mismatch == errors == []

@@ -64,7 +64,7 @@ def test_noise_free_dot_centroids_match_the_projected_centres(make_session, scen
 def test_same_seed_gives_identical_files_and_another_seed_does_not(tmp_path):
     options = {"poses": 2, "frames": 2}
     a = simulate_session(tmp_path / "a", "lab", 11, **options)
-    b = simulate_session(tmp_path / "b", "lab", 11, **options)
+    b = simulate_session(tmp_path / "b", "lab", 11, threads=3, **options)  # frames written on threads
     c = simulate_session(tmp_path / "c", "lab", 12, **options)
     names = ["session.yaml", "poses.csv", "truth.yaml", "truth_dots.csv"] + [f"frames/{i:04d}.png" for i in range(4)]
     match, mismatch, errors = filecmp.cmpfiles(a, b, names, shallow=False)

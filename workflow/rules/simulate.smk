@@ -13,6 +13,8 @@ rule simulate_session:
     # only sessions declared under simulated_sessions are ever written; "(?!)" matches nothing
     wildcard_constraints:
         session=simulated(board=False),
+    # frames compressed on the job's threads while the next ones render (same bytes)
+    threads: 2
     log:
         log_file("simulate_session"),
     benchmark:
@@ -35,6 +37,7 @@ rule simulate_board_session:
         spec=lambda wildcards: SIMULATED[wildcards.session],
     wildcard_constraints:
         session=simulated(board=True),
+    threads: 2
     log:
         log_file("simulate_board_session"),
     benchmark:

@@ -7,8 +7,6 @@ every pose) and truth_points.csv (the true distorted pixel of every board point 
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import cv2
 import numpy as np
 import pandas as pd
@@ -20,7 +18,7 @@ from . import render
 from .arm import URDF
 from .board_render import draw_board
 from .boards import BoardPose, BoardScenario, mount_can_be_known
-from .files import PNG_PARAMS, camera_block, frame_file, matrix
+from .files import FrameWriter, camera_block, matrix
 from .options import Options
 from .scenarios import stream
 
@@ -43,7 +41,7 @@ def _pose_image(sc: BoardScenario, pose: BoardPose, seed: int, opts: Options, fi
     return image
 
 
-def render_frames(sc: BoardScenario, seed: int, opts: Options, folder: Path) -> pd.DataFrame:
+def render_frames(sc: BoardScenario, seed: int, opts: Options, writer: FrameWriter) -> pd.DataFrame:
     """Write every frame; return truth_points (one row per frame and point)."""
     fixed = None
     if sc.setup == "eye_to_hand":
@@ -56,7 +54,7 @@ def render_frames(sc: BoardScenario, seed: int, opts: Options, folder: Path) -> 
         truth = _point_pixels(sc, pose)
         for _ in range(sc.frames_per_pose):
             colour = render.sensor(still, noise_rng, opts.noise_sigma, opts.chroma_noise_sigma)
-            cv2.imwrite(str(folder / frame_file(frame)), cv2.cvtColor(colour, cv2.COLOR_BGR2GRAY), PNG_PARAMS)
+            writer.write(frame, cv2.cvtColor(colour, cv2.COLOR_BGR2GRAY))
             parts.append(truth.assign(frame=frame))
             frame += 1
     return pd.concat(parts, ignore_index=True)[["frame", "point", "u", "v", "visible"]]

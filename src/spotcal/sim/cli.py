@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import sys
 import typing
 
@@ -41,7 +42,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     options = {f.name: getattr(args, f.name) for f in dataclasses.fields(Options)}
     try:
-        folder = simulate_session(args.session, args.scenario, args.seed, **options)
+        folder = simulate_session(args.session, args.scenario, args.seed, os.cpu_count() or 1, **options)
     except (ValueError, RuntimeError) as exc:
         print(f"spotcal simulate: {exc}", file=sys.stderr)
         return 2

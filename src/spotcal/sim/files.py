@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections import deque
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import cv2
@@ -15,6 +17,37 @@ PNG_PARAMS = [cv2.IMWRITE_PNG_COMPRESSION, 3, cv2.IMWRITE_PNG_FILTER, cv2.IMWRIT
 
 def frame_file(frame: int) -> str:
     return f"frames/{frame:04d}.png"
+
+
+class FrameWriter:
+    """Frames written as PNG on ``threads`` threads while the next ones are rendered: compression is
+    about half of a session's time and cv2.imwrite releases the GIL. The bytes are those of writing
+    the frames in turn. At most two frames per thread wait, so memory stays a few frames'."""
+
+    def __init__(self, folder: Path, threads: int = 1):
+        self.folder = Path(folder)
+        self._threads = max(1, int(threads))
+        self._waiting: deque = deque()
+
+    def __enter__(self) -> FrameWriter:
+        self._pool = ThreadPoolExecutor(self._threads, thread_name_prefix="png")
+        return self
+
+    def write(self, frame: int, image) -> None:
+        path = self.folder / frame_file(frame)
+        self._waiting.append((path, self._pool.submit(cv2.imwrite, str(path), image, PNG_PARAMS)))
+        while len(self._waiting) > 2 * self._threads:
+            self._check(*self._waiting.popleft())
+
+    def __exit__(self, *exc) -> None:
+        self._pool.shutdown(wait=True)
+        while self._waiting:
+            self._check(*self._waiting.popleft())
+
+    @staticmethod
+    def _check(path: Path, written) -> None:
+        if not written.result():
+            raise OSError(f"{path}: the frame could not be written (disk full or no permission?)")
 
 
 def matrix(transform) -> list:

@@ -6,7 +6,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import cv2
 import numpy as np
 import pandas as pd
 
@@ -15,7 +14,7 @@ from ..session.model import FORMAT
 from . import board_session, render, scene
 from .arm import URDF
 from .boards import board_scenario
-from .files import PNG_PARAMS, camera_block, frame_file, matrix, poses_table, write_table, write_yaml
+from .files import FrameWriter, camera_block, matrix, poses_table, write_table, write_yaml
 from .options import BOARD_SCENARIOS, Options
 from .scenarios import SCENARIOS, Scenario, stream
 
@@ -30,8 +29,9 @@ class FrameEvent:
     blur_angle_rad: float | None = None
 
 
-def simulate_session(out_dir, scenario: str = "lab", seed: int = 0, **options) -> Path:
-    """Render ``scenario`` into ``out_dir`` (created) and return it; same seed, same bytes.
+def simulate_session(out_dir, scenario: str = "lab", seed: int = 0, threads: int = 1, **options) -> Path:
+    """Render ``scenario`` into ``out_dir`` (created) and return it; same seed, same bytes, whatever
+    the ``threads`` writing its frames.
 
     ``options`` are the fields of `spotcal.sim.options.Options` (docs/simulator.md).
     """
@@ -40,9 +40,10 @@ def simulate_session(out_dir, scenario: str = "lab", seed: int = 0, **options) -
     opts = Options.from_keywords(**options)
     out = _fresh_folder(Path(out_dir))
     if scenario in BOARD_SCENARIOS:
-        return _board_session(out, scenario, seed, opts)
+        return _board_session(out, scenario, seed, opts, threads)
     sc = SCENARIOS[scenario](Camera(), seed, opts)
-    dots = _render_frames(sc, seed, opts, out)
+    with FrameWriter(out, threads) as writer:
+        dots = _render_frames(sc, seed, opts, writer)
     write_table(out / "truth_dots.csv", dots)
     write_table(out / "poses.csv", poses_table(sc.poses, sc.frames_per_pose))
     write_yaml(out / "truth.yaml", _truth(sc, opts))
@@ -58,9 +59,10 @@ def _fresh_folder(out: Path) -> Path:
     return out
 
 
-def _board_session(out: Path, scenario: str, seed: int, opts: Options) -> Path:
+def _board_session(out: Path, scenario: str, seed: int, opts: Options, threads: int) -> Path:
     sc = board_scenario(scenario, Camera(), seed, opts)
-    write_table(out / "truth_points.csv", board_session.render_frames(sc, seed, opts, out))
+    with FrameWriter(out, threads) as writer:
+        write_table(out / "truth_points.csv", board_session.render_frames(sc, seed, opts, writer))
     write_table(out / "poses.csv", poses_table(sc.poses, sc.frames_per_pose))
     write_yaml(out / "truth.yaml", board_session.truth_document(sc, opts))
     write_yaml(out / "session.yaml", board_session.session_document(sc, seed, opts))
@@ -113,7 +115,7 @@ def _frame_image(sc: Scenario, still: np.ndarray, view: render.PoseView, event: 
     return image
 
 
-def _render_frames(sc: Scenario, seed: int, opts: Options, folder: Path) -> pd.DataFrame:
+def _render_frames(sc: Scenario, seed: int, opts: Options, writer: FrameWriter) -> pd.DataFrame:
     """Write every frame; return truth_dots (one row per frame)."""
     base = render.background(sc.camera, sc.camera_in_base, stream(seed, "background"))
     render.add_stray_objects(base, sc.camera, sc.camera_in_base, stream(seed, "stray"), opts.stray_objects)
@@ -129,7 +131,7 @@ def _render_frames(sc: Scenario, seed: int, opts: Options, folder: Path) -> pd.D
             image = render.sensor(
                 _frame_image(sc, still, view, event, opts), noise_rng, opts.noise_sigma, opts.chroma_noise_sigma
             )
-            cv2.imwrite(str(folder / frame_file(frame)), image, PNG_PARAMS)
+            writer.write(frame, image)
             visible = {f"visible{k + 1}": int(view.painted[k] and event.occluded != k) for k in range(4)}
             rows.append({"frame": frame, **truth, **visible})
     return pd.DataFrame(rows)
