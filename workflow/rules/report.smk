@@ -1,7 +1,7 @@
 # report stage: per session the notebook executed (papermill) and rendered (nbconvert) -> results/index.html.
 
 
-# One job per session: the notebook executed (one kernel) and rendered as one page.
+# One job per session: the notebook executed (on a kernel in the job's own process) and rendered as one page.
 rule report_session:
     input:
         unpack(report_inputs),
