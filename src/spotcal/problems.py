@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from .core.errors import SessionError
-from .core.io import read_csv_checked, write_csv
+from .core.tables import read_csv_checked, write_csv
 from .session.frames import check_frames
 from .session.model import Session
 from .session.outline import truth_notes

@@ -6,7 +6,6 @@ import threading
 import time
 
 import numpy as np
-import pandas as pd
 import pytest
 
 from spotcal.core import io
@@ -47,12 +46,6 @@ def test_same_data_same_bytes_whatever_the_numeric_type(tmp_path):
     assert a.read_bytes() == b.read_bytes()
 
 
-def test_csv_formats_floats_and_blanks_missing_values(tmp_path):
-    table = pd.DataFrame({"frame": [0, 1], "u1": [1 / 3, np.nan], "status": ["ok", "unreadable"]})
-    text = io.write_csv(tmp_path / "frames.csv", table).read_bytes()
-    assert text == b"frame,u1,status\n0,0.3333333333,ok\n1,,unreadable\n"
-
-
 def test_written_files_get_the_usual_permissions_not_mkstemp_private_ones(tmp_path):
     old = os.umask(0o022)
     try:
@@ -60,20 +53,6 @@ def test_written_files_get_the_usual_permissions_not_mkstemp_private_ones(tmp_pa
     finally:
         os.umask(old)
     assert mode & 0o777 == 0o644
-
-
-def test_checked_csv_names_the_file_and_what_is_wrong(tmp_path):
-    path = tmp_path / "frames.csv"
-    with pytest.raises(SessionError, match=r"frames\.csv: file not found \(run detect\)$"):
-        io.read_csv_checked(path, ["frame"], "run detect")
-    path.write_text("frame,u1\n0,1\n")
-    with pytest.raises(SessionError, match=r"frames\.csv: missing column\(s\) v1, pose$"):
-        io.read_csv_checked(path, ["frame", "v1", "pose"])
-    path.write_bytes(b"frame\n\xff\xfe\n")
-    with pytest.raises(SessionError, match="malformed CSV"):
-        io.read_csv_checked(path, ["frame"])
-    path.write_text("frame, u1\n0, 1\n")
-    assert list(io.read_csv_checked(path, ["u1"], skipinitialspace=True)["u1"]) == [1]
 
 
 def test_bad_json_is_reported_with_its_line(tmp_path):

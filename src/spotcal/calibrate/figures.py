@@ -8,7 +8,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..core.figures import Manifest
-from ..core.io import write_csv
+from ..core.tables import write_csv
 from ..core.transforms import Transform
 from . import plots
 from .metrics import error_vs_position

@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..core.io import FLOAT_FORMAT, write_csv, write_json, write_text, write_yaml
+from ..core.io import FLOAT_FORMAT, write_json, write_text, write_yaml
+from ..core.tables import write_csv
 from ..core.transforms import Transform
 from .methods import centres_in_base
 from .metrics import incremental_table

@@ -9,7 +9,8 @@ import numpy as np
 import pandas as pd
 
 from ..core.errors import SessionError
-from ..core.io import read_csv_checked, read_json, write_csv, write_json
+from ..core.io import read_json, write_json
+from ..core.tables import read_csv_checked, write_csv
 from ..core.transforms import Transform
 from ..intrinsics.estimate import views_of
 from ..intrinsics.outputs import read_camera_json

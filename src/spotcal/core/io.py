@@ -1,5 +1,5 @@
 """Atomic, deterministic writers for everything under ``results/`` (docs/robustness.md), and the
-checked readers the stages use for each other's tables.
+checked readers of files (the CSV tables' writer and reader are `spotcal.core.tables`).
 
 A result file is either absent or complete: each writer writes a temporary file in the target's
 folder and then `os.replace`s it over the target, so an interrupted run never leaves half a file
@@ -18,7 +18,6 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 import yaml
 
 from .errors import SessionError
@@ -98,35 +97,9 @@ def write_yaml(path, data) -> Path:
     return write_text(path, text)
 
 
-def write_csv(path, table: pd.DataFrame) -> Path:
-    """CSV without the index; floats at `FLOAT_FORMAT`, missing values as empty fields.
-
-    Row order is the caller's: sort the table by its key columns first.
-    """
-    text = table.to_csv(index=False, float_format=f"%{FLOAT_FORMAT}", lineterminator="\n")
-    return write_text(path, text)
-
-
-def _not_found(hint: str) -> str:
+def not_found(hint: str) -> str:
+    """The message of a missing file, with ``hint`` (e.g. which stage writes it) where there is one."""
     return f"file not found ({hint})" if hint else "file not found"
-
-
-def read_csv_checked(path, required_columns, hint: str = "", **read_csv_kwargs) -> pd.DataFrame:
-    """``path`` as a table that has every one of ``required_columns``, else `SessionError`.
-
-    ``hint`` says what to do when the file is missing (e.g. which stage writes it);
-    ``read_csv_kwargs`` go to `pandas.read_csv`.
-    """
-    try:
-        table = pd.read_csv(path, **read_csv_kwargs)
-    except FileNotFoundError:
-        raise SessionError(path, _not_found(hint)) from None
-    except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
-        raise SessionError(path, f"malformed CSV ({str(exc).strip()})") from None
-    missing = [c for c in required_columns if c not in table.columns]
-    if missing:
-        raise SessionError(path, f"missing column(s) {', '.join(missing)}")
-    return table
 
 
 # Defaults of the checked readers, for files a stage reads (a session's own files have tighter
@@ -260,6 +233,6 @@ def read_json(path, hint: str = ""):
         with open(path, encoding="utf-8") as fh:
             return json.load(fh)
     except FileNotFoundError:
-        raise SessionError(path, _not_found(hint)) from None
+        raise SessionError(path, not_found(hint)) from None
     except json.JSONDecodeError as exc:
         raise SessionError(path, f"not valid JSON ({exc.msg})", exc.lineno) from None

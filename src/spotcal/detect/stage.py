@@ -12,7 +12,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..core.errors import SessionError
-from ..core.io import write_csv
+from ..core.tables import write_csv
 from ..problems import check_detected_frames, check_session_input, guard
 from ..session.load import load_session
 from .pipeline import detect_session

@@ -8,7 +8,8 @@ from pathlib import Path
 import cv2
 
 from ..core.errors import SessionError
-from ..core.io import read_csv_checked, write_json
+from ..core.io import write_json
+from ..core.tables import read_csv_checked
 from ..problems import guard
 from ..session.frames import read_image_size
 from ..session.load import load_session

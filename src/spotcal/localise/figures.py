@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from ..core.figures import Manifest
-from ..core.io import write_csv
+from ..core.tables import write_csv
 from ..session.model import Session
 from . import experiments, plots
 from .accuracy import averaged_pose_errors, frame_errors, pose_errors

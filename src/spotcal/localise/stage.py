@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..core.io import write_csv
+from ..core.tables import write_csv
 from ..problems import guard
 from ..session.load import load_session
 from ..session.truth import load_truth

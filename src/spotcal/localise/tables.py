@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from ..core.errors import SessionError
-from ..core.io import read_csv_checked
+from ..core.tables import read_csv_checked
 from ..session.model import Session
 from .thesis import Localised, localise, weighted_mean
 

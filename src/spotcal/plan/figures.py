@@ -8,7 +8,8 @@ from pathlib import Path
 import pandas as pd
 
 from ..core.figures import Manifest
-from ..core.io import write_csv, write_json
+from ..core.io import write_json
+from ..core.tables import write_csv
 from .planner import Target
 from .plots import plot_convergence, plot_study
 

@@ -6,7 +6,7 @@ from importlib import resources
 from pathlib import Path
 
 from ..core.cache import cached
-from ..core.io import write_csv
+from ..core.tables import write_csv
 from ..problems import guard
 from ..session.load import load_session
 from .figures import write_plan_figures, write_study

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..core.camera import Camera
 from ..core.errors import SessionError
-from ..core.io import read_csv_checked
+from ..core.tables import read_csv_checked
 from ..core.transforms import Transform
 from .model import DISTORTION
 from .targets import (

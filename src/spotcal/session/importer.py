@@ -24,7 +24,8 @@ import pandas as pd
 
 from ..core.camera import Camera
 from ..core.errors import SessionError
-from ..core.io import read_yaml, write_csv, write_text, write_yaml
+from ..core.io import read_yaml, write_text, write_yaml
+from ..core.tables import write_csv
 from ..core.transforms import Transform
 from . import bag as rosbag
 from .controller import IMAGE_SUFFIXES, PoseFormat, Readings, list_images, read_poses

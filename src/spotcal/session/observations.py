@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from ..core.errors import SessionError
-from ..core.io import read_csv_checked
+from ..core.tables import read_csv_checked
 
 COLUMNS = ["frame", "point", "u", "v"]
 XYZ = ["x", "y", "z"]

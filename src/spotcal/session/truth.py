@@ -15,7 +15,8 @@ import pandas as pd
 
 from ..core.camera import Camera
 from ..core.errors import SessionError
-from ..core.io import check_regular_file, read_csv_checked, read_yaml
+from ..core.io import check_regular_file, read_yaml
+from ..core.tables import read_csv_checked
 from ..core.transforms import Transform
 from .limits import MAX_TRUTH_BYTES, MAX_TRUTH_VALUES, optional_session_file, session_file
 

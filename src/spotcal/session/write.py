@@ -6,7 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.io import write_csv, write_yaml
+from ..core.io import write_yaml
+from ..core.tables import write_csv
 from .model import DISTORTION, FORMAT, FORMAT_2, POSE_COLUMNS, Session, joint_columns
 from .targets import MOUNT_KEY
 
