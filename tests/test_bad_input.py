@@ -17,9 +17,10 @@ import pytest
 
 from fixtures.files import edit_csv, edit_yaml
 from fixtures.small import write_small_session
+from spotcal.calibrate.figures_stage import calibrate_dot_search
 from spotcal.calibrate.observations import CENTRE_M, CENTRE_PX, DOT_M, DOT_PX, first_effector_per_pose
 from spotcal.calibrate.refine import points_in_parent, project
-from spotcal.calibrate.stage import calibrate_camera, calibrate_dot_search
+from spotcal.calibrate.stage import calibrate_camera
 from spotcal.core.transforms import Transform
 from spotcal.detect.stage import detect_dots
 from spotcal.paths import rule_files

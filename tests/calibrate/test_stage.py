@@ -9,8 +9,9 @@ import pytest
 import yaml
 
 from spotcal.calibrate.closed_forms import HAND_EYE, ROBOT_WORLD
+from spotcal.calibrate.figures_stage import calibrate_dot_search, calibrate_figures
 from spotcal.calibrate.metrics import INCREMENTAL_COLUMNS
-from spotcal.calibrate.stage import calibrate_accuracy, calibrate_camera, calibrate_dot_search, calibrate_figures
+from spotcal.calibrate.stage import calibrate_accuracy, calibrate_camera
 from spotcal.core.transforms import Transform
 from spotcal.detect.stage import detect_dots
 from spotcal.localise.stage import localise_dots

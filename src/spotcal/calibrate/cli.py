@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..paths import rule_files
-from .stage import DEFAULT_BOOTSTRAP, calibrate_camera, calibrate_figures
+from .stage import DEFAULT_BOOTSTRAP, calibrate_camera
 
 
 def add_arguments(parser) -> None:
@@ -15,6 +15,9 @@ def run(args) -> int:
     out = args.results
     written = calibrate_camera(**rule_files("calibrate_camera", args.session, out), bootstrap=args.bootstrap)
     if args.figures:
+        # matplotlib only with --figures: keeps the command line fast
+        from .figures_stage import calibrate_figures
+
         accuracy = [out / "accuracy.json"] if (out / "accuracy.json").is_file() else []
         written.append(calibrate_figures(**rule_files("calibrate_figures", args.session, out), accuracy=accuracy))
     for path in written:

@@ -12,7 +12,7 @@ from ..core.tables import write_csv
 from ..core.transforms import Transform
 from . import plots
 from .metrics import error_vs_position
-from .validation import PER_POSE_COLUMNS
+from .points import PER_POSE_COLUMNS
 
 THESIS_METHOD = "method3_centres_pnp"
 

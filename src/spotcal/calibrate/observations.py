@@ -23,6 +23,7 @@ CENTRE_PX = ["uc", "vc"]
 DOT_M = [f"{a}{k}" for k in range(1, 5) for a in ("x", "y", "z")]
 CENTRE_M = ["X", "Y", "Z"]
 SIZES = [f"size{k}" for k in range(1, 5)]
+CALIBRATE_FIRST = "run the calibrate stage first"  # the hint when calibration.json is missing
 
 
 @dataclass(frozen=True)

@@ -36,6 +36,9 @@ MOUNT_PARENT = {"eye_to_hand": "effector", "eye_in_hand": "base"}
 PIXEL_COLUMNS = ["u", "v"]
 CAMERA_COLUMNS = ["x", "y", "z"]
 POINT_COLUMNS = ["frame", "pose", "point", *PIXEL_COLUMNS]
+# calibration.json's leave-one-pose-out errors per pose (`spotcal.calibrate.validation`), here for the
+# figures, which import no fitting
+PER_POSE_COLUMNS = ["pose", "points", "px_median", "px_max", "mm_median", "mm_max"]
 
 
 def chain_of(effector_in_base, setup: str) -> np.ndarray:

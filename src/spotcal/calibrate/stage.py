@@ -1,4 +1,5 @@
-"""What the calibrate rules call (workflow/rules/calibrate.smk): exactly their inputs and outputs."""
+"""What the calibrate rules that fit call (workflow/rules/calibrate.smk): exactly their inputs and
+outputs. The rules that only draw from their results are `spotcal.calibrate.figures_stage`'s."""
 
 from __future__ import annotations
 
@@ -6,30 +7,26 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from ..core.errors import SessionError
 from ..core.io import read_json, write_json
-from ..core.tables import read_csv_checked, write_csv
-from ..core.transforms import Transform
+from ..core.tables import read_csv_checked
 from ..intrinsics.estimate import views_of
 from ..intrinsics.outputs import read_camera_json
 from ..problems import check_calibration_geometry, guard, require_detected_poses
 from ..session.load import load_session
 from ..session.truth import load_target_truth, load_truth
 from . import plausibility, point_pipeline
-from .accuracy import accuracy_document, accuracy_table, point_accuracy_document
+from .accuracy import accuracy_document, point_accuracy_document
 from .closed_forms import view_poses
 from .methods import centres_in_base
-from .metrics import INCREMENTAL_COLUMNS, dot_search_table
-from .observations import first_effector_per_pose, pose_data, read_pose_positions
+from .observations import CALIBRATE_FIRST, first_effector_per_pose, pose_data
 from .outputs import write_outputs, write_point_outputs
 from .pipeline import RECOMMENDED, calibrate
 from .points import POINT_COLUMNS, point_data, unseen_poses
 
 DEFAULT_BOOTSTRAP = 200
 DEFAULT_TRIALS = 200
-CALIBRATE_FIRST = "run the calibrate stage first"
 
 
 def _problems(output) -> Path:
@@ -92,66 +89,6 @@ def calibrate_accuracy(
         if known.camera_in_base is None:
             raise SessionError(truth, "no camera_in_base: nothing to measure the calibration against")
         return write_json(accuracy, accuracy_document(session, known, found, frames, trials))
-
-
-def calibrate_figures(session_yaml, pose_positions, calibration, incremental, figures, accuracy=(), poses=None) -> Path:
-    """Fig. 22–25, Table 1 (and the accuracy table where ``accuracy`` is given), calibrate_figures.json."""
-    # matplotlib only where figures are drawn: keeps the command line (and the other rules) fast
-    from .figures import write_figures
-
-    with guard("calibrate", _problems(figures), Path(session_yaml).parent.name):
-        session = load_session(Path(session_yaml).parent)
-        found = read_json(calibration, CALIBRATE_FIRST)
-        steps = pd.read_csv(incremental)[INCREMENTAL_COLUMNS]
-        used = sorted(found["methods"][found["method"]]["poses_used"])
-        effector = first_effector_per_pose(session)
-        plate = np.asarray(found["plate_in_effector"])
-        in_base = np.stack([(effector[p] @ plate)[:3, 3] for p in used])
-        in_camera = read_pose_positions(pose_positions).reindex(used)[["X", "Y", "Z"]].to_numpy(float)
-        for path in accuracy:
-            write_csv(Path(figures).parent / "tables" / "calibration_accuracy.csv", accuracy_table(read_json(path)))
-        return write_figures(found, steps, used, in_camera, in_base, figures)
-
-
-def measured_points(session) -> pd.DataFrame:
-    """gx, gy, gz of each pose of a static session (first row of the pose), indexed by pose."""
-    path = session.folder / "poses.csv"
-    missing = [c for c in ("gx", "gy", "gz") if c not in session.frames.columns]
-    if missing:
-        raise SessionError(path, f"the dot-search validation needs columns gx, gy, gz (missing {', '.join(missing)})")
-    first = session.frames.groupby("pose", sort=True).head(1).set_index("pose")
-    return first[["gx", "gy", "gz"]].apply(pd.to_numeric, errors="coerce")
-
-
-def calibrate_dot_search(session_yaml, pose_positions, figures, calibration=None, poses=None) -> Path:
-    """Table 2: the static session's localised points mapped to base with the named calibration
-    (``calibration``: its calibration.json; none when session.yaml names no calibration session
-    of the run, which is then the problem recorded)."""
-    # matplotlib only where figures are drawn: keeps the command line (and the other rules) fast
-    from .figures import write_dot_search
-
-    with guard("calibrate", _problems(figures), Path(session_yaml).parent.name):
-        session = load_session(Path(session_yaml).parent)
-        if not calibration:
-            raise SessionError(
-                session_yaml,
-                f"calibration: {session.calibration!r} is not a calibration session of this run: it must name "
-                f"a folder beside this one ({session.folder.parent}) whose session.yaml has kind: calibration",
-            )
-        found = read_json(calibration, CALIBRATE_FIRST)
-        if found.get("session") != session.calibration:
-            raise SessionError(
-                calibration,
-                f"is the calibration of {found.get('session')!r}, but session.yaml names {session.calibration!r}",
-            )
-        measured = measured_points(session)
-        located = read_pose_positions(pose_positions)
-        used = sorted(set(measured.index) & set(located.index))
-        camera_in_base = Transform.from_matrix(found["camera_in_base"], "camera", "base")
-        table = dot_search_table(
-            camera_in_base, used, located.loc[used, ["X", "Y", "Z"]].to_numpy(float), measured.loc[used].to_numpy(float)
-        )
-        return write_dot_search(table, found["session"], figures)
 
 
 def calibrate_points(

@@ -23,13 +23,12 @@ import pandas as pd
 
 from ..core.camera import Camera, project_px
 from ..core.transforms import Transform
-from .points import Estimate, PointData
+from .points import PER_POSE_COLUMNS, Estimate, PointData
 from .refine import Fit, camera_points, points_in_parent, project
 from .weighting import NoiseModel, fit_with_noise
 
 Estimator = Callable[[PointData], tuple[Transform, Transform]]  # poses -> (sensor, mount)
 COLUMNS = ["pose", "point", "error_px", "error_mm", "measured_3d"]
-PER_POSE_COLUMNS = ["pose", "points", "px_median", "px_max", "mm_median", "mm_max"]
 LATERAL = "the pixel error times the predicted depth over the focal length (the lateral error at the point's distance)"
 
 
