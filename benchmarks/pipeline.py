@@ -1,6 +1,7 @@
 """What a report costs against reading its images (issue 14), every ratio measured in this one run.
 
     .venv/bin/python benchmarks/pipeline.py [--cores 2] [--sessions DIR] [--keep DIR] [--no-make-report]
+                                            [--startup-only]
 
 1. Sessions rendered for it once (not timed; kept in --sessions, default benchmarks/out/sessions):
    three captured sessions (no truth files) of 17, 16 and 14 poses x 10 frames, the 16-pose one
@@ -10,8 +11,10 @@
 3. A fresh pipeline on them (`--config simulate=false`, fresh results folder, `--cores`), then a
    rerun with nothing changed; where the fresh run's time goes per rule (the rules' benchmark files).
 4. `spotcal detect` on the 170-frame session (fresh results folder) against decoding its frames.
-5. Start-up: a fresh process importing each stage module and parsing the 170-frame session, against
-   one importing only numpy, pandas, OpenCV, PyYAML and Pinocchio (the libraries every stage needs).
+5. Start-up: for every rule, a fresh process doing what its workflow/scripts/<rule>.py imports (and
+   parsing the 170-frame session where the rule reads a session), against one importing only numpy,
+   pandas, OpenCV, PyYAML and Pinocchio (what a job that reads a session and writes a table needs);
+   with the heavy libraries each one loaded. `--startup-only` measures only this.
 6. `make demo` after set-up (the default `make report` before issue 16): config/demo.yaml's simulated
    sessions into a fresh folder, with an empty spotcal cache as on a new machine (so the planning
    study is computed).
@@ -44,8 +47,11 @@ SESSIONS = {"cap17": (17, 101, None), "cap16": (16, 102, (1280, 720)), "cap14": 
 DETECTED = "cap17"
 DEMO = ROOT / "config" / "demo.yaml"  # the simulated sessions of `make demo`
 GOALS = {"fresh": 3.0, "detect": 1.3, "rerun_s": 5.0, "make_report_s": 60.0, "startup_s": 0.3}
-STAGES = ("spotcal.detect.stage", "spotcal.localise.stage", "spotcal.calibrate.stage", "spotcal.plan.stage")
+SCRIPTS = ROOT / "workflow" / "scripts"
 FLOOR_IMPORTS = "import numpy, pandas, cv2, yaml, pinocchio"
+# what start-up costs, a tenth to two thirds of a second each beyond numpy, listed per rule
+HEAVY = ("pandas", "matplotlib", "scipy.optimize", "scipy.spatial", "scipy.special", "scipy.ndimage", "scipy.stats")
+HEAVY += ("pinocchio", "cv2", "jsonschema", "nbformat", "papermill")
 
 
 def _children_cpu_s() -> float:
@@ -129,15 +135,39 @@ def per_rule(logs: Path) -> pd.DataFrame:
     return summary.sort_values("wall_s", ascending=False)
 
 
-def startup(session: Path) -> tuple[float, dict[str, float]]:
-    """CPU seconds (best of three fresh processes) of the libraries every stage needs, and of importing
-    each stage module and loading ``session``."""
+def rule_import(script: Path) -> str:
+    """The import of the stage function in a rule's script (``from spotcal.<stage>... import <rule>``)."""
+    lines = script.read_text().splitlines()
+    return next(line for line in lines if line.startswith("from spotcal.") and " spotcal.rule " not in line)
 
-    def best(code: str) -> float:
-        return min(timed([sys.executable, "-c", code])[1] for _ in range(3))
+
+def startup(session: Path) -> tuple[float, dict[str, tuple[float, str]]]:
+    """CPU seconds (best of three fresh processes) of the libraries every stage needs, and for each
+    rule: of its script's import, then loading ``session`` where its stage function reads one (takes
+    ``session_yaml``, except the simulator's, which writes it), with the `HEAVY` libraries it loaded."""
+
+    def best(code: str) -> tuple[float, str]:
+        runs = [timed([sys.executable, "-c", code]) for _ in range(3)]
+        return min(cpu for _, cpu, _ in runs), runs[0][2].stdout.strip()
 
     load = f"from spotcal.session.load import load_session; load_session({str(session)!r})"
-    return best(FLOOR_IMPORTS), {module: best(f"import {module}; {load}") for module in STAGES}
+    loaded = f"import sys; print(' '.join(m for m in {HEAVY!r} if m in sys.modules))"
+    rules = {}
+    for script in sorted(SCRIPTS.glob("*.py")):
+        stage = script.stem
+        reads = f"'session_yaml' in inspect.signature({stage}).parameters and 'spotcal.sim' not in {stage}.__module__"
+        code = f"import inspect\n{rule_import(script)}\nif {reads}:\n    {load}\n{loaded}"
+        rules[stage] = best(code)
+    return best(FLOOR_IMPORTS)[0], rules
+
+
+def print_startup(floor_imports: float, rules: dict[str, tuple[float, str]]) -> None:
+    print(
+        f"start-up, CPU s (best of 3 fresh processes): `{FLOOR_IMPORTS}` {floor_imports:.2f}; per rule, its "
+        f"script's import + load_session where it reads a session (goal <= {GOALS['startup_s']:g}), and what it loaded:"
+    )
+    for rule, (cpu, loaded) in rules.items():
+        print(f"  {rule:<26} {cpu:5.2f}  {loaded}")
 
 
 def shared_note(wall: float, cpu: float, cores: int) -> str:
@@ -151,9 +181,13 @@ def main() -> int:
     parser.add_argument("--sessions", type=Path, default=ROOT / "benchmarks" / "out" / "sessions")
     parser.add_argument("--keep", type=Path, help="work in this folder (kept) instead of a temporary one")
     parser.add_argument("--no-make-report", action="store_true", help="leave out make demo")
+    parser.add_argument("--startup-only", action="store_true", help="measure only the start-up of every rule")
     args = parser.parse_args()
     raw = args.sessions.resolve()
     render_sessions(raw)
+    if args.startup_only:
+        print_startup(*startup(raw / DETECTED))
+        return 0
     files = frame_files(raw, SESSIONS)
     with tempfile.TemporaryDirectory(prefix="spotcal-bench-") as tmp:
         work = (args.keep or Path(tmp)).resolve()
@@ -165,7 +199,7 @@ def main() -> int:
         detect_floor = decode(one)
         detect = [sys.executable, "-m", "spotcal.cli", "detect", str(raw / DETECTED), "--results-dir"]
         detect_s, detect_cpu, _ = timed([*detect, str(work / "detect")])
-        floor_imports, stages = startup(raw / DETECTED)
+        floor_imports, rules = startup(raw / DETECTED)
         make = None
         if not args.no_make_report:
             env = {**os.environ, "SPOTCAL_CACHE": str(work / "empty-cache")}
@@ -191,9 +225,7 @@ def main() -> int:
             f"(goal <= {GOALS['detect']:g}x), in CPU {detect_cpu / detect_floor[1]:.2f}x"
             + shared_note(detect_s, detect_cpu, args.cores)
         )
-        print(f"start-up, CPU s (best of 3): `{FLOOR_IMPORTS}` {floor_imports:.2f}; import + load_session:")
-        for module, cpu in stages.items():
-            print(f"  {module}: {cpu:.2f} (goal <= {GOALS['startup_s']:g})")
+        print_startup(floor_imports, rules)
         if make:
             print(
                 f"make demo (fresh folder, empty cache): {make[0]:.1f} s wall, {make[1]:.1f} s CPU, "
