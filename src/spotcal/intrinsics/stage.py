@@ -15,7 +15,6 @@ from ..session.frames import read_image_size
 from ..session.load import load_session
 from ..session.model import Session
 from .estimate import MIN_VIEWS, Fit, Views, estimate, fit_given, views_of
-from .figures import write_figures
 from .outputs import camera_document
 
 log = logging.getLogger("spotcal.intrinsics")
@@ -89,5 +88,8 @@ def estimate_intrinsics(session_yaml, frames, points, camera_json, figures=None,
         write_json(camera_json, doc)
         log.info("%s: camera %s, %d views, RMS %.4f px", session.name, source, len(views), fit.rms_px)
         if figures is not None:
+            # matplotlib only where figures are drawn: keeps the command line (--no-figures) fast
+            from .figures import write_figures
+
             write_figures(fit, views, source, figures)
     return doc
