@@ -11,10 +11,11 @@
 3. A fresh pipeline on them (`--config simulate=false`, fresh results folder, `--cores`), then a
    rerun with nothing changed; where the fresh run's time goes per rule (the rules' benchmark files).
 4. `spotcal detect` on the 170-frame session (fresh results folder) against decoding its frames.
-5. Start-up: for every rule, a fresh process doing what its workflow/scripts/<rule>.py imports (and
-   parsing the 170-frame session where the rule reads a session), against one importing only numpy,
-   pandas, OpenCV, PyYAML and Pinocchio (what a job that reads a session and writes a table needs);
-   with the heavy libraries each one loaded. `--startup-only` measures only this.
+5. Start-up: for every rule, a fresh process doing what its workflow/scripts/<rule>.py imports,
+   parsing the 170-frame session where the rule reads a session, and importing the stage's figures
+   module where the rule draws (`JOB`), with the heavy libraries each loaded; against one importing
+   only numpy, pandas, OpenCV, PyYAML and Pinocchio (what a job that reads a session and writes a
+   table needs). `--startup-only` measures only this.
 6. `make demo` after set-up (the default `make report` before issue 16): config/demo.yaml's simulated
    sessions into a fresh folder, with an empty spotcal cache as on a new machine (so the planning
    study is computed).
@@ -141,30 +142,41 @@ def rule_import(script: Path) -> str:
     return next(line for line in lines if line.startswith("from spotcal.") and " spotcal.rule " not in line)
 
 
+# What a rule's job imports before its work: its script's import; the session, where it reads one (its
+# stage function takes session_yaml; the simulator's writes it); and where it draws (takes `figures`)
+# its package's figures module, which a stage imports only to draw.
+JOB = """import importlib, inspect, sys
+{script_import}
+parameters = inspect.signature({rule}).parameters
+if "session_yaml" in parameters and not {rule}.__module__.startswith("spotcal.sim"):
+    from spotcal.session.load import load_session
+    load_session({session!r})
+if "figures" in parameters:
+    importlib.import_module({rule}.__module__.rpartition(".")[0] + ".figures")
+print(" ".join(m for m in {heavy!r} if m in sys.modules))
+"""
+
+
 def startup(session: Path) -> tuple[float, dict[str, tuple[float, str]]]:
     """CPU seconds (best of three fresh processes) of the libraries every stage needs, and for each
-    rule: of its script's import, then loading ``session`` where its stage function reads one (takes
-    ``session_yaml``, except the simulator's, which writes it), with the `HEAVY` libraries it loaded."""
+    rule: of what its job imports before its work (`JOB`, reading ``session``), with the `HEAVY`
+    libraries that loaded."""
 
     def best(code: str) -> tuple[float, str]:
         runs = [timed([sys.executable, "-c", code]) for _ in range(3)]
         return min(cpu for _, cpu, _ in runs), runs[0][2].stdout.strip()
 
-    load = f"from spotcal.session.load import load_session; load_session({str(session)!r})"
-    loaded = f"import sys; print(' '.join(m for m in {HEAVY!r} if m in sys.modules))"
     rules = {}
     for script in sorted(SCRIPTS.glob("*.py")):
-        stage = script.stem
-        reads = f"'session_yaml' in inspect.signature({stage}).parameters and 'spotcal.sim' not in {stage}.__module__"
-        code = f"import inspect\n{rule_import(script)}\nif {reads}:\n    {load}\n{loaded}"
-        rules[stage] = best(code)
+        job = JOB.format(script_import=rule_import(script), rule=script.stem, session=str(session), heavy=HEAVY)
+        rules[script.stem] = best(job)
     return best(FLOOR_IMPORTS)[0], rules
 
 
 def print_startup(floor_imports: float, rules: dict[str, tuple[float, str]]) -> None:
     print(
         f"start-up, CPU s (best of 3 fresh processes): `{FLOOR_IMPORTS}` {floor_imports:.2f}; per rule, its "
-        f"script's import + load_session where it reads a session (goal <= {GOALS['startup_s']:g}), and what it loaded:"
+        f"job's imports, the session it reads and, where it draws, its figures module (goal <= {GOALS['startup_s']:g}):"
     )
     for rule, (cpu, loaded) in rules.items():
         print(f"  {rule:<26} {cpu:5.2f}  {loaded}")
