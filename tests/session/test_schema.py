@@ -3,9 +3,11 @@ exactly what jsonschema, which words the messages, refuses."""
 
 import subprocess
 import sys
+from importlib import resources
 
 import jsonschema
 import pytest
+import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -40,6 +42,11 @@ def keywords(schema) -> set[str]:
         elif key in ("items", "additionalProperties", "additionalItems", "contains", "not", "if", "then", "else"):
             found |= keywords(value)
     return found
+
+
+def test_the_schema_read_by_libyaml_is_the_pure_python_parsers():
+    text = (resources.files("spotcal.session") / "session.schema.yaml").read_text()
+    assert load._schema() == yaml.safe_load(text)
 
 
 def test_every_keyword_of_the_schema_is_one_the_compiled_check_implements():

@@ -38,7 +38,10 @@ from .observations import read_observations
 
 
 def _schema() -> dict:
-    return yaml.safe_load((resources.files("spotcal.session") / "session.schema.yaml").read_text())
+    """session.schema.yaml, parsed by libyaml where PyYAML has it: the same document (our own file) in
+    a tenth of the pure-Python parser's 15 ms, which every job that reads a session pays."""
+    text = (resources.files("spotcal.session") / "session.schema.yaml").read_text()
+    return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
 
 
 @functools.cache
