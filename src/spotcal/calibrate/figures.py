@@ -8,11 +8,11 @@ from pathlib import Path
 import pandas as pd
 
 from ..core.figures import Manifest
-from ..core.io import write_csv
+from ..core.tables import write_csv
 from ..core.transforms import Transform
 from . import plots
 from .metrics import error_vs_position
-from .validation import PER_POSE_COLUMNS
+from .points import PER_POSE_COLUMNS
 
 THESIS_METHOD = "method3_centres_pnp"
 

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from ..core.errors import SessionError
-from ..core.io import read_csv_checked
+from ..core.tables import read_csv_checked
 from ..core.transforms import Transform
 from ..session.model import Session
 from .points import PointData, pooled_scatter_px
@@ -23,6 +23,7 @@ CENTRE_PX = ["uc", "vc"]
 DOT_M = [f"{a}{k}" for k in range(1, 5) for a in ("x", "y", "z")]
 CENTRE_M = ["X", "Y", "Z"]
 SIZES = [f"size{k}" for k in range(1, 5)]
+CALIBRATE_FIRST = "run the calibrate stage first"  # the hint when calibration.json is missing
 
 
 @dataclass(frozen=True)
