@@ -1,6 +1,7 @@
 """The URDF model against the MRROC++ closed form (shared/thesis/IRP6-KINEMATICS.md)."""
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from spotcal.core.robot import load_robot, urdf_path
@@ -64,3 +65,18 @@ def test_wrong_joint_count_is_named():
     robot = load_robot(str(urdf_path("irp6p")))
     with pytest.raises(ValueError, match="expected 6 joint angles"):
         robot.effector_in_base([0, 0, 0])
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_jacobian_is_the_effector_motion_in_its_own_frame(seed):
+    """A joint step dq moves the effector to effector_in_base(q) * exp6(J dq) (LOCAL frame)."""
+    robot = load_robot(str(urdf_path("irp6p")))
+    q = np.random.default_rng(seed).uniform(-1.5, 1.5, robot.dof)
+    jacobian, step = robot.jacobian(q), 1e-6
+    here = robot.effector_in_base(q).se3
+    for joint in range(robot.dof):
+        dq = np.zeros(robot.dof)
+        dq[joint] = step
+        ahead, behind = (robot.effector_in_base(q + s * dq).se3 for s in (1, -1))
+        motion = (pin.log6(here.inverse() * ahead).vector - pin.log6(here.inverse() * behind).vector) / (2 * step)
+        assert np.allclose(motion, jacobian[:, joint], atol=1e-8)

@@ -61,9 +61,10 @@ class Robot:
         return Transform("effector", "base", pin.SE3(self.data.oMf[self.frame_id]))
 
     def jacobian(self, q_rad) -> np.ndarray:
-        """6 x dof Jacobian of the effector frame, expressed in the base-aligned local frame."""
+        """6 x dof Jacobian of the effector frame in its own (LOCAL) frame: a joint step dq moves the
+        effector to ``effector_in_base(q) * exp6(J dq)`` (rows: linear, then angular)."""
         q = np.asarray(q_rad, dtype=float).reshape(-1)
-        return pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        return pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, pin.ReferenceFrame.LOCAL)
 
 
 @lru_cache(maxsize=8)

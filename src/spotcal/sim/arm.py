@@ -39,16 +39,25 @@ def solve_ik(robot: Robot, effector_in_base: Transform, starts_rad) -> np.ndarra
 
 
 def search_ik(robot: Robot, effector_in_base: Transform, starts_rad) -> np.ndarray | None:
-    """Bounded least squares on the SE(3) log error, tried from each start in turn."""
+    """Bounded least squares on the SE(3) log error, tried from each start in turn.
+
+    The residual is r(q) = log6(target⁻¹ · FK(q)); its Jacobian is exact, Jlog6(target⁻¹ · FK(q))
+    times the effector's LOCAL frame Jacobian, where finite differences cost six more
+    kinematics per step and more than half the time.
+    """
     target_inv = effector_in_base.se3.inverse()
     lower, upper = _bounds(robot)
 
     def residual(q):
         return pin.log6(target_inv * robot.effector_in_base(q).se3).vector
 
+    def jacobian(q):
+        local = robot.jacobian(q)
+        return pin.Jlog6(target_inv * robot.effector_in_base(q).se3) @ local
+
     for q0 in starts_rad:
         q0 = np.clip(q0, lower + 1e-6, upper - 1e-6)
-        fit = least_squares(residual, q0, bounds=(lower, upper), xtol=1e-15, ftol=1e-15, gtol=1e-15)
+        fit = least_squares(residual, q0, jac=jacobian, bounds=(lower, upper), xtol=1e-15, ftol=1e-15, gtol=1e-15)
         if np.linalg.norm(fit.fun) < IK_TOLERANCE and robot.within_limits(fit.x):
             return fit.x
     return None
