@@ -59,7 +59,7 @@ def test_candidates_are_reachable_visible_facing_and_pass_the_size_filter(cell, 
             px.max(axis=0) <= [767 - C.IMAGE_MARGIN_PX, 575 - C.IMAGE_MARGIN_PX]
         )
         assert scene.facing_angle_deg(plate_in_camera) <= C.MAX_FACING_DEG
-        areas = C.dot_areas_px(plate_in_camera, cell.plate, scene.DOT_RADIUS_M, cell.camera)
+        areas = C.dot_areas_px(plate_in_camera.matrix[None], cell.plate, scene.DOT_RADIUS_M, cell.camera)[0]
         assert np.all((areas > cell.detection.min_size) & (areas < cell.detection.max_size))
         assert C.problem(cell, c.q_rad) is None
     depths = [c.depth_m for c in pool]
@@ -101,7 +101,7 @@ def test_predicted_dot_area_matches_the_projected_disc(cell, pool):
     )
     for c in pool[:4]:
         plate_in_camera = cell.camera_in_base.inverse() @ c.effector_in_base @ cell.plate.in_effector
-        predicted = C.dot_areas_px(plate_in_camera, cell.plate, scene.DOT_RADIUS_M, cell.camera)
+        predicted = C.dot_areas_px(plate_in_camera.matrix[None], cell.plate, scene.DOT_RADIUS_M, cell.camera)[0]
         for dot, area in zip(cell.plate.dots_in_plate_m, predicted):
             px = project_px(cell.camera, plate_in_camera.apply(rim + dot)).astype(np.float32)
             assert area == pytest.approx(cv2.contourArea(px), rel=0.08)

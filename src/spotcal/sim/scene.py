@@ -54,6 +54,20 @@ def rays(camera: Camera, u_px: np.ndarray, v_px: np.ndarray) -> np.ndarray:
     return np.stack([x, y, np.ones_like(x)], axis=-1).reshape(*np.shape(u_px), 3)
 
 
+def rays_at(camera: Camera, u_px: np.ndarray, v_px: np.ndarray) -> np.ndarray:
+    """`rays` at a few positions (N,): the same bilinear interpolation, between the rays of the four
+    pixel centres around each position computed by the lens model for those alone, where the whole
+    image's map costs a quarter of a second."""
+    u = np.clip(np.asarray(u_px, float).ravel(), 0, camera.width - 1)  # map_coordinates' mode="nearest"
+    v = np.clip(np.asarray(v_px, float).ravel(), 0, camera.height - 1)
+    u0, v0 = np.minimum(np.floor(u), camera.width - 2), np.minimum(np.floor(v), camera.height - 2)
+    corners = np.stack([np.stack([u0 + du, v0 + dv], axis=-1) for dv in (0, 1) for du in (0, 1)])
+    xy = lens.rays(camera, corners)[..., :2]
+    fu, fv = (u - u0)[:, None], (v - v0)[:, None]
+    xy = (1 - fv) * ((1 - fu) * xy[0] + fu * xy[1]) + fv * ((1 - fu) * xy[2] + fu * xy[3])
+    return np.concatenate([xy, np.ones((len(u), 1))], axis=1).reshape(*np.shape(u_px), 3)
+
+
 def intersect_plane(directions: np.ndarray, plane_in_camera: Transform) -> np.ndarray:
     """Where rays from the camera centre meet the z = 0 plane of a frame, in that frame's (x, y), metres.
 
