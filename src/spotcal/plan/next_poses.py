@@ -119,7 +119,8 @@ def _camera(session: Session, rig: Rig) -> Camera:
             return Camera(**{k: tuple(spec[k]) if k == "dist" else spec[k] for k in CAMERA_KEYS})
         except (TypeError, ValueError) as exc:
             raise SessionError(rig.camera, f"camera: {exc}") from None
-    missing = [k for k in CAMERA_KEYS if k not in _stated_camera(session)]
+    stated = _stated_camera(session)
+    missing = [k for k in CAMERA_KEYS if k not in stated]
     if missing:
         raise SessionError(
             session.folder / "session.yaml",
@@ -165,7 +166,7 @@ def _prior(session: Session, rig: Rig, calibration_json: Path) -> tuple[Transfor
 
 def _robot_noise(session: Session) -> Options:
     """The simulator's settings recorded in session.yaml (its defaults for a real session)."""
-    recorded = ((read_yaml(session.folder / "session.yaml") or {}).get("simulation") or {}).get("options") or {}
+    recorded = (_session_doc(session).get("simulation") or {}).get("options") or {}
     known = {k: v for k, v in recorded.items() if k in Options.__dataclass_fields__}
     try:
         return Options.from_keywords(**known)
