@@ -8,6 +8,7 @@ import pytest
 
 from spotcal.core.cache import read_entry
 from spotcal.plan import stage
+from spotcal.plan import study as study_module
 from spotcal.plan.study import study_results
 
 
@@ -28,7 +29,7 @@ def test_the_default_configuration_reads_the_shipped_study_and_another_computes_
         table, document = read_entry(stage.SHIPPED_STUDY)
         return table[table["seed"] < seeds], None, {**document, "seeds": seeds}
 
-    monkeypatch.setattr(stage, "study_results", study)
+    monkeypatch.setattr(study_module, "study_results", study)
     headline = stage.plan_study(**_outputs(tmp_path / "default"))
     assert computed == [] and headline == read_entry(stage.SHIPPED_STUDY)[1]
     assert all(path.is_file() for path in _outputs(tmp_path / "default").values())

@@ -12,7 +12,6 @@ from ..session.load import load_session
 from .figures import write_plan_figures, write_study
 from .next_poses import Plan, Rig, plan_session, plan_table
 from .planner import Target
-from .study import study_results, summarise
 
 # The study of the default configuration, computed once and shipped (tests/plan/test_shipped_study.py
 # computes it anew and compares; benchmarks/plan.py --ship writes it).
@@ -86,6 +85,9 @@ def plan_study(
     (`spotcal.core.cache`)."""
     given_px = None if detection_px is None else [float(v) for v in detection_px]
     parameters = {"seeds": seeds, "criterion": criterion, "detection_px": given_px, "first_seed": first_seed}
+
+    # the study's simulator and detector here only: plan_poses (and the command line) never need them
+    from .study import study_results, summarise
 
     def compute():
         results, _, document = study_results(seeds, threads, criterion, detection_px, first_seed)
