@@ -76,7 +76,8 @@ def main() -> int:
             difference, where = compare_csv(*plans, (work / "base", work / "new"))
             for name, measured in times.items():
                 wall, cpu = min(w for w, _ in measured), min(c for _, c in measured)
-                rows.append([session.name, name, wall, cpu, difference if name == "new" else None, where])
+                compared = [difference, where] if name == "new" else [None, ""]
+                rows.append([session.name, name, wall, cpu, *compared])
     table = pd.DataFrame(rows, columns=["session", "code", "wall_s", "cpu_s", "plan_max_abs_difference", "where"])
     pd.set_option("display.width", 160)
     print(f"spotcal plan per session, best of {args.repeats} (base {args.base}; goal <= {GOAL_S:g} s):")
