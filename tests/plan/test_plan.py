@@ -75,6 +75,11 @@ def _moved(pose, rotation_about_plate=np.eye(3), shift_m=np.zeros(3), plate=Plat
     return delta @ pose
 
 
+def test_no_tries_give_no_candidates_and_one_try_at_most_one(cell):
+    assert C.sample_candidates(cell, 0, np.random.default_rng(0)) == []
+    assert len(C.sample_candidates(cell, 3, np.random.default_rng(0), max_tries=1)) <= 1
+
+
 def test_problem_names_each_violated_condition(cell, pool):
     c = pool[0]
     assert C.problem(cell, cell.robot.upper_limits + 0.1) == "outside the joint limits"

@@ -149,13 +149,14 @@ def target_poses(cell: Cell, centre_px, depth_m, spin_rad, tilt_rotvec) -> np.nd
     """The effector poses (N, 4, 4, effector_in_base) that show the plate centre at each of
     ``centre_px`` (N, 2), ``depth_m`` (N) from the camera, spun by ``spin_rad`` (N) about the plate
     normal and tilted by ``tilt_rotvec`` (N, 3)."""
-    rays = scene.rays_at(cell.camera, *np.asarray(centre_px, float).T)
+    centre_px = np.asarray(centre_px, float).reshape(-1, 2)
+    rays = scene.rays_at(cell.camera, centre_px[:, 0], centre_px[:, 1])
     centre = cell.camera_in_base.apply(np.asarray(depth_m, float)[:, None] * rays)
     mount = cell.plate.in_effector.rotation
     facing = facing_effector_rotations(centre, cell.camera_in_base, cell.plate.in_effector)
     normal = facing @ mount[:, 2]
     spin = Rotation.from_rotvec(np.asarray(spin_rad, float)[:, None] * normal)
-    turn = Rotation.from_rotvec(np.asarray(tilt_rotvec, float)) * spin
+    turn = Rotation.from_rotvec(np.asarray(tilt_rotvec, float).reshape(-1, 3)) * spin
     plate_in_base = np.zeros((len(centre), 4, 4))
     plate_in_base[:, :3, :3] = turn.as_matrix() @ facing @ mount
     plate_in_base[:, :3, 3], plate_in_base[:, 3, 3] = centre, 1.0
