@@ -44,8 +44,9 @@ def _ray_map(camera: Camera) -> np.ndarray:
 def rays(camera: Camera, u_px: np.ndarray, v_px: np.ndarray) -> np.ndarray:
     """Ray directions (..., 3) with z = 1 through the given (sub)pixel positions.
 
-    Bilinear interpolation of the per-pixel map: the distortion is smooth, so the error over
-    one pixel is ~1e-8 of a pixel, while cv2.remap would quantise positions to 1/32 px.
+    Bilinear interpolation of the per-pixel map: the distortion is smooth, so the error is a few
+    1e-5 of a pixel at most (3.6e-5 px measured against the exact undistortion), while cv2.remap
+    would quantise positions to 1/32 px.
     """
     grid = _ray_map(camera)
     coords = np.stack([np.asarray(v_px, float).ravel(), np.asarray(u_px, float).ravel()])
