@@ -10,7 +10,8 @@ from pathlib import Path
 import pandas as pd
 
 from .errors import SessionError
-from .io import FLOAT_FORMAT, not_found, write_text
+from . import io
+from .io import FLOAT_FORMAT, not_found
 
 
 def write_csv(path, table: pd.DataFrame) -> Path:
@@ -19,7 +20,7 @@ def write_csv(path, table: pd.DataFrame) -> Path:
     Row order is the caller's: sort the table by its key columns first.
     """
     text = table.to_csv(index=False, float_format=f"%{FLOAT_FORMAT}", lineterminator="\n")
-    return write_text(path, text)
+    return io.write_text(path, text)  # the one writer (tests interrupt it there)
 
 
 def read_csv_checked(path, required_columns, hint: str = "", **read_csv_kwargs) -> pd.DataFrame:
