@@ -11,6 +11,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from fixtures.boards import write_board_session
+from spotcal.cli import main
 from spotcal.detect.boards import find_board, read_grey
 from spotcal.detect.numbering import TOLERANCE_DEG, colour_agreement, consistent_across_views, fix_view
 from spotcal.detect.points import detect_points_of
@@ -160,6 +161,17 @@ def test_observations_give_frames_and_points_without_reading_an_image(tmp_path):
     assert np.isnan(points.loc[1, "x"]) and points.loc[0, "u"] == 3.0
     written = pd.read_csv(tmp_path / "results" / "points.csv")
     assert len(written) == 3 and (tmp_path / "results" / "plots" / "detect_points.png").is_file()
+
+
+def test_the_command_takes_a_board_session_to_its_points_as_the_workflow_does(tmp_path):
+    folder = write_board_session(
+        tmp_path / "obs", "chessboard", observations="observations.csv", frames=2, camera={"width": 640, "height": 480}
+    )
+    pd.DataFrame({"frame": [0, 1], "point": [1, 2], "u": [3.0, 4.0], "v": [5.0, 6.0]}).to_csv(
+        folder / "observations.csv", index=False
+    )
+    assert main(["detect", str(folder), "--results-dir", str(tmp_path / "results"), "--no-figures"]) == 0
+    assert len(pd.read_csv(tmp_path / "results" / "obs" / "points.csv")) == 2
 
 
 def test_a_four_dot_session_can_write_its_dots_as_points_0_to_3(make_session, tmp_path):

@@ -6,9 +6,8 @@ from __future__ import annotations
 import logging
 import os
 
-from ..core.errors import SessionError
 from ..paths import rule_files
-from ..session.load import load_session
+from ..session.outline import outline
 from .stage import detect_dots, detect_points
 
 
@@ -21,11 +20,9 @@ def add_arguments(parser) -> None:
 
 
 def _rule(folder) -> str:
-    """The detect rule of a session; one that does not load goes to detect_dots, whose guard records why."""
-    try:
-        return "detect_dots" if load_session(folder).target.type == "four_dots" else "detect_points"
-    except SessionError:
-        return "detect_dots"
+    """The detect rule of a session, chosen as the workflow chooses it (from session.yaml alone, not
+    a second load of the session); one that does not load goes to detect_dots, whose guard records why."""
+    return "detect_points" if outline(folder).points else "detect_dots"
 
 
 def run(args) -> int:

@@ -5,11 +5,15 @@ from __future__ import annotations
 
 import textwrap
 
+import cv2
 import matplotlib.pyplot as plt
+import numpy as np
 
+from ..core.figures import DPI
 from ..core.labels import label
 
 ZOOMED = ("numbered dots",)  # a close-up of the plate: its dots are a few pixels wide
+PANEL_IN = (4.4, 3.5)  # width, height of one step's panel (inches)
 
 
 def plot_explanation(explanation, title: str = "") -> plt.Figure:
@@ -18,8 +22,9 @@ def plot_explanation(explanation, title: str = "") -> plt.Figure:
     cols = 3
     rows = max(1, -(-len(images) // cols))
     notes_in = 0.15 * len(explanation.notes) + 0.2
-    fig = plt.figure(figsize=(4.4 * cols, 3.5 * rows + notes_in + 0.5), layout="constrained")
-    grid = fig.add_gridspec(rows + 1, cols, height_ratios=[3.5] * rows + [notes_in])
+    width_in, height_in = PANEL_IN
+    fig = plt.figure(figsize=(width_in * cols, height_in * rows + notes_in + 0.5), layout="constrained")
+    grid = fig.add_gridspec(rows + 1, cols, height_ratios=[height_in] * rows + [notes_in])
     for k, (name, image) in enumerate(images.items()):
         ax = fig.add_subplot(grid[k // cols, k % cols])
         ax.axis("off")
@@ -27,7 +32,7 @@ def plot_explanation(explanation, title: str = "") -> plt.Figure:
             x0, y0, x1, y1 = explanation.zoom
             image = image[y0:y1, x0:x1]
             name += " (close-up)"
-        ax.imshow(image, cmap="gray" if image.ndim == 2 else None, interpolation="nearest")
+        _show(ax, image)
         ax.set_title(name, fontsize=9)
     text = fig.add_subplot(grid[rows, :])
     text.axis("off")
@@ -35,6 +40,26 @@ def plot_explanation(explanation, title: str = "") -> plt.Figure:
     text.text(0, 1, notes, fontsize=7, family="monospace", va="top", transform=text.transAxes)
     fig.suptitle(title or f"detection steps: {explanation.result.status}", fontsize=11)
     return fig
+
+
+def _show(ax, image: np.ndarray) -> None:
+    """``image`` in its panel, first shrunk (pixel areas averaged) to at most the panel's pixels in
+    the saved PNG: matplotlib would drop the other pixels anyway, after seconds of resampling and
+    encoding full frames. The extent stays the frame's own pixels."""
+    height, width = image.shape[:2]
+    scale = min(1.0, PANEL_IN[0] * DPI / width, PANEL_IN[1] * DPI / height)
+    if scale < 1.0:
+        size = (max(1, round(width * scale)), max(1, round(height * scale)))
+        image = cv2.resize(image, size, interpolation=cv2.INTER_AREA)
+    grey = image.ndim == 2  # a mask: 0 and 255, shaded where the shrinking averages its edges
+    ax.imshow(
+        image,
+        cmap="gray" if grey else None,
+        vmin=0 if grey else None,
+        vmax=255 if grey else None,
+        interpolation="nearest",
+        extent=(-0.5, width - 0.5, height - 0.5, -0.5),
+    )
 
 
 def plot_status(frames) -> plt.Figure:
