@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from spotcal.core.transforms import FrameMismatch, Transform, quat_to_matrix
+from spotcal.core.transforms import FrameMismatch, Transform, quat_to_matrix, rotvec_to_matrix
 
 
 def _random(child, parent, seed):
@@ -75,3 +75,12 @@ def test_quaternions_become_scipys_matrices_to_the_last_bit():
         quat_to_matrix([0, 0, np.sin(np.radians(45) / 2), np.cos(np.radians(45) / 2)]),
         Rotation.from_euler("z", 45, degrees=True).as_matrix(),
     )
+
+
+def test_rotvec_to_matrix_is_scipys_to_the_last_bit():
+    rng = np.random.default_rng(4)
+    # angles from 1e-12 rad to past pi, on both sides of scipy's 1e-3 rad switch to its Taylor series
+    rotvecs = rng.normal(size=(3000, 3)) * 10 ** rng.uniform(-12, 0.6, (3000, 1))
+    rotvecs[:6] = [[0, 0, 0], [1e-3, 0, 0], [0, -1e-3 * (1 + 1e-12), 0], [0, 0, np.pi], [np.pi, 0, 0], [1e-20, 0, 0]]
+    for v in rotvecs:
+        assert np.array_equal(rotvec_to_matrix(v), Rotation.from_rotvec(v).as_matrix()), v

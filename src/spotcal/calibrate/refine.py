@@ -24,7 +24,7 @@ from scipy.optimize import approx_fprime, least_squares
 from scipy.spatial.transform import Rotation
 
 from ..core.camera import Camera, project_px
-from ..core.transforms import Transform
+from ..core.transforms import Transform, rotvec_to_matrix
 from .observations import PoseData
 from .points import PointData
 
@@ -36,7 +36,7 @@ PIXEL, DEPTH = 0, 1  # kinds of residual rows
 def perturbed(matrix, x6) -> np.ndarray:
     """``matrix`` with its rotation turned by rotvec x6[:3] (in the parent frame) and shifted by x6[3:]."""
     out = np.array(matrix, dtype=float)
-    out[:3, :3] = Rotation.from_rotvec(x6[:3]).as_matrix() @ out[:3, :3]
+    out[:3, :3] = rotvec_to_matrix(x6[:3]) @ out[:3, :3]
     out[:3, 3] = out[:3, 3] + x6[3:]
     return out
 
@@ -188,6 +188,7 @@ class Model:
     ):
         self.data, self.camera = data, camera
         self.sensor_ref, self.mount_ref = sensor, mount
+        self.sensor_ref_matrix, self.mount_ref_matrix = sensor.matrix, mount.matrix
         self.estimate_mount, self.depth = estimate_mount, depth
         self.chain = data.chain
         self.mask, self.kinds = rows(data, depth)
@@ -195,14 +196,18 @@ class Model:
         if depth:
             measured.append(data.points_in_camera_m[..., 2])
         self.measured = np.where(self.mask, np.concatenate(measured, axis=1), 0.0)
+        # a mount held fixed puts the points in the sensor's parent frame once, not at every evaluation
+        self.fixed_in_parent = (
+            None if estimate_mount else points_in_parent(self.chain, self.mount_ref_matrix, data.target_points_m)
+        )
 
     @property
     def size(self) -> int:
         return 12 if self.estimate_mount else 6
 
     def matrices(self, x) -> tuple[np.ndarray, np.ndarray]:
-        sensor = perturbed(self.sensor_ref.matrix, x[:6])
-        mount = perturbed(self.mount_ref.matrix, x[6:12]) if self.estimate_mount else self.mount_ref.matrix
+        sensor = perturbed(self.sensor_ref_matrix, x[:6])
+        mount = perturbed(self.mount_ref_matrix, x[6:12]) if self.estimate_mount else self.mount_ref_matrix
         return sensor, mount
 
     def transforms(self, x) -> tuple[Transform, Transform]:
@@ -214,14 +219,17 @@ class Model:
 
     def observables(self, points_in_camera_m) -> np.ndarray:
         """(N, D) what the rows measure of camera-frame points (N, M, 3): pixels, then depths; 0 where unobserved."""
-        values = [project_px(self.camera, points_in_camera_m).reshape(len(self.data), -1)]
+        values = project_px(self.camera, points_in_camera_m).reshape(len(self.data), -1)
         if self.depth:
-            values.append(points_in_camera_m[..., 2])
-        return np.where(self.mask, np.concatenate(values, axis=1), 0.0)
+            values = np.concatenate([values, points_in_camera_m[..., 2]], axis=1)
+        return np.where(self.mask, values, 0.0)
 
     def values(self, x) -> np.ndarray:
         sensor, mount = self.matrices(x)
-        return self.observables(camera_points(sensor, points_in_parent(self.chain, mount, self.data.target_points_m)))
+        in_parent = self.fixed_in_parent
+        if in_parent is None:
+            in_parent = points_in_parent(self.chain, mount, self.data.target_points_m)
+        return self.observables(camera_points(sensor, in_parent))
 
     def residuals(self, x) -> np.ndarray:
         return self.measured - self.values(x)

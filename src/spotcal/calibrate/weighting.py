@@ -35,10 +35,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 from scipy.optimize import approx_fprime, minimize
-from scipy.spatial.transform import Rotation
 
 from ..core.camera import Camera
-from ..core.transforms import Transform
+from ..core.transforms import Transform, rotvec_to_matrix
 from .points import PointData
 from .refine import DEPTH, JACOBIAN_STEP, PIXEL, Fit, Model, camera_points, points_in_parent, refine
 
@@ -70,7 +69,7 @@ class DepthNoiseModel(NoiseModel):
 def reading_error(y6) -> np.ndarray:
     """The effector-frame error transform of a robot reading: rotation vector y6[:3], shift y6[3:] (m)."""
     error = np.eye(4)
-    error[:3, :3] = Rotation.from_rotvec(y6[:3]).as_matrix()
+    error[:3, :3] = rotvec_to_matrix(y6[:3])
     error[:3, 3] = y6[3:]
     return error
 

@@ -12,6 +12,7 @@ as in scipy and ROS.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,7 +26,24 @@ def quat_to_matrix(quat_xyzw) -> np.ndarray:
     ``Rotation.from_quat(q).as_matrix()`` to the last bit (tests/core/test_transforms.py), without
     importing scipy.spatial, a quarter of a second in every job that only reads a session."""
     q = np.asarray(quat_xyzw, dtype=float)
-    x, y, z, w = q / np.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    return _unit_quat_matrix(*(q / np.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])))
+
+
+def rotvec_to_matrix(rotvec_rad) -> np.ndarray:
+    """The rotation matrix of a rotation vector (axis times angle, rad): scipy's
+    ``Rotation.from_rotvec(v).as_matrix()`` to the last bit (tests/core/test_transforms.py) at a
+    quarter of its cost, which a least-squares fit pays at every evaluation of its model."""
+    rx, ry, rz = (float(c) for c in np.asarray(rotvec_rad, dtype=float).reshape(3))
+    angle = math.sqrt(rx * rx + ry * ry + rz * rz)
+    if angle <= 1e-3:  # scipy's Taylor series of sin(angle / 2) / angle
+        angle2 = angle * angle
+        scale = 0.5 - angle2 / 48 + angle2 * angle2 / 3840
+    else:
+        scale = math.sin(angle / 2) / angle
+    return _unit_quat_matrix(rx * scale, ry * scale, rz * scale, math.cos(angle / 2))
+
+
+def _unit_quat_matrix(x, y, z, w) -> np.ndarray:
     x2, y2, z2, w2 = x * x, y * y, z * z, w * w
     xy, zw, xz, yw, yz, xw = x * y, z * w, x * z, y * w, y * z, x * w
     return np.array(
