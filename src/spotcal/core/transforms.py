@@ -33,7 +33,7 @@ def rotvec_to_matrix(rotvec_rad) -> np.ndarray:
     """The rotation matrix of a rotation vector (axis times angle, rad): scipy's
     ``Rotation.from_rotvec(v).as_matrix()`` to the last bit (tests/core/test_transforms.py) at a
     quarter of its cost, which a least-squares fit pays at every evaluation of its model."""
-    rx, ry, rz = (float(c) for c in np.asarray(rotvec_rad, dtype=float).reshape(3))
+    rx, ry, rz = np.asarray(rotvec_rad, dtype=float).reshape(3).tolist()
     angle = math.sqrt(rx * rx + ry * ry + rz * rz)
     if angle <= 1e-3:  # scipy's Taylor series of sin(angle / 2) / angle
         angle2 = angle * angle
