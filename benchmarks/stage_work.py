@@ -7,9 +7,9 @@ benchmarks/out/sessions), the four-dot plate's chain of jobs (detect_dots, local
 localise_figures, calibrate_camera, calibrate_figures, export_answer) runs through its stage
 functions twice, once with REV's ``src/`` (`git archive`) and once with this checkout's, each version
 on its own upstream results. Every call is a fresh process that imports the stage (and matplotlib)
-before its clock starts, so the times are the work alone; the two versions alternate, the best of
-``--repeat`` is kept. Prints CPU and wall seconds per job, base then this checkout, and which of the
-job's outputs differ between the two (compared as bytes).
+before its clock starts, so the times are the work alone; the two versions alternate (and which
+goes first), the best of ``--repeat`` is kept. Prints CPU and wall seconds per job, base then this
+checkout, and which of the job's outputs differ between the two (compared as bytes).
 """
 
 from __future__ import annotations
@@ -114,8 +114,9 @@ def main() -> None:
             raw = args.sessions / session
             for job in JOBS:
                 best, names = {}, set()
-                for _ in range(args.repeat):
-                    for version, src in sources.items():
+                for trial_number in range(args.repeat):
+                    order = list(sources.items())  # alternated, so that neither always runs on a warmer machine
+                    for version, src in order[:: 1 if trial_number % 2 == 0 else -1]:
                         trial = work / "trial" / version
                         shutil.rmtree(trial, ignore_errors=True)
                         shutil.copytree(work / version / session, trial, dirs_exist_ok=True)
