@@ -10,9 +10,11 @@ import cv2
 import pandas as pd
 import yaml
 
-# The sensor noise is correlated along lines, which PNG's "sub" filter predicts best: 7 % smaller
-# files than OpenCV's default at the same speed (docs/simulator.md, the disk budget).
-PNG_PARAMS = [cv2.IMWRITE_PNG_COMPRESSION, 3, cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_SUB]
+# OpenCV's own PNG settings: on frames with the thesis camera's colour noise (the demo's lab and
+# still sessions) and on board frames they are 12 % smaller and 2.4x faster to write than level 3
+# with the "sub" filter, used before; 7 % larger but 1.9x faster on frames without colour noise
+# (docs/simulator.md). The pixels are the same either way.
+PNG_PARAMS: list[int] = []
 
 
 def frame_file(frame: int) -> str:
