@@ -40,7 +40,8 @@ demo:
 	@$(MAKE) --no-print-directory report CONFIG="--configfile config/demo.yaml" RESULTS=demo/results LOGS=demo/logs
 
 # On $(CORES) workers (pytest-xdist; a test file stays on one worker, so do its fixtures). The slow
-# statistical studies (pytest -m slow, a minute or more each) run in CI (CI=true) and in test-all.
+# set (pytest -m slow: statistical studies, real data, whole pipelines over many sessions) runs in
+# CI (CI=true) and in test-all.
 PYTEST := $(BIN)/python -m pytest -n $(CORES) --dist loadfile
 
 test: lint

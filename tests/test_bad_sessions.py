@@ -475,6 +475,7 @@ def results(hostile_run) -> Path:
     return hostile_run["tmp"] / "results"
 
 
+@pytest.mark.slow
 def test_a_killed_run_is_rerun_without_unlocking_by_hand(hostile_run):
     assert hostile_run["stale"], "the killed run left no Snakemake lock: the rerun proved nothing"
     assert hostile_run["unlock"].returncode == 0, hostile_run["unlock"].stderr
@@ -483,6 +484,7 @@ def test_a_killed_run_is_rerun_without_unlocking_by_hand(hostile_run):
     assert run.returncode != 0  # the broken sessions' jobs failed; the run itself went through
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", [*CASES, UPSIDE_DOWN], ids=lambda c: c.name)
 def test_a_hostile_session_leaves_its_problem_and_an_index_row(hostile_run, case):
     root = "results" if case.file.startswith("results/") else "raw"
@@ -502,6 +504,7 @@ def test_a_hostile_session_leaves_its_problem_and_an_index_row(hostile_run, case
         assert "no report: failed at" in row and html.escape(match[0].message) in row, row
 
 
+@pytest.mark.slow
 def test_the_good_and_the_measured_truth_sessions_are_calibrated_beside_them(hostile_run):
     for name in CALIBRATED:
         assert (results(hostile_run) / name / "calibration.json").is_file(), name
@@ -510,6 +513,7 @@ def test_the_good_and_the_measured_truth_sessions_are_calibrated_beside_them(hos
     assert 'href="good/report.html"' in (results(hostile_run) / "index.html").read_text()
 
 
+@pytest.mark.slow
 def test_a_measured_camera_in_base_alone_gives_the_accuracy_of_the_answer(hostile_run):
     accuracy = json.loads((results(hostile_run) / "measured" / "accuracy.json").read_text())
     recommended = accuracy["methods"][accuracy["method"]]
@@ -520,6 +524,7 @@ def test_a_measured_camera_in_base_alone_gives_the_accuracy_of_the_answer(hostil
     assert not (results(hostile_run) / "frames" / "accuracy.json").exists()  # truth.yaml a FIFO: no truth
 
 
+@pytest.mark.slow
 def test_a_name_read_from_a_session_makes_no_results_folder(hostile_run):
     assert not (results(hostile_run) / "nowhere").exists()
     assert {p.name for p in results(hostile_run).iterdir() if p.is_dir()} <= {c.session for c in CASES} | {
@@ -529,6 +534,7 @@ def test_a_name_read_from_a_session_makes_no_results_folder(hostile_run):
     }
 
 
+@pytest.mark.slow
 def test_folders_skipped_for_their_name_are_on_the_index_with_why(hostile_run):
     index = (results(hostile_run) / "index.html").read_text()
     for name, why in SKIPPED.items():
@@ -536,6 +542,7 @@ def test_folders_skipped_for_their_name_are_on_the_index_with_why(hostile_run):
         assert "not analysed: " in row and why in row.replace("&#x27;", "'"), row
 
 
+@pytest.mark.slow
 def test_the_run_says_which_jobs_failed_without_a_traceback(hostile_run):
     run = hostile_run["run"]
     assert "Error in rule detect_dots" in run.stderr and "session=broken" in run.stderr
@@ -545,6 +552,7 @@ def test_the_run_says_which_jobs_failed_without_a_traceback(hostile_run):
     assert "column &#x27;q3&#x27; is &#x27;twelve&#x27;, not a finite number" in index
 
 
+@pytest.mark.slow
 def test_the_raw_folder_is_byte_identical_afterwards(hostile_run):
     assert hostile_run["after"] == hostile_run["before"]
     assert len(hostile_run["before"]) > 100  # every session's files were hashed, frames included

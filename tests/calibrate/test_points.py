@@ -162,6 +162,7 @@ def test_a_wrong_reading_is_rejected_with_its_reason(setup):
     assert errors(fit, rig)[0] < 1.5
 
 
+@pytest.mark.slow
 def test_the_ml_1sigma_covers_the_truth_in_both_setups():
     """The cluster-robust 1σ of the ML fit against its true error on 20 small rigs per setup
     (benchmarks/engine.py prints the coverage of the whole pipeline): nearly every component
@@ -204,6 +205,7 @@ def test_leave_one_out_sees_the_held_out_readings_error():
     assert 0.5 < by_pose[2] < 1.01 and by_pose.drop(2).max() < 0.15  # the others: 1/19 of its pull
 
 
+@pytest.mark.slow
 def test_depths_are_scaled_to_the_target_and_fitted_with_their_own_level():
     rng = np.random.default_rng(9)
     rig = random_rig("eye_to_hand", rng, poses=15)

@@ -17,6 +17,7 @@ JIN = real_dataset("jin2023_eyetobase")
 
 
 @pytest.mark.skipif(JIN is None, reason="../shared/real/jin2023_eyetobase is absent (real data, not in the repo)")
+@pytest.mark.slow
 def test_jin2023_predicts_held_out_poses_as_well_as_the_best_of_nine_estimators(tmp_path):
     """Issue 13: leave-one-pose-out ≤ 0.91 px median, ≤ 2.26 px p95, where OpenCV's closed forms
     reach 1.24–1.88 px; the bad-pose test takes out the one pose whose reading is off."""

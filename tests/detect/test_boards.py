@@ -45,7 +45,7 @@ def turn_in_image_deg(folder, frames) -> np.ndarray:
 
 
 @pytest.mark.parametrize("name", ["chessboard", "charuco", "asymmetric_circles"])
-@pytest.mark.parametrize("setup", ["eye_to_hand", "eye_in_hand"])
+@pytest.mark.parametrize("setup", ["eye_to_hand", pytest.param("eye_in_hand", marks=pytest.mark.slow)])
 def test_every_point_has_its_physical_number_in_every_view(make_session, name, setup):
     folder = make_session(name, 31, setup=setup, **SMALL)
     frames, points = detect_points_of(load_session(folder))

@@ -14,9 +14,10 @@ from spotcal.paths import rule_files
 from spotcal.session.load import load_session
 
 SOURCE = real_dataset("kuka2_eyeinhand")
-pytestmark = pytest.mark.skipif(
-    SOURCE is None, reason="../shared/real/kuka2_eyeinhand is absent (real data, not in the repo)"
-)
+pytestmark = [
+    pytest.mark.skipif(SOURCE is None, reason="../shared/real/kuka2_eyeinhand is absent (real data, not in the repo)"),
+    pytest.mark.slow,  # 28 real views detected: about 40 s
+]
 
 
 @pytest.fixture(scope="module")

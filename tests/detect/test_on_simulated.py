@@ -39,7 +39,7 @@ def test_default_lab_session_every_frame_ok_and_centres_within_a_tenth_of_a_pixe
     assert np.median(centre_error) < 0.05 and np.median(centre_error) < np.median(mean_error)
 
 
-@pytest.mark.parametrize("seed", [31, 32])
+@pytest.mark.parametrize("seed", [31, pytest.param(32, marks=pytest.mark.slow)])
 def test_clutter_glare_and_occlusion_never_accept_a_dot_a_pixel_off(make_session, seed):
     folder = make_session("lab", seed, stray_objects=8, glare=True, occluded_frames=0.3, **SMALL)
     frames, _ = detect_session(load_session(folder), every_frame=True)

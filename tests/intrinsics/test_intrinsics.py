@@ -28,6 +28,7 @@ def errors_in_sigma(doc, truth_camera) -> dict:
     return errors
 
 
+@pytest.mark.slow
 def test_charuco_views_give_the_true_camera_within_three_sigma(make_session, tmp_path):
     folder = make_session("charuco", 40, camera_in_session=False)
     doc = run(folder, tmp_path)
@@ -40,6 +41,7 @@ def test_charuco_views_give_the_true_camera_within_three_sigma(make_session, tmp
     assert [f["file"] for f in figures] == ["plots/intrinsics_views.png", "plots/intrinsics_residuals.png"]
 
 
+@pytest.mark.slow
 def test_chessboard_views_eye_in_hand_give_the_true_focal_lengths_and_centre(make_session, tmp_path):
     """The chessboard detector's corners carry a small common bias (docs/detection.md), which
     OpenCV's 1 sigma leaves out; focal lengths and principal point still come within 3 sigma."""
