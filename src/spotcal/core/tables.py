@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from .errors import SessionError
 from . import io
+from .errors import SessionError
 from .io import FLOAT_FORMAT, not_found
 
 
