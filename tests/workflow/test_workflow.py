@@ -124,6 +124,7 @@ CALIBRATION_OUTPUTS = [
 ]
 
 
+@pytest.mark.slow  # every rule of the workflow, one job after another: about 35 s
 def test_one_small_simulated_session_end_to_end(tmp_path):
     if "rule " not in (ROOT / "workflow" / "rules" / "detect.smk").read_text():
         pytest.skip("the detect stage has no rules yet (workflow/rules/detect.smk)")
