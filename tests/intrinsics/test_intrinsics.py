@@ -67,6 +67,7 @@ def test_a_given_camera_is_used_as_given(make_session, tmp_path):
     assert doc["rms_px"] < 0.1 and max(v["rms_px"] for v in doc["per_view"]) < 0.2
 
 
+@pytest.mark.slow
 def test_observations_without_images_give_the_camera_the_images_give(make_session, tmp_path):
     import shutil
 
