@@ -73,6 +73,15 @@ def bench_file(rule):
     return str(LOGS / "{session}" / f"{rule}.benchmark.tsv")
 
 
+def shared_threads(wildcards):
+    """Threads of a job every session runs (decoding, writing frames): the run's cores shared by its
+    sessions, all of them for one session. A job given both cores holds them through its one-thread
+    parts too (imports, figures): three sessions ran 7.0x decoding with 4 threads a job, 5.6x with 1
+    (benchmarks/pipeline.py). Without a core count (a cluster), the 4 a job used before."""
+    cores = workflow.resource_settings.cores
+    return 4 if cores is None else max(1, cores // max(1, len(SESSIONS)))
+
+
 def session_inputs(wildcards):
     """The files of a raw session that every stage reads, where they are regular files inside the
     session; anything else (missing, a folder, a FIFO, a link out) is left to the stage to report

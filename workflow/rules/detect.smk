@@ -24,8 +24,8 @@ rule detect_dots:
     params:
         # also when session.yaml is no input (not a regular file inside the session): detect says why
         session_yaml=raw("{session}", "session.yaml"),
-    # frames decoded on the job's threads; Snakemake gives fewer when --cores is smaller
-    threads: 4
+    # frames decoded on the job's threads
+    threads: shared_threads
     log:
         log_file("detect_dots"),
     benchmark:

@@ -14,7 +14,7 @@ rule simulate_session:
     wildcard_constraints:
         session=simulated(board=False),
     # frames compressed on the job's threads while the next ones render (same bytes)
-    threads: 2
+    threads: shared_threads
     log:
         log_file("simulate_session"),
     benchmark:
@@ -37,7 +37,7 @@ rule simulate_board_session:
         spec=lambda wildcards: SIMULATED[wildcards.session],
     wildcard_constraints:
         session=simulated(board=True),
-    threads: 2
+    threads: shared_threads
     log:
         log_file("simulate_board_session"),
     benchmark:
