@@ -69,6 +69,11 @@ def test_a_rough_answer_is_shown_roughly_and_one_without_sigma_in_full():
     assert shown["position_mm"][0] == "770.000000" and shown["rotation_sigma_deg"] == [None, None, None]
 
 
+def test_a_rotation_sigma_of_zero_is_shown_not_a_crash():
+    exact = _calibration(uncertainty={"translation_mm": [0.07, 0.14, 0.9], "rotation_deg": [0.1, 0.0, 0.2]})
+    assert answer(exact)["rotation_sigma_deg"] == ["0.10", "0.000000", "0.2"]  # no precision from a 0 σ: in full
+
+
 def test_the_box_labels_the_rotation_sigma_as_small_rotations_about_the_parent_axes():
     page = answer_html(_calibration())
     assert "small rotations about the base frame's x, y, z axes" in page and "not the 1σ of roll, pitch or yaw" in page

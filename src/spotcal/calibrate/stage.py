@@ -73,7 +73,10 @@ def _warnings(session, data, camera, views, result, rms_px: float, lens=()) -> l
 
 
 def check_reach(session) -> None:
-    """`plausibility.check_reach` of every row of the session's poses.csv."""
+    """`plausibility.check_reach` of every row of the session's poses.csv; a session without arm
+    poses is left to the stage's own check, which says what is missing."""
+    if session.effector_in_base is None:
+        return
     plausibility.check_reach(np.stack([e.matrix for e in session.effector_in_base]), session.folder / "poses.csv")
 
 

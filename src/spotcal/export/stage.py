@@ -23,18 +23,14 @@ EXPORTS = {
 _LISTING = "\n".join(
     f"  {name if k == 0 else '':<29}{line}" for name, lines in EXPORTS.items() for k, line in enumerate(lines)
 )
-README = (
-    """The calibration of session {session} for robot software ({pose}).
+README = """The calibration of session {session} for robot software ({pose}).
 
 {convention}.
 
-"""
-    + _LISTING.replace("{", "{{").replace("}", "}}")
-    + """
+{listing}
 
 Frames: {child} in {parent}; rename them in config/config.yaml: `export: {{frame_id: ..., child_frame_id: ...}}`.
 """
-)
 
 
 def export_answer(
@@ -54,6 +50,7 @@ def export_answer(
     frames = Frames(frame_id or DEFAULT_PARENTS[pose.parent], child_frame_id)
     session = str(found.get("session", ""))
     text = README.format(
+        listing=_LISTING,
         session=session,
         pose=pose.name,
         convention=CONVENTION_TEXT[0].upper() + CONVENTION_TEXT[1:],

@@ -86,7 +86,7 @@ def answer(calibration: dict) -> dict:
         "position_mm": [with_sigma(v, s) for v, s in zip(pose.translation_m * 1e3, translation_sigma)],
         "quaternion_xyzw": [rounded(q, quat_places) for q in pose.quat_xyzw],
         "rpy_deg": [rounded(a, angle_places) for a in rpy],
-        "rotation_sigma_deg": [None if s is None else rounded(s, decimals(s)) for s in rotation_sigma],
+        "rotation_sigma_deg": [None if s is None else rounded(s, _places(s)) for s in rotation_sigma],
     }
 
 

@@ -96,14 +96,18 @@ def show_figures(s: SessionResults, stage: str, what: str) -> None:
         _display_html(figure_html(s.results_dir / entry["file"], entry))
 
 
+def _png_src(path: Path) -> str:
+    """A PNG file as an <img> src: the page carries its figures (no file beside it needed)."""
+    return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+
+
 def figure_html(path: Path, entry: dict) -> str:
     title, caption = escape(entry["title"]), escape(entry.get("caption", ""))
     if not path.is_file():
         return f"<h4>{title}</h4><p><em>figure {escape(entry['file'])}: {NOT_AVAILABLE}.</em></p>"
-    data = base64.b64encode(path.read_bytes()).decode("ascii")
     return (
         f'<figure id="{figure_id(entry["file"])}"><h4>{title}</h4>'
-        f'<img alt="{title}" style="max-width:100%" src="data:image/png;base64,{data}">'
+        f'<img alt="{title}" style="max-width:100%" src="{_png_src(path)}">'
         f"<figcaption>{caption}</figcaption></figure>"
     )
 
@@ -211,10 +215,9 @@ def show_answer(s: SessionResults) -> None:
     path = s.results_dir / VALIDATION_FIGURE
     validation = ""
     if entry and path.is_file():
-        data = base64.b64encode(path.read_bytes()).decode("ascii")
         validation = (
             f'<figure><a href="#{figure_id(VALIDATION_FIGURE)}"><img alt="{escape(entry["title"])} (thumbnail)" '
-            f'src="data:image/png;base64,{data}"></a><figcaption>{escape(entry["title"])}: '
+            f'src="{_png_src(path)}"></a><figcaption>{escape(entry["title"])}: '
             f"{escape(validation_text(calibration.get('validation')))}.</figcaption></figure>"
         )
     exports = (

@@ -10,6 +10,7 @@ from __future__ import annotations
 import html
 import json
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -104,9 +105,10 @@ class SessionResults:
             return None
         return read_yaml(self.raw_dir / "truth.yaml", MAX_TRUTH_BYTES, MAX_TRUTH_VALUES)
 
-    @property
+    @cached_property
     def outline(self) -> Outline:
-        """What decides the session's jobs, hence its report's sections (`spotcal.session.outline`)."""
+        """What decides the session's jobs, hence its report's sections (`spotcal.session.outline`);
+        read once a report (the raw session does not change while it is written)."""
         return outline(self.raw_dir)
 
     @property

@@ -50,9 +50,7 @@ def block_text(spec: dict, setup: str) -> str:
     if block["type"] == "four_dots":
         block.setdefault("side", Plate().side_m)
     lines = [f"format: {FORMAT_2}", f"setup: {setup}", "target:"]
-    lines += [
-        f"  {key}: {yaml.safe_dump(value, default_flow_style=True).splitlines()[0]}" for key, value in block.items()
-    ]
+    lines += [f"  {key}: {_flow(value)}" for key, value in block.items()]
     key = MOUNT_KEY[setup]
     return "\n".join(
         lines
