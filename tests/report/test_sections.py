@@ -21,11 +21,12 @@ POINTS_CALIBRATION = ["answer", "frames", "detect", "camera", "calibrate", "meth
             ["frames", "detect", "localise", "dot_search", "tables", "truth"],
         ),
         (Outline(kind="static", target="chessboard"), False, ["frames", "detect", "camera", "tables"]),
-        (Outline(kind="calibration"), False, DOTS_CALIBRATION),
-        (Outline(kind="calibration"), True, [*DOTS_CALIBRATION[:7], "study", *DOTS_CALIBRATION[7:]]),
+        (Outline(kind="calibration", robot=True), False, DOTS_CALIBRATION),
+        (Outline(kind="calibration"), False, [s for s in DOTS_CALIBRATION if s != "plan"]),  # no robot: not planned
+        (Outline(kind="calibration", robot=True), True, [*DOTS_CALIBRATION[:7], "study", *DOTS_CALIBRATION[7:]]),
         (Outline(kind="calibration", target="charuco"), True, POINTS_CALIBRATION),  # no planner for boards yet
     ],
-    ids=["static", "static naming a calibration", "static board", "calibration", "with study", "board"],
+    ids=["static", "static naming a calibration", "static board", "calibration", "no robot", "with study", "board"],
 )
 def test_each_kind_has_the_sections_of_its_stages(found, study, ids):
     assert [section.id for section in sections(found, study)] == ids

@@ -42,7 +42,8 @@ def sections(found: Outline, study: bool = False) -> list[Section]:
     """The report's sections in page order for a session of ``found``'s kind and target; ``study``:
     whether the run made the simulated planning study (results/plan_study/) for it."""
     calibration, dots = found.kind == "calibration", not found.points
-    plan = calibration and dots  # the planner works on the four-dot plate's sessions (workflow: KIND_STAGES)
+    # as the workflow plans (rules/common.smk session_stages): the four-dot plate's sessions naming a robot
+    plan = calibration and dots and found.robot
     chosen = [
         Section("answer", "The answer") if calibration else None,
         Section("frames", "Frames and poses used and rejected", _frames_intro(dots, calibration)),
