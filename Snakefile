@@ -38,12 +38,15 @@ rule all:
 
 onstart:
     hold_run_lock()
+    start_job_server()
 
 
 onsuccess:
+    stop_job_server()
     print_problems()
 
 
 onerror:
+    stop_job_server()
     print_problems()
     write_index_anyway()

@@ -207,6 +207,28 @@ def hold_run_lock():
         raise WorkflowError(f"spotcal: {exc}") from None
 
 
+def start_job_server():
+    """At the start of a local run in this Python (no cluster, no conda environments): the job server
+    that warm-starts its jobs (spotcal.jobserver), stopped by `stop_job_server`."""
+    global JOB_SERVER
+    warm = config.get("warm_start", True) in (True, "true")
+    if warm and workflow.local_exec and not workflow.deployment_settings.deployment_method:
+        from spotcal import jobserver
+
+        LOGS.mkdir(parents=True, exist_ok=True)
+        JOB_SERVER = jobserver.start(Path(workflow.basedir) / "workflow" / "scripts", LOGS / "job_server.log")
+
+
+JOB_SERVER = None
+
+
+def stop_job_server():
+    if JOB_SERVER is not None:
+        from spotcal import jobserver
+
+        jobserver.stop(JOB_SERVER)
+
+
 NO_SESSIONS = """
 No session in {raw}/ (and none simulated). Put each session in a folder of its own there: session.yaml
 and poses.csv beside its frames (docs/session-format.md; `spotcal import` makes one from a pose file

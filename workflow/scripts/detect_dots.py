@@ -1,6 +1,5 @@
 """frames.csv, detection_poses.csv and the detect figures of one session (snakemake `script:` of rule detect_dots)."""
 
-from spotcal.detect.stage import detect_dots
 from spotcal.rule import run
 
-run(detect_dots, snakemake)  # noqa: F821
+run("spotcal.detect.stage:detect_dots", snakemake)  # noqa: F821

@@ -1,7 +1,6 @@
 """frames.csv, points.csv and the detect figures of a session of any target
 (snakemake `script:` of rule detect_points)."""
 
-from spotcal.detect.stage import detect_points
 from spotcal.rule import run
 
-run(detect_points, snakemake)  # noqa: F821
+run("spotcal.detect.stage:detect_points", snakemake)  # noqa: F821

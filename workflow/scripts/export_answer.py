@@ -1,7 +1,6 @@
 """The answer for robot software: results/<session>/export/
 (snakemake `script:` of rule export_answer)."""
 
-from spotcal.export.stage import export_answer
 from spotcal.rule import run
 
-run(export_answer, snakemake)  # noqa: F821
+run("spotcal.export.stage:export_answer", snakemake)  # noqa: F821

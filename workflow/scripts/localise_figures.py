@@ -1,6 +1,5 @@
 """The localise figures and localise_figures.json of one session (snakemake `script:` of rule localise_figures)."""
 
-from spotcal.localise.stage import localise_figures
 from spotcal.rule import run
 
-run(localise_figures, snakemake)  # noqa: F821
+run("spotcal.localise.stage:localise_figures", snakemake)  # noqa: F821

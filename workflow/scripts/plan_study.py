@@ -1,6 +1,5 @@
 """The simulated planning study, results/plan_study/ (snakemake `script:` of rule plan_study)."""
 
-from spotcal.plan.stage import plan_study
 from spotcal.rule import run
 
-run(plan_study, snakemake)  # noqa: F821
+run("spotcal.plan.stage:plan_study", snakemake)  # noqa: F821

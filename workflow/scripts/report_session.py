@@ -1,7 +1,6 @@
 """The report notebook of one session, executed (progress goes to the log) and rendered as
 results/<session>/report.html (snakemake `script:` of rule report_session)."""
 
-from spotcal.report.stage import report_session
 from spotcal.rule import run
 
-run(report_session, snakemake)  # noqa: F821
+run("spotcal.report.stage:report_session", snakemake)  # noqa: F821

@@ -2,6 +2,5 @@
 (snakemake `script:` of rule simulate_board_session)."""
 
 from spotcal.rule import run
-from spotcal.sim.stage import simulate_board_session
 
-run(simulate_board_session, snakemake)  # noqa: F821
+run("spotcal.sim.stage:simulate_board_session", snakemake)  # noqa: F821
