@@ -9,13 +9,16 @@
 2. The floor: every frame of the three decoded once with cv2.imread in this Python, on one thread
    (before and after the pipeline runs; their mean is the floor).
 3. A fresh pipeline on them (`--config simulate=false`, fresh results folder, `--cores`), then a
-   rerun with nothing changed; where the fresh run's time goes per rule (the rules' benchmark files).
+   rerun with nothing changed; where the fresh run's time goes per rule (wall: the rules' benchmark
+   files; CPU: the job server's log, spotcal.jobserver).
 4. `spotcal detect` on the 170-frame session (fresh results folder) against decoding its frames.
 5. Start-up: for every rule, a fresh process doing what its workflow/scripts/<rule>.py imports,
    parsing the 170-frame session where the rule reads a session, and importing the stage's figures
    module where the rule draws (`JOB`), with the heavy libraries each loaded; against one importing
    only numpy, pandas, OpenCV, PyYAML and Pinocchio (what a job that reads a session and writes a
-   table needs). `--startup-only` measures only this.
+   table needs). That is a job's start without the job server (a cluster node, `warm_start: false`);
+   with it (a local run), a job that parses the session through a running server: its own Python
+   with Snakemake's preamble, and its fork in the server. `--startup-only` measures only the first.
 6. `make demo` after set-up (the default `make report` before issue 16): config/demo.yaml's simulated
    sessions into a fresh folder, with an empty spotcal cache as on a new machine (so the planning
    study is computed).
@@ -28,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import resource
 import subprocess
 import sys
@@ -124,22 +128,29 @@ def pipeline(raw: Path, work: Path, cores: int, config=(), env=None, configfile=
     return wall, cpu, done.stdout + done.stderr
 
 
+SERVED = re.compile(r"^\S+ (?P<log>\S+): exit -?\d+, [\d.]+ s wall, (?P<cpu>[\d.]+) s CPU$", re.M)
+
+
 def per_rule(logs: Path) -> pd.DataFrame:
-    """Wall seconds per rule from the jobs' benchmark files, and their CPU seconds (sampled by Snakemake,
-    so short jobs show less than they used)."""
+    """Wall seconds per rule from the jobs' benchmark files, and their CPU seconds: from the job
+    server's log for the jobs it ran (Snakemake measures only the job's own process), else sampled by
+    Snakemake (short jobs show less than they used)."""
+    server = logs / "job_server.log"
+    served = {m["log"]: float(m["cpu"]) for m in SERVED.finditer(server.read_text() if server.exists() else "")}
     rows = []
     for path in logs.rglob("*.benchmark.tsv"):
         bench = pd.read_csv(path, sep="\t").iloc[0]
-        rows.append((path.name.removesuffix(".benchmark.tsv"), bench["s"], bench["cpu_time"]))
+        log = str(path).removesuffix(".benchmark.tsv") + ".log"
+        rows.append((path.name.removesuffix(".benchmark.tsv"), bench["s"], served.get(log, bench["cpu_time"])))
     table = pd.DataFrame(rows, columns=["rule", "wall_s", "cpu_s"])
     summary = table.groupby("rule").agg(jobs=("wall_s", "size"), wall_s=("wall_s", "sum"), cpu_s=("cpu_s", "sum"))
     return summary.sort_values("wall_s", ascending=False)
 
 
 def rule_import(script: Path) -> str:
-    """The import of the stage function in a rule's script (``from spotcal.<stage>... import <rule>``)."""
-    lines = script.read_text().splitlines()
-    return next(line for line in lines if line.startswith("from spotcal.") and " spotcal.rule " not in line)
+    """The import of the stage function a rule's script names (``run("spotcal.<stage>...:<rule>", ...)``)."""
+    module, function = re.search(r'run\("([\w.]+):(\w+)"', script.read_text()).groups()
+    return f"from {module} import {function}"
 
 
 # What a rule's job imports before its work: its script's import; the session, where it reads one (its
@@ -171,6 +182,31 @@ def startup(session: Path) -> tuple[float, dict[str, tuple[float, str]]]:
         job = JOB.format(script_import=rule_import(script), rule=script.stem, session=str(session), heavy=HEAVY)
         rules[script.stem] = best(job)
     return best(FLOOR_IMPORTS)[0], rules
+
+
+# A job of the workflow with its job server (spotcal.jobserver): what every script runs (Snakemake's
+# preamble imports snakemake.script), its stage parsing the session in the server's fork.
+WARM_JOB = """import sys
+from snakemake import script
+from spotcal.jobserver import submit
+sys.exit(submit("spotcal.session.load:load_session", {{"folder": {session!r}}}, {log!r}))
+"""
+
+
+def warm_startup(session: Path, work: Path) -> tuple[float, float]:
+    """Wall and CPU seconds (best of three; CPU: the job's process and its fork in the server) of a
+    job that parses ``session`` through a job server that has imported its libraries."""
+    from spotcal import jobserver
+
+    server = jobserver.start(SCRIPTS, work / "warm_server.log")
+    job = [sys.executable, "-c", WARM_JOB.format(session=str(session), log=str(work / "warm.log"))]
+    try:
+        time.sleep(8)  # every preload done, as for a run's jobs after its first ones
+        runs = [timed(job) for _ in range(3)]
+    finally:
+        jobserver.stop(server)
+    served = [float(m["cpu"]) for m in SERVED.finditer((work / "warm_server.log").read_text())]
+    return min(wall for wall, _, _ in runs), min(cpu + fork for (_, cpu, _), fork in zip(runs, served))
 
 
 def print_startup(floor_imports: float, rules: dict[str, tuple[float, str]]) -> None:
@@ -212,6 +248,7 @@ def main() -> int:
         detect = [sys.executable, "-m", "spotcal.cli", "detect", str(raw / DETECTED), "--results-dir"]
         detect_s, detect_cpu, _ = timed([*detect, str(work / "detect")])
         floor_imports, rules = startup(raw / DETECTED)
+        warm = warm_startup(raw / DETECTED, work)
         make = None
         if not args.no_make_report:
             env = {**os.environ, "SPOTCAL_CACHE": str(work / "empty-cache")}
@@ -238,6 +275,10 @@ def main() -> int:
             + shared_note(detect_s, detect_cpu, args.cores)
         )
         print_startup(floor_imports, rules)
+        print(
+            f"  with the job server (the workflow's local runs): a job parsing the session {warm[0]:.2f} s wall, "
+            f"{warm[1]:.2f} s CPU (its process and its fork; goal <= {GOALS['startup_s']:g})"
+        )
         if make:
             print(
                 f"make demo (fresh folder, empty cache): {make[0]:.1f} s wall, {make[1]:.1f} s CPU, "

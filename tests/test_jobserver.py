@@ -156,3 +156,24 @@ def test_a_stage_gets_threads_only_where_it_takes_them(tmp_path, monkeypatch):
     monkeypatch.setattr(logging.getLogger(), "handlers", [])  # the job's log, not this session's
     call("spotcal.core.io:write_text", {"path": "a.txt", "text": "x", "threads": 2}, "call.log")
     assert (tmp_path / "a.txt").read_text() == "x"
+
+
+def test_opencv_uses_the_jobs_threads(tmp_path, monkeypatch):
+    """A one-thread job's OpenCV on one thread: its own threads took cores Snakemake gave other jobs
+    (detection cost 7.7 ms of CPU a frame on two threads, 4.5 ms on one)."""
+    import cv2
+
+    (tmp_path / "threads_under_test.py").write_text(
+        "import cv2\nfrom pathlib import Path\n\n"
+        "def opencv_threads(out):\n    Path(out).write_text(str(cv2.getNumThreads()))\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(logging.getLogger(), "handlers", [])
+    before = cv2.getNumThreads()
+    try:
+        for threads in (1, 3):
+            call("threads_under_test:opencv_threads", {"out": "n.txt", "threads": threads}, "call.log")
+            assert (tmp_path / "n.txt").read_text() == str(threads)
+    finally:
+        cv2.setNumThreads(before)

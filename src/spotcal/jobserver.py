@@ -190,6 +190,8 @@ def serve(folder: Path, scripts: Path, parent: int) -> None:
             (folder / name).unlink(missing_ok=True)
         folder.rmdir()
         _reap(block=True)
+        sys.stderr.flush()
+        os._exit(0)  # the run waits for this: not for the teardown of every library it imported
 
 
 def _stages(scripts: Path) -> list[str]:

@@ -1,6 +1,6 @@
 """What every Snakemake ``script:`` does (workflow/scripts/*.py are one call of `run`): log to the
 rule's log file, then call the stage function with the rule's named inputs, outputs and params
-as keywords, and the job's cores as ``threads`` where the stage takes them.
+as keywords, and the job's cores as ``threads`` where the stage takes them (and as OpenCV's).
 
 The stage is named ("module:function"), not imported: the run's job server (`spotcal.jobserver`)
 has its libraries imported already, and the job only imports them itself where there is none."""
@@ -29,6 +29,8 @@ def call(stage: str, keywords: dict, log: str) -> None:
     logging.basicConfig(filename=log, filemode="w", level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
     module, _, name = stage.partition(":")
     function = getattr(importlib.import_module(module), name)
+    if "cv2" in sys.modules:  # OpenCV's own threads take the cores Snakemake gave other jobs
+        sys.modules["cv2"].setNumThreads(keywords.get("threads", 1))
     if "threads" not in inspect.signature(function).parameters:
         keywords = {k: v for k, v in keywords.items() if k != "threads"}
     result = function(**keywords)
