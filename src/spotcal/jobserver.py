@@ -52,17 +52,22 @@ ONE_THREAD = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "GOT
 def submit(stage: str, keywords: dict, log: str) -> int | None:
     """Run ``stage`` ("module:function") with ``keywords`` on the run's server and return the job's
     exit code; None when there is no server to take it (the caller runs it itself)."""
+    if not os.environ.get(ENV):
+        return None
+    job = {"stage": stage, "keywords": keywords, "log": log, "cwd": os.getcwd(), "env": dict(os.environ)}
+    job.update(argv=sys.argv, prefix=sys.prefix)
+    try:
+        data = json.dumps(job, default=_path_text).encode()
+    except TypeError:  # a keyword JSON cannot carry: the job runs here
+        return None
     conn = _connect()
     if conn is None:
         return None
-    job = {"stage": stage, "keywords": keywords, "log": log, "cwd": os.getcwd(), "env": dict(os.environ)}
-    try:
-        data = json.dumps({**job, "prefix": sys.prefix}, default=_path_text).encode()
-    except TypeError:  # a keyword JSON cannot carry: the job runs here
-        conn.close()
-        return None
     with conn:
-        socket.send_fds(conn, [struct.pack("!Q", len(data)) + data], [0, 1, 2])
+        try:
+            socket.send_fds(conn, [struct.pack("!Q", len(data)) + data], [0, 1, 2])
+        except OSError:  # the server went away: its monitor cannot have started the job
+            return None
         reply = _wait(conn)
     return None if "refused" in reply else int(reply["exit"])
 
@@ -327,6 +332,7 @@ def _work(job: dict, fds: list[int]) -> None:
     os.chdir(job["cwd"])
     os.environ.clear()
     os.environ.update(job["env"])
+    sys.argv = job["argv"]
     signal.signal(signal.SIGINT, signal.default_int_handler)
     signal.signal(signal.SIGCHLD, signal.SIG_DFL)
     _fresh_random()
