@@ -33,6 +33,9 @@ def fail():
 def leave(code):
     sys.exit(code)
 
+def modules(out):
+    Path(out).write_text(" ".join(sys.modules))
+
 def wait(pid_file):
     Path(pid_file).write_text(str(os.getpid()))
     time.sleep(60)
@@ -46,6 +49,9 @@ def server(tmp_path_factory):
     (folder / "jobs_under_test.py").write_text(textwrap.dedent(JOBS))
     scripts = folder / "scripts"
     scripts.mkdir()
+    # a script naming a stage that cannot be imported: the server warms up the rest and still serves
+    (scripts / "broken.py").write_text('run("spotcal.no_such_stage.stage:broken", snakemake)\n')
+    (scripts / "detect_dots.py").write_text('run("spotcal.detect.stage:detect_dots", snakemake)\n')
     with pytest.MonkeyPatch.context() as patch:
         patch.setenv("PYTHONPATH", os.pathsep.join([str(folder), os.environ.get("PYTHONPATH", "")]))
         patch.delenv(jobserver.ENV, raising=False)
@@ -78,8 +84,24 @@ def test_the_server_logs_each_jobs_time(server, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     jobserver.submit("jobs_under_test:leave", {"code": 0}, "timed.log")
     time.sleep(0.2)  # the monitor writes its line after it has answered
-    line = [x for x in (server["folder"] / "server.log").read_text().splitlines() if "timed.log" in x]
+    log = (server["folder"] / "server.log").read_text()
+    line = [x for x in log.splitlines() if "timed.log" in x]
     assert line and "exit 0" in line[0] and "s CPU" in line[0]
+
+
+def test_the_server_imports_the_stages_packages_and_says_what_it_could_not(server, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    deadline = time.monotonic() + 60  # the imports after the first jobs, between jobs
+    while "spotcal.detect.figures" not in _modules(tmp_path) and time.monotonic() < deadline:
+        time.sleep(0.5)
+    assert {"spotcal.detect.stage", "spotcal.detect.figures", "matplotlib.pyplot"} <= _modules(tmp_path)
+    assert "not warmed up" in (server["folder"] / "server.log").read_text()
+
+
+def _modules(folder: Path) -> set[str]:
+    """The modules a job forked now finds imported."""
+    jobserver.submit("jobs_under_test:modules", {"out": "modules.txt"}, "job.log")
+    return set((folder / "modules.txt").read_text().split())
 
 
 def test_a_job_the_server_cannot_take_runs_here(server, tmp_path, monkeypatch):

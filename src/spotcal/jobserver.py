@@ -21,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import importlib
+import importlib.util
 import json
 import os
 import re
@@ -175,8 +176,9 @@ def serve(folder: Path, scripts: Path, parent: int) -> None:
     when the run that started it (process ``parent``) is gone."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C stops the run's jobs; the run then stops this
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
-    _import(BASE)
-    later = [functools.partial(_import, [m]) for m in (*LATER, *_stages(scripts))] + [_warm_figures]
+    for name in BASE:
+        _warm(functools.partial(importlib.import_module, name))
+    later = [functools.partial(importlib.import_module, m) for m in (*LATER, *_stages(scripts))] + [_warm_figures]
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     try:
         # bound and listening before it appears: a job that sees the path can connect
@@ -188,7 +190,7 @@ def serve(folder: Path, scripts: Path, parent: int) -> None:
             if _waiting(listener, 0 if later else 0.5):
                 _fork_monitor(listener)
             elif later:
-                later.pop(0)()
+                _warm(later.pop(0))
     finally:
         listener.close()
         for name in (SOCKET, f".{SOCKET}"):
@@ -205,7 +207,7 @@ def _stages(scripts: Path) -> list[str]:
     import pkgutil
 
     stages = sorted({m for f in scripts.glob("*.py") for m in STAGE.findall(f.read_text())})
-    packages = sorted({m.rpartition(".")[0] for m in stages})
+    packages = [p for p in sorted({m.rpartition(".")[0] for m in stages}) if importlib.util.find_spec(p)]
     inside = [f"{p}.{m.name}" for p in packages for m in pkgutil.iter_modules(_path(p)) if m.name != "cli"]
     return [*stages, *sorted(set(inside) - set(stages))]
 
@@ -231,12 +233,12 @@ def _warm_figures() -> None:
     plt.close(fig)
 
 
-def _import(modules) -> None:
-    for name in modules:
-        try:
-            importlib.import_module(name)
-        except ImportError as exc:  # a job that needs it says so itself
-            print(f"spotcal.jobserver: not preloaded: {name}: {exc}", file=sys.stderr, flush=True)
+def _warm(step) -> None:
+    """One step of warming up; one that fails leaves that work to the jobs (which say why)."""
+    try:
+        step()
+    except Exception as exc:
+        print(f"spotcal.jobserver: not warmed up: {step}: {exc!r}", file=sys.stderr, flush=True)
 
 
 def _waiting(listener: socket.socket, timeout: float) -> bool:

@@ -6,6 +6,7 @@ import functools
 import os
 import re
 import sys
+import threading
 from pathlib import Path
 
 from spotcal.session.outline import TARGET_TYPES, Outline, discover_sessions, outline, skipped_sessions, usable_file
@@ -223,10 +224,17 @@ JOB_SERVER = None
 
 
 def stop_job_server():
+    """At the end of a run: the job server stopped, and the scheduler's last re-evaluation timer
+    cancelled. Snakemake starts a one-second threading.Timer (its job rate limit's) after every
+    scheduling round, and the process waits for the last one before it exits (about 0.9 s of every
+    run); it could only wake the scheduler that has finished."""
     if JOB_SERVER is not None:
         from spotcal import jobserver
 
         jobserver.stop(JOB_SERVER)
+    for thread in threading.enumerate():
+        if isinstance(thread, threading.Timer):
+            thread.cancel()
 
 
 NO_SESSIONS = """
