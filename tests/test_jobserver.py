@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from spotcal import jobserver
-from spotcal.rule import call
+from spotcal.jobserver import call
 
 JOBS = """
 import os, sys, time

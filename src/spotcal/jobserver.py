@@ -22,7 +22,9 @@ import contextlib
 import functools
 import importlib
 import importlib.util
+import inspect
 import json
+import logging
 import os
 import re
 import signal
@@ -48,6 +50,20 @@ ONE_THREAD = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "GOT
 
 
 # ---- the job's side ---------------------------------------------------------------------------
+
+
+def call(stage: str, keywords: dict, log: str) -> None:
+    """``stage`` ("module:function") called with ``keywords`` (``threads`` only where it takes them,
+    and as OpenCV's), logging to ``log``: what a job does, in its own Python or in a fork here."""
+    logging.basicConfig(filename=log, filemode="w", level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
+    module, _, name = stage.partition(":")
+    function = getattr(importlib.import_module(module), name)
+    if "cv2" in sys.modules:  # OpenCV's own threads take the cores Snakemake gave other jobs
+        sys.modules["cv2"].setNumThreads(keywords.get("threads", 1))
+    if "threads" not in inspect.signature(function).parameters:
+        keywords = {k: v for k, v in keywords.items() if k != "threads"}
+    result = function(**keywords)
+    logging.info("%s done: %s", name, result if isinstance(result, (str, list)) else type(result).__name__)
 
 
 def submit(stage: str, keywords: dict, log: str) -> int | None:
@@ -221,15 +237,16 @@ def _warm_figures() -> None:
     and the PNG writer that every job's first figure would load again are loaded here once."""
     import io
 
-    import matplotlib.pyplot as plt
+    import matplotlib
 
-    from .core.figures import DPI
+    matplotlib.use("Agg")  # as spotcal.core.figures, which the jobs' figures go through
+    import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(layout="constrained")
     ax.imshow([[0, 1]], cmap="gray")
     ax.set_yscale("log")
     ax.set_title("warm", family="monospace")
-    fig.savefig(io.BytesIO(), format="png", dpi=DPI, metadata={"Software": None})
+    fig.savefig(io.BytesIO(), format="png", metadata={"Software": None})
     plt.close(fig)
 
 
@@ -338,8 +355,6 @@ def _work(job: dict, fds: list[int]) -> None:
     signal.signal(signal.SIGINT, signal.default_int_handler)
     signal.signal(signal.SIGCHLD, signal.SIG_DFL)
     _fresh_random()
-    from .rule import call
-
     code = 0
     try:
         call(job["stage"], job["keywords"], job["log"])
