@@ -33,6 +33,10 @@ def fail():
 def leave(code):
     sys.exit(code)
 
+def dispositions(out):
+    import signal
+    Path(out).write_text(" ".join(str(signal.getsignal(s) == signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)))
+
 def modules(out):
     Path(out).write_text(" ".join(sys.modules))
 
@@ -141,6 +145,19 @@ def test_a_stopped_job_stops_its_worker(server, tmp_path):
     client.send_signal(signal.SIGTERM)
     assert client.wait(timeout=15) == 128 + signal.SIGTERM
     assert _ended(worker)  # before the job reported its end
+
+
+@pytest.mark.parametrize("ignored", [False, True])
+def test_a_job_that_ignores_interrupts_has_a_worker_that_does(server, tmp_path, ignored):
+    """A shell's background job ignores SIGINT; its fork must too, or a Ctrl-C meant for others stops it."""
+    ignore = "signal.signal(signal.SIGINT, signal.SIG_IGN); " if ignored else ""
+    code = (
+        f"import signal, sys; {ignore}from spotcal.jobserver import submit; "
+        f"sys.exit(submit('jobs_under_test:dispositions', {{'out': 'signals.txt'}}, 'job.log'))"
+    )
+    env = {**os.environ, jobserver.ENV: server["address"]}
+    subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, check=True)
+    assert (tmp_path / "signals.txt").read_text() == f"{ignored} False"
 
 
 def test_the_server_ends_with_its_run_and_leaves_no_socket(tmp_path):

@@ -44,6 +44,7 @@ BASE = ("numpy", "pandas", "cv2", "yaml", "pinocchio", "spotcal.session.load", "
 # imported between jobs once it takes them: what some jobs import when they start
 LATER = ("matplotlib.pyplot", "scipy.optimize")
 STAGE = re.compile(r"""run\(\s*["'](spotcal\.[\w.]+):\w+["']""")  # a workflow script's stage
+STOPS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)  # what stops a job
 WAIT_S = 30.0  # how long a job waits for a server that is still importing its first libraries
 # one thread for the linear algebra of every job, as Snakemake gives a one-thread job
 ONE_THREAD = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "GOTO_NUM_THREADS")
@@ -72,7 +73,10 @@ def submit(stage: str, keywords: dict, log: str) -> int | None:
     if not os.environ.get(ENV):
         return None
     job = {"stage": stage, "keywords": keywords, "log": log, "cwd": os.getcwd(), "env": dict(os.environ)}
-    job.update(argv=sys.argv, prefix=sys.prefix)
+    # a job started in the background ignores SIGINT (a shell's `&`): so does its fork
+    job.update(
+        argv=sys.argv, prefix=sys.prefix, ignored=[s.name for s in STOPS if signal.getsignal(s) == signal.SIG_IGN]
+    )
     try:
         data = json.dumps(job, default=_path_text).encode()
     except TypeError:  # a keyword JSON cannot carry: the job runs here
@@ -134,8 +138,9 @@ def _wait(conn: socket.socket) -> dict:
         stopped.append(signum)
         raise _Stopped
 
-    for signum in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
-        signal.signal(signum, stop)
+    for signum in STOPS:
+        if signal.getsignal(signum) != signal.SIG_IGN:
+            signal.signal(signum, stop)
     try:
         reply = _read_all(conn)
     except _Stopped:
@@ -352,7 +357,9 @@ def _work(job: dict, fds: list[int]) -> None:
     os.environ.clear()
     os.environ.update(job["env"])
     sys.argv = job["argv"]
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+    for signum in STOPS:  # as a fresh Python started by the job would have them
+        default = signal.default_int_handler if signum == signal.SIGINT else signal.SIG_DFL
+        signal.signal(signum, signal.SIG_IGN if signum.name in job["ignored"] else default)
     signal.signal(signal.SIGCHLD, signal.SIG_DFL)
     _fresh_random()
     code = 0
