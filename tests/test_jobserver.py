@@ -124,6 +124,11 @@ def test_without_a_server_the_job_runs_here(tmp_path, monkeypatch):
     started = time.monotonic()
     assert jobserver.submit("jobs_under_test:leave", {"code": 0}, "job.log") is None
     assert time.monotonic() - started < 5  # a server that is gone is not waited for
+    # nor one that has ended but not been reaped yet (alive to kill(pid, 0)): its folder is gone
+    monkeypatch.setenv(jobserver.ENV, f"{os.getpid()}:{tmp_path / 'removed' / 'jobs.sock'}")
+    started = time.monotonic()
+    assert jobserver.submit("jobs_under_test:leave", {"code": 0}, "job.log") is None
+    assert time.monotonic() - started < 5
 
 
 def test_a_stopped_job_stops_its_worker(server, tmp_path):
@@ -176,7 +181,7 @@ def test_the_server_ends_with_its_run_and_leaves_no_socket(tmp_path):
     pid, address = run.stdout.split()
     socket_folder = Path(address.partition(":")[2]).parent
     deadline = time.monotonic() + 30
-    while socket_folder.exists() and time.monotonic() < deadline:
+    while (socket_folder.exists() or not _ended(int(pid))) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not socket_folder.exists()
     assert _ended(int(pid))

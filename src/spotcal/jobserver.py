@@ -105,7 +105,10 @@ def _connect() -> socket.socket | None:
     if not path:
         return None
     deadline = time.monotonic() + WAIT_S
-    while not os.path.exists(path) and time.monotonic() < deadline and _alive(int(pid)):
+    # a server that has ended removed its folder (it may linger as a zombie until the run reaps it)
+    while not os.path.exists(path) and os.path.isdir(os.path.dirname(path)) and _alive(int(pid)):
+        if time.monotonic() > deadline:
+            return None
         time.sleep(0.01)
     conn = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     try:

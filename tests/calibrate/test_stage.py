@@ -181,6 +181,7 @@ def test_dot_search_maps_points_with_the_named_calibration(small_lab, make_sessi
     assert json.loads((results / "dot_search_figures.json").read_text())[0]["file"] == "plots/table2_dot_search.png"
 
 
+@pytest.mark.slow  # ten seconds of rendering and fitting: CI runs it
 def test_plate_in_effector_is_estimated_when_the_session_says_it_is_not_known(make_session, tmp_path):
     session = make_session("lab", 8, poses=12, frames=2, plate_offset_m=0.005, plate_offset_deg=2.0)
     doc = calibrated(session, tmp_path / "lab")

@@ -66,6 +66,7 @@ def test_noise_free_corners_show_where_the_truth_says(make_session):
     assert np.median(error) < 0.05 and error.max() < 0.2
 
 
+@pytest.mark.slow  # ten seconds of rendering and fitting: CI runs it
 def test_eye_in_hand_charuco_views_may_show_part_of_the_board(make_session):
     folder = make_session("charuco", 31, setup="eye_in_hand", **SMALL)
     visible = load_target_truth(folder).points.groupby("frame")["visible"].sum()
