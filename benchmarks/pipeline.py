@@ -128,7 +128,7 @@ def pipeline(raw: Path, work: Path, cores: int, config=(), env=None, configfile=
     return wall, cpu, done.stdout + done.stderr
 
 
-SERVED = re.compile(r"^\S+ (?P<log>\S+): exit -?\d+, [\d.]+ s wall, (?P<cpu>[\d.]+) s CPU$", re.M)
+SERVED = re.compile(r"^\S+ (?P<log>\S+): exit -?\d+, [\d.]+ s wall, (?P<cpu>[\d.]+) s CPU, from [\d.]+ s$", re.M)
 
 
 def per_rule(logs: Path) -> pd.DataFrame:

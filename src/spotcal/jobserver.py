@@ -45,6 +45,7 @@ BASE = ("numpy", "pandas", "cv2", "yaml", "pinocchio", "spotcal.session.load", "
 LATER = ("matplotlib.pyplot", "scipy.optimize")
 STAGE = re.compile(r"""run\(\s*["'](spotcal\.[\w.]+):\w+["']""")  # a workflow script's stage
 STOPS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)  # what stops a job
+SERVER_START = time.perf_counter()  # the jobs' start times in the server's log count from here
 WAIT_S = 30.0  # how long a job waits for a server that is still importing its first libraries
 # one thread for the linear algebra of every job, as Snakemake gives a one-thread job
 ONE_THREAD = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "GOTO_NUM_THREADS")
@@ -322,7 +323,11 @@ def _monitor(conn: socket.socket) -> int:
     # where the time went per job: Snakemake's benchmark files measure only the job's own process
     cpu_s = usage.ru_utime + usage.ru_stime
     wall_s = time.perf_counter() - started
-    print(f"{job['stage']} {job['log']}: exit {code}, {wall_s:.2f} s wall, {cpu_s:.2f} s CPU", file=sys.stderr)
+    since_s = started - SERVER_START
+    print(
+        f"{job['stage']} {job['log']}: exit {code}, {wall_s:.2f} s wall, {cpu_s:.2f} s CPU, from {since_s:.2f} s",
+        file=sys.stderr,
+    )
     return 0
 
 
