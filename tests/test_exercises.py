@@ -84,6 +84,7 @@ def test_wrong_answers_fail_the_check(check, wrong):
     assert not verdict.passed and repr(verdict).startswith("Not yet:"), verdict
 
 
+@pytest.mark.slow  # starts a JupyterLab server, seconds: CI runs it
 def test_jupyterlab_of_this_venv_opens_the_exercises_as_notebooks(tmp_path):
     """`make exercises`: the venv's JupyterLab defaults .py files to the Jupytext notebook viewer
     (notebooks/exercises/jupyterlab-overrides.json, installed by the Makefile) and serves them as notebooks."""

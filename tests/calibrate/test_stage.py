@@ -139,6 +139,7 @@ def test_a_measured_camera_in_base_alone_gives_the_true_errors_without_the_bound
     assert sorted(table["estimator"]) == sorted(accuracy["methods"])  # no bound rows
 
 
+@pytest.mark.slow  # a calibration with its robust refits, seconds: CI runs it
 def test_a_wrong_robot_reading_is_rejected_and_named(make_session, tmp_path):
     session = make_session("lab", 7, poses=10, frames=2, corrupt_pose=4)
     doc = calibrated(session, tmp_path / "lab")

@@ -44,7 +44,8 @@ def turn_in_image_deg(folder, frames) -> np.ndarray:
     return np.degrees(np.arctan2(*(second - first)[:, ::-1].T))
 
 
-@pytest.mark.parametrize("name", ["chessboard", "charuco", "asymmetric_circles"])
+# the ChArUco and the eye-in-hand views render for seconds each: CI runs them
+@pytest.mark.parametrize("name", ["chessboard", pytest.param("charuco", marks=pytest.mark.slow), "asymmetric_circles"])
 @pytest.mark.parametrize("setup", ["eye_to_hand", pytest.param("eye_in_hand", marks=pytest.mark.slow)])
 def test_every_point_has_its_physical_number_in_every_view(make_session, name, setup):
     folder = make_session(name, 31, setup=setup, **SMALL)
