@@ -221,3 +221,17 @@ def test_opencv_uses_the_jobs_threads(tmp_path, monkeypatch):
             assert (tmp_path / "n.txt").read_text() == str(threads)
     finally:
         cv2.setNumThreads(before)
+
+
+def test_a_server_that_failed_to_start_is_not_waited_for(tmp_path, monkeypatch):
+    """Its folder is there, its socket never comes, and it lingers as a zombie until the run ends."""
+    zombie = subprocess.Popen([sys.executable, "-c", "pass"])
+    deadline = time.monotonic() + 10
+    while not _ended(zombie.pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    (tmp_path / "folder").mkdir()
+    monkeypatch.setenv(jobserver.ENV, f"{zombie.pid}:{tmp_path / 'folder' / 'jobs.sock'}")
+    started = time.monotonic()
+    assert jobserver.submit("jobs_under_test:leave", {"code": 0}, "job.log") is None
+    assert time.monotonic() - started < 5
+    zombie.wait()

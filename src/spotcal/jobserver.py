@@ -121,11 +121,15 @@ def _connect() -> socket.socket | None:
 
 
 def _alive(pid: int) -> bool:
+    """Running: a server that failed to start stays a zombie until the run reaps it at its end."""
     try:
         os.kill(pid, 0)
+        state = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()[0]
+    except FileNotFoundError:  # no /proc (not Linux): kill's answer is all there is
+        return True
     except OSError:
         return False
-    return True
+    return state != "Z"
 
 
 class _Stopped(Exception):
