@@ -42,11 +42,11 @@ onstart:
 
 
 onsuccess:
-    stop_job_server()
+    end_run()
     print_problems()
 
 
 onerror:
-    stop_job_server()
+    end_run()
     print_problems()
     write_index_anyway()

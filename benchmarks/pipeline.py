@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import re
 import resource
 import subprocess
 import sys
@@ -43,6 +42,8 @@ import cv2
 import pandas as pd
 import yaml
 
+from spotcal import jobserver
+from spotcal.jobserver import JOB_LINE, STAGE
 from spotcal.sim import simulate_session
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -128,15 +129,12 @@ def pipeline(raw: Path, work: Path, cores: int, config=(), env=None, configfile=
     return wall, cpu, done.stdout + done.stderr
 
 
-SERVED = re.compile(r"^\S+ (?P<log>\S+): exit -?\d+, [\d.]+ s wall, (?P<cpu>[\d.]+) s CPU, from [\d.]+ s$", re.M)
-
-
 def per_rule(logs: Path) -> pd.DataFrame:
     """Wall seconds per rule from the jobs' benchmark files, and their CPU seconds: from the job
     server's log for the jobs it ran (Snakemake measures only the job's own process), else sampled by
     Snakemake (short jobs show less than they used)."""
     server = logs / "job_server.log"
-    served = {m["log"]: float(m["cpu"]) for m in SERVED.finditer(server.read_text() if server.exists() else "")}
+    served = {m["log"]: float(m["cpu"]) for m in JOB_LINE.finditer(server.read_text() if server.exists() else "")}
     rows = []
     for path in logs.rglob("*.benchmark.tsv"):
         bench = pd.read_csv(path, sep="\t").iloc[0]
@@ -149,7 +147,7 @@ def per_rule(logs: Path) -> pd.DataFrame:
 
 def rule_import(script: Path) -> str:
     """The import of the stage function a rule's script names (``run("spotcal.<stage>...:<rule>", ...)``)."""
-    module, function = re.search(r'run\("([\w.]+):(\w+)"', script.read_text()).groups()
+    module, function = STAGE.search(script.read_text()).groups()
     return f"from {module} import {function}"
 
 
@@ -196,8 +194,6 @@ sys.exit(submit("spotcal.session.load:load_session", {{"folder": {session!r}}}, 
 def warm_startup(session: Path, work: Path) -> tuple[float, float]:
     """Wall and CPU seconds (best of three; CPU: the job's process and its fork in the server) of a
     job that parses ``session`` through a job server that has imported its libraries."""
-    from spotcal import jobserver
-
     server = jobserver.start(SCRIPTS, work / "warm_server.log")
     job = [sys.executable, "-c", WARM_JOB.format(session=str(session), log=str(work / "warm.log"))]
     try:
@@ -205,7 +201,7 @@ def warm_startup(session: Path, work: Path) -> tuple[float, float]:
         runs = [timed(job) for _ in range(3)]
     finally:
         jobserver.stop(server)
-    served = [float(m["cpu"]) for m in SERVED.finditer((work / "warm_server.log").read_text())]
+    served = [float(m["cpu"]) for m in JOB_LINE.finditer((work / "warm_server.log").read_text())]
     return min(wall for wall, _, _ in runs), min(cpu + fork for (_, cpu, _), fork in zip(runs, served))
 
 

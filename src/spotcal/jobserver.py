@@ -23,10 +23,13 @@ import functools
 import importlib
 import importlib.util
 import inspect
+import io
 import json
 import logging
 import os
+import pkgutil
 import re
+import select
 import signal
 import socket
 import struct
@@ -43,7 +46,13 @@ SOCKET = "jobs.sock"
 BASE = ("numpy", "pandas", "cv2", "yaml", "pinocchio", "spotcal.session.load", "spotcal.core.tables")
 # imported between jobs once it takes them: what some jobs import when they start
 LATER = ("matplotlib.pyplot", "scipy.optimize")
-STAGE = re.compile(r"""run\(\s*["'](spotcal\.[\w.]+):\w+["']""")  # a workflow script's stage
+STAGE = re.compile(r"""run\(\s*["'](spotcal\.[\w.]+):(\w+)["']""")  # a workflow script's (module, stage)
+# the server's log line of one job (written by `_monitor`, read by benchmarks/pipeline.py)
+JOB_LINE = re.compile(
+    r"^(?P<stage>\S+) (?P<log>\S+): exit (?P<exit>-?\d+), (?P<wall>[\d.]+) s wall, (?P<cpu>[\d.]+) s CPU, "
+    r"from (?P<start>[\d.]+) s$",
+    re.M,
+)
 STOPS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)  # what stops a job
 SERVER_START = time.perf_counter()  # the jobs' start times in the server's log count from here
 WAIT_S = 30.0  # how long a job waits for a server that is still importing its first libraries
@@ -233,23 +242,16 @@ def serve(folder: Path, scripts: Path, parent: int) -> None:
 def _stages(scripts: Path) -> list[str]:
     """Every module of the packages whose stages the workflow's scripts call (not their command
     lines): a stage imports its figures, renderer or solver only where it needs them."""
-    import pkgutil
-
-    stages = sorted({m for f in scripts.glob("*.py") for m in STAGE.findall(f.read_text())})
+    stages = sorted({m for f in scripts.glob("*.py") for m, _ in STAGE.findall(f.read_text())})
     packages = [p for p in sorted({m.rpartition(".")[0] for m in stages}) if importlib.util.find_spec(p)]
-    inside = [f"{p}.{m.name}" for p in packages for m in pkgutil.iter_modules(_path(p)) if m.name != "cli"]
+    paths = {p: importlib.import_module(p).__path__ for p in packages}
+    inside = [f"{p}.{m.name}" for p in packages for m in pkgutil.iter_modules(paths[p]) if m.name != "cli"]
     return [*stages, *sorted(set(inside) - set(stages))]
-
-
-def _path(package: str) -> list[str]:
-    return list(importlib.import_module(package).__path__)
 
 
 def _warm_figures() -> None:
     """One figure drawn and encoded in memory: the fonts, the mathtext parser (log axes' labels)
     and the PNG writer that every job's first figure would load again are loaded here once."""
-    import io
-
     import matplotlib
 
     matplotlib.use("Agg")  # as spotcal.core.figures, which the jobs' figures go through
@@ -272,8 +274,6 @@ def _warm(step) -> None:
 
 
 def _waiting(listener: socket.socket, timeout: float) -> bool:
-    import select
-
     return bool(select.select([listener], [], [], timeout)[0])
 
 
@@ -346,8 +346,6 @@ def _receive(conn: socket.socket) -> tuple[dict, list[int]]:
 
 def _watch(conn: socket.socket, pid: int):
     """The worker's exit code (negative: the signal that ended it) and its resource usage."""
-    import select
-
     ended = [os.pidfd_open(pid)] if hasattr(os, "pidfd_open") else []
     while True:
         ready = select.select([conn, *ended], [], [], None if ended else 0.02)[0]

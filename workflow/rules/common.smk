@@ -9,6 +9,7 @@ import sys
 import threading
 from pathlib import Path
 
+from spotcal import jobserver
 from spotcal.session.outline import TARGET_TYPES, Outline, discover_sessions, outline, skipped_sessions, usable_file
 
 RAW = Path(config["raw_dir"])
@@ -208,29 +209,25 @@ def hold_run_lock():
         raise WorkflowError(f"spotcal: {exc}") from None
 
 
+JOB_SERVER = None  # this run's, where `start_job_server` started one
+
+
 def start_job_server():
     """At the start of a local run in this Python (no cluster, no conda environments): the job server
-    that warm-starts its jobs (spotcal.jobserver), stopped by `stop_job_server`."""
+    that warm-starts its jobs (spotcal.jobserver), stopped by `end_run`."""
     global JOB_SERVER
     warm = config.get("warm_start", True) in (True, "true")
     if warm and workflow.local_exec and not workflow.deployment_settings.deployment_method:
-        from spotcal import jobserver
-
         LOGS.mkdir(parents=True, exist_ok=True)
         JOB_SERVER = jobserver.start(Path(workflow.basedir) / "workflow" / "scripts", LOGS / "job_server.log")
 
 
-JOB_SERVER = None
-
-
-def stop_job_server():
+def end_run():
     """At the end of a run: the job server stopped, and the scheduler's last re-evaluation timer
     cancelled. Snakemake starts a one-second threading.Timer (its job rate limit's) after every
     scheduling round, and the process waits for the last one before it exits (about 0.9 s of every
     run); it could only wake the scheduler that has finished."""
     if JOB_SERVER is not None:
-        from spotcal import jobserver
-
         jobserver.stop(JOB_SERVER)
     for thread in threading.enumerate():
         if isinstance(thread, threading.Timer):
