@@ -227,6 +227,9 @@ def main() -> int:
     parser.add_argument("--no-make-report", action="store_true", help="leave out make demo")
     parser.add_argument("--startup-only", action="store_true", help="measure only the start-up of every rule")
     args = parser.parse_args()
+    if args.keep and args.keep.exists() and any(args.keep.iterdir()):
+        # its results would make the "fresh" runs reruns: ratios of work not done
+        parser.error(f"--keep {args.keep}: the folder is not empty; give a new one")
     raw = args.sessions.resolve()
     render_sessions(raw)
     if args.startup_only:

@@ -23,7 +23,6 @@ import functools
 import importlib
 import importlib.util
 import inspect
-import io
 import json
 import logging
 import os
@@ -46,6 +45,9 @@ SOCKET = "jobs.sock"
 BASE = ("numpy", "pandas", "cv2", "yaml", "pinocchio", "spotcal.session.load", "spotcal.core.tables")
 # imported between jobs once it takes them: what some jobs import when they start
 LATER = ("matplotlib.pyplot", "scipy.optimize")
+# then run once ("module:function"): what a job's session check, first figure or report page would
+# load or compile
+WARM_UPS = ("spotcal.session.load:warm_up", "spotcal.core.figures:warm_up", "spotcal.report.render:warm_up")
 STAGE = re.compile(r"""run\(\s*["'](spotcal\.[\w.]+):(\w+)["']""")  # a workflow script's (module, stage)
 # the server's log line of one job (written by `_monitor`, read by benchmarks/pipeline.py)
 JOB_LINE = re.compile(
@@ -216,7 +218,8 @@ def serve(folder: Path, scripts: Path, parent: int) -> None:
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
     for name in BASE:
         _warm(functools.partial(importlib.import_module, name))
-    later = [functools.partial(importlib.import_module, m) for m in (*LATER, *_stages(scripts))] + [_warm_figures]
+    later = [functools.partial(importlib.import_module, m) for m in (*LATER, *_stages(scripts))]
+    later += [functools.partial(_run_named, name) for name in WARM_UPS]
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     try:
         # bound and listening before it appears: a job that sees the path can connect
@@ -249,20 +252,9 @@ def _stages(scripts: Path) -> list[str]:
     return [*stages, *sorted(set(inside) - set(stages))]
 
 
-def _warm_figures() -> None:
-    """One figure drawn and encoded in memory: the fonts, the mathtext parser (log axes' labels)
-    and the PNG writer that every job's first figure would load again are loaded here once."""
-    import matplotlib
-
-    matplotlib.use("Agg")  # as spotcal.core.figures, which the jobs' figures go through
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(layout="constrained")
-    ax.imshow([[0, 1]], cmap="gray")
-    ax.set_yscale("log")
-    ax.set_title("warm", family="monospace")
-    fig.savefig(io.BytesIO(), format="png", metadata={"Software": None})
-    plt.close(fig)
+def _run_named(name: str) -> None:
+    module, _, function = name.partition(":")
+    getattr(importlib.import_module(module), function)()
 
 
 def _warm(step) -> None:
