@@ -155,7 +155,9 @@ def test_a_stopped_job_stops_its_worker(server, tmp_path):
 @pytest.mark.parametrize("ignored", [False, True])
 def test_a_job_that_ignores_interrupts_has_a_worker_that_does(server, tmp_path, ignored):
     """A shell's background job ignores SIGINT; its fork must too, or a Ctrl-C meant for others stops it."""
-    ignore = "signal.signal(signal.SIGINT, signal.SIG_IGN); " if ignored else ""
+    # set either way: a test run started in the background inherits SIGINT ignored
+    disposition = "signal.SIG_IGN" if ignored else "signal.default_int_handler"
+    ignore = f"signal.signal(signal.SIGINT, {disposition}); "
     code = (
         f"import signal, sys; {ignore}from spotcal.jobserver import submit; "
         f"sys.exit(submit('jobs_under_test:dispositions', {{'out': 'signals.txt'}}, 'job.log'))"
