@@ -78,8 +78,15 @@ def _levels(camera: Camera, target: Target, target_in_camera: Transform, u_px, v
     """Grey level (before the lamp) of the board at image points; NaN off the card."""
     xy = scene.intersect_plane(scene.rays(camera, u_px, v_px), target_in_camera)
     corners = card_corners_m(target)
-    on_card = np.all((xy >= corners[0, :2]) & (xy <= corners[2, :2]), axis=-1)
-    return np.where(on_card, BLACK + (WHITE - BLACK) * paper(target, np.nan_to_num(xy)), np.nan)
+    x, y = xy[..., 0], xy[..., 1]
+    on_card = (x >= corners[0, 0]) & (x <= corners[2, 0]) & (y >= corners[0, 1]) & (y <= corners[2, 1])
+    # off the card (NaN where no ray meets the plane) the print is looked up at 0 and not used
+    return np.where(on_card, BLACK + (WHITE - BLACK) * paper(target, np.where(on_card[..., None], xy, 0.0)), np.nan)
+
+
+def _nan_as_zero(levels: np.ndarray) -> np.ndarray:
+    """np.nan_to_num of levels (finite or NaN), without its checks for infinities: twice as fast."""
+    return np.where(np.isnan(levels), 0.0, levels)
 
 
 def draw_board(image, camera: Camera, target: Target, target_in_camera: Transform, factor: int, gain: float) -> None:
@@ -97,7 +104,7 @@ def draw_board(image, camera: Camera, target: Target, target_in_camera: Transfor
     at = _levels(camera, target, target_in_camera, cu, cv)
     quad = np.stack([at[:-1, :-1], at[:-1, 1:], at[1:, :-1], at[1:, 1:]])
     same = np.all(quad == quad[0], axis=0) | np.all(np.isnan(quad), axis=0)
-    level, cover = np.nan_to_num(quad[0]), np.isfinite(quad[0]).astype(np.float32)
+    level, cover = _nan_as_zero(quad[0]), np.isfinite(quad[0]).astype(np.float32)
     rows, cols = np.nonzero(cv2.dilate((~same).astype(np.uint8), np.ones((3, 3), np.uint8)))
     if len(rows):
         offsets = (np.arange(factor) + 0.5) / factor - 0.5
@@ -106,7 +113,7 @@ def draw_board(image, camera: Camera, target: Target, target_in_camera: Transfor
             camera, target, target_in_camera, u0 + cols[:, None] + du.ravel(), v0 + rows[:, None] + dv.ravel()
         )
         cover[rows, cols] = np.isfinite(samples).mean(axis=1)
-        level[rows, cols] = np.nan_to_num(samples).mean(axis=1)
+        level[rows, cols] = _nan_as_zero(samples).mean(axis=1)
     layer = image[v0:v1, u0:u1]
     layer *= 1 - cover[..., None]
     layer += np.minimum(level * np.float32(gain), 255.0)[..., None]

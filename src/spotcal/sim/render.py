@@ -161,12 +161,12 @@ def draw_plate(image, camera: Camera, plate: Plate, view: PoseView, factor: int,
     for k, centre in enumerate(plate.dots_in_plate_m):
         if not view.painted[k]:
             continue
-        inside = np.sum((xy - centre[:2]) ** 2, axis=-1) <= scene.DOT_RADIUS_M**2
+        inside = scene.squared_distance(xy, centre[:2]) <= scene.DOT_RADIUS_M**2
         cover = scene.block_mean(inside.astype(np.float32), factor)[..., None]
         colour = lit(RED_DOT if k == 0 else GREEN_DOT, distance, lighting)
         layer += cover * (colour - lit(PLATE, distance, lighting))
     if view.glare_in_plate_m is not None:
-        spot = np.exp(-np.sum((xy - view.glare_in_plate_m) ** 2, axis=-1) / (2 * GLARE_SIGMA_M**2)) * on_plate
+        spot = np.exp(-scene.squared_distance(xy, view.glare_in_plate_m) / (2 * GLARE_SIGMA_M**2)) * on_plate
         layer += GLARE_PEAK * scene.block_mean(spot.astype(np.float32), factor)[..., None]
 
 

@@ -84,6 +84,12 @@ def intersect_plane(directions: np.ndarray, plane_in_camera: Transform) -> np.nd
     return (hits @ rotation)[..., :2]
 
 
+def squared_distance(xy: np.ndarray, point) -> np.ndarray:
+    """|xy - point|² of plane points (..., 2): the sum np.sum(..., axis=-1) gives, bit for bit, without
+    its reduction over an axis of two, which costs more than the arithmetic on millions of samples."""
+    return (xy[..., 0] - point[0]) ** 2 + (xy[..., 1] - point[1]) ** 2
+
+
 def supersample_grid(box: tuple[int, int, int, int], factor: int) -> tuple[np.ndarray, np.ndarray]:
     """Sub-pixel sample positions (u, v) covering pixel box (u0, v0, u1, v1), exclusive ends.
 
