@@ -4,7 +4,9 @@ camera's colour noise into the default lab session).
 
     .venv/bin/python benchmarks/simulate.py [--out benchmarks/out/simulate]
 
-Prints measured numbers and their ratios to the goals (ratio < 1 meets the goal).
+Prints measured numbers and their ratios to the goals (ratio < 1 meets the goal), and one sha256
+over every file rendered (names and bytes): the same for two versions of the simulator that give
+the same sessions, as a change meant only to be faster must.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"  # before numpy is imported: one core means one thread everywhere
 
 import argparse  # noqa: E402
+import hashlib  # noqa: E402
 import shutil  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -31,6 +34,14 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def folder_mb(folder: Path) -> float:
     return sum(p.stat().st_size for p in folder.rglob("*") if p.is_file()) / 1e6
+
+
+def digest(folder: Path) -> str:
+    """sha256 over the relative names and bytes of every file under ``folder``, in name order."""
+    total = hashlib.sha256()
+    for path in sorted(p for p in folder.rglob("*") if p.is_file()):
+        total.update(path.relative_to(folder).as_posix().encode() + b"\0" + hashlib.sha256(path.read_bytes()).digest())
+    return total.hexdigest()
 
 
 def main() -> None:
@@ -60,6 +71,7 @@ def main() -> None:
     print(
         f"default sessions on disk: {total:.1f} MB; ratio to the {DISK_GOAL_MB:.0f} MB goal: {total / DISK_GOAL_MB:.2f}"
     )
+    print(f"sha256 of every file rendered: {digest(args.out)}")
     # wall time on one pinned core counts other processes' time slices too; cpu time does not
     print(f"load average during the run: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
 
