@@ -69,14 +69,19 @@ def call(stage: str, keywords: dict, log: str) -> None:
     """``stage`` ("module:function") called with ``keywords`` (``threads`` only where it takes them,
     and as OpenCV's), logging to ``log``: what a job does, in its own Python or in a fork here."""
     logging.basicConfig(filename=log, filemode="w", level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
-    module, _, name = stage.partition(":")
-    function = getattr(importlib.import_module(module), name)
+    function = _named(stage)
     if "cv2" in sys.modules:  # OpenCV's own threads take the cores Snakemake gave other jobs
         sys.modules["cv2"].setNumThreads(keywords.get("threads", 1))
     if "threads" not in inspect.signature(function).parameters:
         keywords = {k: v for k, v in keywords.items() if k != "threads"}
     result = function(**keywords)
-    logging.info("%s done: %s", name, result if isinstance(result, (str, list)) else type(result).__name__)
+    logging.info("%s done: %s", function.__name__, result if isinstance(result, (str, list)) else type(result).__name__)
+
+
+def _named(name: str):
+    """The function a "module:function" name names, its module imported."""
+    module, _, function = name.partition(":")
+    return getattr(importlib.import_module(module), function)
 
 
 def submit(stage: str, keywords: dict, log: str) -> int | None:
@@ -219,7 +224,7 @@ def serve(folder: Path, scripts: Path, parent: int) -> None:
     for name in BASE:
         _warm(functools.partial(importlib.import_module, name))
     later = [functools.partial(importlib.import_module, m) for m in (*LATER, *_stages(scripts))]
-    later += [functools.partial(_run_named, name) for name in WARM_UPS]
+    later += [functools.partial(lambda name: _named(name)(), name) for name in WARM_UPS]
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     try:
         # bound and listening before it appears: a job that sees the path can connect
@@ -250,11 +255,6 @@ def _stages(scripts: Path) -> list[str]:
     paths = {p: importlib.import_module(p).__path__ for p in packages}
     inside = [f"{p}.{m.name}" for p in packages for m in pkgutil.iter_modules(paths[p]) if m.name != "cli"]
     return [*stages, *sorted(set(inside) - set(stages))]
-
-
-def _run_named(name: str) -> None:
-    module, _, function = name.partition(":")
-    getattr(importlib.import_module(module), function)()
 
 
 def _warm(step) -> None:
