@@ -3,6 +3,7 @@ itself and with the pixels, in both setups; the four-dot scenarios untouched."""
 
 import filecmp
 
+import cv2
 import numpy as np
 import pytest
 import yaml
@@ -12,9 +13,10 @@ from spotcal.core.camera import Camera, project_px
 from spotcal.core.transforms import Transform
 from spotcal.detect.points import detect_points_of
 from spotcal.session.load import load_session
+from spotcal.session.targets import charuco_board, charuco_origin_in_board_m
 from spotcal.session.truth import load_target_truth
 from spotcal.sim import scene, simulate_session
-from spotcal.sim.board_render import _box, _levels, draw_board
+from spotcal.sim.board_render import _box, _levels, draw_board, paper
 from spotcal.sim.boards import board_target
 
 SMALL = {"poses": 8}
@@ -30,8 +32,8 @@ def test_drawing_only_the_pixels_an_edge_crosses_sub_sampled_gives_the_fully_sub
     fast = np.zeros((camera.height, camera.width, 3), np.float32)
     draw_board(fast, camera, target, in_camera, 4, 1.0)
     u0, v0, u1, v1 = box = _box(camera, target, in_camera)
-    su, sv = scene.supersample_grid(box, 4)
-    full = scene.block_mean(np.nan_to_num(_levels(camera, target, in_camera, su, sv)).astype(np.float32), 4)
+    levels = _levels(target, in_camera, scene.supersample_rays(camera, box, 4))
+    full = scene.block_mean(np.nan_to_num(levels).astype(np.float32), 4)
     assert np.abs(fast[v0:v1, u0:u1, 0] - full).max() < 1e-3
     assert full.max() > 200 and np.count_nonzero(full) > 5000
 
@@ -95,3 +97,21 @@ def test_the_stated_mount_is_off_the_true_one_by_the_offset_asked_for(tmp_path):
     moved_m, turned_deg = session.target.mount.distance_to(truth.mount)
     assert moved_m == pytest.approx(0.01, abs=1e-9) and turned_deg == pytest.approx(2.0, abs=1e-7)
     assert not session.target.mount_known and session.target.mount.name == "target_in_base"
+
+
+def test_a_charuco_print_is_opencv_s_own_board_image():
+    """The print the renderer looks up (squares, marker cells, paper round each marker) is what
+    OpenCV draws for the board, at every pixel of its image not beside an edge."""
+    target = board_target("charuco", Transform.identity("target", "effector"))
+    board = charuco_board(target.pattern, target.square_m, target.marker_m, target.dictionary)
+    px_per_square = 70  # (OpenCV 5.1 refuses 60: its marker rectangle rounds off the image)
+    cols, rows = target.pattern[0] + 1, target.pattern[1] + 1
+    image = board.generateImage((cols * px_per_square, rows * px_per_square), None, 0, 1) > 127
+    v, u = np.mgrid[0 : image.shape[0], 0 : image.shape[1]]
+    origin = charuco_origin_in_board_m(board)
+    metres = target.square_m / px_per_square
+    drawn = paper(target, (u + 0.5) * metres - origin[0], (v + 0.5) * metres - origin[1]) == 1.0
+    kernel = np.ones((5, 5), np.uint8)
+    beside_an_edge = cv2.dilate(image.astype(np.uint8), kernel) != cv2.erode(image.astype(np.uint8), kernel)
+    assert beside_an_edge.mean() < 0.3 and (~image).mean() > 0.3  # markers and black squares drawn
+    assert np.array_equal(drawn[~beside_an_edge], image[~beside_an_edge])

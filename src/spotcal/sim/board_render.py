@@ -16,55 +16,82 @@ from ..session.targets import CIRCLE_DIAMETER, Target, card_corners_m, charuco_b
 from . import scene
 
 WHITE, BLACK = 215.0, 18.0  # grey levels of the paper and the ink at the lamp's reference distance
+# Edge pixels' sub-samples are looked up this many at a time: the temporaries then stay in the
+# processor's cache (a quarter less time than all at once), and each sample's value is the same.
+CHUNK_SAMPLES = 2**16
 
 
 @lru_cache(maxsize=4)
-def _charuco_layout(pattern, square_m, marker_m, dictionary):
-    """(square -> marker index map (rows+1, cols+1), marker origins (K, 2) in the target frame, bits (K, n, n))."""
+def _charuco_print(pattern, square_m, marker_m, dictionary):
+    """The print of a ChArUco board as one table: (paper (squares + 1, cells + 2, cells + 2), marker
+    origins x, y (squares + 1,) in the target frame, cells), where squares = (rows + 1)(cols + 1).
+
+    Square (ix, iy) (from -1) is entry (iy + 1)(cols + 1) + ix + 1 and the last entry is off the
+    squares: paper. A marker's cells are padded with one cell of paper all round, where the white
+    square shows between the marker and its edges; a black square is ink all over.
+    """
     board = charuco_board(pattern, square_m, marker_m, dictionary)
-    origin = charuco_origin_in_board_m(board)[:2]
     corners = np.asarray(board.getObjPoints(), float)[:, :, :2]  # (K, 4, 2), corner 0 first, then clockwise
-    ids = np.asarray(board.getIds()).ravel()
     cells = board.getDictionary().markerSize + 2
-    bits = np.array([cv2.aruco.generateImageMarker(board.getDictionary(), int(i), cells) > 127 for i in ids])
-    squares = np.full((pattern[1] + 1, pattern[0] + 1), -1)
+    ids = np.asarray(board.getIds()).ravel()
+    squares = (pattern[1] + 1) * (pattern[0] + 1)
+    paper = np.zeros((squares + 1, cells + 2, cells + 2))
+    paper[squares] = 1.0
+    origin = np.zeros((squares + 1, 2))
     which = np.floor(corners.mean(axis=1) / square_m).astype(int)
-    squares[which[:, 1], which[:, 0]] = np.arange(len(ids))
-    return squares, corners[:, 0] - origin, bits
+    for k, (ix, iy) in enumerate(which):
+        square = iy * (pattern[0] + 1) + ix
+        bits = cv2.aruco.generateImageMarker(board.getDictionary(), int(ids[k]), cells) > 127
+        paper[square] = np.pad(bits, 1, constant_values=True)
+        origin[square] = corners[k, 0] - charuco_origin_in_board_m(board)[:2]
+    return paper, origin[:, 0].copy(), origin[:, 1].copy(), cells
 
 
-def _circles_paper(target: Target, xy_m: np.ndarray) -> np.ndarray:
+def _charuco_paper(target: Target, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
+    table, origin_x, origin_y, cells = _charuco_print(
+        target.pattern, target.square_m, target.marker_m, target.dictionary
+    )
+    cols, rows = target.pattern
+    ix, iy = np.floor(x_m / target.square_m), np.floor(y_m / target.square_m)
+    on_squares = (ix >= -1) & (ix < cols) & (iy >= -1) & (iy < rows)
+    square = np.where(on_squares, (iy + 1) * (cols + 1) + (ix + 1), len(table) - 1).astype(np.intp)
+    # (x - origin) / marker * cells in this order: a sample on a cell's edge stays on its side
+    col = np.clip(np.floor((x_m - origin_x[square]) / target.marker_m * cells), -1, cells).astype(np.intp)
+    row = np.clip(np.floor((y_m - origin_y[square]) / target.marker_m * cells), -1, cells).astype(np.intp)
+    return table.reshape(-1)[(square * (cells + 2) + row + 1) * (cells + 2) + col + 1]
+
+
+def _circles_paper(target: Target, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
     """Dark circles centred on the grid points."""
     cols, rows = target.pattern
     pitch = target.spacing_m
-    row = np.clip(np.round(xy_m[..., 1] / pitch), 0, rows - 1)
+    row = np.clip(np.round(y_m / pitch), 0, rows - 1)
     shift = row % 2 if target.type == "asymmetric_circles" else 0
     step = 2 if target.type == "asymmetric_circles" else 1
-    col = np.clip(np.round((xy_m[..., 0] / pitch - shift) / step), 0, cols - 1)
+    col = np.clip(np.round((x_m / pitch - shift) / step), 0, cols - 1)
     centre_x = (step * col + shift) * pitch
-    near = np.hypot(xy_m[..., 0] - centre_x, xy_m[..., 1] - row * pitch) <= CIRCLE_DIAMETER * pitch / 2
+    near = np.hypot(x_m - centre_x, y_m - row * pitch) <= CIRCLE_DIAMETER * pitch / 2
     return np.where(near, 0.0, 1.0)
 
 
-def paper(target: Target, xy_m: np.ndarray) -> np.ndarray:
-    """1 where the board shows paper at target-frame points (..., 2), 0 where ink."""
-    if target.type in ("circles", "asymmetric_circles"):
-        return _circles_paper(target, xy_m)
-    square = target.square_m
-    ix, iy = np.floor(xy_m[..., 0] / square).astype(int), np.floor(xy_m[..., 1] / square).astype(int)
+def _chessboard_paper(target: Target, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
+    ix, iy = np.floor(x_m / target.square_m).astype(int), np.floor(y_m / target.square_m).astype(int)
     cols, rows = target.pattern
     on_squares = (ix >= -1) & (ix < cols) & (iy >= -1) & (iy < rows)
-    if target.type == "chessboard":
-        return np.where(on_squares & ((ix + iy) % 2 == 1), 0.0, 1.0)
-    squares, origins, bits = _charuco_layout(target.pattern, target.square_m, target.marker_m, target.dictionary)
-    marker = np.where(on_squares, squares[np.clip(iy + 1, 0, rows), np.clip(ix + 1, 0, cols)], -1)
-    white = on_squares & (marker >= 0)
-    cells = bits.shape[1]
-    local = (xy_m - origins[np.maximum(marker, 0)]) / target.marker_m * cells
-    col, row = np.floor(local[..., 0]).astype(int), np.floor(local[..., 1]).astype(int)
-    in_marker = white & (col >= 0) & (col < cells) & (row >= 0) & (row < cells)
-    bit = bits[np.maximum(marker, 0), np.clip(row, 0, cells - 1), np.clip(col, 0, cells - 1)]
-    return np.where(~on_squares | (white & (~in_marker | bit)), 1.0, 0.0)
+    return np.where(on_squares & ((ix + iy) % 2 == 1), 0.0, 1.0)
+
+
+_PAPER = {
+    "circles": _circles_paper,
+    "asymmetric_circles": _circles_paper,
+    "chessboard": _chessboard_paper,
+    "charuco": _charuco_paper,
+}
+
+
+def paper(target: Target, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
+    """1 where the board shows paper at target-frame points (x_m, y_m), 0 where ink."""
+    return _PAPER[target.type](target, x_m, y_m)
 
 
 def _box(camera: Camera, target: Target, target_in_camera: Transform) -> tuple[int, int, int, int]:
@@ -74,14 +101,15 @@ def _box(camera: Camera, target: Target, target_in_camera: Transform) -> tuple[i
     return int(lo[0]), int(lo[1]), int(hi[0]), int(hi[1])
 
 
-def _levels(camera: Camera, target: Target, target_in_camera: Transform, u_px, v_px) -> np.ndarray:
-    """Grey level (before the lamp) of the board at image points; NaN off the card."""
-    xy = scene.intersect_plane(scene.rays(camera, u_px, v_px), target_in_camera)
+def _levels(target: Target, target_in_camera: Transform, directions: np.ndarray) -> np.ndarray:
+    """Grey level (before the lamp) of the board where rays (..., 3) meet it; NaN off the card."""
+    xy = scene.intersect_plane(directions, target_in_camera)
     corners = card_corners_m(target)
     x, y = xy[..., 0], xy[..., 1]
     on_card = (x >= corners[0, 0]) & (x <= corners[2, 0]) & (y >= corners[0, 1]) & (y <= corners[2, 1])
     # off the card (NaN where no ray meets the plane) the print is looked up at 0 and not used
-    return np.where(on_card, BLACK + (WHITE - BLACK) * paper(target, np.where(on_card[..., None], xy, 0.0)), np.nan)
+    ink = paper(target, np.where(on_card, x, 0.0), np.where(on_card, y, 0.0))
+    return np.where(on_card, BLACK + (WHITE - BLACK) * ink, np.nan)
 
 
 def _nan_as_zero(levels: np.ndarray) -> np.ndarray:
@@ -101,19 +129,17 @@ def draw_board(image, camera: Camera, target: Target, target_in_camera: Transfor
     if u1 <= u0 or v1 <= v0:
         return
     cu, cv = np.meshgrid(np.arange(u0, u1 + 1) - 0.5, np.arange(v0, v1 + 1) - 0.5)
-    at = _levels(camera, target, target_in_camera, cu, cv)
+    at = _levels(target, target_in_camera, scene.rays(camera, cu, cv))
     quad = np.stack([at[:-1, :-1], at[:-1, 1:], at[1:, :-1], at[1:, 1:]])
     same = np.all(quad == quad[0], axis=0) | np.all(np.isnan(quad), axis=0)
     level, cover = _nan_as_zero(quad[0]), np.isfinite(quad[0]).astype(np.float32)
     rows, cols = np.nonzero(cv2.dilate((~same).astype(np.uint8), np.ones((3, 3), np.uint8)))
-    if len(rows):
-        offsets = (np.arange(factor) + 0.5) / factor - 0.5
-        du, dv = np.meshgrid(offsets, offsets)
-        samples = _levels(
-            camera, target, target_in_camera, u0 + cols[:, None] + du.ravel(), v0 + rows[:, None] + dv.ravel()
-        )
-        cover[rows, cols] = np.isfinite(samples).mean(axis=1)
-        level[rows, cols] = _nan_as_zero(samples).mean(axis=1)
+    step = max(1, CHUNK_SAMPLES // factor**2)
+    for part in (slice(start, start + step) for start in range(0, len(rows), step)):
+        at_rows, at_cols = rows[part], cols[part]
+        samples = _levels(target, target_in_camera, scene.subpixel_rays(camera, v0 + at_rows, u0 + at_cols, factor))
+        cover[at_rows, at_cols] = np.isfinite(samples).mean(axis=1)
+        level[at_rows, at_cols] = _nan_as_zero(samples).mean(axis=1)
     layer = image[v0:v1, u0:u1]
     layer *= 1 - cover[..., None]
     layer += np.minimum(level * np.float32(gain), 255.0)[..., None]

@@ -58,7 +58,7 @@ def lit(hsv_deg, distance_m: float, lighting: bool) -> np.ndarray:
 
 def lamp_falloff(camera: Camera) -> np.ndarray:
     """cos^2 of the angle off the optical axis, per pixel (H x W x 1)."""
-    d = scene.rays(camera, *np.meshgrid(np.arange(camera.width), np.arange(camera.height)))
+    d = scene.pixel_rays(camera)
     return (1.0 / np.sum(d * d, axis=-1))[..., None].astype(np.float32)
 
 
@@ -73,11 +73,10 @@ def _smooth_field(rng: np.random.Generator, x: np.ndarray, y: np.ndarray, amplit
 
 def background(camera: Camera, camera_in_base: Transform, rng: np.random.Generator) -> np.ndarray:
     """Table, conveyor belt and rails seen through the lens, float BGR (H x W x 3)."""
-    u, v = np.meshgrid(np.arange(camera.width), np.arange(camera.height))
     table_in_camera = camera_in_base.inverse() @ Transform.from_rotation_translation(
         np.eye(3), [0, 0, TABLE_Z_M], "table", "base"
     )
-    xy = scene.intersect_plane(scene.rays(camera, u, v), table_in_camera)
+    xy = scene.intersect_plane(scene.pixel_rays(camera), table_in_camera)
     x, y = xy[..., 0], xy[..., 1]
     image = np.empty((camera.height, camera.width, 3), np.float32)
     image[:] = bgr(TABLE)
@@ -150,8 +149,7 @@ def draw_plate(image, camera: Camera, plate: Plate, view: PoseView, factor: int,
     """
     box = _plate_box(camera, view.plate_in_camera)
     u0, v0, u1, v1 = box
-    su, sv = scene.supersample_grid(box, factor)
-    xy = scene.intersect_plane(scene.rays(camera, su, sv), view.plate_in_camera)
+    xy = scene.intersect_plane(scene.supersample_rays(camera, box, factor), view.plate_in_camera)
     on_plate = np.abs(xy[..., 0]) + np.abs(xy[..., 1]) <= scene.PLATE_HALF_DIAGONAL_M
     distance = float(np.linalg.norm(view.plate_in_camera.translation_m))
     layer = image[v0:v1, u0:u1]

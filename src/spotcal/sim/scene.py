@@ -55,6 +55,80 @@ def rays(camera: Camera, u_px: np.ndarray, v_px: np.ndarray) -> np.ndarray:
     return np.stack([x, y, np.ones_like(x)], axis=-1).reshape(*np.shape(u_px), 3)
 
 
+def pixel_rays(camera: Camera) -> np.ndarray:
+    """`rays` at every pixel centre (H, W, 3), bit for bit: at whole pixels map_coordinates gives the
+    map itself plus zero-weight terms, which add 0.0 (a -0.0 becomes 0.0) where the map is finite."""
+    grid = _ray_map(camera)
+    if not np.isfinite(grid).all():
+        return rays(camera, *np.meshgrid(np.arange(camera.width), np.arange(camera.height)))
+    out = np.empty((camera.height, camera.width, 3))
+    out[..., 0], out[..., 1], out[..., 2] = grid[0] + 0.0, grid[1] + 0.0, 1.0
+    return out
+
+
+def subpixel_rays(camera: Camera, rows: np.ndarray, cols: np.ndarray, factor: int) -> np.ndarray:
+    """`rays` at the factor x factor sub-samples of pixels (rows, cols) (N,): (N, factor², 3), the
+    samples of a pixel in `subpixel_offsets` order, bit for bit what `rays` gives at those positions.
+
+    `rays` is scipy's order-1 map_coordinates, whose sum t = 0 + g00·wv0·wu0 + g01·wv0·wu1 +
+    g10·wv1·wu0 + g11·wv1·wu1 (left to right, the v weight first) is done here on whole blocks.
+    When ``factor`` is a power of two (2, 4, 8 ...) a sub-sample's offset from its pixel centre is
+    exact in binary and never 0, so the samples in a quarter of a pixel share its four neighbours,
+    and a row or column of them their weights: each neighbour is looked up once per pixel and
+    quarter, not once per sample. Other factors and the pixels on the image's border go through `rays`.
+    """
+    rows, cols = np.asarray(rows, int), np.asarray(cols, int)
+    out = np.empty((len(rows), factor, factor, 3))
+    out[..., 2] = 1.0
+    slow = np.ones(len(rows), bool)
+    if factor >= 2 and factor & (factor - 1) == 0:
+        _interior_subpixel_rays(_ray_map(camera), rows, cols, factor, out)
+        slow = (rows < 1) | (rows > camera.height - 2) | (cols < 1) | (cols > camera.width - 2)
+    if slow.any():
+        du, dv = subpixel_offsets(factor)
+        out[slow] = rays(camera, cols[slow, None] + du, rows[slow, None] + dv).reshape(-1, factor, factor, 3)
+    return out.reshape(len(rows), factor * factor, 3)
+
+
+def _interior_subpixel_rays(grid: np.ndarray, rows, cols, factor: int, out: np.ndarray) -> None:
+    """`subpixel_rays` x and y into out (N, factor, factor, 3), right for pixels off the border.
+
+    The products run along the pixels (N innermost), where numpy's loops are long, and are turned
+    into the callers' layout once at the end.
+    """
+    rows = np.clip(rows, 1, grid.shape[1] - 2)
+    cols = np.clip(cols, 1, grid.shape[2] - 2)
+    offsets, half = _offsets(factor), factor // 2
+    quarters = ((-1, slice(0, half)), (0, slice(half, factor)))  # (neighbour row or column, samples)
+    sample_major = np.empty((factor, factor, len(rows)))
+    for axis in (0, 1):
+        near = {(dr, dc): grid[axis][rows + dr, cols + dc] for dr in (-1, 0, 1) for dc in (-1, 0, 1)}
+        for shift_v, part_v in quarters:
+            wv0 = (1.0 - (offsets[part_v] - shift_v))[:, None, None]
+            wv1 = 1.0 - wv0  # scipy's last weight: one minus the others
+            for shift_u, part_u in quarters:
+                wu0 = (1.0 - (offsets[part_u] - shift_u))[:, None]
+                wu1 = 1.0 - wu0
+                t = (near[shift_v, shift_u] * wv0) * wu0
+                t += 0.0
+                t += (near[shift_v, shift_u + 1] * wv0) * wu1
+                t += (near[shift_v + 1, shift_u] * wv1) * wu0
+                t += (near[shift_v + 1, shift_u + 1] * wv1) * wu1
+                sample_major[part_v, part_u] = t
+        out[..., axis] = sample_major.transpose(2, 0, 1)
+
+
+def _offsets(factor: int) -> np.ndarray:
+    """Sub-sample offsets (factor,) from the pixel centre along one axis, pixels."""
+    return (np.arange(factor) + 0.5) / factor - 0.5
+
+
+def subpixel_offsets(factor: int) -> tuple[np.ndarray, np.ndarray]:
+    """(du, dv) (factor²,) of a pixel's sub-samples from its centre, pixels, u fastest."""
+    du, dv = np.meshgrid(_offsets(factor), _offsets(factor))
+    return du.ravel(), dv.ravel()
+
+
 def rays_at(camera: Camera, u_px: np.ndarray, v_px: np.ndarray) -> np.ndarray:
     """`rays` at a few positions (N,): the same bilinear interpolation, between the rays of the four
     pixel centres around each position computed by the lens model for those alone, where the whole
@@ -80,7 +154,9 @@ def intersect_plane(directions: np.ndarray, plane_in_camera: Transform) -> np.nd
     with np.errstate(divide="ignore", invalid="ignore"):
         scale = np.where(np.abs(denom) > 1e-12, (origin @ normal) / denom, np.nan)
     scale = np.where(scale > 0, scale, np.nan)
-    hits = directions * scale[..., None] - origin
+    hits = np.empty_like(directions)
+    for k in range(3):  # a coordinate at a time: numpy's loops over a last axis of three are slow
+        np.subtract(directions[..., k] * scale, origin[k], out=hits[..., k])
     return (hits @ rotation)[..., :2]
 
 
@@ -90,16 +166,17 @@ def squared_distance(xy: np.ndarray, point) -> np.ndarray:
     return (xy[..., 0] - point[0]) ** 2 + (xy[..., 1] - point[1]) ** 2
 
 
-def supersample_grid(box: tuple[int, int, int, int], factor: int) -> tuple[np.ndarray, np.ndarray]:
-    """Sub-pixel sample positions (u, v) covering pixel box (u0, v0, u1, v1), exclusive ends.
+def supersample_rays(camera: Camera, box: tuple[int, int, int, int], factor: int) -> np.ndarray:
+    """`rays` at the factor x factor sub-samples of every pixel of box (u0, v0, u1, v1), exclusive
+    ends: (h·factor, w·factor, 3), sub-sample (i·factor + a, j·factor + b) in pixel (v0 + i, u0 + j).
 
     Pixel j spans [j - 0.5, j + 0.5] (OpenCV's centre-of-pixel origin).
     """
     u0, v0, u1, v1 = box
-    offsets = (np.arange(factor) + 0.5) / factor - 0.5
-    us = (np.arange(u0, u1)[:, None] + offsets).ravel()
-    vs = (np.arange(v0, v1)[:, None] + offsets).ravel()
-    return np.meshgrid(us, vs)
+    h, w = v1 - v0, u1 - u0
+    rows, cols = np.divmod(np.arange(h * w), w)
+    per_pixel = subpixel_rays(camera, rows + v0, cols + u0, factor).reshape(h, w, factor, factor, 3)
+    return per_pixel.transpose(0, 2, 1, 3, 4).reshape(h * factor, w * factor, 3)
 
 
 def block_mean(samples: np.ndarray, factor: int) -> np.ndarray:
