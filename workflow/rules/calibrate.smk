@@ -21,6 +21,7 @@ rule calibrate_camera:
         ),
         ros=res("{session}", "camera_in_base.ros.yaml"),
         matrix=res("{session}", "camera_in_base.txt"),
+    priority: calibration_first
     log:
         log_file("calibrate_camera"),
     benchmark:
@@ -44,6 +45,7 @@ rule calibrate_accuracy:
         truth_dots=truth_dots_input,
     output:
         accuracy=res("{session}", "accuracy.json"),
+    priority: calibration_first
     log:
         log_file("calibrate_accuracy"),
     benchmark:
@@ -66,6 +68,7 @@ rule calibrate_figures:
         accuracy=lambda w: [res(w.session, "accuracy.json")] if has_truth(w.session) else [],
     output:
         figures=res("{session}", "calibrate_figures.json"),
+    priority: calibration_first
     log:
         log_file("calibrate_figures"),
     benchmark:
@@ -85,6 +88,7 @@ rule calibrate_dot_search:
         calibration=named_calibration,
     output:
         figures=res("{session}", "dot_search_figures.json"),
+    priority: calibration_first
     log:
         log_file("calibrate_dot_search"),
     benchmark:
@@ -109,6 +113,7 @@ rule calibrate_points:
         ros=res("{session}", "camera_pose.ros.yaml"),
         matrix=res("{session}", "camera_pose.txt"),
         figures=res("{session}", "calibrate_figures.json"),
+    priority: calibration_first
     log:
         log_file("calibrate_points"),
     benchmark:
@@ -130,6 +135,7 @@ rule calibrate_points_accuracy:
         truth_points=raw("{session}", "truth_points.csv"),
     output:
         accuracy=res("{session}", "accuracy.json"),
+    priority: calibration_first
     log:
         log_file("calibrate_points_accuracy"),
     benchmark:

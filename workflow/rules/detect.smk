@@ -26,6 +26,7 @@ rule detect_dots:
         session_yaml=raw("{session}", "session.yaml"),
     # frames decoded on the job's threads
     threads: shared_threads
+    priority: calibration_first
     log:
         log_file("detect_dots"),
     benchmark:
@@ -47,6 +48,7 @@ rule detect_points:
         frames=res("{session}", "frames.csv"),
         points=res("{session}", "points.csv"),
         figures=res("{session}", "detect_figures.json"),
+    priority: calibration_first
     log:
         log_file("detect_points"),
     benchmark:

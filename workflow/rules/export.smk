@@ -14,6 +14,7 @@ rule export_answer:
     params:
         frame_id=EXPORT.get("frame_id"),
         child_frame_id=EXPORT.get("child_frame_id", "camera_optical_frame"),
+    priority: calibration_first
     log:
         log_file("export_answer"),
     benchmark:

@@ -10,6 +10,7 @@ rule estimate_intrinsics:
     output:
         camera_json=res("{session}", "camera.json"),
         figures=res("{session}", "intrinsics_figures.json"),
+    priority: calibration_first
     log:
         log_file("estimate_intrinsics"),
     benchmark:

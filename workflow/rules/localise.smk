@@ -18,6 +18,7 @@ rule localise_dots:
             category="Localisation",
             labels={"session": "{session}", "table": "pose_positions.csv"},
         ),
+    priority: calibration_first
     log:
         log_file("localise_dots"),
     benchmark:
@@ -39,6 +40,7 @@ rule localise_figures:
         truth=lambda w: truth_inputs(w.session),
     output:
         figures=res("{session}", "localise_figures.json"),
+    priority: calibration_first
     log:
         log_file("localise_figures"),
     benchmark:

@@ -17,6 +17,7 @@ rule plan_poses:
         target_deg=PLAN.get("target_deg", 0.1),
         seed=PLAN.get("seed", 0),
         candidates=PLAN.get("candidates", 150),
+    priority: calibration_first
     log:
         log_file("plan_poses"),
     benchmark:

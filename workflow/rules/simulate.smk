@@ -15,6 +15,7 @@ rule simulate_session:
         session=simulated(board=False),
     # frames compressed on the job's threads while the next ones render (same bytes)
     threads: shared_threads
+    priority: calibration_first
     log:
         log_file("simulate_session"),
     benchmark:
@@ -38,6 +39,7 @@ rule simulate_board_session:
     wildcard_constraints:
         session=simulated(board=True),
     threads: shared_threads
+    priority: calibration_first
     log:
         log_file("simulate_board_session"),
     benchmark:
