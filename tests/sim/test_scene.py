@@ -50,6 +50,8 @@ def test_a_box_of_sub_samples_is_laid_out_as_the_pixels_and_their_offsets():
     vs = (np.arange(v0, v1)[:, None] + offsets).ravel()
     expected = scene.rays(LENS, *np.meshgrid(us, vs))
     assert _same_bits(scene.supersample_rays(LENS, (u0, v0, u1, v1), factor), expected)
+    # a plate beyond the image's right edge: its clipped box is empty, as its sample grid was
+    assert scene.supersample_rays(LENS, (LENS.width + 5, 3, LENS.width, 9), factor).shape == (6 * factor, 0, 3)
 
 
 def test_rays_at_pixel_centres_are_the_map_bit_for_bit():

@@ -75,13 +75,14 @@ def subpixel_rays(camera: Camera, rows: np.ndarray, cols: np.ndarray, factor: in
     When ``factor`` is a power of two (2, 4, 8 ...) a sub-sample's offset from its pixel centre is
     exact in binary and never 0, so the samples in a quarter of a pixel share its four neighbours,
     and a row or column of them their weights: each neighbour is looked up once per pixel and
-    quarter, not once per sample. Other factors and the pixels on the image's border go through `rays`.
+    quarter, not once per sample. Other factors and the pixels on the image's border (all of an
+    image under three pixels a side) go through `rays`.
     """
     rows, cols = np.asarray(rows, int), np.asarray(cols, int)
     out = np.empty((len(rows), factor, factor, 3))
     out[..., 2] = 1.0
     slow = np.ones(len(rows), bool)
-    if factor >= 2 and factor & (factor - 1) == 0:
+    if factor >= 2 and factor & (factor - 1) == 0 and min(camera.width, camera.height) >= 3:
         _interior_subpixel_rays(_ray_map(camera), rows, cols, factor, out)
         slow = (rows < 1) | (rows > camera.height - 2) | (cols < 1) | (cols > camera.width - 2)
     if slow.any():
@@ -110,7 +111,7 @@ def _interior_subpixel_rays(grid: np.ndarray, rows, cols, factor: int, out: np.n
                 wu0 = (1.0 - (offsets[part_u] - shift_u))[:, None]
                 wu1 = 1.0 - wu0
                 t = (near[shift_v, shift_u] * wv0) * wu0
-                t += 0.0
+                t += 0.0  # scipy's sum starts at 0: a first term of -0.0 becomes 0.0
                 t += (near[shift_v, shift_u + 1] * wv0) * wu1
                 t += (near[shift_v + 1, shift_u] * wv1) * wu0
                 t += (near[shift_v + 1, shift_u + 1] * wv1) * wu1
@@ -173,8 +174,8 @@ def supersample_rays(camera: Camera, box: tuple[int, int, int, int], factor: int
     Pixel j spans [j - 0.5, j + 0.5] (OpenCV's centre-of-pixel origin).
     """
     u0, v0, u1, v1 = box
-    h, w = v1 - v0, u1 - u0
-    rows, cols = np.divmod(np.arange(h * w), w)
+    h, w = max(v1 - v0, 0), max(u1 - u0, 0)  # a box off the image is empty
+    rows, cols = np.divmod(np.arange(h * w), max(w, 1))
     per_pixel = subpixel_rays(camera, rows + v0, cols + u0, factor).reshape(h, w, factor, factor, 3)
     return per_pixel.transpose(0, 2, 1, 3, 4).reshape(h * factor, w * factor, 3)
 
