@@ -23,8 +23,9 @@ CHUNK_SAMPLES = 2**16
 
 @lru_cache(maxsize=4)
 def _charuco_print(pattern, square_m, marker_m, dictionary):
-    """The print of a ChArUco board as one table: (paper (squares + 1, cells + 2, cells + 2), marker
-    origins x, y (squares + 1,) in the target frame, cells), where squares = (rows + 1)(cols + 1).
+    """The print of a ChArUco board as one table: (paper 1 or ink 0 (squares + 1, cells + 2,
+    cells + 2), marker origins x, y (squares + 1,) in the target frame, cells), where squares =
+    (rows + 1)(cols + 1).
 
     Square (ix, iy) (from -1) is entry (iy + 1)(cols + 1) + ix + 1 and the last entry is off the
     squares: paper. A marker's cells are padded with one cell of paper all round, where the white
@@ -32,19 +33,20 @@ def _charuco_print(pattern, square_m, marker_m, dictionary):
     """
     board = charuco_board(pattern, square_m, marker_m, dictionary)
     corners = np.asarray(board.getObjPoints(), float)[:, :, :2]  # (K, 4, 2), corner 0 first, then clockwise
+    marker_origins = corners[:, 0] - charuco_origin_in_board_m(board)[:2]  # in the target frame
     cells = board.getDictionary().markerSize + 2
     ids = np.asarray(board.getIds()).ravel()
     squares = (pattern[1] + 1) * (pattern[0] + 1)
-    paper = np.zeros((squares + 1, cells + 2, cells + 2))
-    paper[squares] = 1.0
-    origin = np.zeros((squares + 1, 2))
-    which = np.floor(corners.mean(axis=1) / square_m).astype(int)
+    table = np.zeros((squares + 1, cells + 2, cells + 2))
+    table[squares] = 1.0
+    square_origins = np.zeros((squares + 1, 2))  # its marker's
+    which = np.floor(corners.mean(axis=1) / square_m).astype(int)  # in the board's frame: from 0
     for k, (ix, iy) in enumerate(which):
         square = iy * (pattern[0] + 1) + ix
         bits = cv2.aruco.generateImageMarker(board.getDictionary(), int(ids[k]), cells) > 127
-        paper[square] = np.pad(bits, 1, constant_values=True)
-        origin[square] = corners[k, 0] - charuco_origin_in_board_m(board)[:2]
-    return paper, origin[:, 0].copy(), origin[:, 1].copy(), cells
+        table[square] = np.pad(bits, 1, constant_values=True)
+        square_origins[square] = marker_origins[k]
+    return table, square_origins[:, 0].copy(), square_origins[:, 1].copy(), cells
 
 
 def _charuco_paper(target: Target, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
