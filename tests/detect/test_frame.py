@@ -166,3 +166,30 @@ def test_dot_centres_are_the_centroids_of_the_dot_images():
         moves.append(move[0])
     assert np.sqrt(np.mean(np.square(errors))) < 0.006
     assert np.sqrt(np.mean(np.square(errors))) < 0.5 * np.sqrt(np.mean(np.square(moves)))
+
+
+def test_testing_mode_figure_hides_the_axes_it_does_not_draw_without_changing_a_pixel():
+    """The steps' panels hide their x and y axis (no ticks made at each draw): the PNG is the same
+    byte for byte as with the axes only turned off, as before."""
+    import io
+
+    import matplotlib.pyplot as plt
+
+    from spotcal.core.figures import DPI
+    from spotcal.detect.plots import plot_explanation
+    from spotcal.detect.testing import explain_frame
+
+    explanation = explain_frame(draw(project(FACING, (0.0, 0.05, 1.0))), DETECTION, CAMERA, PLATE)
+
+    def png(axes_shown: bool) -> bytes:
+        fig = plot_explanation(explanation, "steps")
+        for ax in fig.axes:
+            assert not ax.axison and not ax.xaxis.get_visible() and not ax.yaxis.get_visible()
+            ax.xaxis.set_visible(axes_shown)
+            ax.yaxis.set_visible(axes_shown)
+        out = io.BytesIO()
+        fig.savefig(out, dpi=DPI, metadata={"Software": None})
+        plt.close(fig)
+        return out.getvalue()
+
+    assert png(False) == png(True)

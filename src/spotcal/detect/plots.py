@@ -26,20 +26,28 @@ def plot_explanation(explanation, title: str = "") -> plt.Figure:
     fig = plt.figure(figsize=(width_in * cols, height_in * rows + notes_in + 0.5), layout="constrained")
     grid = fig.add_gridspec(rows + 1, cols, height_ratios=[height_in] * rows + [notes_in])
     for k, (name, image) in enumerate(images.items()):
-        ax = fig.add_subplot(grid[k // cols, k % cols])
-        ax.axis("off")
+        ax = _blank(fig.add_subplot(grid[k // cols, k % cols]))
         if name in ZOOMED and explanation.zoom is not None:
             x0, y0, x1, y1 = explanation.zoom
             image = image[y0:y1, x0:x1]
             name += " (close-up)"
         _show(ax, image)
         ax.set_title(name, fontsize=9)
-    text = fig.add_subplot(grid[rows, :])
-    text.axis("off")
+    text = _blank(fig.add_subplot(grid[rows, :]))
     notes = "\n".join(textwrap.fill(n, 160) for n in explanation.notes)
     text.text(0, 1, notes, fontsize=7, family="monospace", va="top", transform=text.transAxes)
     fig.suptitle(title or f"detection steps: {explanation.result.status}", fontsize=11)
     return fig
+
+
+def _blank(ax):
+    """``ax`` without frame, ticks or labels. Its x and y axis are hidden as well: with only
+    ``axis("off")`` matplotlib still makes their ticks at every draw to place the title, about a
+    fifth of the figure's time, for nothing it draws (the PNG is the same byte for byte)."""
+    ax.axis("off")
+    ax.xaxis.set_visible(False)
+    ax.yaxis.set_visible(False)
+    return ax
 
 
 def _show(ax, image: np.ndarray) -> None:
