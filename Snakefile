@@ -23,10 +23,9 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/detect.smk"
 include: "workflow/rules/intrinsics.smk"
-include: "workflow/rules/localise.smk"
 include: "workflow/rules/calibrate.smk"
+include: "workflow/rules/thesis.smk"
 include: "workflow/rules/plan.smk"
-include: "workflow/rules/export.smk"
 include: "workflow/rules/report.smk"
 
 

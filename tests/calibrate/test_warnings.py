@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from fixtures.stages import calibrate_board_session, calibrate_session
+from fixtures.stages import calibrate_session
 from spotcal.problems import read_problems
 from spotcal.session.importer import poses_table
 from spotcal.session.load import load_session
@@ -118,8 +118,7 @@ def test_none_of_the_twins_default_calibration_sessions_gets_a_warning(name, tmp
     options = dict(DEFAULTS[name])
     folder = tmp_path / name
     simulate_session(folder, options.pop("scenario"), options.pop("seed"), **options)
-    calibrate = calibrate_session if load_session(folder).target.type == "four_dots" else calibrate_board_session
-    found = calibrate(folder, tmp_path / "results")
+    found = calibrate_session(folder, tmp_path / "results")
     assert found["warnings"] == [], found["warnings"]
 
 

@@ -25,15 +25,12 @@ def test_every_keyword_is_a_declared_input_or_output_with_that_file(rule):
         if keyword == "session_yaml":  # from unpack(session_inputs) in rules/common.smk
             assert "unpack(session_inputs)" in text and '"session_yaml": raw(' in SMK
             continue
-        if keyword == "truth_dots":  # optional: an input function of rules/common.smk gives it where it exists
-            assert "truth_dots=truth_dots_input," in text and f'raw(wildcards.session, "{name}")' in SMK
-            continue
         function = "res" if root == "results" else "raw"
         declared = re.search(rf"\b{keyword}=(?:report\()?\s*{function}\(\"{{session}}\", \"{re.escape(name)}\"\)", text)
         assert declared, f"rule {rule} does not declare {keyword}={function}(..., {name!r})"
 
 
 def test_rule_files_puts_raw_and_results_files_in_their_folders(tmp_path):
-    files = rule_files("calibrate_accuracy", tmp_path / "raw" / "s", tmp_path / "results" / "s")
-    assert files["truth"] == tmp_path / "raw" / "s" / "truth.yaml"
-    assert files["accuracy"] == tmp_path / "results" / "s" / "accuracy.json"
+    files = rule_files("calibrate", tmp_path / "raw" / "s", tmp_path / "results" / "s")
+    assert files["session_yaml"] == tmp_path / "raw" / "s" / "session.yaml"
+    assert files["calibration"] == tmp_path / "results" / "s" / "calibration.json"

@@ -152,3 +152,25 @@ def test_one_small_simulated_session_end_to_end(tmp_path):
     assert made.returncode == 0, made.stderr[-3000:]
     with zipfile.ZipFile(bundle) as archive:  # the session's lab report is inside, unchanged
         assert page.encode() in [archive.read(name) for name in archive.namelist() if name.endswith("report.html")]
+
+
+def test_the_demo_runs_one_lane_every_target_through_the_same_rules(tmp_path):
+    """Issue "One lane": one detect, one calibrate and one simulate rule serve every target (no
+    rule of its own for the accuracy against truth), and a calibration session costs at most five
+    jobs with the four-dot plate (detect, calibrate, the thesis's analysis, plan, report) and four
+    with a board (detect, intrinsics, calibrate, report), rendering aside."""
+    run = snakemake("-n", "--configfile", "config/demo.yaml", config=elsewhere(tmp_path, "plan={study: false}"))
+    assert run.returncode == 0, run.stderr
+    jobs = re.findall(r"^(?:local)?rule (\w+):\n(?:.*\n)*?\s+wildcards: session=(\w+)", run.stdout, re.M)
+    rules = {rule for rule, _ in jobs}
+    assert {"detect", "calibrate", "simulate"} <= rules
+    assert not {r for r in rules if r.startswith(("detect_", "calibrate_", "simulate_"))}
+    assert not {r for r in rules if "accuracy" in r}
+    per_session = {}
+    for rule, session in jobs:
+        if rule != "simulate":
+            per_session.setdefault(session, []).append(rule)
+    assert sorted(per_session["lab"]) == ["calibrate", "detect", "plan_poses", "report_session", "thesis_calibration"]
+    for board in ("charuco", "chessboard_in_hand"):
+        assert sorted(per_session[board]) == ["calibrate", "detect", "intrinsics", "report_session"]
+    assert max(len(rules) for rules in per_session.values()) <= 5

@@ -24,29 +24,23 @@ SKIPPED = {name: why for name, why in skipped_sessions(RAW).items() if name not 
 SRC = Path(workflow.basedir) / "src"
 os.environ.update(PYTHONPATH=os.pathsep.join(filter(None, [str(SRC), os.environ.get("PYTHONPATH")])))
 
-# What each stage writes into results/<session>/ (docs/outputs.md), and which stages run per kind
-# (and target: the four-dot plate's thesis pipeline, or any other target's points and engine).
+# What each stage writes into results/<session>/ (docs/outputs.md): one name per file for every
+# target; which stages a session runs follows from its kind and target (`session_stages`).
 EXPORT_FILES = ["static_transform.launch.py", "static_transform.sh", "camera_pose.yaml", "controller.yaml", "README.txt"]
 STAGE_OUTPUTS = {
-    "detect": ["frames.csv", "detection_poses.csv", "detect_figures.json"],
-    "points": ["frames.csv", "points.csv", "detect_figures.json"],
+    "detect": ["frames.csv", "points.csv", "detection_poses.csv", "detect_figures.json"],
     "intrinsics": ["camera.json", "intrinsics_figures.json"],
-    "calibrate_points": ["calibration.json", "camera_pose.ros.yaml", "camera_pose.txt", "calibrate_figures.json"],
-    "export": [f"export/{name}" for name in EXPORT_FILES],
-    "localise": ["positions.csv", "pose_positions.csv", "localise_figures.json"],
     "calibrate": [
         "calibration.json",
-        "incremental.csv",
-        "camera_in_base.ros.yaml",
-        "camera_in_base.txt",
+        "camera_pose.ros.yaml",
+        "camera_pose.txt",
         "calibrate_figures.json",
+        *[f"export/{name}" for name in EXPORT_FILES],
     ],
-    "dot_search": ["dot_search_figures.json"],
+    "thesis": ["positions.csv", "pose_positions.csv", "thesis_figures.json"],
+    "thesis_calibration": ["incremental.csv", "thesis.json"],
     "plan": ["plan.csv", "plan_figures.json"],
 }
-TRUTH_OUTPUTS = {"calibrate": ["accuracy.json"], "calibrate_points": ["accuracy.json"]}  # errors against truth
-KIND_STAGES = {"calibration": ["detect", "localise", "calibrate", "plan", "export"], "static": ["detect", "localise"]}
-POINT_STAGES = {"calibration": ["points", "intrinsics", "calibrate_points", "export"], "static": ["points", "intrinsics"]}
 # The simulated planner study (results/plan_study/), shown in every calibration session's report:
 # by default only where sessions are simulated (make demo): a lab's report shows the lab's sessions.
 _STUDY = str(config.get("plan", {}).get("study", "auto")).lower()
@@ -84,6 +78,11 @@ def shared_threads(wildcards):
     return 4 if cores is None else max(1, cores // max(1, len(SESSIONS)))
 
 
+def simulated_sessions():
+    """The declared simulated sessions, as a pattern (only these are ever written into raw/)."""
+    return "|".join(re.escape(name) for name in sorted(SIMULATED)) or "(?!)"
+
+
 def calibration_first(wildcards):
     """Priority of a session's jobs: calibration sessions' first. Their chains (detection, the
     calibration, its accuracy and figures) are a run's longest, and one started last leaves the
@@ -109,35 +108,42 @@ def session_outline(session) -> Outline:
     kind = "calibration" if board or spec.get("scenario") == "lab" else "static"
     named = spec.get("calibration")
     target = spec["scenario"] if board else "four_dots"
-    return Outline(kind, named, named is not None, truth=True, truth_dots=not board, truth_points=board, target=target)
+    return Outline(kind, named, named is not None, truth=True, truth_dots=not board, truth_points=True, target=target)
 
 
-def sessions_of(points):
-    """The run's sessions of the four-dot plate (``points`` False) or of any other target, as a
-    wildcard pattern: the rules of each write the same files, so each takes only its own."""
-    names = [s for s in SESSIONS if session_outline(s).points == points]
-    return "|".join(re.escape(name) for name in names) or "(?!)"
-
-
-def simulated(board):
-    """The declared simulated sessions of the four-dot plate's scenarios or of a board's, as a pattern."""
-    names = [n for n, spec in sorted(SIMULATED.items()) if (spec.get("scenario") in TARGET_TYPES) == board]
+def sessions_of(kind=None, dots=None):
+    """The run's sessions of ``kind`` (calibration, static; None: either) and of the four-dot plate
+    (``dots`` True), of any other target (False) or of either (None), as a wildcard pattern."""
+    names = [
+        s
+        for s in SESSIONS
+        if kind in (None, session_outline(s).kind) and dots in (None, not session_outline(s).points)
+    ]
     return "|".join(re.escape(name) for name in names) or "(?!)"
 
 
 def session_stages(session):
+    """The stages a session runs: detect; a board's intrinsics; a calibration session's calibrate
+    (with its export) and, where it names a robot, plan; a four-dot session's thesis analysis."""
     found = session_outline(session)
-    stages = list((POINT_STAGES if found.points else KIND_STAGES)[found.kind])
-    if found.kind == "static" and found.names_calibration:
-        stages.append("dot_search")
-    if "plan" in stages and not (found.robot or session in SIMULATED):  # the planner guesses no robot
-        stages.remove("plan")
+    calibration = found.kind == "calibration"
+    stages = ["detect"] + ["intrinsics"] * found.points + ["calibrate"] * calibration
+    if not found.points:
+        stages += ["thesis"] + ["thesis_calibration"] * calibration
+    if calibration and not found.points and (found.robot or session in SIMULATED):  # the planner guesses no robot
+        stages.append("plan")
     return stages
+
+
+def camera_input(wildcards):
+    """camera.json of the intrinsics stage for a session of any other target; the four-dot plate's
+    sessions state their camera in session.yaml."""
+    return [res(wildcards.session, "camera.json")] if session_outline(wildcards.session).points else []
 
 
 def named_calibration(wildcards):
     """calibration.json of the calibration session a static session names, when it is one of this
-    run's; else nothing, and the dot-search stage says what is wrong with the name."""
+    run's; else nothing, and the thesis stage says what is wrong with the name."""
     name = session_outline(wildcards.session).calibration
     if name in SESSIONS and name != wildcards.session and session_outline(name).kind == "calibration":
         return res(name, "calibration.json")
@@ -150,13 +156,8 @@ def on_disk_or_simulated(session, path):
 
 
 def stage_outputs(session):
-    """What the session's stages write (docs/outputs.md), per its kind; accuracy where there is truth."""
-    truth = has_truth(session)
-    return [
-        res(session, name)
-        for stage in session_stages(session)
-        for name in STAGE_OUTPUTS[stage] + (TRUTH_OUTPUTS.get(stage, []) if truth else [])
-    ]
+    """What the session's stages write (docs/outputs.md), per its kind and target."""
+    return [res(session, name) for stage in session_stages(session) for name in STAGE_OUTPUTS[stage]]
 
 
 def has_truth(session):
@@ -164,19 +165,13 @@ def has_truth(session):
     return session_outline(session).truth
 
 
-def truth_dots_input(wildcards):
-    """truth_dots.csv where the session has it beside its truth.yaml (without one it is not read)."""
-    return [raw(wildcards.session, "truth_dots.csv")] if session_outline(wildcards.session).truth_dots else []
-
-
-def truth_inputs(session):
-    """truth.yaml, and truth_dots.csv (truth_points.csv) where there is one (read only by the accuracy pages)."""
-    found = session_outline(session)
-    return (
-        [raw(session, "truth.yaml")] * found.truth
-        + [raw(session, "truth_dots.csv")] * found.truth_dots
-        + [raw(session, "truth_points.csv")] * found.truth_points
-    )
+def truth_inputs(wildcards):
+    """truth.yaml and truth_points.csv where the session has them (the simulator writes both); a
+    measured four-dot truth may give truth_dots.csv, which is read beside truth.yaml."""
+    found = session_outline(wildcards.session)
+    return [raw(wildcards.session, "truth.yaml")] * found.truth + [
+        raw(wildcards.session, "truth_points.csv")
+    ] * found.truth_points
 
 
 def named_inputs(wildcards):
@@ -193,7 +188,7 @@ def report_inputs(wildcards):
     return {
         "notebook": "notebooks/report.py",
         "stages": stage_outputs(wildcards.session),
-        "truth": truth_inputs(wildcards.session),
+        "truth": truth_inputs(wildcards),
         "study": study_inputs(wildcards.session),
     }
 

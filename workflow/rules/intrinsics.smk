@@ -1,8 +1,11 @@
 # intrinsics stage (issue 13): the camera as session.yaml gives it, or estimated from the session's
-# own board views (cv2.calibrateCamera) when it gives none; docs/calibration.md.
+# own views (cv2.calibrateCamera) when it gives none; docs/calibration.md. The four-dot plate's
+# sessions state their camera.
 
 
-rule estimate_intrinsics:
+rule intrinsics:
+    wildcard_constraints:
+        session=sessions_of(dots=False),
     input:
         unpack(session_inputs),
         frames=res("{session}", "frames.csv"),
@@ -12,10 +15,10 @@ rule estimate_intrinsics:
         figures=res("{session}", "intrinsics_figures.json"),
     priority: calibration_first
     log:
-        log_file("estimate_intrinsics"),
+        log_file("intrinsics"),
     benchmark:
-        bench_file("estimate_intrinsics")
+        bench_file("intrinsics")
     conda:
         "../../envs/calibrate.yaml"
     script:
-        "../scripts/estimate_intrinsics.py"
+        "../scripts/intrinsics.py"

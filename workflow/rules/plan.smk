@@ -4,6 +4,8 @@ PLAN = config.get("plan", {})
 
 # The next arm poses for a calibration session and the predicted-1σ convergence curve.
 rule plan_poses:
+    wildcard_constraints:
+        session=sessions_of(kind="calibration", dots=True),
     input:
         unpack(session_inputs),
         frames=res("{session}", "frames.csv"),

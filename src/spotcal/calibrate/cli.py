@@ -1,25 +1,24 @@
-"""``spotcal calibrate SESSION``: camera_in_base of a calibration session from its detect and localise outputs."""
+"""``spotcal calibrate SESSION``: the camera's pose (camera_in_base or camera_in_effector) of a
+calibration session of any target, after ``spotcal detect`` (and ``spotcal intrinsics`` for a
+target other than the four-dot plate), with the export files and the figures."""
 
 from __future__ import annotations
 
 from ..paths import rule_files
-from .stage import DEFAULT_BOOTSTRAP, calibrate_camera
+from ..session.outline import outline
+from .stage import DEFAULT_BOOTSTRAP, calibrate
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("--bootstrap", type=int, default=DEFAULT_BOOTSTRAP, help="bootstrap resamples over poses")
-    parser.add_argument("--figures", action="store_true", help="also Fig. 22-25, Table 1 and calibrate_figures.json")
 
 
 def run(args) -> int:
-    out = args.results
-    written = calibrate_camera(**rule_files("calibrate_camera", args.session, out), bootstrap=args.bootstrap)
-    if args.figures:
-        # matplotlib only with --figures: keeps the command line fast
-        from .figures_stage import calibrate_figures
-
-        accuracy = [out / "accuracy.json"] if (out / "accuracy.json").is_file() else []
-        written.append(calibrate_figures(**rule_files("calibrate_figures", args.session, out), accuracy=accuracy))
+    raw, out = args.session, args.results
+    found = outline(raw)
+    camera = [out / "camera.json"] if found.points else []
+    truth = [raw / "truth.yaml"] if found.truth else []
+    written = calibrate(**rule_files("calibrate", raw, out), camera=camera, truth=truth, bootstrap=args.bootstrap)
     for path in written:
         print(path)
     return 0

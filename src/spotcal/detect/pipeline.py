@@ -173,6 +173,15 @@ class _Ahead:
         return future.result() if future is not None else examine(self.session.frame_path(i), self.session)
 
 
+def poses_of(frames: pd.DataFrame) -> pd.DataFrame:
+    """detection_poses.csv of a session whose frames are all examined (every target but the
+    four-dot plate, whose §4.2 rule `detect_session` applies): each pose's frames tallied."""
+    tallies: dict[int, PoseTally] = {}
+    for pose, status in zip(frames["pose"], frames["status"]):
+        tallies.setdefault(int(pose), PoseTally(0, 0, limit=False)).add(status)
+    return _poses_table(tallies, {})
+
+
 def _poses_table(tallies: dict[int, PoseTally], flipped: dict[int, str]) -> pd.DataFrame:
     rows = []
     for pose, tally in sorted(tallies.items()):

@@ -15,7 +15,7 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
     out = args.results_dir / args.session.resolve().name
-    files = rule_files("estimate_intrinsics", args.session, out)
+    files = rule_files("intrinsics", args.session, out)
     doc = estimate_intrinsics(**{**files, "figures": None if args.no_figures else files["figures"]})
     sigma = doc["sigma"]
     spread = f", 1 sigma fx {sigma['fx']:.3f} fy {sigma['fy']:.3f} px" if sigma else ""

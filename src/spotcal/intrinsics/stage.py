@@ -1,4 +1,4 @@
-"""What the proposed estimate_intrinsics rule calls: exactly its inputs and outputs."""
+"""What the intrinsics rule calls (workflow/rules/intrinsics.smk): exactly its inputs and outputs."""
 
 from __future__ import annotations
 

@@ -143,7 +143,7 @@ def _camera_and_plate(
         return camera_in_base, session.plate, source
     camera_in_base = _matrix(calibration["camera_in_base"], path, "camera_in_base", "camera", "base")
     plate = session.plate
-    if calibration.get("plate_in_effector_estimated") and "plate_in_effector" in calibration:
+    if calibration.get("target_mount_estimated") and "plate_in_effector" in calibration:
         plate = replace(
             plate, in_effector=_matrix(calibration["plate_in_effector"], path, "plate_in_effector", "plate", "effector")
         )

@@ -335,13 +335,14 @@ def show_tables(s: SessionResults) -> None:
 
 @_shows_problems
 def show_truth(s: SessionResults) -> None:
-    accuracy = read_json(s.results_dir / "accuracy.json")
+    accuracy = s.accuracy
     if accuracy:
         # the calibration engine only for a session with truth: keeps the kernel, like the command line, fast
         from ..calibrate.accuracy import BOUNDS, accuracy_table
 
         show_table(
-            accuracy_table(accuracy), "The camera's pose against truth, beside the ideal estimators (accuracy.json)"
+            accuracy_table(accuracy),
+            "The camera's pose against truth, beside the ideal estimators (calibration.json, accuracy)",
         )
         _display_html("".join(_ratio_html(accuracy, name, label) for name, label in BOUNDS.items()))
     rest = truth_accuracy(s, with_pose=not accuracy)  # dots and plate positions: the four-dot plate's only
@@ -362,9 +363,9 @@ def _ratio_html(accuracy: dict, name: str, label: str) -> str:
     )
 
 
-def show_calibrate(s: SessionResults) -> None:
-    show_figures(s, "calibrate", "calibration figures")
-    if not s.outline.points:
+def show_thesis(s: SessionResults) -> None:
+    show_figures(s, "thesis", "the thesis's figures")
+    if s.outline.kind == "calibration":
         show_table(s.table("incremental.csv"), "Table 1: incremental calibration (incremental.csv)")
 
 
@@ -383,10 +384,9 @@ SHOWS = {
     "frames": show_rejections,
     "detect": lambda s: show_figures(s, "detect", "detection figures"),
     "camera": show_intrinsics,
-    "localise": lambda s: show_figures(s, "localise", "localisation figures"),
-    "calibrate": show_calibrate,
+    "calibrate": lambda s: show_figures(s, "calibrate", "calibration figures"),
     "methods": show_methods,
-    "dot_search": lambda s: show_figures(s, "dot_search", "dot-search validation"),
+    "thesis": show_thesis,
     "plan": show_plan,
     "study": show_study,
     "exports": show_exports,

@@ -24,7 +24,7 @@ from ..session.limits import MAX_TRUTH_BYTES, MAX_TRUTH_VALUES
 from ..session.outline import Outline, outline, usable_file
 
 # The order in which stage manifests appear in the report (thesis order); others follow by name.
-STAGE_ORDER = ("detect", "intrinsics", "localise", "calibrate", "dot_search", "plan")
+STAGE_ORDER = ("detect", "intrinsics", "calibrate", "thesis", "plan")
 NOT_AVAILABLE = "not available"
 
 
@@ -97,6 +97,11 @@ class SessionResults:
     @property
     def calibration(self) -> dict | None:
         return read_json(self.results_dir / "calibration.json")
+
+    @property
+    def accuracy(self) -> dict | None:
+        """Every method's true error against the session's truth (calibration.json's ``accuracy``)."""
+        return (self.calibration or {}).get("accuracy")
 
     @property
     def truth(self) -> dict | None:

@@ -13,10 +13,9 @@ SHORT = {
     "frames": "Frames",
     "detect": "Detection",
     "camera": "Intrinsics",
-    "localise": "Localisation",
     "calibrate": "Calibration",
     "methods": "Methods",
-    "dot_search": "Dot search",
+    "thesis": "Thesis",
     "plan": "Next poses",
     "study": "Planning study",
     "exports": "Exports",
@@ -57,24 +56,10 @@ def sections(found: Outline, study: bool = False) -> list[Section]:
             "The camera's intrinsics",
             "As session.yaml gives them, or estimated from the session's own views.",
         ),
-        Section("localise", "Dot positions in the camera frame (thesis §3.2, Fig. 13–18)") if dots else None,
-        (
-            Section(
-                "calibrate",
-                "Calibration (thesis §4.1, §5: Fig. 22–25, Table 1)",
-                "Fig. 23 gives the thesis's ZYZ Euler angles φ θ ψ: with the camera looking straight down θ is "
-                "near its singular 180°, where only φ − ψ is defined, so φ and ψ swinging together there (by "
-                "up to 180°) is the same rotation, not a failure; the answer box gives roll-pitch-yaw and the "
-                "quaternion instead.",
-            )
-            if dots
-            else Section("calibrate", "Calibration: every method, judged by the poses it did not see")
-        )
-        if calibration
-        else None,
+        Section("calibrate", "Calibration: every method, judged by the poses it did not see") if calibration else None,
         Section("methods", "Every method's answer") if calibration else None,
-        Section("dot_search", "Dot search (thesis §5.2.2, Table 2)")
-        if not calibration and found.names_calibration
+        Section("thesis", _thesis_title(calibration, found.names_calibration), THESIS_INTRO if calibration else "")
+        if dots
         else None,
         Section("plan", "Next poses and when to stop (beyond the thesis, §5.5)") if plan else None,
         Section(
@@ -90,6 +75,23 @@ def sections(found: Outline, study: bool = False) -> list[Section]:
         Section("truth", "Accuracy against the simulator's truth") if found.truth else None,
     ]
     return [section for section in chosen if section is not None]
+
+
+THESIS_INTRO = (
+    "The thesis's own analysis of the four-dot plate's session, beside the answer above: the Nelder–Mead "
+    "dot positions, its methods 1–3 and the incremental PnP with err_curr and err_tot. Fig. 23 gives the "
+    "thesis's ZYZ Euler angles φ θ ψ: with the camera looking straight down θ is near its singular 180°, "
+    "where only φ − ψ is defined, so φ and ψ swinging together there (by up to 180°) is the same rotation, "
+    "not a failure; the answer box gives roll-pitch-yaw and the quaternion instead."
+)
+
+
+def _thesis_title(calibration: bool, dot_search: bool) -> str:
+    if calibration:
+        return "The thesis's analysis (§3.2, §4.1, §5: Fig. 13–25, Table 1)"
+    return "Dot positions in the camera frame (thesis §3.2, Fig. 13–18)" + (
+        "; the dot search (§5.2.2, Table 2)" if dot_search else ""
+    )
 
 
 def _frames_intro(dots: bool, calibration: bool) -> str:

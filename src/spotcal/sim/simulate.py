@@ -45,10 +45,29 @@ def simulate_session(out_dir, scenario: str = "lab", seed: int = 0, threads: int
     with FrameWriter(out, threads) as writer:
         dots = _render_frames(sc, seed, opts, writer)
     write_table(out / "truth_dots.csv", dots)
+    write_table(out / "truth_points.csv", dots_as_points(dots))
     write_table(out / "poses.csv", poses_table(sc.poses, sc.frames_per_pose))
     write_yaml(out / "truth.yaml", _truth(sc, opts))
     write_yaml(out / "session.yaml", _session_yaml(sc, scenario, seed, opts))
     return out
+
+
+def dots_as_points(dots: pd.DataFrame) -> pd.DataFrame:
+    """truth_points.csv of a four-dot session (every target's form: frame, point, u, v, visible)
+    from its truth_dots.csv table: dots 1..4 as points 0..3, as the detector numbers them."""
+    parts = [
+        pd.DataFrame(
+            {
+                "frame": dots["frame"],
+                "point": k,
+                "u": dots[f"u{k + 1}"],
+                "v": dots[f"v{k + 1}"],
+                "visible": dots[f"visible{k + 1}"],
+            }
+        )
+        for k in range(4)
+    ]
+    return pd.concat(parts, ignore_index=True).sort_values(["frame", "point"], kind="stable").reset_index(drop=True)
 
 
 def _fresh_folder(out: Path) -> Path:

@@ -1,4 +1,4 @@
-"""What the simulate rules call (workflow/rules/simulate.smk): one declared session, written where
+"""What the simulate rule calls (workflow/rules/simulate.smk): one declared session, written where
 the rule's outputs say."""
 
 from __future__ import annotations
@@ -11,15 +11,10 @@ from .simulate import simulate_session as render_session
 log = logging.getLogger("spotcal.sim")
 
 
-def simulate_session(session_yaml, poses, truth, truth_dots, frames, spec: dict, threads: int = 1) -> Path:
-    """Render the four-dot session ``spec`` declares (config simulated_sessions: scenario, seed,
-    options) into the folder of ``session_yaml``, its frames written on ``threads`` threads;
-    ``poses``, ``truth``, ``truth_dots``, ``frames`` are the files and folder it writes there."""
-    return _render(session_yaml, frames, spec, threads)
-
-
-def simulate_board_session(session_yaml, poses, truth, truth_points, frames, spec: dict, threads: int = 1) -> Path:
-    """The same for a board scenario (spotcal-session/2), whose truth per frame is truth_points.csv."""
+def simulate(session_yaml, poses, truth, truth_points, frames, spec: dict, threads: int = 1) -> Path:
+    """Render the session ``spec`` declares (config simulated_sessions: scenario, seed, options), of
+    any target, into the folder of ``session_yaml``, its frames written on ``threads`` threads;
+    ``poses``, ``truth``, ``truth_points``, ``frames`` are the files and folder it writes there."""
     return _render(session_yaml, frames, spec, threads)
 
 
