@@ -22,7 +22,7 @@ from spotcal.calibrate.observations import CENTRE_M, CENTRE_PX, DOT_M, DOT_PX, f
 from spotcal.calibrate.refine import points_in_parent, project
 from spotcal.calibrate.stage import calibrate_camera
 from spotcal.core.transforms import Transform
-from spotcal.detect.stage import detect_dots
+from spotcal.detect.stage import detect
 from spotcal.paths import rule_files
 from spotcal.problems import EXIT_BAD_INPUT, read_problems
 from spotcal.session.load import load_session
@@ -327,7 +327,7 @@ def problems_of(folder: Path, tmp_path: Path):
     calibrate, on what detect and localise would have found had the blank frames shown the plate.
     """
     results = tmp_path / "results"
-    code = stopped(detect_dots, **{**rule_files("detect_dots", folder, results), "figures": None})
+    code = stopped(detect, **{**rule_files("detect", folder, results), "figures": None})
     if code is None and load_session(folder).kind == "calibration":
         named = {p.row for p in read_problems(results / "problems.csv")}
         plate_where_the_arm_puts_it(folder, results, named)
@@ -379,7 +379,7 @@ def test_a_rendered_upside_down_plate_reaches_problems_csv_through_the_detect_st
     from spotcal.session.truth import load_truth
 
     folder = make_session("lab", 34, upside_down_poses=2, poses=8, frames=2)  # the session test_detect_sim uses
-    frames, _ = detect_dots(**{**rule_files("detect_dots", folder, tmp_path), "figures": None})
+    frames, _ = detect(**{**rule_files("detect", folder, tmp_path), "figures": None})
     turned = {pose for pose, truth in load_truth(folder).poses.items() if truth.upside_down}
     flagged = frames.index[frames["status"] == "upside_down"]
     problems = read_problems(tmp_path / "problems.csv")

@@ -395,7 +395,7 @@ CASES = [
 # stage a case reaches, without the plan and report jobs of sessions that do not need them.
 TARGETS = {
     "good": ["report.html"],
-    "measured": ["accuracy.json"],
+    "measured": ["calibration.json"],
     "frames": ["detect_figures.json"],
     "fx_up": ["calibration.json"],
     "upside_down": ["calibration.json"],
@@ -515,13 +515,14 @@ def test_the_good_and_the_measured_truth_sessions_are_calibrated_beside_them(hos
 
 @pytest.mark.slow
 def test_a_measured_camera_in_base_alone_gives_the_accuracy_of_the_answer(hostile_run):
-    accuracy = json.loads((results(hostile_run) / "measured" / "accuracy.json").read_text())
+    accuracy = json.loads((results(hostile_run) / "measured" / "calibration.json").read_text())["accuracy"]
     recommended = accuracy["methods"][accuracy["method"]]
     assert 0 < recommended["translation_error_mm"] < 20 and "recommended_error_in_sigma" in accuracy
     assert "ideal" not in accuracy  # the bounds need the true dots and arm poses
-    full = json.loads((results(hostile_run) / "good" / "accuracy.json").read_text())
+    full = json.loads((results(hostile_run) / "good" / "calibration.json").read_text())["accuracy"]
     assert "ideal" in full and full["methods"] == accuracy["methods"]  # same frames, same answer, same errors
-    assert not (results(hostile_run) / "frames" / "accuracy.json").exists()  # truth.yaml a FIFO: no truth
+    frames_case = results(hostile_run) / "frames" / "calibration.json"  # truth.yaml a FIFO: no truth
+    assert not frames_case.exists() or "accuracy" not in json.loads(frames_case.read_text())
 
 
 @pytest.mark.slow
@@ -545,7 +546,7 @@ def test_folders_skipped_for_their_name_are_on_the_index_with_why(hostile_run):
 @pytest.mark.slow
 def test_the_run_says_which_jobs_failed_without_a_traceback(hostile_run):
     run = hostile_run["run"]
-    assert "Error in rule detect_dots" in run.stderr and "session=broken" in run.stderr
+    assert "Error in rule detect" in run.stderr and "session=broken" in run.stderr
     assert "Traceback" not in run.stderr
     index = (results(hostile_run) / "index.html").read_text()
     assert "broken/poses.csv</code>, row 4" in index

@@ -12,7 +12,7 @@ import pytest
 from fixtures.files import snapshot
 from spotcal.calibrate.stage import calibrate_camera
 from spotcal.core import io
-from spotcal.detect.stage import detect_dots
+from spotcal.detect.stage import detect
 from spotcal.localise.stage import localise_dots
 from spotcal.paths import rule_files
 
@@ -20,7 +20,7 @@ DATA_SUFFIXES = (".csv", ".json", ".yaml", ".txt")
 
 
 def run_stages(session: Path, out: Path) -> None:
-    detect_dots(**{**rule_files("detect_dots", session, out), "figures": None})
+    detect(**{**rule_files("detect", session, out), "figures": None})
     localise_dots(**rule_files("localise_dots", session, out))
     calibrate_camera(**rule_files("calibrate_camera", session, out), bootstrap=10)
 

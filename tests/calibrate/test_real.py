@@ -2,16 +2,12 @@
 into a session as benchmarks/real.py makes it, through the stages the workflow runs; skipped,
 saying why, where that folder is absent."""
 
-import json
-
+import pandas as pd
 import pytest
 
 from fixtures.real import jin2023_session, real_dataset
+from fixtures.stages import calibrate_session
 from spotcal.calibrate.closed_forms import HAND_EYE, ROBOT_WORLD
-from spotcal.calibrate.stage import calibrate_points
-from spotcal.detect.stage import detect_points
-from spotcal.intrinsics.stage import estimate_intrinsics
-from spotcal.paths import rule_files
 
 JIN = real_dataset("jin2023_eyetobase")
 
@@ -22,10 +18,8 @@ def test_jin2023_predicts_held_out_poses_as_well_as_the_best_of_nine_estimators(
     """Issue 13: leave-one-pose-out ≤ 0.91 px median, ≤ 2.26 px p95, where OpenCV's closed forms
     reach 1.24–1.88 px; the bad-pose test takes out the one pose whose reading is off."""
     folder, results = jin2023_session(JIN, tmp_path / "raw" / "jin2023"), tmp_path / "results"
-    frames, _ = detect_points(**rule_files("detect_points", folder, results))
-    estimate_intrinsics(**rule_files("estimate_intrinsics", folder, results))
-    calibrate_points(**rule_files("calibrate_points", folder, results), bootstrap=10)
-    found = json.loads((results / "calibration.json").read_text())
+    found = calibrate_session(folder, results, bootstrap=10)
+    frames = pd.read_csv(results / "frames.csv")
     loo = found["validation"]
     assert (frames["status"] == "ok").all() and loo["poses"] == 50
     assert loo["loo_px_median"] <= 0.91 and loo["loo_px_p95"] <= 2.26, loo

@@ -13,7 +13,7 @@ from spotcal.calibrate.figures_stage import calibrate_dot_search, calibrate_figu
 from spotcal.calibrate.metrics import INCREMENTAL_COLUMNS
 from spotcal.calibrate.stage import calibrate_accuracy, calibrate_camera
 from spotcal.core.transforms import Transform
-from spotcal.detect.stage import detect_dots
+from spotcal.detect.stage import detect
 from spotcal.localise.stage import localise_dots
 from spotcal.paths import rule_files
 from spotcal.problems import EXIT_BAD_INPUT, read_problems
@@ -21,7 +21,7 @@ from spotcal.session.truth import load_truth
 
 
 def detect_and_localise(session, results):
-    detect_dots(**{**rule_files("detect_dots", session, results), "figures": None})
+    detect(**{**rule_files("detect", session, results), "figures": None})
     localise_dots(**rule_files("localise_dots", session, results))
     return results
 

@@ -15,7 +15,7 @@ from spotcal.cli import main
 from spotcal.detect.boards import find_board, read_grey
 from spotcal.detect.numbering import TOLERANCE_DEG, colour_agreement, consistent_across_views, fix_view
 from spotcal.detect.points import detect_points_of
-from spotcal.detect.stage import detect_dots, detect_points
+from spotcal.detect.stage import detect
 from spotcal.paths import rule_files
 from spotcal.session.load import load_session
 from spotcal.session.targets import point_symmetries
@@ -120,7 +120,7 @@ def test_a_wrongly_numbered_view_is_refused_in_frames_csv(make_session, tmp_path
     shutil.copytree(source, folder)
     image = cv2.imread(str(folder / "frames/0003.png"), cv2.IMREAD_UNCHANGED)
     cv2.imwrite(str(folder / "frames/0003.png"), cv2.rotate(image, cv2.ROTATE_180))
-    frames, points = detect_points(**rule_files("detect_points", folder, tmp_path / "results"))
+    frames, points = detect(**rule_files("detect", folder, tmp_path / "results"))
     assert frames.set_index("frame").loc[3, "status"] == "inconsistent_numbering"
     assert (frames.drop(index=3)["status"] == "ok").all() and 3 not in set(points["frame"])
 
@@ -155,7 +155,7 @@ def test_observations_give_frames_and_points_without_reading_an_image(tmp_path):
             "z": [1.0, None, 1.0],
         }
     ).to_csv(folder / "observations.csv", index=False)
-    frames, points = detect_points(**rule_files("detect_points", folder, tmp_path / "results"))
+    frames, points = detect(**rule_files("detect", folder, tmp_path / "results"))
     assert list(frames["status"]) == ["ok", "no_points", "ok"] and list(frames["points"]) == [2, 0, 1]
     assert points[["frame", "point"]].values.tolist() == [[0, 1], [0, 3], [2, 7]]
     assert list(points.columns) == ["frame", "pose", "point", "u", "v", "x", "y", "z"]
@@ -175,10 +175,9 @@ def test_the_command_takes_a_board_session_to_its_points_as_the_workflow_does(tm
     assert len(pd.read_csv(tmp_path / "results" / "obs" / "points.csv")) == 2
 
 
-def test_a_four_dot_session_can_write_its_dots_as_points_0_to_3(make_session, tmp_path):
+def test_a_four_dot_session_writes_its_dots_as_points_0_to_3(make_session, tmp_path):
     folder = make_session("lab", 1, poses=4, frames=2)
-    files = {**rule_files("detect_dots", folder, tmp_path), "figures": None, "points": tmp_path / "points.csv"}
-    frames, _ = detect_dots(**files)
+    frames, _ = detect(**{**rule_files("detect", folder, tmp_path), "figures": None})
     points = pd.read_csv(tmp_path / "points.csv")
     ok = frames[frames["status"] == "ok"]
     assert len(points) == 4 * len(ok) and list(points.columns) == ["frame", "pose", "point", "u", "v"]

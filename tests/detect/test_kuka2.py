@@ -8,7 +8,7 @@ import pytest
 from fixtures.real import kuka2_session, real_dataset
 from spotcal.detect.boards import find_board, read_grey
 from spotcal.detect.numbering import colour_agreement, fix_view
-from spotcal.detect.stage import detect_points
+from spotcal.detect.stage import detect
 from spotcal.intrinsics.stage import estimate_intrinsics
 from spotcal.paths import rule_files
 from spotcal.session.load import load_session
@@ -24,8 +24,8 @@ pytestmark = [
 def kuka2(tmp_path_factory):
     folder = kuka2_session(SOURCE, tmp_path_factory.mktemp("real") / "kuka2")
     results = folder.parent / "results"
-    frames, points = detect_points(**rule_files("detect_points", folder, results))
-    camera = estimate_intrinsics(**rule_files("estimate_intrinsics", folder, results))
+    frames, points = detect(**rule_files("detect", folder, results))
+    camera = estimate_intrinsics(**rule_files("intrinsics", folder, results))
     return folder, frames, points, camera
 
 

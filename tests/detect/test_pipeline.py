@@ -12,7 +12,7 @@ from spotcal.core.transforms import Transform
 from spotcal.detect import pipeline
 from spotcal.detect.pipeline import FRAME_COLUMNS, POSE_COLUMNS, detect_session
 from spotcal.detect.plots import plot_status
-from spotcal.detect.stage import detect_dots
+from spotcal.detect.stage import detect
 from spotcal.paths import rule_files
 from spotcal.session.load import load_session
 from spotcal.session.model import Detection
@@ -112,7 +112,7 @@ def test_threads_examine_the_frames_the_rule_looks_at_and_no_other(rule_session,
 
 def test_outputs_are_byte_identical_between_runs(rule_session, tmp_path):
     for run in ("a", "b"):
-        detect_dots(**{**rule_files("detect_dots", rule_session, tmp_path / run), "figures": None})
+        detect(**{**rule_files("detect", rule_session, tmp_path / run), "figures": None})
     for name in ("frames.csv", "detection_poses.csv"):
         assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
     problems = pd.read_csv(tmp_path / "a" / "problems.csv")
@@ -120,7 +120,7 @@ def test_outputs_are_byte_identical_between_runs(rule_session, tmp_path):
 
 
 def test_figures_and_manifest(rule_session, tmp_path):
-    detect_dots(**rule_files("detect_dots", rule_session, tmp_path))
+    detect(**rule_files("detect", rule_session, tmp_path))
     manifest = yaml.safe_load((tmp_path / "detect_figures.json").read_text())
     assert [m["file"] for m in manifest] == [
         "plots/detect_steps.png",

@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from spotcal.detect.stage import detect_points
+from spotcal.detect.stage import detect
 from spotcal.intrinsics.outputs import read_camera_json
 from spotcal.intrinsics.stage import estimate_intrinsics
 from spotcal.paths import rule_files
@@ -18,8 +18,8 @@ PARAMETERS = ("fx", "fy", "cx", "cy")
 
 
 def run(folder, results):
-    detect_points(**rule_files("detect_points", folder, results))
-    return estimate_intrinsics(**rule_files("estimate_intrinsics", folder, results))
+    detect(**rule_files("detect", folder, results))
+    return estimate_intrinsics(**rule_files("intrinsics", folder, results))
 
 
 def errors_in_sigma(doc, truth_camera) -> dict:
@@ -91,9 +91,9 @@ def test_observations_without_images_give_the_camera_the_images_give(make_sessio
 
 def test_too_few_views_are_a_problem_not_a_crash(make_session, tmp_path):
     folder = make_session("charuco", 44, poses=2, camera_in_session=False)
-    detect_points(**rule_files("detect_points", folder, tmp_path))
+    detect(**rule_files("detect", folder, tmp_path))
     with pytest.raises(SystemExit) as stopped:
-        estimate_intrinsics(**rule_files("estimate_intrinsics", folder, tmp_path))
+        estimate_intrinsics(**rule_files("intrinsics", folder, tmp_path))
     assert stopped.value.code == EXIT_BAD_INPUT
     (problem,) = read_problems(tmp_path / "problems.csv")
     assert problem.stage == "intrinsics" and "at least 3" in problem.message

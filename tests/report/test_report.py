@@ -139,7 +139,7 @@ def test_rendered_report_shows_sections_without_code_and_escapes(rendered):
     assert "from spotcal.report import notebook" not in page  # input cells hidden
     assert HOSTILE not in page and "&lt;script&gt;window.hostile" in page
     figures = re.findall(r'<img alt="([^"]*)"[^>]*src="data:image/png;base64', page)
-    assert figures == ["detect figure", "calibrate figure"]  # embedded, in stage order
+    assert figures == ["detect figure", "calibrate figure", "thesis figure"]  # embedded, in stage order
     assert "Table 1: incremental calibration" in page and "not available" in page  # no localise stage here
 
 
@@ -255,10 +255,11 @@ def _accuracy_json(folder, with_bias: bool) -> None:
     if with_bias:
         doc["ideal_with_detector_bias"] = {**bound, "translation_rms_mm": 0.25, "noise": {"floor_px": 0.006}}
         doc["recommended_over_ideal_with_detector_bias"] = {"translation": 1.2, "rotation": 1.25}
-    (folder / "accuracy.json").write_text(json.dumps(doc))
+    calibration = json.loads((folder / "calibration.json").read_text())
+    (folder / "calibration.json").write_text(json.dumps({**calibration, "accuracy": doc}))
 
 
-@pytest.mark.parametrize("with_bias", [True, False], ids=["both bounds", "accuracy.json from before the second"])
+@pytest.mark.parametrize("with_bias", [True, False], ids=["both bounds", "an accuracy from before the second"])
 def test_the_accuracy_section_shows_both_ideal_bounds_labelled(mini, monkeypatch, with_bias):
     shown = []
     monkeypatch.setattr(notebook, "_display_html", shown.append)

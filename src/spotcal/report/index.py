@@ -54,7 +54,7 @@ _CALIBRATION_ONLY = {
 
 
 # The figures that show a session's answer, best first: a calibration's held-out validation
-# (calibrate.figures.add_validation), a static session's dot search (calibrate.figures.write_dot_search).
+# (calibrate.figures.add_validation), a static session's dot search (the thesis's Table 2).
 ANSWER_FIGURES = ("plots/validation_per_pose.png", "plots/table2_dot_search.png")
 ADVICE = {"plan"}  # the planner's next poses: advice for the next session, not this one's result
 
@@ -77,12 +77,13 @@ def warnings_cell(warnings: list[str] | None) -> str:
 
 def headline_figure(s: SessionResults) -> dict | None:
     """The manifest entry of the figure that shows the session's answer (`ANSWER_FIGURES`), else
-    the first figure of the latest stage that has one, the planner's advice only when nothing else."""
+    the calibration's first figure, else the first figure of the latest stage that has one, the
+    planner's advice only when nothing else."""
 
     def rank(stage: str, entry: dict) -> int:
         if entry["file"] in ANSWER_FIGURES:
             return ANSWER_FIGURES.index(entry["file"])
-        return len(ANSWER_FIGURES) + (stage in ADVICE)
+        return len(ANSWER_FIGURES) + (stage != "calibrate") + (stage in ADVICE)
 
     shown = [
         (rank(stage, entry), entry)
