@@ -23,7 +23,6 @@ from pathlib import Path
 import numpy as np
 
 from spotcal.calibrate.accuracy import BOUNDS, ratio_to, session_bounds, true_errors
-from spotcal.calibrate.methods import method3_centres_pnp
 from spotcal.calibrate.observations import pose_data
 from spotcal.calibrate.pipeline import calibrate
 from spotcal.calibrate.refine import local_error, refine
@@ -35,6 +34,7 @@ from spotcal.paths import rule_files
 from spotcal.session.load import load_session
 from spotcal.session.truth import load_truth
 from spotcal.sim import simulate_session
+from spotcal.thesis.methods import method3_centres_pnp
 
 COMPONENTS = ["rx", "ry", "rz", "tx", "ty", "tz"]
 POSE_COUNTS = (6, 8, 10, 12, 14, 17)

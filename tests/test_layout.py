@@ -119,3 +119,14 @@ def test_spotcal_imports_inside_functions_say_why(module):
         if id(node) in nested and "command line" not in " ".join(lines[max(node.lineno - 3, 0) : node.lineno])
     ]
     assert unexplained == [], f"{module}: function-level spotcal imports without a reason at lines {unexplained}"
+
+
+def test_the_calibration_engine_imports_neither_the_thesis_nor_its_positions():
+    edges = graph()
+    reached, todo = set(), ["spotcal.calibrate.point_pipeline"]
+    while todo:
+        module = todo.pop()
+        if module not in reached:
+            reached.add(module)
+            todo += edges[module] | ({module.rpartition(".")[0]} & set(edges))  # a package's __init__ runs too
+    assert {m for m in reached if m.startswith(("spotcal.thesis", "spotcal.localise"))} == set()

@@ -1,4 +1,5 @@
-"""Calibration methods on synthetic pixels of a known geometry (thesis §4.1, §5)."""
+"""Calibration methods on synthetic pixels of a known geometry (thesis §4.1, §5); the thesis's own
+methods 1-3 are tested in tests/thesis/test_methods.py."""
 
 from dataclasses import replace
 
@@ -7,90 +8,12 @@ import pandas as pd
 import pytest
 from scipy.spatial.transform import Rotation
 
-from spotcal.calibrate import methods, refine, robust, uncertainty
+from fixtures.lab import CAMERA, DOTS, LAB_NOISE, NO_NOISE, PLATE, lab_like, session_data, within
+from spotcal.calibrate import refine, robust, uncertainty
 from spotcal.calibrate.ideal import ideal_bound, measured_noise, noisy_readings, synthetic_pose_data
 from spotcal.calibrate.weighting import NoiseModel, estimate_noise
-from spotcal.core.camera import Camera
-from spotcal.core.transforms import FrameMismatch, Transform
-from spotcal.session.model import Plate
-
-CAMERA = Camera()
-PLATE = Plate()
-DOTS = PLATE.dots_in_plate_m
-NO_NOISE = NoiseModel(0.0)
-LAB_NOISE = NoiseModel(0.3, 0.0, 1e-4, np.radians(0.005))  # pixel noise dominates
-
-
-def lab_like(n_poses, rng):
-    """A camera ≈1.19 m above the base looking down at ≈0.77 m in front (thesis Table 2), plate poses below it."""
-    look_down = np.array([[0, 1, 0], [1, 0, 0], [0, 0, -1.0]])
-    tilt = Rotation.from_rotvec(rng.normal(scale=0.03, size=3)).as_matrix()
-    camera_in_base = Transform.from_rotation_translation(tilt @ look_down, [0.77, 0.0, 1.19], "camera", "base")
-    effectors = []
-    for _ in range(n_poses):
-        centre = rng.uniform([0.68, -0.2, 0.0], [0.95, 0.2, 0.4])
-        turn = Rotation.from_rotvec([0, 0, rng.uniform(-0.6, 0.6)]) * Rotation.from_rotvec(
-            np.r_[rng.normal(scale=0.2, size=2), 0]
-        )
-        plate_in_base = Transform.from_rotation_translation(turn.as_matrix(), centre, "plate", "base")
-        effectors.append((plate_in_base @ PLATE.in_effector.inverse()).matrix)
-    return camera_in_base, np.stack(effectors)
-
-
-def session_data(seed, noise=LAB_NOISE, n_poses=17, plate=PLATE.in_effector):
-    rng = np.random.default_rng(seed)
-    truth, effectors = lab_like(n_poses, rng)
-    data = synthetic_pose_data(truth, effectors, plate, CAMERA, DOTS, np.full(n_poses, 10), noise, rng)
-    return truth, effectors, data
-
-
-def within(estimate, truth, mm, deg):
-    dt, da = estimate.distance_to(truth)
-    return dt * 1e3 < mm and da < deg
-
-
-def test_pnp_result_is_read_as_base_in_camera_and_inverted_once():
-    truth, _, data = session_data(0, NO_NOISE)
-    points = methods.centres_in_base(data, PLATE.in_effector)
-    import cv2
-
-    _, rvec, tvec = cv2.solvePnP(points, data.centre_px, CAMERA.matrix, CAMERA.dist_coeffs, flags=cv2.SOLVEPNP_SQPNP)
-    assert within(methods.camera_in_base_from_pnp(rvec, tvec), truth, 0.01, 1e-3)
-    swapped = Transform.from_rvec_tvec(rvec, tvec, "camera", "base")  # the classic hand-eye misreading
-    assert not within(swapped, truth, 100, 10)
-    base_in_camera = methods.pnp_pose(rvec, tvec, "base")
-    plate_in_base = data.effector(0) @ PLATE.in_effector
-    assert (base_in_camera @ plate_in_base).name == "plate_in_camera"
-    with pytest.raises(FrameMismatch):
-        base_in_camera.inverse() @ plate_in_base.inverse()
-
-
-@pytest.mark.parametrize("name", ["method1", "method2", "method3"])
-def test_every_method_recovers_a_noise_free_geometry(name):
-    truth, _, data = session_data(1, NO_NOISE)
-    estimate = {
-        "method1": lambda: methods.method1_pose_based(data, CAMERA, DOTS, PLATE.in_effector, False),
-        "method2": lambda: methods.method2_point_pairs(data, PLATE.in_effector),
-        "method3": lambda: methods.method3_centres_pnp(data, CAMERA, PLATE.in_effector),
-    }[name]()
-    assert within(estimate.sensor, truth, 0.01, 1e-3)
-
-
-def test_robot_world_hand_eye_finds_camera_and_plate_in_effector():
-    true_plate = Transform.from_matrix(
-        refine.perturbed(PLATE.in_effector.matrix, np.r_[0.05, -0.03, 0.02, 0.004, 0.003, -0.005]), "plate", "effector"
-    )
-    truth, _, data = session_data(2, NO_NOISE, plate=true_plate)
-    estimate = methods.method1_pose_based(data, CAMERA, DOTS, PLATE.in_effector, estimate_plate=True)
-    assert within(estimate.sensor, truth, 0.01, 1e-3)
-    assert within(estimate.mount, true_plate, 0.01, 1e-3)
-
-
-def test_incremental_starts_at_the_fourth_pose_and_converges():
-    truth, _, data = session_data(3)
-    steps = methods.incremental(data, CAMERA, PLATE.in_effector)
-    assert [len(s.poses_used) for s in steps] == list(range(4, 18))  # §4.2: from the 4th stored pose on
-    assert within(steps[-1].sensor, truth, 2.0, 0.2)
+from spotcal.core.transforms import Transform
+from spotcal.thesis import methods
 
 
 def test_refinement_of_all_dots_beats_centres_only():

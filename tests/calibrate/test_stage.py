@@ -10,7 +10,6 @@ import yaml
 
 from spotcal.calibrate.closed_forms import HAND_EYE, ROBOT_WORLD
 from spotcal.calibrate.figures_stage import calibrate_dot_search, calibrate_figures
-from spotcal.calibrate.metrics import INCREMENTAL_COLUMNS
 from spotcal.calibrate.stage import calibrate_accuracy, calibrate_camera
 from spotcal.core.transforms import Transform
 from spotcal.detect.stage import detect_dots
@@ -18,6 +17,7 @@ from spotcal.localise.stage import localise_dots
 from spotcal.paths import rule_files
 from spotcal.problems import EXIT_BAD_INPUT, read_problems
 from spotcal.session.truth import load_truth
+from spotcal.thesis.metrics import INCREMENTAL_COLUMNS
 
 
 def detect_and_localise(session, results):

@@ -21,9 +21,9 @@ import pandas as pd
 from ..core.transforms import Transform
 from ..session.model import Session
 from ..session.truth import TargetTruth, Truth
+from ..thesis.methods import centred_start
 from .ideal import Bound, ideal_bound, measured_detection_noise, measured_noise
 from .observations import DOT_PX, first_effector_per_pose, pose_data, read_frames
-from .pipeline import centred_start
 from .refine import local_error
 from .weighting import NoiseModel
 
@@ -63,7 +63,8 @@ def session_noise(session: Session, truth: Truth, frames: pd.DataFrame, poses) -
 
 def centring_offsets_px(session: Session, frames_csv, frames: pd.DataFrame) -> pd.DataFrame:
     """Per pose (index), the calibration's centroid-to-centre move of each dot (DOT_PX columns, px):
-    the same move `pipeline.calibrate` makes, from the same method-3 start on all detected poses."""
+    the same move `pipeline.calibrate` and the thesis analysis make, from the same method-3 start on
+    all detected poses (`thesis.methods.centred_start`)."""
     data, _, _ = pose_data(session, frames_csv, frames=frames)
     _, moved, _ = centred_start(session, data)
     return pd.DataFrame((data.dots_px - moved.dots_px).reshape(len(data), -1), index=data.poses, columns=DOT_PX)

@@ -10,8 +10,8 @@ import pandas as pd
 from ..core.figures import Manifest
 from ..core.tables import write_csv
 from ..core.transforms import Transform
+from ..thesis.metrics import error_vs_position
 from . import plots
-from .metrics import error_vs_position
 from .points import PER_POSE_COLUMNS
 
 THESIS_METHOD = "method3_centres_pnp"

@@ -15,8 +15,8 @@ from ..core.tables import write_csv
 from ..core.transforms import Transform
 from ..problems import guard
 from ..session.load import load_session
+from ..thesis.metrics import INCREMENTAL_COLUMNS, dot_search_table
 from .figures import write_dot_search, write_figures
-from .metrics import INCREMENTAL_COLUMNS, dot_search_table
 from .observations import CALIBRATE_FIRST, first_effector_per_pose, read_pose_positions
 
 

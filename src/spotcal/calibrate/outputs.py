@@ -11,8 +11,8 @@ import pandas as pd
 from ..core.io import FLOAT_FORMAT, write_json, write_text, write_yaml
 from ..core.tables import write_csv
 from ..core.transforms import Transform
-from .methods import centres_in_base
-from .metrics import incremental_table
+from ..thesis.methods import centres_in_base
+from ..thesis.metrics import incremental_table
 from .pipeline import Calibration, uncertainty_summary
 from .point_pipeline import PointCalibration, point_uncertainty
 from .points import Estimate

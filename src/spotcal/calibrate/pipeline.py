@@ -9,11 +9,11 @@ import pandas as pd
 
 from ..problems import require_poses
 from ..session.model import Session
-from . import methods
+from ..thesis import methods
 from .closed_forms import closed_forms
 from .observations import PoseData
 from .points import Estimate
-from .refine import Fit, centred_on_dots
+from .refine import Fit
 from .robust import reject_bad_poses
 from .uncertainty import bootstrap, covariance, sigma_components
 from .validation import leave_one_out, noise_fixed_refit, reprojection_rms_px
@@ -43,32 +43,11 @@ class Calibration:
         return self.estimates[RECOMMENDED]
 
 
-def centred_start(session: Session, data: PoseData) -> tuple[Estimate, PoseData, float]:
-    """Method 3 on all detected poses, and from it the detected dots moved to the images of their
-    centres (`refine.centred_on_dots`) with the dot radius (m): what every fit starts from."""
-    start = methods.method3_centres_pnp(data, session.camera, session.plate.in_effector)
-    centred, radius_m = centred_on_dots(
-        data,
-        session.camera,
-        session.plate.dots_in_plate_m,
-        start.sensor,
-        session.plate.in_effector,
-        data.sizes_px,
-    )
-    return start, centred, radius_m
-
-
 def _comparison_methods(data: PoseData, session: Session, estimate_plate: bool) -> list[Estimate]:
-    """The thesis's three methods and OpenCV's closed forms (`closed_forms`) on the four dots."""
-    plate, camera = session.plate, session.camera
-    found = [
-        methods.method1_pose_based(data, camera, plate.dots_in_plate_m, plate.in_effector, estimate_plate),
-        methods.method3_centres_pnp(data, camera, plate.in_effector),
-    ]
-    if np.isfinite(data.centre_in_camera_m).all(axis=1).sum() >= 3:
-        found.append(methods.method2_point_pairs(data, plate.in_effector))
-    stated = None if estimate_plate else plate.in_effector
-    return found + list(closed_forms(data.points(plate.dots_in_plate_m), camera, stated).values())
+    """The thesis's three methods (`thesis.methods`) and OpenCV's closed forms (`closed_forms`) on the four dots."""
+    stated = None if estimate_plate else session.plate.in_effector
+    closed = closed_forms(data.points(session.plate.dots_in_plate_m), session.camera, stated)
+    return methods.thesis_methods(data, session, estimate_plate) + list(closed.values())
 
 
 def calibrate(
@@ -82,7 +61,7 @@ def calibrate(
     require_poses(len(data), frames_csv)
     plate, camera = session.plate, session.camera
     estimate_plate = not plate.in_effector_known
-    start, data, radius_m = centred_start(session, data)
+    start, data, radius_m = methods.centred_start(session, data)
     points = data.points(plate.dots_in_plate_m)
     kept, rejected, fit, noise = reject_bad_poses(
         points,

@@ -9,7 +9,7 @@ import pandas as pd
 
 from ..core.labels import label
 from ..core.transforms import Transform
-from .metrics import RPY, TRANSLATION, ZYZ, drift
+from ..thesis.metrics import RPY, TRANSLATION, ZYZ, drift
 
 MM = 1e3
 

@@ -16,10 +16,10 @@ from ..intrinsics.outputs import read_camera_json
 from ..problems import check_calibration_geometry, guard, require_detected_poses
 from ..session.load import load_session
 from ..session.truth import load_target_truth, load_truth
+from ..thesis.methods import centres_in_base
 from . import plausibility, point_pipeline
 from .accuracy import accuracy_document, point_accuracy_document
 from .closed_forms import view_poses
-from .methods import centres_in_base
 from .observations import CALIBRATE_FIRST, first_effector_per_pose, pose_data
 from .outputs import write_outputs, write_point_outputs
 from .pipeline import RECOMMENDED, calibrate

@@ -26,7 +26,6 @@ import numpy as np
 import pandas as pd
 
 from ..calibrate.ideal import measured_detection_noise, synthetic_pose_data
-from ..calibrate.methods import method3_centres_pnp
 from ..calibrate.observations import PoseData
 from ..calibrate.robust import reject_bad_poses
 from ..calibrate.uncertainty import pose_information
@@ -40,6 +39,7 @@ from ..sim import arm, scene
 from ..sim.render import THESIS_CHROMA_NOISE_SIGMA
 from ..sim.scenarios import stream
 from ..sim.simulate import simulate_session
+from ..thesis.methods import method3_centres_pnp
 from . import candidates as C
 from .information import predicted_sigma, prior_information, simulator_noise
 from .planner import MIN_CALIBRATION_POSES, Target, greedy

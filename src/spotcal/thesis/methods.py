@@ -6,6 +6,9 @@
    multi-start search);
 3. plate centres in the base frame + their pixels → PnP → ``camera_in_base`` (the thesis's
    choice), recomputed after every stored pose from the 4th on.
+
+`centred_start` is method 3 on every detected pose and, from it, the dots moved from their
+images' centroids to the images of their centres: the data every method is run on.
 """
 
 from __future__ import annotations
@@ -14,12 +17,14 @@ import cv2
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ..calibrate.closed_forms import robot_world_hand_eye
+from ..calibrate.observations import PoseData
+from ..calibrate.points import Estimate
+from ..calibrate.refine import centred_on_dots
 from ..core.camera import Camera
 from ..core.transforms import Transform
 from ..problems import MIN_POSES
-from .closed_forms import robot_world_hand_eye
-from .observations import PoseData
-from .points import Estimate
+from ..session.model import Session
 
 
 def pnp_pose(rvec, tvec_m, object_frame: str) -> Transform:
@@ -112,3 +117,31 @@ def method2_point_pairs(data: PoseData, plate_in_effector: Transform) -> Estimat
     translation = in_base.mean(0) - rotation.apply(in_camera.mean(0))
     camera_in_base = Transform.from_rotation_translation(rotation.as_matrix(), translation, "camera", "base")
     return Estimate("method2_point_pairs", camera_in_base, plate_in_effector, data.poses[have].tolist())
+
+
+def centred_start(session: Session, data: PoseData) -> tuple[Estimate, PoseData, float]:
+    """Method 3 on all detected poses, and from it the detected dots moved to the images of their
+    centres (`refine.centred_on_dots`) with the dot radius (m): what every fit starts from."""
+    start = method3_centres_pnp(data, session.camera, session.plate.in_effector)
+    centred, radius_m = centred_on_dots(
+        data,
+        session.camera,
+        session.plate.dots_in_plate_m,
+        start.sensor,
+        session.plate.in_effector,
+        data.sizes_px,
+    )
+    return start, centred, radius_m
+
+
+def thesis_methods(data: PoseData, session: Session, estimate_plate: bool) -> list[Estimate]:
+    """Methods 1 and 3 on ``data`` (the poses a calibration kept, centred by `centred_start`), and
+    method 2 where at least 3 of them have a localised centre."""
+    plate, camera = session.plate, session.camera
+    found = [
+        method1_pose_based(data, camera, plate.dots_in_plate_m, plate.in_effector, estimate_plate),
+        method3_centres_pnp(data, camera, plate.in_effector),
+    ]
+    if np.isfinite(data.centre_in_camera_m).all(axis=1).sum() >= 3:
+        found.append(method2_point_pairs(data, plate.in_effector))
+    return found

@@ -5,8 +5,8 @@ import pandas as pd
 import pytest
 from scipy.spatial.transform import Rotation
 
-from spotcal.calibrate import metrics
 from spotcal.core.transforms import Transform
+from spotcal.thesis import metrics
 
 # The lab camera implied by thesis Table 2: G_x ≈ 0.77 + C_y, G_y ≈ C_x, G_z ≈ 1.19 − C_z.
 LOOK_DOWN = np.array([[0, 1, 0], [1, 0, 0], [0, 0, -1.0]])
