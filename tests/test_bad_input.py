@@ -17,7 +17,6 @@ import pytest
 
 from fixtures.files import edit_csv, edit_yaml
 from fixtures.small import write_small_session
-from spotcal.calibrate.figures_stage import calibrate_dot_search
 from spotcal.calibrate.observations import CENTRE_M, CENTRE_PX, DOT_M, DOT_PX, first_effector_per_pose
 from spotcal.calibrate.refine import points_in_parent, project
 from spotcal.calibrate.stage import calibrate_camera
@@ -27,6 +26,7 @@ from spotcal.paths import rule_files
 from spotcal.problems import EXIT_BAD_INPUT, read_problems
 from spotcal.session.load import load_session
 from spotcal.session.write import write_session
+from spotcal.thesis.stage import thesis_analysis
 
 
 def image(folder, row, data):
@@ -365,10 +365,13 @@ def test_a_dot_search_with_another_sessions_calibration_is_refused(tmp_path):
     session = write_small_session(folder)
     write_session(folder, replace(session, kind="static", effector_in_base=None, calibration="lab"))
     (tmp_path / "calibration.json").write_text(json.dumps({"session": "other"}))
+    files = {name: tmp_path / f"{name}.csv" for name in ("frames", "positions", "pose_positions")}
     code = stopped(
-        calibrate_dot_search,
-        **rule_files("calibrate_dot_search", folder, tmp_path),
-        calibration=tmp_path / "calibration.json",
+        thesis_analysis,
+        session_yaml=folder / "session.yaml",
+        **files,
+        figures=tmp_path / "thesis_figures.json",
+        named_calibration=tmp_path / "calibration.json",
     )
     [problem] = read_problems(tmp_path / "problems.csv")
     assert code == EXIT_BAD_INPUT and problem.file == (tmp_path / "calibration.json").as_posix()

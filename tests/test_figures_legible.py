@@ -229,17 +229,18 @@ def cases():
     from spotcal.intrinsics import plots as intrinsics
     from spotcal.localise import plots as localise
     from spotcal.plan import plots as plan
+    from spotcal.thesis import plots as thesis
 
     where = "still_110, 30 frames of a still plate at z ≈ 110 cm"
     study = summarise(pd.read_csv(SHIPPED_STUDY / "table.csv"))
     return {
-        "calibrate.plot_positions": lambda: calibrate.plot_positions(
+        "thesis.plot_positions": lambda: thesis.plot_positions(
             by_position()[["cx_m", "cy_m", "cz_m"]].to_numpy(), camera_in_base()
         ),
-        "calibrate.plot_drift": lambda: calibrate.plot_drift(incremental()),
-        "calibrate.plot_errors": lambda: calibrate.plot_errors(incremental()),
-        "calibrate.plot_error_vs_position": lambda: calibrate.plot_error_vs_position(by_position()),
-        "calibrate.plot_dot_search": lambda: calibrate.plot_dot_search(dot_search(), "lab"),
+        "thesis.plot_drift": lambda: thesis.plot_drift(incremental()),
+        "thesis.plot_errors": lambda: thesis.plot_errors(incremental()),
+        "thesis.plot_error_vs_position": lambda: thesis.plot_error_vs_position(by_position()),
+        "thesis.plot_dot_search": lambda: thesis.plot_dot_search(dot_search(), "lab"),
         "calibrate.plot_held_out": lambda: calibrate.plot_held_out(*validation()),
         "calibrate.plot_methods": lambda: calibrate.plot_methods(*methods(1.1)),
         "calibrate.plot_methods[a decade and more apart]": lambda: calibrate.plot_methods(*methods(30.0)),

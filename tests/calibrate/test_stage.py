@@ -9,7 +9,6 @@ import pytest
 import yaml
 
 from spotcal.calibrate.closed_forms import HAND_EYE, ROBOT_WORLD
-from spotcal.calibrate.figures_stage import calibrate_dot_search, calibrate_figures
 from spotcal.calibrate.stage import calibrate_accuracy, calibrate_camera
 from spotcal.core.transforms import Transform
 from spotcal.detect.stage import detect_dots
@@ -88,7 +87,7 @@ def test_rerun_is_byte_identical(small_lab, tmp_path):
         assert (again / name).read_bytes() == (results / name).read_bytes(), name
 
 
-def test_figures_and_accuracy(small_lab):
+def test_accuracy_has_both_bounds(small_lab):
     session, results, _ = small_lab
     calibrate_accuracy(**rule_files("calibrate_accuracy", session, results), trials=10)
     accuracy = json.loads((results / "accuracy.json").read_text())
@@ -100,20 +99,6 @@ def test_figures_and_accuracy(small_lab):
     assert accuracy["recommended_over_ideal_with_detector_bias"]["translation"] == pytest.approx(
         error / biased["translation_rms_mm"]
     )
-    files = rule_files("calibrate_figures", session, results)
-    manifest = json.loads(calibrate_figures(**files, accuracy=[results / "accuracy.json"]).read_text())
-    assert [m["file"] for m in manifest] == [
-        "plots/fig22_positions.png",
-        "plots/fig23_drift.png",
-        "plots/fig24_errors.png",
-        "plots/fig25_error_vs_position.png",
-        "plots/validation_per_pose.png",
-    ]
-    per_pose = pd.read_csv(results / "tables" / "validation_per_pose.csv")
-    assert per_pose["pose"].tolist() == list(range(9)) and (per_pose["px_max"] >= per_pose["px_median"]).all()
-    assert all((results / m["file"]).stat().st_size > 0 for m in manifest)
-    table = (results / "tables" / "calibration_accuracy.csv").read_text()
-    assert "ideal, bias-free" in table and "ideal with the detector's per-pose bias" in table
 
 
 def test_a_measured_camera_in_base_alone_gives_the_true_errors_without_the_bounds(small_lab, tmp_path):
@@ -128,15 +113,6 @@ def test_a_measured_camera_in_base_alone_gives_the_true_errors_without_the_bound
     accuracy = json.loads((tmp_path / "accuracy.json").read_text())
     assert set(accuracy) == {"session", "method", "methods", "recommended_error_in_sigma"}
     assert accuracy["methods"]["refined_all_dots"]["translation_error_mm"] > 0
-    figures = {
-        **rule_files("calibrate_figures", measured, tmp_path / "figures"),
-        "accuracy": [tmp_path / "accuracy.json"],
-    }
-    for name in ("pose_positions", "calibration", "incremental"):
-        figures[name] = results / figures[name].name
-    calibrate_figures(**figures)
-    table = pd.read_csv(tmp_path / "figures" / "tables" / "calibration_accuracy.csv")
-    assert sorted(table["estimator"]) == sorted(accuracy["methods"])  # no bound rows
 
 
 @pytest.mark.slow  # a calibration with its robust refits, seconds: CI runs it
@@ -167,19 +143,6 @@ def test_bad_pixels_are_reported_with_file_and_row(small_lab, tmp_path):
     assert stop.value.code == EXIT_BAD_INPUT
     [problem] = read_problems(bad / "problems.csv")
     assert problem.file.endswith("frames.csv") and problem.row == row + 1 and "u3" in problem.message
-
-
-def test_dot_search_maps_points_with_the_named_calibration(small_lab, make_session, tmp_path):
-    _, _, doc = small_lab
-    static = make_session("dot_search", 22, poses=2, frames=3)
-    results = detect_and_localise(static, tmp_path / "dot_search")
-    calibration = tmp_path / "calibration.json"
-    calibration.write_text(json.dumps(doc))
-    calibrate_dot_search(**rule_files("calibrate_dot_search", static, results), calibration=calibration)
-    table = pd.read_csv(results / "tables" / "table2_dot_search.csv")
-    assert len(table) == 2
-    assert (table["dp_m"] < 0.03).all()  # ruler ±0.5 cm, thesis Table 2: 1-2.5 cm
-    assert json.loads((results / "dot_search_figures.json").read_text())[0]["file"] == "plots/table2_dot_search.png"
 
 
 @pytest.mark.slow  # ten seconds of rendering and fitting: CI runs it

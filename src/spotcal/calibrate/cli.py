@@ -8,7 +8,11 @@ from .stage import DEFAULT_BOOTSTRAP, calibrate_camera
 
 def add_arguments(parser) -> None:
     parser.add_argument("--bootstrap", type=int, default=DEFAULT_BOOTSTRAP, help="bootstrap resamples over poses")
-    parser.add_argument("--figures", action="store_true", help="also Fig. 22-25, Table 1 and calibrate_figures.json")
+    parser.add_argument(
+        "--figures",
+        action="store_true",
+        help="also the thesis analysis: methods 1-3, Table 1, Fig. 13-25 and thesis_figures.json",
+    )
 
 
 def run(args) -> int:
@@ -16,10 +20,14 @@ def run(args) -> int:
     written = calibrate_camera(**rule_files("calibrate_camera", args.session, out), bootstrap=args.bootstrap)
     if args.figures:
         # matplotlib only with --figures: keeps the command line fast
-        from .figures_stage import calibrate_figures
+        from ..thesis.stage import thesis_analysis
 
-        accuracy = [out / "accuracy.json"] if (out / "accuracy.json").is_file() else []
-        written.append(calibrate_figures(**rule_files("calibrate_figures", args.session, out), accuracy=accuracy))
+        raw = args.session
+        truth = [raw / n for n in ("truth.yaml", "truth_dots.csv") if (raw / n).is_file()]
+        names = ("frames.csv", "positions.csv", "pose_positions.csv", "incremental.csv", "thesis.json")
+        files = {name.split(".")[0]: out / name for name in names}
+        files |= {"calibration": out / "calibration.json", "figures": out / "thesis_figures.json"}
+        written += thesis_analysis(session_yaml=raw / "session.yaml", **files, truth=truth)
     for path in written:
         print(path)
     return 0

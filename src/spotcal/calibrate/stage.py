@@ -1,5 +1,6 @@
-"""What the calibrate rules that fit call (workflow/rules/calibrate.smk): exactly their inputs and
-outputs. The rules that only draw from their results are `spotcal.calibrate.figures_stage`'s."""
+"""What the calibrate rules call (workflow/rules/calibrate.smk): exactly their inputs and outputs.
+The thesis's own analysis of a four-dot session (methods 1-3, Table 1-2, Fig. 22-25) is
+`spotcal.thesis.stage`'s."""
 
 from __future__ import annotations
 

@@ -105,6 +105,19 @@ def write_figures(
 ) -> Path:
     """Every figure that applies to ``session``, beside ``manifest_path`` (localise_figures.json)."""
     manifest = Manifest(Path(manifest_path).parent)
+    add_figures(session, frames, positions, pose_positions, manifest, plate_in_camera_by_pose)
+    return manifest.write(manifest_path)
+
+
+def add_figures(
+    session: Session,
+    frames: pd.DataFrame,
+    positions: pd.DataFrame,
+    pose_positions: pd.DataFrame,
+    manifest: Manifest,
+    plate_in_camera_by_pose: dict | None = None,
+) -> None:
+    """Every figure that applies to ``session``, added to ``manifest`` (its tables beside it)."""
     if session.kind == "static" and not positions.empty:
         if "height" in session.frames.columns:
             height_figures(session, pose_positions, manifest)
@@ -114,4 +127,3 @@ def write_figures(
             still_figures(session, positions, manifest)
     if plate_in_camera_by_pose is not None and not positions.empty:
         accuracy_figures(session, frames, positions, plate_in_camera_by_pose, manifest)
-    return manifest.write(manifest_path)

@@ -39,10 +39,13 @@ def localise_figures(session_yaml, frames, positions, pose_positions, figures, t
     folder = Path(session_yaml).parent
     with guard("localise", Path(figures).parent / "problems.csv", folder.name):
         session = load_session(folder)
-        true_poses = None
-        if truth:  # a measured truth.yaml may have no poses ({}): then there is nothing to compare
-            poses = load_truth(Path(truth[0]).parent).poses
-            true_poses = {p: t.plate_in_camera.matrix for p, t in poses.items()} or None
+        true_poses = true_plates_in_camera(load_truth(Path(truth[0]).parent)) if truth else None
         return write_figures(
             session, read_ok_frames(frames), pd.read_csv(positions), pd.read_csv(pose_positions), figures, true_poses
         )
+
+
+def true_plates_in_camera(truth) -> dict | None:
+    """pose -> the true plate_in_camera (4x4) of a `session.truth.Truth`; None where it has no poses
+    (a measured truth.yaml may have none: then there is nothing to compare)."""
+    return {p: t.plate_in_camera.matrix for p, t in truth.poses.items()} or None
