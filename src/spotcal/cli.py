@@ -19,8 +19,12 @@ COMMANDS = {
         "camera.json: the session's camera, or one estimated from its views",
         True,
     ),
-    "localise": ("spotcal.localise.cli", "dot positions in the camera frame (thesis §3.2)", True),
-    "calibrate": ("spotcal.calibrate.cli", "camera_in_base from a detected session (thesis §4.1)", True),
+    "calibrate": ("spotcal.calibrate.cli", "the camera's pose from a detected session, any target", True),
+    "thesis": (
+        "spotcal.thesis.cli",
+        "the thesis's analysis of a four-dot session: dot positions (§3.2), methods 1-3, Table 1-2",
+        True,
+    ),
     "plan": ("spotcal.plan.cli", "propose the next arm poses and say when to stop", True),
     "import": ("spotcal.session.import_cli", "a new session SESSION from a robot's pose file and images", False),
     "import-bag": (

@@ -1,19 +1,14 @@
-"""The calibrate stage's contract files (docs/outputs.md): calibration.json, incremental.csv (four-dot
-sessions), and the sensor pose as ROS YAML and as a 4x4 text (camera_in_base.* or camera_in_effector.*)."""
+"""The calibrate stage's contract files (docs/outputs.md): calibration.json, and the sensor pose as ROS
+YAML and as a 4x4 text (camera_pose.ros.yaml, camera_pose.txt: camera_in_base or camera_in_effector)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from ..core.io import FLOAT_FORMAT, write_json, write_text, write_yaml
-from ..core.tables import write_csv
 from ..core.transforms import Transform
-from ..thesis.methods import centres_in_base
-from ..thesis.metrics import incremental_table
-from .pipeline import Calibration, uncertainty_summary
 from .point_pipeline import PointCalibration, point_uncertainty
 from .points import Estimate
 from .validation import NOISE_FIXED, UNWEIGHTED, headline, summary
@@ -30,27 +25,6 @@ def frames_sentence(*transforms: Transform) -> str:
 def method_entry(estimate: Estimate, rms_px: float, **poses) -> dict:
     """One method's entry in calibration.json's ``methods``: its poses (``poses``: name -> 4x4), rms and poses used."""
     return {**poses, "rms_reprojection_px": rms_px, "poses_used": estimate.poses_used}
-
-
-def calibration_document(calibration: Calibration, warnings=()) -> dict:
-    """calibration.json of a four-dot session; ``warnings``: why the fit may not be believed (`plausibility`)."""
-    best = calibration.recommended
-    return {
-        "session": calibration.session,
-        "camera_in_base": best.sensor.matrix,
-        "plate_in_effector": best.mount.matrix,
-        "plate_in_effector_estimated": calibration.estimate_plate,
-        "method": best.name,
-        "methods": {
-            name: method_entry(e, calibration.rms_px[name], camera_in_base=e.sensor.matrix)
-            for name, e in calibration.estimates.items()
-        },
-        "uncertainty": uncertainty_summary(calibration),
-        "validation": summary(calibration.validation, NOISE_FIXED),
-        "poses_rejected": calibration.rejected,
-        "warnings": list(warnings),
-        "frames": frames_sentence(best.sensor),
-    }
 
 
 def point_calibration_document(calibration: PointCalibration, warnings=()) -> dict:
@@ -86,14 +60,6 @@ def point_calibration_document(calibration: PointCalibration, warnings=()) -> di
     return document
 
 
-def incremental_csv_table(calibration: Calibration) -> pd.DataFrame:
-    """Method 3 per step (Table 1, Fig. 23) with its own δp against the localised centres."""
-    data, plate = calibration.data, calibration.steps[0].mount
-    return incremental_table(
-        [s.sensor for s in calibration.steps], data.centre_in_camera_m, centres_in_base(data, plate)
-    )
-
-
 def ros_document(pose: Transform) -> dict:
     """ROS-style static transform (tf2 convention: the child frame's pose in the parent frame)."""
     x, y, z = pose.translation_m
@@ -115,17 +81,6 @@ def write_point_outputs(result: PointCalibration, calibration, ros, matrix, warn
     best = result.recommended.sensor
     return [
         write_json(calibration, point_calibration_document(result, warnings)),
-        write_yaml(ros, ros_document(best)),
-        write_text(matrix, matrix_text(best)),
-    ]
-
-
-def write_outputs(result: Calibration, calibration, incremental, ros, matrix, warnings=()) -> list[Path]:
-    """The four contract files at the paths given (calibration.json, incremental.csv, the ROS YAML, the 4x4)."""
-    best = result.recommended.sensor
-    return [
-        write_json(calibration, calibration_document(result, warnings)),
-        write_csv(incremental, incremental_csv_table(result)),
         write_yaml(ros, ros_document(best)),
         write_text(matrix, matrix_text(best)),
     ]

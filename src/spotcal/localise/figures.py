@@ -7,8 +7,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 
@@ -93,20 +91,6 @@ def accuracy_figures(
         "too), cv2.solvePnP IPPE_SQUARE and Appendix B built from the §3.2 dots. Tables: "
         "tables/localise_accuracy*.csv (the eq. 34 pose means in localise_accuracy_pose_mean.csv).",
     )
-
-
-def write_figures(
-    session: Session,
-    frames: pd.DataFrame,
-    positions: pd.DataFrame,
-    pose_positions: pd.DataFrame,
-    manifest_path,
-    plate_in_camera_by_pose: dict | None = None,
-) -> Path:
-    """Every figure that applies to ``session``, beside ``manifest_path`` (localise_figures.json)."""
-    manifest = Manifest(Path(manifest_path).parent)
-    add_figures(session, frames, positions, pose_positions, manifest, plate_in_camera_by_pose)
-    return manifest.write(manifest_path)
 
 
 def add_figures(

@@ -17,7 +17,6 @@ from ..core.io import read_json, write_json
 from ..core.tables import write_csv
 from ..core.transforms import Transform
 from ..localise.figures import add_figures as add_localise_figures
-from ..localise.stage import true_plates_in_camera
 from ..localise.tables import localise_session, pose_table, read_ok_frames
 from ..problems import guard
 from ..session.load import load_session
@@ -86,6 +85,12 @@ def thesis_analysis(
         elif named is not None:
             add_dot_search(manifest, dot_search(session, named, averaged), named["session"])
         return [*written, manifest.write(figures)]
+
+
+def true_plates_in_camera(truth) -> dict | None:
+    """pose -> the true plate_in_camera (4x4) of a `session.truth.Truth`; None where it has no poses
+    (a measured truth.yaml may have none: then there is nothing to compare)."""
+    return {p: t.plate_in_camera.matrix for p, t in truth.poses.items()} or None
 
 
 def _one(inputs) -> Path | None:

@@ -1,4 +1,4 @@
-"""`spotcal localise` on a hand-made static session: outputs, figures, byte-identical reruns."""
+"""`spotcal thesis` on a hand-made static session: outputs, figures, byte-identical reruns."""
 
 import json
 
@@ -39,7 +39,7 @@ def write_session(folder, poses, pose_ids, extra=None, noise_px=0.5, seed=0):
 
 
 def run(raw, out, *extra):
-    return main(["localise", str(raw), "--results-dir", str(out.parent), "--figures", *extra])
+    return main(["thesis", str(raw), "--results-dir", str(out.parent), *extra])
 
 
 @pytest.fixture
@@ -56,7 +56,7 @@ def test_positions_and_figures_of_a_still_plate(still):
     assert len(positions) == 30
     poses = pd.read_csv(out / "pose_positions.csv")
     assert list(poses.columns) == ["pose", "frames", *DOT_COLUMNS, "X", "Y", "Z", "g_max", "error_max"]
-    manifest = json.loads((out / "localise_figures.json").read_text())
+    manifest = json.loads((out / "thesis_figures.json").read_text())
     files = [e["file"] for e in manifest]
     assert files == ["plots/localise_scatter.png", "plots/localise_running_mean.png", "plots/localise_accuracy.png"]
     assert all((out / f).is_file() for f in files)
