@@ -403,7 +403,12 @@ TARGETS = {
 }
 UPSIDE_DOWN = Case("plate-upside-down-at-every-pose", "upside_down", None, P, 1, "detect", r"appears upside down")
 GOES_ON = {"frames"}  # its problems do not stop it
-SKIPPED = {"bad name": "skipped: session name 'bad name' may only contain", "plan_study": "is reserved"}
+PERIODIC = "cell1_run_" + "0" * 20  # Snakemake's PeriodicWildcardError stopped every session (issue 29)
+SKIPPED = {
+    "bad name": "skipped: session name 'bad name' may only contain",
+    "plan_study": "is reserved",
+    PERIODIC: f"skipped: session name '{PERIODIC}' ends in '0' repeated 20 times or more, which Snakemake refuses",
+}
 CALIBRATED = ("good", "measured")
 
 

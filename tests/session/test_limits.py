@@ -74,3 +74,31 @@ def test_frames_that_must_not_be_decoded_are_named_without_opening_them(tmp_path
         "unreadable",
         "image too large (10000x6000 = 60000000 pixels, more than the limit of 50000000)",
     )
+
+
+PERIODIC = ["cell1_run_00000000000000000000", "a" * 20, "x_" + "ab" * 20, "run-" + "0" * 150, "s" + "abc_" * 25]
+NOT_PERIODIC = ["cell1_run_0000000000000000000", "cell1_run_00000000000000000000_a", "ab" * 19 + "b", "good", "0"]
+
+
+@pytest.mark.parametrize("name", PERIODIC + NOT_PERIODIC)
+def test_a_name_is_refused_exactly_when_snakemake_would_take_it_for_a_periodic_wildcard(name):
+    from snakemake.io import PeriodicityDetector
+
+    periodic = PeriodicityDetector().is_periodic(name) is not None
+    assert periodic == (name in PERIODIC)
+    assert (limits.periodic_suffix(name) is not None) == periodic
+    if periodic:
+        with pytest.raises(SessionError, match=r"repeated 20 times or more, which Snakemake refuses in a wildcard"):
+            limits.check_session_name(name)
+    else:
+        assert limits.check_session_name(name) == name
+
+
+def test_the_periodic_rule_agrees_with_snakemakes_on_random_names():
+    from snakemake.io import PeriodicityDetector
+
+    detector, rng = PeriodicityDetector(), np.random.default_rng(0)
+    for _ in range(2000):
+        part = "".join(rng.choice(list("ab0_"), rng.integers(1, 4)))
+        name = "".join(rng.choice(list("ab0_"), rng.integers(0, 5))) + part * int(rng.integers(15, 25))
+        assert (limits.periodic_suffix(name) is not None) == (detector.is_periodic(name) is not None), name

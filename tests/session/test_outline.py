@@ -56,12 +56,14 @@ def test_truth_yaml_alone_is_truth_and_truth_dots_alone_is_noted(tmp_path):
 
 
 def test_discovery_lists_folders_it_skips_with_why(tmp_path):
-    for name in ("good", "bad name", "plan_study"):
+    periodic = "cell1_run_" + "0" * 20  # Snakemake's PeriodicWildcardError would stop every session
+    for name in ("good", "bad name", "plan_study", periodic):
         write_small_session(tmp_path / name)
     (tmp_path / "notes").mkdir()  # no session.yaml: not a session at all
     assert discover_sessions(tmp_path) == ["good"]
     skipped = skipped_sessions(tmp_path)
-    assert set(skipped) == {"bad name", "plan_study"}
+    assert set(skipped) == {"bad name", "plan_study", periodic}
+    assert skipped[periodic].startswith(f"skipped: session name '{periodic}' ends in '0' repeated 20 times or more")
     assert skipped["bad name"] == "skipped: session name 'bad name' may only contain letters, digits, '_' and '-'"
     assert skipped["plan_study"].startswith("skipped: the name 'plan_study' is reserved: results/plan_study/")
 

@@ -152,3 +152,25 @@ def test_one_small_simulated_session_end_to_end(tmp_path):
     assert made.returncode == 0, made.stderr[-3000:]
     with zipfile.ZipFile(bundle) as archive:  # the session's lab report is inside, unchanged
         assert page.encode() in [archive.read(name) for name in archive.namelist() if name.endswith("report.html")]
+
+
+def test_a_name_snakemake_takes_for_a_periodic_wildcard_is_skipped_not_an_error_of_the_run(tmp_path):
+    """Issue 29: a session folder named like cell1_run_00000000000000000000 passed the name rule and
+    Snakemake raised PeriodicWildcardError while it built the DAG: no job ran for any session."""
+    raw, periodic = tmp_path / "raw", "cell1_run_" + "0" * 20
+    for name in ("cell_1", periodic):
+        (raw / name).mkdir(parents=True)
+        (raw / name / "session.yaml").write_text(yaml.safe_dump({"format": "spotcal-session/1"}))
+    run = snakemake("-n", config=elsewhere(tmp_path, f"raw_dir={raw}", "simulate=false"))
+    assert run.returncode == 0 and "PeriodicWildcardError" not in run.stdout + run.stderr, run.stderr
+    planned = planned_outputs(run.stdout)
+    assert f"{tmp_path}/results/cell_1/report.html" in planned
+    assert not [p for p in planned if periodic in p]
+
+
+def test_a_simulated_session_of_such_a_name_is_refused_by_the_config_schema(tmp_path):
+    configfile = tmp_path / "config.yaml"
+    configfile.write_text(yaml.safe_dump({"simulated_sessions": {"lab_" + "0" * 20: {"scenario": "lab"}}}))
+    run = snakemake("-n", "--configfile", str(configfile), "--config", *elsewhere(tmp_path))
+    assert run.returncode != 0 and "Error validating config" in run.stdout + run.stderr
+    assert "PeriodicWildcardError" not in run.stdout + run.stderr

@@ -19,7 +19,9 @@ properties:
   simulated_sessions:
     type: object
     default: {}
-    propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
+    # session names (spotcal.session.limits.check_session_name): none ending in 20 copies of one part,
+    # which Snakemake refuses in a wildcard (PeriodicWildcardError) while it builds the DAG
+    propertyNames: {pattern: "^[A-Za-z0-9_-]+$", not: {pattern: "(.+)\\1{19}$"}}
     additionalProperties:
       type: object
       required: [scenario]

@@ -32,16 +32,41 @@ MAX_FRAME_BYTES = 256 * MIB  # one image file
 MAX_FRAME_PIXELS = 50_000_000  # width x height of a frame and of the camera (a 45-Mpx sensor fits)
 MAX_ID = 2**53  # frame and pose ids: whole numbers a float64 holds exactly, |id| < 2**53
 NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]+")
+# Snakemake refuses a wildcard value that ends in this many copies of one part (its PeriodicWildcardError,
+# snakemake.io.PeriodicityDetector: min_repeat=20), taking it for a rule that feeds on its own output
+PERIODIC_REPEATS = 20
+
+
+def periodic_suffix(name: str) -> str | None:
+    """The shortest part that ``name`` ends with `PERIODIC_REPEATS` copies of, or None.
+
+    Snakemake raises PeriodicWildcardError while it builds the DAG for any job with such a
+    wildcard value (``cell1_run_00000000000000000000``: twenty '0's), which stops every session of
+    the run before any job starts; this is its rule (a suffix ``(.+)\\1{19,99}$``), tested against it.
+    """
+    for length in range(1, len(name) // PERIODIC_REPEATS + 1):
+        if name.endswith(name[-length:] * PERIODIC_REPEATS):
+            return name[-length:]
+    return None
 
 
 def check_session_name(name: str, path=None) -> str:
-    """``name`` if it is a valid session name (letters, digits, ``_``, ``-``), else `SessionError`.
+    """``name`` if it is a valid session name (letters, digits, ``_``, ``-``, not ending in
+    `PERIODIC_REPEATS` copies of one part), else `SessionError`.
 
     Names become folder names under results/ and Snakemake wildcards, so nothing else is allowed:
-    no path separators, no ``..``, nothing a shell would interpret.
+    no path separators, no ``..``, nothing a shell would interpret, nothing Snakemake refuses.
     """
     if not NAME_PATTERN.fullmatch(str(name)):
         raise SessionError(path or name, f"session name {str(name)!r} may only contain letters, digits, '_' and '-'")
+    part = periodic_suffix(str(name))
+    if part is not None:
+        raise SessionError(
+            path or name,
+            f"session name {str(name)!r} ends in {part!r} repeated {PERIODIC_REPEATS} times or more, which "
+            "Snakemake refuses in a wildcard (PeriodicWildcardError: it would stop every session of the run); "
+            "rename the folder so that it ends otherwise (e.g. add '_a')",
+        )
     return str(name)
 
 
