@@ -233,7 +233,7 @@ BAD = {
     "points-bad-number": (
         {"target": {"type": "points", "points": T}, "camera": CAMERA},
         "badnumber",
-        (T, 3, "column 'x' is not a finite number"),
+        (T, 3, "column 'x' is 'abc', not a finite number"),
     ),
     "points-duplicate": (
         {"target": {"type": "points", "points": T}, "camera": CAMERA},
@@ -243,9 +243,9 @@ BAD = {
     "points-outside": (
         {"target": {"type": "points", "points": "../x.csv"}, "camera": CAMERA},
         None,
-        (S, None, "must be a file inside the session folder"),
+        (S, None, "target/points: '../x.csv': is a file outside the session folder"),
     ),
-    "obs-missing": ({"observations": OB}, None, (OB, None, "file not found")),
+    "obs-missing": ({"observations": OB}, None, (S, None, "observations: 'observations.csv': file not found$")),
     "obs-frame": ({"observations": OB}, {**OBS, "frame": [0, 9, 1]}, (OB, 2, "frame 9 is not in poses.csv")),
     "obs-point": ({"observations": OB}, {**OBS, "point": [0, 54, 2]}, (OB, 2, "point 54: the target's points are 0..")),
     "obs-twice": ({"observations": OB}, {**OBS, "point": [0, 1, 1]}, (OB, 3, "point 1 of frame 1 is given twice")),

@@ -5,6 +5,7 @@ table (the export) does not import pandas, a third of a second of its start-up.
 
 from __future__ import annotations
 
+from io import BytesIO
 from pathlib import Path
 
 import pandas as pd
@@ -23,17 +24,28 @@ def write_csv(path, table: pd.DataFrame) -> Path:
     return io.write_text(path, text)  # the one writer (tests interrupt it there)
 
 
-def read_csv_checked(path, required_columns, hint: str = "", **read_csv_kwargs) -> pd.DataFrame:
+def read_csv_checked(
+    path, required_columns, hint: str = "", max_bytes: int = io.MAX_READ_BYTES, empty: str = "", **read_csv_kwargs
+) -> pd.DataFrame:
     """``path`` as a table that has every one of ``required_columns``, else `SessionError`.
 
-    ``hint`` says what to do when the file is missing (e.g. which stage writes it);
+    Only a regular file of at most ``max_bytes`` is read (`spotcal.core.io.read_regular`: a FIFO
+    or a folder is refused by name, never opened to block or fail); ``hint`` says what to do when
+    it is missing (e.g. which stage writes it), ``empty`` what it should hold when it is empty;
     ``read_csv_kwargs`` go to `pandas.read_csv`.
     """
     try:
-        table = pd.read_csv(path, **read_csv_kwargs)
-    except FileNotFoundError:
-        raise SessionError(path, not_found(hint)) from None
-    except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
+        data = io.read_regular(path, max_bytes)
+    except SessionError as exc:
+        if exc.message == "file not found":
+            raise SessionError(path, not_found(hint)) from None
+        raise
+    try:
+        table = pd.read_csv(BytesIO(data), **read_csv_kwargs)
+    except pd.errors.EmptyDataError as exc:
+        message = f"empty file: expected {empty}" if empty else f"malformed CSV ({str(exc).strip()})"
+        raise SessionError(path, message) from None
+    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
         raise SessionError(path, f"malformed CSV ({str(exc).strip()})") from None
     missing = [c for c in required_columns if c not in table.columns]
     if missing:

@@ -142,7 +142,7 @@ def _sorted(table: pd.DataFrame, keys) -> pd.DataFrame:
 
 def from_observations(session: Session) -> tuple[pd.DataFrame, pd.DataFrame]:
     """frames.csv and points.csv of a session whose points observations.csv already gives."""
-    points = read_observations(session.observations, session.frames, session.target.count)
+    points = read_observations(session.observations, session.frames, session.target.count, session.frame_size)
     counts = points.groupby("frame").size()
     frames = session.frames[["frame", "pose", "file"]].reset_index(drop=True).copy()
     frames["points"] = frames["frame"].map(counts).fillna(0).astype(int)

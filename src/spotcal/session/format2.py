@@ -12,8 +12,15 @@ import numpy as np
 
 from ..core.camera import Camera
 from ..core.errors import SessionError
-from ..core.tables import read_csv_checked
 from ..core.transforms import Transform
+from .limits import (
+    MAX_TARGET_POINTS,
+    MAX_TARGET_POINTS_BYTES,
+    check_numbers,
+    lab_bounds,
+    named_file,
+    read_named_table,
+)
 from .model import DISTORTION
 from .targets import (
     MOUNT_KEY,
@@ -115,15 +122,11 @@ def _charuco(spec: dict, path: Path) -> np.ndarray:
 
 
 def read_target_points(path: Path) -> np.ndarray:
-    """target_points.csv: ``point,x,y,z`` (metres), points 0..M-1 once each, in any order."""
-    table = read_csv_checked(path, ["point", "x", "y", "z"])
-    for col in ("point", "x", "y", "z"):
-        values = np.asarray(table[col].apply(_number), dtype=float)
-        bad = ~np.isfinite(values)
-        if bad.any():
-            row = int(np.flatnonzero(bad)[0])
-            raise SessionError(path, f"column '{col}' is not a finite number", row + 1)
-        table[col] = values
+    """target_points.csv (as `spotcal.session.limits.named_file` found it): ``point,x,y,z``
+    (metres, within `MAX_LAB_M`), points 0..M-1 once each, in any order."""
+    table = read_named_table(path, ["point", "x", "y", "z"], MAX_TARGET_POINTS_BYTES, MAX_TARGET_POINTS)
+    check_numbers(table, ["point"], path)
+    check_numbers(table, ["x", "y", "z"], path, lab_bounds(["x", "y", "z"]))
     ids = table["point"].to_numpy()
     wrong = np.flatnonzero((ids != np.round(ids)) | (ids < 0) | (ids >= len(ids)) | table["point"].duplicated())
     if len(wrong):
@@ -137,20 +140,11 @@ def read_target_points(path: Path) -> np.ndarray:
     return table.sort_values("point")[["x", "y", "z"]].to_numpy(float)
 
 
-def _number(value) -> float:
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        return np.nan
-
-
 def _points(spec: dict, folder: Path, path: Path) -> tuple[np.ndarray, Path | None]:
     kind = spec["type"]
     if kind == "points":
-        name = Path(spec["points"])
-        if name.is_absolute() or ".." in name.parts:
-            raise SessionError(path, f"target/points: {name} must be a file inside the session folder")
-        return read_target_points(folder / name), folder / name
+        points_file = named_file(folder, spec["points"], "target/points", MAX_TARGET_POINTS_BYTES)
+        return read_target_points(points_file), points_file
     if kind == "chessboard":
         return chessboard_points_m(spec["pattern"], spec["square"]), None
     if kind == "charuco":

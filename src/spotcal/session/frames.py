@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from ..core.errors import SessionError
-from ..core.io import check_regular_file, read_regular
+from ..core.io import check_regular_file
 from ..core.robot import BUILTIN_URDFS, load_robot, urdf_path
 from ..core.transforms import Transform
 from .limits import (
@@ -18,10 +17,13 @@ from .limits import (
     MAX_FRAMES,
     MAX_POSES_CSV_BYTES,
     MAX_URDF_BYTES,
-    check_frame_count,
     check_ids,
+    check_numbers,
     check_pixels,
-    session_file,
+    check_pose_count,
+    lab_bounds,
+    named_file,
+    read_named_table,
 )
 from .model import BASE_COLUMNS, POSE_COLUMNS, RobotRef, Session, joint_columns
 
@@ -29,38 +31,28 @@ QUATERNION_TOLERANCE = 1e-3  # |q| further than this from 1 is a corrupt row, no
 
 
 def _read_table(path: Path) -> pd.DataFrame:
-    data = read_regular(path, MAX_POSES_CSV_BYTES)
-    try:
-        # one row past the limit is enough to refuse a longer file without parsing all of it
-        table = pd.read_csv(io.BytesIO(data), comment=None, skipinitialspace=True, nrows=MAX_FRAMES + 1)
-    except pd.errors.EmptyDataError:
-        raise SessionError(path, "empty file: expected a header 'frame,pose,file,...' and one row per frame") from None
-    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
-        raise SessionError(path, f"malformed CSV ({str(exc).strip()})") from None
+    # one row past the limit is enough to refuse a longer file without parsing all of it
+    table = read_named_table(
+        path,
+        (),
+        MAX_POSES_CSV_BYTES,
+        MAX_FRAMES,
+        "rows (frames)",
+        empty="a header 'frame,pose,file,...' and one row per frame",
+        comment=None,
+        skipinitialspace=True,
+    )
     missing = [c for c in BASE_COLUMNS if c not in table.columns]
     if missing:
         raise SessionError(path, f"missing column(s) {', '.join(missing)}; header is {', '.join(table.columns)}")
     if table.empty:
         raise SessionError(path, "no frames listed")
-    check_frame_count(table, path)
+    check_pose_count(table, path)
     return table
 
 
-def _shown(value) -> str:
-    """A cell as the user wrote it: pandas has already turned both '' and 'nan' into NaN."""
-    if isinstance(value, str):
-        return repr(value)
-    return "empty or NaN" if pd.isna(value) else str(value)
-
-
 def _check_rows(table: pd.DataFrame, path: Path, numeric: list[str], files_optional: bool = False) -> None:
-    for col in ["frame", "pose", *numeric]:
-        values = pd.to_numeric(table[col], errors="coerce")
-        bad = ~np.isfinite(values.to_numpy(dtype=float))
-        if bad.any():
-            row = int(np.flatnonzero(bad)[0])
-            raise SessionError(path, f"column '{col}' is {_shown(table[col].iloc[row])}, not a finite number", row + 1)
-        table[col] = values
+    check_numbers(table, ["frame", "pose", *numeric], path, lab_bounds(c for c in POSE_COLUMNS[:3] if c in numeric))
     for col in ("frame", "pose"):
         table[col] = check_ids(table[col], col, path)
     dup = table["frame"].duplicated()
@@ -124,10 +116,7 @@ def _effector_poses(table: pd.DataFrame, path: Path, robot: RobotRef | None, fol
 def _forward_kinematics(table, joints, path, robot_ref: RobotRef, folder: Path) -> list[Transform]:
     urdf = urdf_path(robot_ref.urdf, folder)
     if robot_ref.urdf not in BUILTIN_URDFS:
-        try:
-            check_regular_file(session_file(folder, robot_ref.urdf), MAX_URDF_BYTES)
-        except SessionError as exc:
-            raise SessionError(folder / "session.yaml", f"robot/urdf: {robot_ref.urdf!r}: {exc.message}") from None
+        named_file(folder, robot_ref.urdf, "robot/urdf", MAX_URDF_BYTES)
     try:
         robot = load_robot(str(urdf), robot_ref.frame)
     except (ValueError, RuntimeError) as exc:

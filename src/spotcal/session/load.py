@@ -26,10 +26,13 @@ from . import format2
 from .frames import blank_files, read_frames_table
 from .legacy import read_legacy_config
 from .limits import (
+    MAX_OBSERVATIONS_BYTES,
+    MAX_POSES_CSV_BYTES,
     MAX_SESSION_YAML_BYTES,
     MAX_SESSION_YAML_VALUES,
     check_pixels,
     check_session_name,
+    named_file,
     optional_session_file,
     session_file,
 )
@@ -164,7 +167,9 @@ def _four_dot_session(folder: Path, doc: dict, yaml_path: Path) -> Session:
     camera, plate, detection, capture = _settings(doc, yaml_path, _legacy_settings(folder))
     robot = RobotRef(**doc["robot"]) if "robot" in doc else None
     kind = doc.get("kind", "calibration")
-    table, effector = read_frames_table(session_file(folder, "poses.csv"), folder, robot, kind, STATIC_COLUMNS)
+    table, effector = read_frames_table(
+        named_file(folder, "poses.csv", max_bytes=MAX_POSES_CSV_BYTES), folder, robot, kind, STATIC_COLUMNS
+    )
     return Session(
         folder.absolute().name,
         folder,
@@ -200,15 +205,18 @@ def _board_session(folder: Path, doc: dict, yaml_path: Path) -> Session:
     if camera is not None:
         _check_settings(camera, Detection(), Capture(), yaml_path)
     robot = RobotRef(**doc["robot"]) if "robot" in doc else None
-    observations = _observations_path(doc, folder, yaml_path)
+    observations = _observations_path(doc, folder)
     table, effector = read_frames_table(
-        session_file(folder, "poses.csv"), folder, robot, "calibration", (), files_optional=observations is not None
+        named_file(folder, "poses.csv", max_bytes=MAX_POSES_CSV_BYTES),
+        folder,
+        robot,
+        "calibration",
+        (),
+        files_optional=observations is not None,
     )
-    if observations is not None:
-        read_observations(observations, table, target.count)
-        if camera is None and image_size is None and blank_files(table).all():
-            raise SessionError(yaml_path, "camera: no frame has an image to take the size from; give width and height")
-    return Session(
+    if observations is not None and camera is None and image_size is None and blank_files(table).all():
+        raise SessionError(yaml_path, "camera: no frame has an image to take the size from; give width and height")
+    session = Session(
         folder.absolute().name,
         folder,
         "calibration",
@@ -226,16 +234,16 @@ def _board_session(folder: Path, doc: dict, yaml_path: Path) -> Session:
         image_size=image_size,
         distortion=format2.distortion_of(doc, yaml_path),
     )
+    if observations is not None:
+        read_observations(observations, table, target.count, session.frame_size)
+    return session
 
 
-def _observations_path(doc: dict, folder: Path, yaml_path: Path) -> Path | None:
-    """observations.csv as session.yaml names it: a file inside the session folder (`session_file`)."""
+def _observations_path(doc: dict, folder: Path) -> Path | None:
+    """observations.csv as session.yaml names it: a regular file inside the session folder (`named_file`)."""
     if "observations" not in doc:
         return None
-    try:
-        return session_file(folder, str(doc["observations"]))
-    except SessionError as exc:
-        raise SessionError(yaml_path, f"observations: {exc.message}") from None
+    return named_file(folder, str(doc["observations"]), "observations", MAX_OBSERVATIONS_BYTES)
 
 
 def _legacy_settings(folder: Path) -> dict:

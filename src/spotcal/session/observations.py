@@ -13,7 +13,15 @@ import numpy as np
 import pandas as pd
 
 from ..core.errors import SessionError
-from ..core.tables import read_csv_checked
+from .limits import (
+    MAX_OBSERVATIONS,
+    MAX_OBSERVATIONS_BYTES,
+    check_ids,
+    check_numbers,
+    lab_bounds,
+    pixel_bounds,
+    read_named_table,
+)
 
 COLUMNS = ["frame", "point", "u", "v"]
 XYZ = ["x", "y", "z"]
@@ -23,37 +31,28 @@ def _first(mask) -> int:
     return int(np.flatnonzero(np.asarray(mask))[0]) + 1
 
 
-def _numeric(table: pd.DataFrame, columns, path: Path, allow_missing: bool = False) -> None:
-    for col in columns:
-        values = pd.to_numeric(table[col], errors="coerce").to_numpy(float)
-        bad = np.isinf(values) | (np.isnan(values) & (table[col].notna().to_numpy() | (not allow_missing)))
-        if bad.any():
-            raise SessionError(
-                path, f"column '{col}' is {table[col].iloc[_first(bad) - 1]!r}, not a finite number", _first(bad)
-            )
-        table[col] = values
-
-
-def read_observations(path, frames: pd.DataFrame, point_count: int) -> pd.DataFrame:
+def read_observations(
+    path, frames: pd.DataFrame, point_count: int, size: tuple[int, int] | None = None
+) -> pd.DataFrame:
     """The checked table ``frame, pose, point, u, v[, x, y, z]`` sorted by frame and point.
 
-    ``frames``: the session's poses.csv rows (``frame``, ``pose``); ``point_count``: the target's
-    points, ids 0..point_count-1. Rows are counted from 1 after the header in every message.
+    ``path``: observations.csv as `spotcal.session.limits.named_file` found it; ``frames``: the
+    session's poses.csv rows (``frame``, ``pose``); ``point_count``: the target's points, ids
+    0..point_count-1; ``size``: the image's (width, height) where known, which u, v must lie in
+    (with `PIXEL_MARGIN` around it). x, y, z lie within `MAX_LAB_M`. Rows are counted from 1
+    after the header in every message.
     """
     path = Path(path)
-    table = read_csv_checked(path, COLUMNS, "session.yaml 'observations' names it")
+    table = read_named_table(
+        path, COLUMNS, MAX_OBSERVATIONS_BYTES, MAX_OBSERVATIONS, hint="session.yaml 'observations' names it"
+    )
     has_xyz = [c for c in XYZ if c in table.columns]
     if has_xyz and len(has_xyz) < 3:
         raise SessionError(path, f"columns {', '.join(has_xyz)} without the rest of x, y, z")
-    _numeric(table, COLUMNS, path)
-    _numeric(table, has_xyz, path, allow_missing=True)
+    check_numbers(table, COLUMNS, path, pixel_bounds(size))
+    check_numbers(table, has_xyz, path, lab_bounds(has_xyz), allow_missing=True)
     for col in ("frame", "point"):
-        frac = table[col] != np.round(table[col])
-        if frac.any():
-            raise SessionError(
-                path, f"column '{col}' must be a whole number, got {table[col].iloc[_first(frac) - 1]}", _first(frac)
-            )
-        table[col] = table[col].astype(int)
+        table[col] = check_ids(table[col], col, path)
     unknown = ~table["frame"].isin(frames["frame"])
     if unknown.any():
         raise SessionError(
