@@ -29,6 +29,8 @@ import pandas as pd
 import pytest
 import yaml
 
+from fixtures.boards import CAMERA as BOARD_CAMERA
+from fixtures.boards import write_board_session
 from fixtures.files import edit_csv, edit_yaml, snapshot, zeros_png
 from spotcal.core.robot import urdf_path
 from spotcal.problems import read_problems
@@ -119,6 +121,37 @@ def urdf(value, link=False):
         shutil.copy(urdf_path("irp6p"), outside / "irp6p.urdf")
         if link:
             (folder / value).symlink_to(outside / "irp6p.urdf")
+
+    return make
+
+
+def points_session(breakage):
+    """The session as a spotcal-session/2 one of a measured points target whose observations.csv
+    gives its points (no images), then ``breakage``."""
+
+    def make(folder, outside):
+        shutil.rmtree(folder)
+        write_board_session(folder, "points", camera=BOARD_CAMERA, observations="observations.csv")
+        observed = {"frame": [0, 0, 1, 1], "point": [0, 1, 0, 1], "u": [100.0, 200, 110, 210], "v": [50.0, 60, 55, 65]}
+        pd.DataFrame(observed).to_csv(folder / "observations.csv", index=False)
+        breakage(folder, outside)
+
+    return make
+
+
+def observations_u(value):
+    def make(folder, outside):
+        table = pd.read_csv(folder / "observations.csv", dtype=str)
+        table.loc[1, "u"] = value
+        table.to_csv(folder / "observations.csv", index=False)
+
+    return make
+
+
+def folder_instead(name):
+    def make(folder, outside):
+        (folder / name).unlink()
+        (folder / name).mkdir()
 
     return make
 
@@ -304,6 +337,41 @@ CASES = [
         4,
         "detect",
         r"^column 'q3' is 'twelve', not a finite number$",
+    ),
+    # the files a spotcal-session/2 names (issue 29): a FIFO there hung the job, a link out was read
+    *[
+        Case(
+            f"{name.replace('_', '-').removesuffix('.csv')}-{label}",
+            f"{name.removesuffix('.csv')}_{label.split('-')[-1]}",
+            points_session(breakage(name)),
+            S,
+            None,
+            "detect",
+            rf"^{key}: '{name}': {why}",
+        )
+        for key, name in (("observations", "observations.csv"), ("target/points", "target_points.csv"))
+        for label, breakage, why in (
+            ("a-fifo", fifo, r"is a FIFO, not a regular file$"),
+            ("a-link-out", link_out, r"is a link to a file outside the session folder"),
+        )
+    ],
+    Case(
+        "observations-a-folder",
+        "observations_folder",
+        points_session(folder_instead("observations.csv")),
+        S,
+        None,
+        "detect",
+        r"^observations: 'observations.csv': is a folder, not a regular file$",
+    ),
+    Case(
+        "observations-u-1e300",
+        "observations_huge",
+        points_session(observations_u("1e300")),
+        "observations.csv",
+        2,
+        "detect",
+        r"^column 'u' is 1e\+300, outside -64\.\.704 \(pixels of the 640x480 image and 10% around it\)$",
     ),
     Case(
         "spots-cfg-a-link-out",

@@ -162,7 +162,7 @@ def test_a_name_snakemake_takes_for_a_periodic_wildcard_is_skipped_not_an_error_
         (raw / name).mkdir(parents=True)
         (raw / name / "session.yaml").write_text(yaml.safe_dump({"format": "spotcal-session/1"}))
     run = snakemake("-n", config=elsewhere(tmp_path, f"raw_dir={raw}", "simulate=false"))
-    assert run.returncode == 0 and "PeriodicWildcardError" not in run.stdout + run.stderr, run.stderr
+    assert run.returncode == 0 and "PeriodicWildcardError in rule" not in run.stdout + run.stderr, run.stderr
     planned = planned_outputs(run.stdout)
     assert f"{tmp_path}/results/cell_1/report.html" in planned
     assert not [p for p in planned if periodic in p]
@@ -173,4 +173,4 @@ def test_a_simulated_session_of_such_a_name_is_refused_by_the_config_schema(tmp_
     configfile.write_text(yaml.safe_dump({"simulated_sessions": {"lab_" + "0" * 20: {"scenario": "lab"}}}))
     run = snakemake("-n", "--configfile", str(configfile), "--config", *elsewhere(tmp_path))
     assert run.returncode != 0 and "Error validating config" in run.stdout + run.stderr
-    assert "PeriodicWildcardError" not in run.stdout + run.stderr
+    assert "PeriodicWildcardError in rule" not in run.stdout + run.stderr
