@@ -9,6 +9,7 @@ import pytest
 import yaml
 from scipy.spatial.transform import Rotation
 
+from fixtures.real import kuka2_session, real_dataset
 from fixtures.small import SMALL_CAMERA
 from fixtures.stages import calibrate_session
 from spotcal.cli import main
@@ -219,3 +220,130 @@ def test_a_bad_template_setting_is_named_in_the_template_and_an_existing_session
         with new_session(tmp_path / "raw" / "s1"):
             pass
     assert (tmp_path / "raw" / "s1" / "poses.csv").read_bytes() == before
+
+
+# --rotation matrix, matrix-colmajor (issue 28 item 1): a whole pose per line, 12 or 16 numbers
+
+
+def matrix_text(poses, colmajor=False, count=16, units="m") -> str:
+    """Each pose's 4x4 (translation in ``units``) as one line of ``count`` numbers, row by row or column by column."""
+    rows = []
+    for pose in poses:
+        matrix = pose.matrix.copy()
+        matrix[:3, 3] *= 1e3 if units == "mm" else 1
+        written = (matrix.T if colmajor else matrix).ravel()
+        if count == 12:  # without the last row: the first 12 of row-major, all but every 4th of column-major
+            written = matrix[:3].T.ravel() if colmajor else matrix[:3].ravel()
+        rows.append("\t".join(f"{v:.12g}" for v in written))
+    return "\n".join(rows) + "\n"
+
+
+@pytest.mark.parametrize("rotation", ["matrix", "matrix-colmajor"])
+@pytest.mark.parametrize("count", [12, 16])
+@pytest.mark.parametrize("units, pose_is", [("m", "effector_in_base"), ("mm", "base_in_effector")])
+def test_a_matrix_per_line_row_or_column_major_12_or_16_numbers_reads_back_the_poses(
+    tmp_path, poses, rotation, count, units, pose_is
+):
+    written = [p if pose_is == "effector_in_base" else p.inverse() for p in poses]
+    (tmp_path / "p.txt").write_text(matrix_text(written, rotation == "matrix-colmajor", count, units))
+    got = read_poses(tmp_path / "p.txt", PoseFormat(units, rotation, pose_is))
+    assert got.lines == [1, 2, 3, 4] and got.files is None and got.poses is None
+    for a, b in zip(got.effector_in_base, poses):
+        dt_m, da_deg = a.distance_to(b)
+        assert dt_m < 1e-9 and da_deg < 1e-8
+
+
+def test_row_major_and_column_major_files_of_the_same_poses_import_the_same_session(tmp_path, poses):
+    tables = []
+    for rotation in ("matrix", "matrix-colmajor"):
+        text = matrix_text(poses, rotation == "matrix-colmajor")
+        (tmp_path / rotation).mkdir()
+        assert run_import(tmp_path / rotation, text, "--units", "m", "--rotation", rotation) == 0
+        tables.append((tmp_path / rotation / "raw" / "s1" / "poses.csv").read_text())
+        session = load_session(tmp_path / rotation / "raw" / "s1")
+        assert max(p.distance_to(q)[0] for p, q in zip(session.effector_in_base, poses)) < 1e-9
+    assert tables[0] == tables[1]
+    assert "rotation matrix" in (tmp_path / "matrix" / "raw" / "s1" / REPORT).read_text()
+
+
+def _bad_matrix_lines():
+    """One good row-major line (the identity turned 90° about z, at 0.5 0 0.3) and the bad ones."""
+    good = [0, -1, 0, 0.5, 1, 0, 0, 0, 0, 0, 1, 0.3, 0, 0, 0, 1]
+    colmajor = np.reshape(good, (4, 4)).T.ravel()
+    reflection = [0, 1, 0, 0.5, 1, 0, 0, 0, 0, 0, 1, 0.3, 0, 0, 0, 1]
+    scaled = [0, -1.001, 0, 0.5, 1, 0, 0, 0, 0, 0, 1, 0.3, 0, 0, 0, 1]
+    last_row = [*good[:12], 0, 0, 0, 2]
+    return tuple(" ".join(f"{v:g}" for v in values) for values in (good, colmajor, reflection, scaled, last_row))
+
+
+GOOD_M, COLMAJOR_M, REFLECTION_M, SCALED_M, LAST_ROW_M = _bad_matrix_lines()
+MATRIX_ROW = ["--units", "m", "--rotation", "matrix"]
+MATRIX_COL = ["--units", "m", "--rotation", "matrix-colmajor"]
+BAD_MATRIX = {
+    "column-major read as row-major (16)": (
+        [GOOD_M, COLMAJOR_M],
+        MATRIX_ROW,
+        "row 2",
+        "the last row is 0.5 0 0.3 1, not 0 0 0 1; it looks column-major: use --rotation matrix-colmajor",
+    ),
+    "column-major read as row-major (12)": (
+        [" ".join(GOOD_M.split()[:12]), " ".join(c for i, c in enumerate(COLMAJOR_M.split()) if i % 4 != 3)],
+        MATRIX_ROW,
+        "row 2",
+        "not orthonormal",
+    ),
+    "row-major read as column-major": ([GOOD_M, GOOD_M], MATRIX_COL, "row 1", "looks row-major: use --rotation matrix"),
+    "a reflection, after a comment": (
+        ["# comments count as lines", GOOD_M, REFLECTION_M],
+        MATRIX_ROW,
+        "row 3",
+        "determinant -1: a reflection",
+    ),
+    "a block not orthonormal": ([GOOD_M, GOOD_M, SCALED_M], MATRIX_ROW, "row 3", "|R^T R - I| up to 0.002"),
+    "a last row that is not 0 0 0 1": ([GOOD_M, LAST_ROW_M], MATRIX_ROW, "row 2", "the last row is 0 0 0 2"),
+    "17 numbers": ([GOOD_M, GOOD_M + " 7"], MATRIX_ROW, "row 2", "17 values: --rotation matrix needs 12"),
+    "12 and 16 mixed": ([GOOD_M, " ".join(GOOD_M.split()[:12])], MATRIX_ROW, "row 2", "one size per file"),
+    "a value that is not a number": ([GOOD_M, GOOD_M.replace("0.3", "0.3q")], MATRIX_ROW, "row 2", "'M34' is '0.3q'"),
+    "a header": (["R11 R12 R13 tx"] * 4, MATRIX_ROW, "row 1", "4 values"),
+    "--columns": ([GOOD_M], [*MATRIX_ROW, "--columns", "x,y,z"], "poses.txt", "drop --columns"),
+}
+
+
+@pytest.mark.parametrize("case", BAD_MATRIX, ids=list(BAD_MATRIX))
+def test_a_matrix_line_that_is_not_a_pose_is_refused_naming_the_line(tmp_path, capsys, case):
+    lines, args, where, what = BAD_MATRIX[case]
+    assert run_import(tmp_path, "\n".join(lines) + "\n", *args, images=len(lines)) == EXIT_BAD_INPUT
+    err = capsys.readouterr().err
+    assert where in err and what in err and "Traceback" not in err, err
+    assert not (tmp_path / "raw").exists() or not any((tmp_path / "raw").iterdir())
+
+
+KUKA2 = real_dataset("kuka2_eyeinhand")
+# docs/first-session.md §6: the session.yaml template of the RWHE-Calib kuka_2 import (as benchmarks/real.py)
+KUKA2_SETTINGS = {
+    "format": "spotcal-session/2",
+    "kind": "calibration",
+    "setup": "eye_in_hand",
+    "target": {"type": "chessboard", "pattern": [17, 24], "square": 0.015},
+}
+
+
+@pytest.mark.skipif(KUKA2 is None, reason="../shared/real/kuka2_eyeinhand is absent (real data, not in the repo)")
+def test_the_rwhe_calib_kuka_2_pose_file_imports_as_the_benchmark_session_to_1e_9_m(tmp_path):
+    """RobotPosesVec.txt (16 row-major numbers a line, metres, effector_in_base) with --rotation matrix
+    gives the poses of benchmarks/real.py's own conversion; both sessions then calibrate alike."""
+    (tmp_path / "kuka2.yaml").write_text(yaml.safe_dump(KUKA2_SETTINGS, sort_keys=False))
+    args = ["--poses", str(KUKA2 / "RobotPosesVec.txt"), "--images", str(KUKA2), "--units", "m", "--rotation", "matrix"]
+    assert main(["import", str(tmp_path / "raw" / "kuka2"), *args, "--settings", str(tmp_path / "kuka2.yaml")]) == 0
+
+    imported = load_session(tmp_path / "raw" / "kuka2")
+    benchmark = load_session(kuka2_session(KUKA2, tmp_path / "benchmark" / "kuka2"))
+    settings = [yaml.safe_load((s.folder / "session.yaml").read_text()) for s in (imported, benchmark)]
+    ours, theirs = ({k: doc[k] for k in ("format", "kind", "setup", "target")} for doc in settings)
+    assert ours == theirs
+    assert imported.frames[["frame", "pose", "file"]].equals(benchmark.frames[["frame", "pose", "file"]])
+    assert len(imported.effector_in_base) == 28
+    for ours, theirs in zip(imported.effector_in_base, benchmark.effector_in_base):
+        distance_m, angle_deg = ours.distance_to(theirs)
+        assert distance_m <= 1e-9 and np.radians(angle_deg) <= 1e-9
+    assert "ignored in" in (tmp_path / "raw" / "kuka2" / REPORT).read_text()  # SOURCE.md and the pose file itself

@@ -8,6 +8,12 @@ header) or by ``columns`` for a file without one: ``x, y, z``, the convention's 
 with or without the unit, e.g. ``a`` or ``a_deg``), optionally ``file`` (the image of that line)
 and ``pose`` (lines with the same value are frames of one arm pose); any other name, e.g. ``-``,
 is a column to skip. Errors name the file and its line.
+
+``matrix`` and ``matrix-colmajor`` (`MATRIX`) read a whole pose per line instead: 12 numbers (the
+top three rows of the 4x4 ``effector_in_base``) or 16 (all four), row by row or column by column,
+with no header and no columns to name. Each line is checked before it is used: the last row, where
+given, must be 0 0 0 1 and the rotation block orthonormal with determinant +1 (`ORTHONORMAL`); a
+line that passes only when read in the other order is refused with that order named.
 """
 
 from __future__ import annotations
@@ -30,6 +36,14 @@ OPTIONAL = ("file", "pose")
 COMMENTS = ("#", ";", "!", "//")
 _SPLIT = re.compile(r"[\s,;\[\]{}()]+")
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
+# --rotation names of a pose written as a matrix: name -> (the order of its numbers, 4x4 from them)
+MATRIX = {
+    "matrix": ("row-major", lambda v: v.reshape(-1, 4)),
+    "matrix-colmajor": ("column-major", lambda v: v.reshape(4, -1).T),
+}
+MATRIX_SIZES = (12, 16)  # 3 rows of 4 (the last row implied), or the whole 4x4
+ORTHONORMAL = 1e-6  # |R^T R - I|, or the last row off 0 0 0 1, beyond this: not a pose, whatever the rounding
+ROTATIONS = (*rotations.CONVENTIONS, *MATRIX)  # every --rotation a pose file may use
 
 
 @dataclass(frozen=True)
@@ -128,14 +142,68 @@ def _pose(values: np.ndarray, fmt: PoseFormat, path: Path, line: int) -> Transfo
         reason = re.sub(r"^quaternion 1 ", "quaternion ", str(exc))
         written = " ".join(f"{v:g}" for v in values[3:])
         raise SessionError(path, f"{fmt.rotation} rotation {written}: {reason}", line) from None
+    return _placed(rotation, values[:3], fmt)
+
+
+def _placed(rotation: np.ndarray, position: np.ndarray, fmt: PoseFormat) -> Transform:
+    """``effector_in_base`` (metres) from a line's rotation and position, in ``fmt``'s unit and direction."""
     child, parent = fmt.pose_is.split("_in_")
-    pose = Transform.from_rotation_translation(rotation, values[:3] * UNITS_M[fmt.units], child, parent)
+    pose = Transform.from_rotation_translation(rotation, position * UNITS_M[fmt.units], child, parent)
     return pose if fmt.pose_is == "effector_in_base" else pose.inverse()
+
+
+def _matrix_problem(values: np.ndarray, rotation: str) -> str | None:
+    """Why the numbers of a line, read as ``rotation`` (a `MATRIX` name), are not a pose; None if they are."""
+    matrix = MATRIX[rotation][1](values)
+    if len(matrix) == 4 and np.abs(matrix[3] - [0, 0, 0, 1]).max() > ORTHONORMAL:
+        return f"the last row is {' '.join(f'{v:g}' for v in matrix[3])}, not 0 0 0 1"
+    block = matrix[:3, :3]
+    error = np.abs(block.T @ block - np.eye(3)).max()
+    if error > ORTHONORMAL:
+        return f"the rotation block is not orthonormal (|R^T R - I| up to {error:.2g}, more than {ORTHONORMAL:g})"
+    if np.linalg.det(block) < 0:
+        return "the rotation block has determinant -1: a reflection, not a rotation"
+    return None
+
+
+def _matrix_pose(tokens: list[str], fmt: PoseFormat, path: Path, line: int, count: int) -> Transform:
+    """One line of a `MATRIX` file: 12 or 16 numbers in ``fmt.rotation``'s order."""
+    order = MATRIX[fmt.rotation][0]
+    if len(tokens) not in MATRIX_SIZES:
+        raise SessionError(
+            path, f"{len(tokens)} values: --rotation {fmt.rotation} needs 12 (3 rows of 4) or 16 (4x4), {order}", line
+        )
+    if len(tokens) != count:
+        raise SessionError(path, f"{len(tokens)} values, but the first pose line has {count}: one size per file", line)
+    at = MATRIX[fmt.rotation][1](np.arange(len(tokens)))  # where each number goes: named M<row><column>
+    names = {int(at[r, c]): f"M{r + 1}{c + 1}" for r in range(at.shape[0]) for c in range(4)}
+    values = np.array([_number(token, names[k], path, line) for k, token in enumerate(tokens)])
+    problem = _matrix_problem(values, fmt.rotation)
+    if problem:
+        other = next(name for name in MATRIX if name != fmt.rotation)
+        if _matrix_problem(values, other) is None:
+            problem += f"; it looks {MATRIX[other][0]}: use --rotation {other}"
+        raise SessionError(path, f"{order} {len(tokens)}-number matrix: {problem}", line)
+    matrix = MATRIX[fmt.rotation][1](values)
+    # the rotation nearest the block (through its quaternion, as poses.csv will store it)
+    rotation = rotations.to_matrices(rotations.from_matrices(matrix[:3, :3], "quat-xyzw"), "quat-xyzw")[0]
+    return _placed(rotation, matrix[:3, 3], fmt)
+
+
+def _read_matrices(path: Path, fmt: PoseFormat) -> Readings:
+    if fmt.columns:
+        raise SessionError(path, f"--rotation {fmt.rotation} reads whole lines of numbers: drop --columns")
+    lines = _content_lines(path)
+    count = len(lines[0][1])
+    poses = [_matrix_pose(tokens, fmt, path, line, count) for line, tokens in lines]
+    return Readings(poses, [line for line, _ in lines], None, None)
 
 
 def read_poses(path, fmt: PoseFormat) -> Readings:
     """The poses of the file at ``path`` as ``effector_in_base``, metres."""
     path = Path(path)
+    if fmt.rotation in MATRIX:
+        return _read_matrices(path, fmt)
     lines = _content_lines(path)
     names = list(fmt.columns) if fmt.columns else lines[0][1]
     roles = _roles(names, fmt, path, None if fmt.columns else lines[0][0])

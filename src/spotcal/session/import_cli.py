@@ -7,9 +7,8 @@ import argparse
 import sys
 
 from ..core.errors import SessionError
-from ..core.rotations import CONVENTIONS
 from ..problems import EXIT_BAD_INPUT
-from .controller import POSE_IS, UNITS_M, PoseFormat
+from .controller import POSE_IS, ROTATIONS, UNITS_M, PoseFormat
 from .importer import SamePose, import_poses
 
 
@@ -45,7 +44,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--images", required=True, metavar="DIR", help="the folder of images (.png, .jpg)")
     parser.add_argument("--units", required=True, choices=sorted(UNITS_M), help="unit of the positions")
     parser.add_argument(
-        "--rotation", required=True, choices=list(CONVENTIONS), help="how the rotation is written (core/rotations.py)"
+        "--rotation",
+        required=True,
+        choices=list(ROTATIONS),
+        help="how the rotation is written (core/rotations.py); matrix, matrix-colmajor: each line a 4x4 "
+        "(16 numbers, or 12 without the last row) row by row or column by column",
     )
     parser.add_argument(
         "--pose-is",
