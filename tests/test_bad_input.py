@@ -2,8 +2,8 @@
 
 Every case breaks one thing in a small valid session and states the problems.csv row it must
 produce: the file blamed, the row (of poses.csv from 1, of a YAML/cfg file: its line), and the
-message. Each runs through the stage entry points the workflow runs (`detect_dots`, then
-`calibrate_camera`), so a check a stage skips or words differently fails here.
+message. Each runs through the stage entry points the workflow runs (`detect`, then `calibrate`),
+so a check a stage skips or words differently fails here.
 """
 
 import json
@@ -19,8 +19,9 @@ from fixtures.files import edit_csv, edit_yaml
 from fixtures.small import write_small_session
 from spotcal.calibrate.observations import CENTRE_M, CENTRE_PX, DOT_M, DOT_PX, first_effector_per_pose
 from spotcal.calibrate.refine import points_in_parent, project
-from spotcal.calibrate.stage import calibrate_camera
+from spotcal.calibrate.stage import calibrate
 from spotcal.core.transforms import Transform
+from spotcal.detect.points import dots_as_points
 from spotcal.detect.stage import detect
 from spotcal.paths import rule_files
 from spotcal.problems import EXIT_BAD_INPUT, read_problems
@@ -324,14 +325,16 @@ def problems_of(folder: Path, tmp_path: Path):
     """Run the stages as the workflow does: (exit code of the stage that stopped or None, problems.csv rows).
 
     detect runs on the session itself; a calibration session it lets through then goes to
-    calibrate, on what detect and localise would have found had the blank frames shown the plate.
+    calibrate, on what detect would have found had the blank frames shown the plate.
     """
     results = tmp_path / "results"
     code = stopped(detect, **{**rule_files("detect", folder, results), "figures": None})
     if code is None and load_session(folder).kind == "calibration":
         named = {p.row for p in read_problems(results / "problems.csv")}
         plate_where_the_arm_puts_it(folder, results, named)
-        code = stopped(calibrate_camera, **rule_files("calibrate_camera", folder, results), bootstrap=BOOTSTRAP)
+        dots_as_points(pd.read_csv(results / "frames.csv")).to_csv(results / "points.csv", index=False)
+        files = {**rule_files("calibrate", folder, results), "figures": None}
+        code = stopped(calibrate, **files, bootstrap=BOOTSTRAP)
     return code, read_problems(results / "problems.csv")
 
 

@@ -10,19 +10,17 @@ from pathlib import Path
 import pytest
 
 from fixtures.files import snapshot
-from spotcal.calibrate.stage import calibrate_camera
+from fixtures.stages import calibrate_session
 from spotcal.core import io
-from spotcal.detect.stage import detect
-from spotcal.localise.stage import localise_dots
 from spotcal.paths import rule_files
+from spotcal.thesis.stage import thesis_analysis
 
 DATA_SUFFIXES = (".csv", ".json", ".yaml", ".txt")
 
 
 def run_stages(session: Path, out: Path) -> None:
-    detect(**{**rule_files("detect", session, out), "figures": None})
-    localise_dots(**rule_files("localise_dots", session, out))
-    calibrate_camera(**rule_files("calibrate_camera", session, out), bootstrap=10)
+    calibrate_session(session, out, bootstrap=10)
+    thesis_analysis(**rule_files("thesis_calibration", session, out))
 
 
 def data_files(folder: Path) -> dict:

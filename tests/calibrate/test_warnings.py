@@ -107,8 +107,8 @@ def test_a_mistake_in_the_readings_is_warned_with_its_cause_and_the_clean_copy_i
 def test_positions_in_millimetres_are_refused_naming_poses_csv_and_the_row(good, tmp_path):
     found, problems = calibrate_with(good, tmp_path, "millimetres")
     assert found is None
-    (problem,) = [p for p in problems if p.stage == "calibrate"]
-    assert problem.file.endswith("poses.csv") and problem.row == 1 and "millimetres given?" in problem.message
+    (problem,) = problems  # the loader's range check, before any stage reads a pose
+    assert problem.file.endswith("poses.csv") and problem.row == 1 and "millimetres given as metres?" in problem.message
 
 
 @pytest.mark.slow

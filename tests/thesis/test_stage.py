@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from spotcal.detect.stage import detect_dots
+from spotcal.detect.stage import detect
 from spotcal.paths import rule_files
 from spotcal.problems import EXIT_BAD_INPUT, read_problems
 from spotcal.session.truth import load_truth
@@ -53,7 +53,7 @@ def engine_like_calibration(session, path, name="lab"):
 def lab(make_session, tmp_path_factory):
     session = make_session("lab", 5, poses=9, frames=3)
     results = tmp_path_factory.mktemp("thesis") / "lab"
-    detect_dots(**{**rule_files("detect_dots", session, results), "figures": None})
+    detect(**{**rule_files("detect", session, results), "figures": None})
     calibration = engine_like_calibration(session, results / "calibration.json")
     written = thesis_analysis(
         **files(session, results),
@@ -122,7 +122,7 @@ def test_a_pose_the_engine_used_but_frames_csv_lacks_is_refused(lab, tmp_path):
 def dot_search(make_session, tmp_path_factory):
     session = make_session("dot_search", 22, poses=2, frames=3)
     results = tmp_path_factory.mktemp("thesis") / "dot_search"
-    detect_dots(**{**rule_files("detect_dots", session, results), "figures": None})
+    detect(**{**rule_files("detect", session, results), "figures": None})
     return session, results
 
 
