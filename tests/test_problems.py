@@ -1,33 +1,21 @@
-"""problems.csv, the stage guard, and the checks that belong to no single file (issue 7)."""
+"""problems.csv and the stage guard (issue 7); the stages' checks are tested in tests/<stage>/test_checks.py."""
 
 import logging
 import subprocess
 import sys
-from dataclasses import replace
 
-import numpy as np
-import pandas as pd
 import pytest
 
-from fixtures.small import small_session
-from spotcal.calibrate.observations import first_effector_per_pose
 from spotcal.core.errors import SessionError
 from spotcal.problems import (
     EXIT_BAD_INPUT,
     EXIT_FAILED,
     Problem,
-    Recorder,
-    check_calibration_geometry,
-    check_detected_frames,
-    check_session_input,
-    geometry_conditioning,
     guard,
     read_problems,
     record_problems,
-    require_poses,
     summary,
 )
-from spotcal.session.load import load_session
 
 
 def test_any_other_exception_is_a_row_too_with_the_rows_found_before_and_its_traceback_logged(
@@ -98,25 +86,6 @@ def test_non_fatal_problems_are_kept_and_stages_stay_in_pipeline_order(tmp_path)
     ]
 
 
-def test_bad_detection_statuses_are_listed_at_their_poses_csv_row_ordinary_rejections_are_not(tmp_path):
-    session = small_session(tmp_path / "s", poses=2)
-    session = replace(session, frames=session.frames.iloc[::-1])  # poses.csv need not be in frame order
-    frames = pd.DataFrame(
-        {
-            "frame": [0, 1, 2, 3],
-            "file": ["f/a.png", "f/b.png", "f/c.png", "f/d.png"],
-            "status": ["unreadable", "upside_down", "missing_red", "unreadable"],
-        }
-    )
-    found = Recorder("detect")
-    check_detected_frames(session, frames, found, named={4})  # frame 0: check_session_input gave its reason
-    assert [(p.row, p.message.split(":")[0]) for p in found.problems] == [
-        (3, "frame 1 (f/b.png)"),
-        (1, "frame 3 (f/d.png)"),
-    ]
-    assert "upside down" in found.problems[0].message and found.problems[0].file.endswith("s/poses.csv")
-
-
 def test_guard_in_a_script_exits_cleanly_without_a_traceback(tmp_path):
     script = (
         "from spotcal.problems import guard\nfrom spotcal.session.load import load_session\n"
@@ -126,44 +95,6 @@ def test_guard_in_a_script_exits_cleanly_without_a_traceback(tmp_path):
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
     assert run.returncode == EXIT_BAD_INPUT
     assert "Traceback" not in run.stderr and "session.yaml: file not found" in run.stderr
-
-
-@pytest.mark.parametrize("n, ok", [(3, False), (4, True)])
-def test_calibration_needs_four_poses(n, ok):
-    if ok:
-        require_poses(n, "poses.csv")
-    else:
-        with pytest.raises(SessionError, match="only 3 usable pose"):
-            require_poses(n, "poses.csv")
-
-
-def _cloud(extent_m, n=17, seed=0):
-    return np.random.default_rng(seed).uniform(-0.5, 0.5, (n, 3)) * extent_m + [0.8, 0.0, 0.2]
-
-
-def test_well_spread_centres_pass_and_coplanar_ones_too():
-    assert geometry_conditioning(_cloud([0.4, 0.6, 0.3])) == (pytest.approx(1.2, abs=0.5), "")
-    condition, message = geometry_conditioning(_cloud([0.4, 0.6, 0.0]))  # one plane is enough for PnP
-    assert message == "" and condition < 3
-
-
-def test_thin_spread_warns_with_the_numbers():
-    condition, message = geometry_conditioning(_cloud([0.6, 0.08, 0.0]))
-    assert message.startswith("warning:") and "mm" in message and 5 < condition < 100
-
-
-@pytest.mark.parametrize(
-    "extent, shape", [([0.6, 0.004, 0.004], "nearly collinear"), ([0.005, 0.005, 0.005], "nearly coincide")]
-)
-def test_degenerate_centres_are_refused(extent, shape):
-    with pytest.raises(SessionError, match=shape):
-        geometry_conditioning(_cloud(extent), path="poses.csv")
-
-
-def test_conditioning_does_not_depend_on_where_the_points_are_or_how_they_are_turned():
-    points = _cloud([0.4, 0.2, 0.1])
-    turned = points @ np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1.0]]).T + [5, -3, 1]
-    assert geometry_conditioning(turned)[0] == pytest.approx(geometry_conditioning(points)[0])
 
 
 def _calibrate_step(csv, message):
@@ -197,26 +128,6 @@ def test_steps_recording_at_once_lose_nothing(tmp_path):
             )
         )
     assert sorted(p.row for p in read_problems(csv)) == list(range(16))
-
-
-def test_the_default_lab_session_passes_every_check_with_room_to_spare(lab_session):
-    session, found = load_session(lab_session), Recorder("calibrate")
-    centres = np.stack(
-        [(e @ session.plate.in_effector.matrix)[:3, 3] for e in first_effector_per_pose(session).values()]
-    )
-    assert check_session_input(session, found) == set()
-    check_calibration_geometry(session, centres, "frames.csv", found)
-    assert found.problems == [] and len(session.poses) == 17
-    assert geometry_conditioning(centres)[0] < 3  # warn at 10
-
-
-def test_too_few_poses_with_detected_dots_blames_frames_csv(tmp_path):
-    session = small_session(tmp_path / "s")  # 5 poses in poses.csv
-    with pytest.raises(SessionError, match="only 3 usable pose") as refused:
-        check_calibration_geometry(
-            session, _cloud([0.4, 0.6, 0.3], n=3), tmp_path / "frames.csv", Recorder("calibrate")
-        )
-    assert refused.value.path.name == "frames.csv"
 
 
 def test_two_scripts_of_one_stage_keep_each_others_rows(tmp_path):

@@ -5,8 +5,8 @@ of the session's problems.csv, one clear line on stderr and exit status `EXIT_BA
 traceback; any other exception (a bug, or an input no check foresaw) becomes a row too, naming
 the exception, with its traceback in the rule's log and exit status `EXIT_FAILED`. Either way the
 rows found before it are kept and the pipeline goes on with the other sessions
-(docs/robustness.md). Checks that belong to no single file (too few poses, degenerate geometry)
-live here too.
+(docs/robustness.md). The exit statuses are `spotcal.core.errors`'s (re-exported here); the
+checks themselves live with the stage that makes them (`detect.checks`, `calibrate.checks`).
 """
 
 from __future__ import annotations
@@ -22,26 +22,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .core.errors import SessionError
-from .core.tables import read_csv_checked, write_csv
-from .session.frames import check_frames
-from .session.model import Session
-from .session.outline import truth_notes
+from .core.errors import EXIT_BAD_INPUT, EXIT_FAILED, SessionError
+from .core.tables import write_csv
 
 COLUMNS = ["file", "row", "stage", "message"]
 STAGES = ("simulate", "detect", "intrinsics", "localise", "calibrate", "plan", "report")  # order of rows in the file
-EXIT_BAD_INPUT = 3  # not 1 (a crash) nor 2 (argparse usage error)
-EXIT_FAILED = 1  # anything else that stopped a stage, recorded as a problem all the same
 MESSAGE_CHARS = 300  # of an unforeseen exception's text in problems.csv (the log has all of it)
-MIN_POSES = 4  # thesis §4.1: G_C T is computed "from the 4th pose on" (PnP on the plate centres)
-
-# Frame statuses of frames.csv that are the input's fault rather than an ordinary rejected frame.
-BAD_FRAME_STATUSES = {
-    "unreadable": "the image cannot be read",
-    "wrong_size": "the image size differs from camera width x height in session.yaml",
-    "upside_down": "the plate appears upside down (half a turn: the red dot is where the arm pose puts "
-    "dot 3; docs/detection.md); mount it as in thesis §4.2, red dot on the right",
-}
 
 
 @dataclass(frozen=True)
@@ -174,19 +160,6 @@ def describe(exc: BaseException) -> str:
     return text if len(text) <= MESSAGE_CHARS else text[: MESSAGE_CHARS - 3] + "..."
 
 
-def require_poses(n_usable: int, path, minimum: int = MIN_POSES) -> None:
-    """Refuse to calibrate from fewer than ``minimum`` usable poses (``path``: the file to blame)."""
-    if n_usable < minimum:
-        raise SessionError(path, f"only {n_usable} usable pose(s); calibration needs at least {minimum} (thesis §4.1)")
-
-
-def require_detected_poses(session: Session, frames_csv) -> None:
-    """Before any fitting: poses.csv lists `MIN_POSES` poses, and frames.csv has an ``ok`` frame at as many."""
-    require_poses(len(session.poses), session.folder / "poses.csv")
-    table = read_csv_checked(frames_csv, ["pose", "status"], "run the detect stage first")
-    require_poses(table.loc[table["status"] == "ok", "pose"].nunique(), frames_csv)
-
-
 def summary(results_dir, sessions) -> str:
     """One paragraph per session that has problems; the pipeline prints it at the end of a run."""
     parts = []
@@ -199,90 +172,3 @@ def summary(results_dir, sessions) -> str:
             ]
             parts.append(f"session {name}: {len(problems)} problem(s)\n" + "\n".join(rows))
     return "\n".join(parts)
-
-
-# Plate-centre geometry for the PnP of thesis §4.1 (docs/robustness.md, "Degenerate geometry").
-# The rotation about the worst axis is fixed by the points' rms distance from their best-fit line;
-# with ~3 mm centre noise per pose (Fig. 13: ±1 cm in z per frame, averaged over 10 frames)
-# and 17 poses, 5 cm gives ≈0.5° and 1 cm ≈2.5°.
-WARN_SPREAD_M, REFUSE_SPREAD_M = 0.05, 0.01
-WARN_CONDITION, REFUSE_CONDITION = 10.0, 100.0
-
-
-def geometry_conditioning(points_in_base_m, path="poses.csv") -> tuple[float, str]:
-    """(condition number, warning or "") of the plate centres' geometry; refuses degenerate sets.
-
-    The condition number is sqrt(largest / smallest eigenvalue) of the centred points' inertia
-    tensor, i.e. of the rigid fit's rotation information: 1 for a well spread set, infinite for
-    points on a line. Raises `SessionError` (naming ``path``) when the points are nearly
-    collinear, nearly coincide, or are not finite.
-    """
-    points = np.asarray(points_in_base_m, dtype=float).reshape(-1, 3)
-    if not np.isfinite(points).all():
-        raise SessionError(path, "plate centres in the base frame are not all finite")
-    centred = points - points.mean(axis=0)
-    scatter = np.sort(np.linalg.eigvalsh(centred.T @ centred / max(len(points), 1)))[::-1]
-    inertia = np.array([scatter[1] + scatter[2], scatter[0] + scatter[2], scatter[0] + scatter[1]])
-    weakest_m = float(np.sqrt(max(inertia.min(), 0.0)))  # rms distance from the best-fit line
-    condition = float(np.sqrt(inertia.max() / inertia.min())) if inertia.min() > 0 else float("inf")
-    what = f"rms distance from their best-fit line {weakest_m * 1000:.1f} mm, condition number {condition:.3g}"
-    if weakest_m < REFUSE_SPREAD_M or condition > REFUSE_CONDITION:
-        shape = "nearly coincide" if np.sqrt(scatter[0]) < REFUSE_SPREAD_M else "are nearly collinear"
-        raise SessionError(
-            path, f"the {len(points)} plate centres {shape} ({what}); move the arm to poses off that line"
-        )
-    if weakest_m < WARN_SPREAD_M or condition > WARN_CONDITION:
-        return (
-            condition,
-            f"warning: plate centres spread little off a line ({what}); the camera rotation will be uncertain",
-        )
-    return condition, ""
-
-
-def check_session_input(session: Session, found: Recorder) -> set[int]:
-    """Record every frame whose image cannot be used, at its poses.csv row; returns those rows.
-
-    The detect stage calls this on loading: `check_frames` reads only headers and last bytes, so
-    it names every bad frame, also those the §4.2 rule never decodes (``not_needed``). Truth files
-    that will not be read are noted too (`session.outline.truth_notes`).
-    """
-    poses_csv = session.folder / "poses.csv"
-    bad = check_frames(session)
-    for r in bad.itertuples():
-        found.add(poses_csv, _frame_message(r.frame, r.file, r.status, r.message), r.row)
-    for path, note in truth_notes(session.folder):
-        found.add(path, note)
-    return set(bad["row"])
-
-
-def check_detected_frames(session: Session, frames: pd.DataFrame, found: Recorder, named: set[int]) -> None:
-    """One problem per frame whose detection status (frames.csv) says the input is at fault.
-
-    Blamed on the frame's poses.csv row (frames.csv is sorted by frame id, poses.csv need not
-    be); rows in ``named`` (`check_session_input` already gave their reason) are left out.
-    """
-    row_of = {int(f): i for i, f in enumerate(session.frames["frame"], start=1)}
-    for frame, file, status in zip(frames["frame"], frames["file"], frames["status"]):
-        row = row_of[int(frame)]
-        if status in BAD_FRAME_STATUSES and row not in named:
-            found.add(session.folder / "poses.csv", _frame_message(frame, file, status), row)
-
-
-def _frame_message(frame, file, status: str, detail: str = "") -> str:
-    """What is wrong with a frame in plain words, then its frames.csv status and, where known, why."""
-    why = f" ({status}: {detail})" if detail else ""
-    return f"frame {frame} ({file}): {BAD_FRAME_STATUSES[status]}{why}"
-
-
-def check_calibration_geometry(session: Session, centres_in_base_m, frames_csv, found: Recorder) -> None:
-    """The calibrate stage's checks of the poses it will use (plate centres in base, metres).
-
-    Too few poses in poses.csv is the session's fault; too few with detected dots, frames.csv's.
-    Degenerate geometry raises; weak geometry is recorded as a warning.
-    """
-    poses_csv = session.folder / "poses.csv"
-    require_poses(len(session.poses), poses_csv)
-    require_poses(len(centres_in_base_m), frames_csv)
-    _, warning = geometry_conditioning(centres_in_base_m, poses_csv)
-    if warning:
-        found.add(poses_csv, warning)

@@ -16,7 +16,7 @@ from scipy.spatial.transform import Rotation
 
 from ..core.camera import Camera
 from ..core.transforms import Transform
-from ..problems import MIN_POSES
+from .checks import MIN_POSES
 from .closed_forms import robot_world_hand_eye
 from .observations import PoseData
 from .points import Estimate

@@ -7,9 +7,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ..problems import require_poses
 from ..session.model import Session
 from . import methods
+from .checks import require_poses
 from .closed_forms import closed_forms
 from .observations import PoseData
 from .points import Estimate

@@ -13,11 +13,12 @@ from ..core.io import read_json, write_json
 from ..core.tables import read_csv_checked
 from ..intrinsics.estimate import views_of
 from ..intrinsics.outputs import read_camera_json
-from ..problems import check_calibration_geometry, guard, require_detected_poses
+from ..problems import guard
 from ..session.load import load_session
 from ..session.truth import load_target_truth, load_truth
 from . import plausibility, point_pipeline
 from .accuracy import accuracy_document, point_accuracy_document
+from .checks import check_calibration_geometry, require_detected_poses
 from .closed_forms import view_poses
 from .methods import centres_in_base
 from .observations import CALIBRATE_FIRST, first_effector_per_pose, pose_data

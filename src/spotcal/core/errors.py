@@ -1,8 +1,13 @@
-"""The two errors every layer may raise: bad input (`SessionError`) and a frame mix-up (`FrameMismatch`)."""
+"""The two errors every layer may raise: bad input (`SessionError`) and a frame mix-up (`FrameMismatch`);
+and the exit statuses of a command stopped by bad input (`EXIT_BAD_INPUT`) or by anything else
+(`EXIT_FAILED`)."""
 
 from __future__ import annotations
 
 from pathlib import Path
+
+EXIT_BAD_INPUT = 3  # not 1 (a crash) nor 2 (argparse usage error)
+EXIT_FAILED = 1  # anything else that stopped a stage, recorded as a problem all the same
 
 
 class SessionError(ValueError):

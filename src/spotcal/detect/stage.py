@@ -13,8 +13,9 @@ import pandas as pd
 
 from ..core.errors import SessionError
 from ..core.tables import write_csv
-from ..problems import check_detected_frames, check_session_input, guard
+from ..problems import guard
 from ..session.load import load_session
+from .checks import check_detected_frames, check_session_input
 from .pipeline import detect_session
 from .points import detect_points_of, dots_as_points
 

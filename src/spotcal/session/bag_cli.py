@@ -6,8 +6,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..core.errors import SessionError
-from ..problems import EXIT_BAD_INPUT
+from ..core.errors import EXIT_BAD_INPUT, SessionError
 from .import_cli import add_settings_arguments, same_pose
 from .importer import BagTopics, import_bag
 

@@ -6,9 +6,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..core.errors import SessionError
+from ..core.errors import EXIT_BAD_INPUT, SessionError
 from ..core.rotations import CONVENTIONS
-from ..problems import EXIT_BAD_INPUT
 from .controller import POSE_IS, UNITS_M, PoseFormat
 from .importer import SamePose, import_poses
 
