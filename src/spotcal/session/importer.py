@@ -24,8 +24,7 @@ import pandas as pd
 
 from ..core.camera import Camera
 from ..core.errors import SessionError
-from ..core.io import read_yaml, write_text, write_yaml
-from ..core.tables import write_csv
+from ..core.io import read_yaml
 from ..core.transforms import Transform
 from . import bag as rosbag
 from .controller import IMAGE_SUFFIXES, PoseFormat, Readings, list_images, read_poses
@@ -33,7 +32,7 @@ from .frames import check_frames
 from .load import check_session_name, load_session, validate_session_yaml
 from .model import BASE_COLUMNS, FORMAT, POSE_COLUMNS, Capture, Detection, Plate, Session
 from .tftree import TfGap
-from .write import session_document
+from .write import session_document, write_session_files
 
 REPORT = "import_report.txt"
 RECORDING_KEYS = ("simulation", "description", "observations")  # what a template says of its own recording
@@ -117,8 +116,7 @@ def finish(staged: Path, folder: Path, document: dict, table: pd.DataFrame, sett
     A problem is named in the file the user can fix: the template for a setting, else the file as
     it would have been in ``folder``, not in the hidden one.
     """
-    write_yaml(staged / "session.yaml", document)
-    write_csv(staged / "poses.csv", table)
+    write_session_files(staged, document, table)
     try:
         return load_session(staged)
     except SessionError as exc:
@@ -129,7 +127,7 @@ def finish(staged: Path, folder: Path, document: dict, table: pd.DataFrame, sett
 
 
 def write_report(staged: Path, report: list[str]) -> None:
-    write_text(staged / REPORT, "\n".join(report) + "\n")
+    write_session_files(staged, extra={REPORT: "\n".join(report) + "\n"})
 
 
 def _frames_of(readings: Readings, images, frames_per_pose: int, path: Path) -> list[tuple[int, str]]:

@@ -1,12 +1,16 @@
-"""Writing a session folder: session.yaml and poses.csv from a loaded `Session` (either format)."""
+"""The one writer of session folders: session.yaml, poses.csv and any other files of the session
+(`write_session_files`; the simulator, the importer and the tests' fixtures write through it),
+and a loaded `Session` written back (`write_session`, either format)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
+import yaml
 
-from ..core.io import write_yaml
+from ..core.io import write_text, write_yaml
 from ..core.tables import write_csv
 from .model import DISTORTION, FORMAT, FORMAT_2, POSE_COLUMNS, Session, joint_columns
 from .targets import MOUNT_KEY
@@ -93,12 +97,46 @@ def _document_2(session: Session) -> dict:
 
 def write_session(folder, session: Session) -> Path:
     """Write ``session`` as session.yaml + poses.csv in ``folder`` (images are the caller's)."""
-    folder = Path(folder)
-    write_yaml(folder / "session.yaml", session_document(session))
     table = session.frames.copy()
     if session.effector_in_base is not None and not joint_columns(table.columns):
         poses = np.array([np.r_[t.translation_m, t.quat_xyzw] for t in session.effector_in_base])
         for j, col in enumerate(POSE_COLUMNS):
             table[col] = poses[:, j]
-    write_csv(folder / "poses.csv", table)
+    return write_session_files(folder, session_document(session), table)
+
+
+def write_session_files(folder, document=None, poses=None, extra=None, as_given=False) -> Path:
+    """Write session.yaml (the mapping ``document``), poses.csv (the table ``poses``) and the ``extra``
+    files (relative name -> a mapping written as YAML, a table as CSV, or text) in ``folder``, each
+    unless None; images are the caller's.
+
+    By default as every stage writes: `core.io.write_yaml` (keys sorted, floats at
+    `core.io.FLOAT_FORMAT`) and `core.tables.write_csv`. ``as_given`` keeps the mappings' key order
+    as given and writes tables' floats at 9 decimals: the simulator's sessions, whose bytes
+    benchmarks/simulate.py checks, are written so.
+    """
+    folder = Path(folder)
+    files = {"session.yaml": document, "poses.csv": poses, **(extra or {})}
+    for name, content in ((n, c) for n, c in files.items() if c is not None):
+        path = folder / name
+        if isinstance(content, pd.DataFrame):
+            _write_table(path, content, as_given)
+        elif isinstance(content, dict):
+            _write_mapping(path, content, as_given)
+        else:
+            write_text(path, content)
     return folder
+
+
+def _write_table(path: Path, table: pd.DataFrame, as_given: bool) -> None:
+    if as_given:
+        write_text(path, table.to_csv(index=False, float_format="%.9f", lineterminator="\n"))
+    else:
+        write_csv(path, table)
+
+
+def _write_mapping(path: Path, document: dict, as_given: bool) -> None:
+    if as_given:
+        write_text(path, yaml.safe_dump(document, sort_keys=False, default_flow_style=None, width=120))
+    else:
+        write_yaml(path, document)

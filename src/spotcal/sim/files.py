@@ -1,4 +1,5 @@
-"""How the simulator writes a session's files, for the four-dot and the board scenarios alike."""
+"""How the simulator writes a session's frames and poses.csv's rows, for the four-dot and the board
+scenarios alike (the files themselves go through `spotcal.session.write.write_session_files`)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,6 @@ from pathlib import Path
 
 import cv2
 import pandas as pd
-import yaml
 
 # OpenCV's own PNG settings: on frames with the thesis camera's colour noise (the demo's lab and
 # still sessions) and on board frames they are 12 % smaller and 2.4x faster to write than level 3
@@ -72,12 +72,3 @@ def poses_table(poses, frames_per_pose: int) -> pd.DataFrame:
             rows.append({"frame": frame, "pose": pose.pose, "file": frame_file(frame), **extra})
             frame += 1
     return pd.DataFrame(rows)
-
-
-def write_yaml(path: Path, doc: dict) -> None:
-    with open(path, "w", encoding="utf-8") as fh:
-        yaml.safe_dump(doc, fh, sort_keys=False, default_flow_style=None, width=120)
-
-
-def write_table(path: Path, table: pd.DataFrame) -> None:
-    table.to_csv(path, index=False, float_format="%.9f", lineterminator="\n")

@@ -11,10 +11,11 @@ import pandas as pd
 
 from ..core.camera import Camera, project_px
 from ..session.model import FORMAT
+from ..session.write import write_session_files
 from . import board_session, render, scene
 from .arm import URDF
 from .boards import board_scenario
-from .files import FrameWriter, camera_block, matrix, poses_table, write_table, write_yaml
+from .files import FrameWriter, camera_block, matrix, poses_table
 from .options import BOARD_SCENARIOS, Options
 from .scenarios import SCENARIOS, Scenario, stream
 
@@ -44,11 +45,9 @@ def simulate_session(out_dir, scenario: str = "lab", seed: int = 0, threads: int
     sc = SCENARIOS[scenario](Camera(), seed, opts)
     with FrameWriter(out, threads) as writer:
         dots = _render_frames(sc, seed, opts, writer)
-    write_table(out / "truth_dots.csv", dots)
-    write_table(out / "poses.csv", poses_table(sc.poses, sc.frames_per_pose))
-    write_yaml(out / "truth.yaml", _truth(sc, opts))
-    write_yaml(out / "session.yaml", _session_yaml(sc, scenario, seed, opts))
-    return out
+    poses = poses_table(sc.poses, sc.frames_per_pose)
+    truth = {"truth_dots.csv": dots, "truth.yaml": _truth(sc, opts)}
+    return write_session_files(out, _session_yaml(sc, scenario, seed, opts), poses, truth, as_given=True)
 
 
 def _fresh_folder(out: Path) -> Path:
@@ -62,11 +61,10 @@ def _fresh_folder(out: Path) -> Path:
 def _board_session(out: Path, scenario: str, seed: int, opts: Options, threads: int) -> Path:
     sc = board_scenario(scenario, Camera(), seed, opts)
     with FrameWriter(out, threads) as writer:
-        write_table(out / "truth_points.csv", board_session.render_frames(sc, seed, opts, writer))
-    write_table(out / "poses.csv", poses_table(sc.poses, sc.frames_per_pose))
-    write_yaml(out / "truth.yaml", board_session.truth_document(sc, opts))
-    write_yaml(out / "session.yaml", board_session.session_document(sc, seed, opts))
-    return out
+        points = board_session.render_frames(sc, seed, opts, writer)
+    poses = poses_table(sc.poses, sc.frames_per_pose)
+    truth = {"truth_points.csv": points, "truth.yaml": board_session.truth_document(sc, opts)}
+    return write_session_files(out, board_session.session_document(sc, seed, opts), poses, truth, as_given=True)
 
 
 def _views(sc: Scenario, seed: int, opts: Options) -> list[render.PoseView]:
