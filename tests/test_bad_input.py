@@ -16,7 +16,7 @@ import pandas as pd
 import pytest
 
 from fixtures.files import edit_csv, edit_yaml
-from fixtures.small import write_small_session
+from fixtures.small import write_session, write_small_session
 from spotcal.calibrate.figures_stage import calibrate_dot_search
 from spotcal.calibrate.observations import CENTRE_M, CENTRE_PX, DOT_M, DOT_PX, first_effector_per_pose
 from spotcal.calibrate.refine import points_in_parent, project
@@ -26,7 +26,6 @@ from spotcal.detect.stage import detect_dots
 from spotcal.paths import rule_files
 from spotcal.problems import EXIT_BAD_INPUT, read_problems
 from spotcal.session.load import load_session
-from spotcal.session.write import write_session
 
 
 def image(folder, row, data):

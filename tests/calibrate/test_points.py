@@ -217,7 +217,7 @@ def test_depths_are_scaled_to_the_target_and_fitted_with_their_own_level():
     start = cf.closed_forms(scaled, rig.camera, names=["hand_eye_park"])["hand_eye_park"]
     plain = refine(scaled, rig.camera, start.sensor, start.mount, True)
     fit, noise = estimate_noise(scaled, rig.camera, plain, 0.0, depth=True)
-    assert fit.depth and fit.residuals_m.shape == (15, 24) and noise.depth_m == pytest.approx(3e-4, rel=0.3)
+    assert fit.depth and fit.residuals.shape == (15, 3 * 24) and noise.depth_m == pytest.approx(3e-4, rel=0.3)
     assert errors(fit, rig)[0] < 1.5
 
 

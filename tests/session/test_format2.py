@@ -7,12 +7,11 @@ import pytest
 import yaml
 
 from fixtures.boards import CAMERA, TARGETS, write_board_session
-from fixtures.small import write_small_session
+from fixtures.small import write_session, write_small_session
 from spotcal.core.camera import Camera
 from spotcal.core.errors import SessionError
 from spotcal.session.load import load_session
 from spotcal.session.model import FORMAT_2
-from spotcal.session.write import write_session
 
 MOUNT = np.array([[1, 0, 0, 0.01], [0, 0, -1, 0.02], [0, 1, 0, 0.2], [0, 0, 0, 1.0]])
 

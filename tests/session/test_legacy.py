@@ -1,14 +1,8 @@
 """The FraDIA spots.cfg of thesis Appendix A.1 / Table 3 (issue 3 item 5). Bad files: test_bad_input.py."""
 
-from dataclasses import replace
-
 import pytest
 
-from fixtures.small import write_small_session
-from spotcal.core.camera import Camera
-from spotcal.core.errors import SessionError
-from spotcal.session.legacy import legacy_config_text, read_legacy_config, write_legacy_config
-from spotcal.session.load import load_session
+from spotcal.session.legacy import read_legacy_config
 from spotcal.session.model import Capture, Detection, HSVBox
 
 # Thesis Appendix A.1, as printed (one key per line, section comments, "a" in centimetres).
@@ -81,33 +75,3 @@ def test_legacy_red_hue_is_the_band_through_zero_whichever_way_round(tmp_path, l
 def test_one_end_of_a_box_takes_the_other_from_the_thesis_file(tmp_path):
     got = read(tmp_path, "hz_max=100\nhc_min=10\n")["detection"]
     assert got["green"] == {"h": [70, 100]} and got["red"] == {"h": [350, 10]}
-
-
-def test_export_and_read_back_keeps_every_legacy_setting(tmp_path):
-    folder = tmp_path / "s"
-    session = write_small_session(folder)
-    path = write_legacy_config(load_session(folder), tmp_path / "out.cfg")
-    (folder / "session.yaml").write_text("format: spotcal-session/1\ncamera: {width: 64, height: 48}\n")
-    (folder / "spots.cfg").write_bytes(path.read_bytes())
-    back = load_session(folder)
-    assert back.detection == session.detection and back.capture == session.capture
-    assert back.plate.side_m == pytest.approx(session.plate.side_m)
-    keep = {k: getattr(session.camera, k) for k in ("fx", "fy", "cx", "cy")}
-    assert back.camera == replace(Camera(width=64, height=48), **keep)
-
-
-def test_export_of_the_defaults_is_the_thesis_file_up_to_number_format(tmp_path):
-    folder = tmp_path / "d"
-    write_small_session(folder)
-    (folder / "session.yaml").write_text("format: spotcal-session/1\ncamera: {fx: 1090, fy: 1129, cx: 416, cy: 207}\n")
-    text = legacy_config_text(load_session(folder))
-    keys = [line for line in text.splitlines() if not line.startswith("#")]
-    assert keys == [line.replace("a=7.0", "a=7") for line in THESIS_FILE.splitlines() if not line.startswith("#")]
-
-
-@pytest.mark.parametrize("colour, h", [("red", (0, 20)), ("green", (350, 20))])
-def test_export_refuses_a_hue_band_the_old_program_cannot_express(tmp_path, colour, h):
-    session = write_small_session(tmp_path / "h")
-    det = replace(session.detection, **{colour: replace(getattr(session.detection, colour), h=h)})
-    with pytest.raises(SessionError, match=f"detection/{colour}/h.*legacy format can only express"):
-        legacy_config_text(replace(session, detection=det))

@@ -10,14 +10,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fixtures.small import small_session, write_small_session
+from fixtures.small import small_session, write_session, write_small_session
 from spotcal.core.camera import Camera
 from spotcal.core.errors import SessionError
 from spotcal.core.robot import load_robot, urdf_path
 from spotcal.session.load import load_session
 from spotcal.session.model import RobotRef
 from spotcal.session.outline import discover_sessions, skipped_sessions
-from spotcal.session.write import write_session
 
 
 def assert_same_poses(got, expected, tol_m=1e-9, tol_deg=1e-7):

@@ -157,13 +157,6 @@ class Fit:
         return pixels.reshape(len(pixels), self.points, 2)
 
     @property
-    def residuals_m(self) -> np.ndarray | None:
-        """(N, M) depth residuals (m), NaN where not measured; None without depth rows."""
-        if not self.depth:
-            return None
-        return np.where(self.mask, self.residuals, np.nan)[:, 2 * self.points :]
-
-    @property
     def rms_px(self) -> float:
         pixels = self.residuals_px
         return float(np.sqrt(np.mean(pixels[np.isfinite(pixels)] ** 2)))

@@ -27,14 +27,6 @@ class Regions:
     def __len__(self) -> int:
         return len(self.ids)
 
-    def label_image(self, shape: tuple[int, int]) -> np.ndarray:
-        """Labels on the full image (0 = background or filtered out), for display."""
-        full = np.zeros(shape[:2], np.int32)
-        x, y = self.origin
-        h, w = self.labels.shape
-        full[y : y + h, x : x + w] = np.where(np.isin(self.labels, self.ids), self.labels, 0)
-        return full
-
 
 def find_regions(mask: np.ndarray, min_size: int, max_size: int) -> Regions:
     # labelling only the box around the mask's pixels: most of a frame is empty

@@ -1,4 +1,4 @@
-"""The FraDIA configuration file of thesis Appendix A.1 (Table 3): read it, and write one.
+"""The FraDIA configuration file of thesis Appendix A.1 (Table 3), read as session settings.
 
 The file is ``key=value`` lines, ``#`` comment lines and blank lines; values are read as C's
 ``strtod`` reads them, so text after the number is ignored ("a=7.0 cm" is 7.0). Two things the
@@ -17,7 +17,7 @@ import re
 from pathlib import Path
 
 from ..core.errors import SessionError
-from ..core.io import read_regular, write_text
+from ..core.io import read_regular
 from .limits import MAX_SPOTS_CFG_BYTES
 from .model import Detection
 
@@ -160,46 +160,3 @@ def _box(values: dict, lines: dict, colour: str, path: Path) -> dict:
 
 def _quote(text: str, limit: int = 40) -> str:
     return repr(text if len(text) <= limit else text[:limit] + "...")
-
-
-def legacy_config_text(session) -> str:
-    """The settings of a loaded `Session` as a FraDIA file (the keys of Table 3, in its order).
-
-    Camera size, distortion and ``plate_in_effector`` have no legacy key and are left out. A hue
-    band the old program could not express (a green band through 0, a red one that is not) is a
-    `SessionError` naming session.yaml.
-    """
-    where = session.folder / "session.yaml"
-    det, cam, cap = session.detection, session.camera, session.capture
-    lines = ["# FraDIA spots configuration (thesis Appendix A.1), written by spotcal", "#thresholding"]
-    for colour, letter in (("green", "z"), ("red", "c")):
-        box = getattr(det, colour)
-        lines.append(f"#{colour}")
-        h = _legacy_hue(colour, box.h, where)
-        for ch, (lo, hi) in (("h", h), ("s", box.s), ("v", box.v)):
-            lines += [f"{ch}{letter}_min={_num(lo)}", f"{ch}{letter}_max={_num(hi)}"]
-    lines += [f"max_count={det.max_count}", "#segmentation", f"min_size={det.min_size}", f"max_size={det.max_size}"]
-    lines += ["#minimalisation", f"a={_num(session.plate.side_m * CM_PER_M)}"]
-    lines += [f"fx={_num(cam.fx)}", f"fy={_num(cam.fy)}", f"dx={_num(cam.cx)}", f"dy={_num(cam.cy)}"]
-    lines += ["#control", f"pic_count={cap.pic_count}", f"max_error={_num(cap.max_error)}", f"max_pic={cap.max_pic}"]
-    return "\n".join(lines) + "\n"
-
-
-def _legacy_hue(colour: str, h, where: Path) -> tuple:
-    lo, hi = h
-    wraps = lo > hi
-    if colour == "red" and wraps:
-        return hi, lo
-    if colour == "green" and not wraps:
-        return lo, hi
-    need = "a band through 0 (min > max)" if colour == "red" else "an ordinary band (min <= max)"
-    raise SessionError(where, f"detection/{colour}/h: {lo:g}..{hi:g}; the legacy format can only express {need}")
-
-
-def _num(value: float) -> str:
-    return format(value, ".10g")
-
-
-def write_legacy_config(session, path) -> Path:
-    """Export a loaded session's settings to a FraDIA file at ``path`` (atomically)."""
-    return write_text(path, legacy_config_text(session))

@@ -1,18 +1,17 @@
 """The one writer of session folders: session.yaml, poses.csv and any other files of the session
-(`write_session_files`; the simulator, the importer and the tests' fixtures write through it),
-and a loaded `Session` written back (`write_session`, either format)."""
+(`write_session_files`; the simulator, the importer and the tests' fixtures write through it), and
+the session.yaml of a loaded `Session` (`session_document`, either format)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import yaml
 
 from ..core.io import write_text, write_yaml
 from ..core.tables import write_csv
-from .model import DISTORTION, FORMAT, FORMAT_2, POSE_COLUMNS, Session, joint_columns
+from .model import DISTORTION, FORMAT, FORMAT_2, Session
 from .targets import MOUNT_KEY
 
 # session.yaml target key -> Target attribute
@@ -93,16 +92,6 @@ def _document_2(session: Session) -> dict:
     if session.robot is not None:
         doc["robot"] = vars(session.robot).copy()
     return doc
-
-
-def write_session(folder, session: Session) -> Path:
-    """Write ``session`` as session.yaml + poses.csv in ``folder`` (images are the caller's)."""
-    table = session.frames.copy()
-    if session.effector_in_base is not None and not joint_columns(table.columns):
-        poses = np.array([np.r_[t.translation_m, t.quat_xyzw] for t in session.effector_in_base])
-        for j, col in enumerate(POSE_COLUMNS):
-            table[col] = poses[:, j]
-    return write_session_files(folder, session_document(session), table)
 
 
 def write_session_files(folder, document=None, poses=None, extra=None, as_given=False) -> Path:
