@@ -3,4 +3,7 @@
 ``candidates`` builds usable arm poses; ``information`` the predicted information each pose adds
 about ``camera_in_base``; ``planner`` the greedy choice, the predicted-1σ curve and the stopping
 rule; ``study`` the simulated comparison with random and hand-chosen poses.
+
+Offers to other packages only its rules (``stage``: `plan_poses`, `plan_study`) and ``spotcal
+plan`` (``cli``); the report reads its outputs from disk.
 """

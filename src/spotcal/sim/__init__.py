@@ -1,4 +1,11 @@
-"""The digital twin of the thesis lab: simulated sessions with ground truth (docs/simulator.md)."""
+"""The digital twin of the thesis lab: simulated sessions with ground truth (docs/simulator.md).
+
+Offers: `simulate_session` and `Options` (here), ``stage`` (the rule) and ``cli`` (``spotcal
+simulate``); to the planner (``plan``): ``arm`` (inverse kinematics, the controller's reading),
+``scenarios`` (`stream`, `IMAGE_MARGIN_PX`, `MAX_FACING_DEG`); to the planner and the printable
+targets (``target``): ``scene`` (the lab's geometry) and ``render`` (how targets are drawn,
+`THESIS_CHROMA_NOISE_SIGMA`).
+"""
 
 from .options import Options
 
