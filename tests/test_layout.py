@@ -1,7 +1,9 @@
-"""The layout's rules (docs/development.md): no import cycle among spotcal's modules, and no import
-of a spotcal module inside a function unless a comment there says it keeps the command line fast."""
+"""The layout's rules (docs/development.md): no import cycle among spotcal's modules, no import of a
+spotcal module inside a function unless a comment there says it keeps the command line fast, and
+every module in the module map."""
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -119,3 +121,24 @@ def test_spotcal_imports_inside_functions_say_why(module):
         if id(node) in nested and "command line" not in " ".join(lines[max(node.lineno - 3, 0) : node.lineno])
     ]
     assert unexplained == [], f"{module}: function-level spotcal imports without a reason at lines {unexplained}"
+
+
+def module_map_rows(text: str) -> set[str]:
+    """The module paths (relative to src/spotcal/) of the module map's table rows: ``| `core/io.py` | ...``."""
+    section = text.split("## Module map", 1)[1].split("\n## ", 1)[0]
+    return set(re.findall(r"^\| `([\w/]+\.py)` \|", section, flags=re.MULTILINE))
+
+
+def test_the_module_map_reads_its_rows():
+    text = (
+        "## Module map\n\n| module | what |\n|---|---|\n| `cli.py` | one |\n| `core/io.py` | two |\n"
+        "\n## Next\n| `x.py` | not in the map |\n"
+    )
+    assert module_map_rows(text) == {"cli.py", "core/io.py"}
+
+
+def test_every_module_is_in_the_module_map():
+    documented = module_map_rows((SRC.parent / "docs" / "development.md").read_text())
+    modules = {path.relative_to(SRC / "spotcal").as_posix() for path in MODULES.values()}
+    assert sorted(modules - documented) == [], "modules missing from docs/development.md's module map"
+    assert sorted(documented - modules) == [], "docs/development.md's module map lists modules that do not exist"
