@@ -17,10 +17,11 @@ from ..core.tables import read_csv_checked
 from ..export.stage import export_answer
 from ..intrinsics.estimate import views_of
 from ..intrinsics.outputs import read_camera_json
-from ..problems import check_calibration_geometry, guard, require_detected_poses
+from ..problems import guard
 from ..session.load import load_session
 from ..session.truth import load_target_truth, load_truth
 from . import plausibility, point_pipeline
+from .checks import check_calibration_geometry, require_detected_poses
 from .observations import first_effector_per_pose
 from .outputs import write_point_outputs
 from .points import POINT_COLUMNS, point_data, unseen_poses

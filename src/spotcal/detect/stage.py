@@ -10,8 +10,9 @@ from pathlib import Path
 import pandas as pd
 
 from ..core.tables import write_csv
-from ..problems import check_detected_frames, check_session_input, guard
+from ..problems import guard
 from ..session.load import load_session
+from .checks import check_detected_frames, check_session_input
 from .pipeline import detect_session, poses_of
 from .points import detect_points_of, dots_as_points
 

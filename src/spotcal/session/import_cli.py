@@ -6,8 +6,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..core.errors import SessionError
-from ..problems import EXIT_BAD_INPUT
+from ..core.errors import EXIT_BAD_INPUT, SessionError
 from .controller import POSE_IS, ROTATIONS, UNITS_M, PoseFormat
 from .importer import SamePose, import_poses
 

@@ -23,7 +23,7 @@ from ..calibrate.points import Estimate
 from ..calibrate.refine import centred_on_dots
 from ..core.camera import Camera
 from ..core.transforms import Transform
-from ..problems import MIN_POSES
+from ..calibrate.checks import MIN_POSES
 from ..session.model import Session
 
 
