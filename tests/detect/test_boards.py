@@ -181,6 +181,8 @@ def test_a_four_dot_session_can_write_its_dots_as_points_0_to_3(make_session, tm
     frames, _ = detect_dots(**files)
     points = pd.read_csv(tmp_path / "points.csv")
     ok = frames[frames["status"] == "ok"]
-    assert len(points) == 4 * len(ok) and list(points.columns) == ["frame", "pose", "point", "u", "v"]
+    assert len(points) == 4 * len(ok) and list(points.columns) == ["frame", "pose", "point", "u", "v", "area_px"]
     dot_3 = points[points["point"] == 2].set_index("frame")
-    np.testing.assert_allclose(dot_3.loc[ok["frame"], ["u", "v"]].to_numpy(), ok[["u3", "v3"]].to_numpy())
+    np.testing.assert_allclose(
+        dot_3.loc[ok["frame"], ["u", "v", "area_px"]].to_numpy(), ok[["u3", "v3", "size3"]].to_numpy(float)
+    )

@@ -16,7 +16,9 @@ reading error is effector-frame in both (``reported = true @ error``, `spotcal.c
 
 ``points.csv`` (the front end's detections) has one row per detected point of an accepted frame:
 ``frame, pose, point, u, v`` (distorted pixels) and optionally ``x, y, z`` (the point in the camera
-frame, metres, from a 3-D camera); `point_data` averages a pose's frames per point.
+frame, metres, from a 3-D camera) and ``area_px`` (the area of the thresholded region whose
+centroid the point is, px²: the four-dot plate's dots, for the centroid-to-centre move,
+`spotcal.calibrate.refine.centred_on_discs`); `point_data` averages a pose's frames per point.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ SENSOR_PARENT = {"eye_to_hand": "base", "eye_in_hand": "effector"}
 MOUNT_PARENT = {"eye_to_hand": "effector", "eye_in_hand": "base"}
 PIXEL_COLUMNS = ["u", "v"]
 CAMERA_COLUMNS = ["x", "y", "z"]
+AREA_COLUMN = "area_px"
 POINT_COLUMNS = ["frame", "pose", "point", *PIXEL_COLUMNS]
 # calibration.json's leave-one-pose-out errors per pose (`spotcal.calibrate.validation`), here for the
 # figures, which import no fitting
@@ -70,6 +73,7 @@ class PointData:
     points_in_camera_m: np.ndarray | None = None  # (N, M, 3) measured by a 3-D camera, NaN where not
     target_frame: str = "target"  # the four-dot plate keeps its own name, "plate"
     pixel_px: float = float("nan")  # per-frame detection noise from the frames' scatter (NaN: no repeats)
+    areas_px: np.ndarray | None = None  # (N, M) mean region area of each point (px², NaN where unseen): disc centroids
 
     def __post_init__(self):
         if self.setup not in SETUPS:
@@ -84,7 +88,7 @@ class PointData:
 
     def subset(self, index) -> "PointData":
         index = np.asarray(index)
-        per_pose = {"poses", "effector_in_base", "pixels_px", "frames", "points_in_camera_m"}
+        per_pose = {"poses", "effector_in_base", "pixels_px", "frames", "points_in_camera_m", "areas_px"}
         values = {f.name: getattr(self, f.name) for f in fields(self) if f.name in per_pose}
         return replace(self, **{k: None if v is None else v[index] for k, v in values.items()})
 
@@ -149,7 +153,8 @@ def point_data(
 
     ``effector_in_base_by_pose``: pose id -> 4x4 robot reading. Poses without a detected point are
     not in the result (`unseen_poses` names them). ``x, y, z`` are averaged like the pixels where
-    the table has them; an empty x, y, z field means that point had no 3-D measurement.
+    the table has them; an empty x, y, z field means that point had no 3-D measurement. So is
+    ``area_px`` (the point's region area, px²), which must be a number in every row it is in.
     """
     path = Path(path)
     missing = [c for c in POINT_COLUMNS if c not in points_table.columns]
@@ -161,6 +166,7 @@ def point_data(
     _check_ids(points_table, ids, len(target), effector_in_base_by_pose, path)
     has_3d = all(c in points_table.columns for c in CAMERA_COLUMNS)
     xyz = _numbers(points_table, CAMERA_COLUMNS, path, allow_missing=True) if has_3d else None
+    areas = _numbers(points_table, [AREA_COLUMN], path) if AREA_COLUMN in points_table.columns else None
     poses = np.unique(ids[:, 1])
     pose_index, point = np.searchsorted(poses, ids[:, 1]), ids[:, 2]
     frames = pd.Series(ids[:, 0]).groupby(ids[:, 1]).nunique().reindex(poses).to_numpy(int)
@@ -175,6 +181,7 @@ def point_data(
         points_in_camera_m=None if xyz is None else _per_point_mean(xyz, key, len(poses), len(target)),
         target_frame=target_frame,
         pixel_px=pooled_scatter_px(pixels, key),
+        areas_px=None if areas is None else _per_point_mean(areas, key, len(poses), len(target))[..., 0],
     )
 
 

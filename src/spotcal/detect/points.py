@@ -160,11 +160,23 @@ def detect_points_of(session: Session) -> tuple[pd.DataFrame, pd.DataFrame]:
 
 
 def dots_as_points(frames: pd.DataFrame) -> pd.DataFrame:
-    """points.csv of a four-dot session: the ok frames' dots 1..4 as points 0..3."""
+    """points.csv of a four-dot session: the ok frames' dots 1..4 as points 0..3, with each dot's
+    region area ``area_px`` (frames.csv ``size1..size4``, px²), from which the calibration recovers
+    the dots' radius for the centroid-to-centre move (`spotcal.calibrate.refine.centred_on_discs`)."""
     ok = frames[frames["status"] == "ok"]
+    columns = [*POINT_COLUMNS, "area_px"]
     parts = [
-        pd.DataFrame({"frame": ok["frame"], "pose": ok["pose"], "point": k, "u": ok[f"u{k + 1}"], "v": ok[f"v{k + 1}"]})
+        pd.DataFrame(
+            {
+                "frame": ok["frame"],
+                "pose": ok["pose"],
+                "point": k,
+                "u": ok[f"u{k + 1}"],
+                "v": ok[f"v{k + 1}"],
+                "area_px": ok[f"size{k + 1}"],
+            }
+        )
         for k in range(4)
     ]
-    points = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=POINT_COLUMNS)
-    return _sorted(_rounded(points[POINT_COLUMNS]), ["frame", "point"])
+    points = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=columns)
+    return _sorted(_rounded(points[columns]), ["frame", "point"])
