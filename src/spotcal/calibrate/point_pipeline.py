@@ -2,7 +2,11 @@
 
 1. start: every closed form (`closed_forms`) scored by the median over poses of its pose
    reprojection rms; the best one starts the fits (one wrong reading cannot make a start look
-   bad on the median);
+   bad on the median). A target whose points are centroids of thresholded discs (the four-dot
+   plate: points.csv carries each point's region area, ``area_px``) has its points moved from
+   their images' centroids to the images of the discs' centres at the start's poses
+   (`refine.centred_on_discs`, the radius recovered from the areas), so that every fit, closed
+   forms included, fits images of the target's points;
 2. the bad-pose rejection around the maximum-likelihood fit (`robust.reject_bad_poses`: Cauchy
    rounds, then the ML fit with the noise model, `weighting`), the mount estimated jointly
    unless it is known;
@@ -42,7 +46,7 @@ from ..core.errors import SessionError
 from ..core.transforms import Transform
 from .closed_forms import MIN_VIEW_POINTS, MIN_VIEWS, closed_forms, view_poses
 from .points import Estimate, PointData
-from .refine import Fit, camera_points, perturbed, points_in_parent, project, refine
+from .refine import Fit, camera_points, centred_on_discs, perturbed, points_in_parent, project, refine
 from .robust import reject_bad_poses
 from .uncertainty import bootstrap, covariance, sigma_components
 from .validation import Estimator, leave_one_out, noise_fixed_refit, reprojection_rms_px
@@ -72,7 +76,8 @@ class PointCalibration:
     estimate_mount: bool
     noise: NoiseModel  # the levels the ML fit weighted the poses with
     depth_scale: float | None  # the factor the 3-D points were scaled by (None without 3-D points)
-    views: np.ndarray  # (N, 4, 4) every detected pose's target_in_camera (`closed_forms.view_poses`)
+    views: np.ndarray  # (N, 4, 4) every detected pose's target_in_camera (`closed_forms.view_poses`) as detected
+    disc_radius_m: float | None = None  # the discs' radius the centroid-to-centre move used (None: no move)
 
     @property
     def recommended(self) -> Estimate:
@@ -199,12 +204,15 @@ def calibrate_points(
     bootstrap_samples: int = 200,
     depth: bool = False,
     path="points.csv",
+    disc_radius_m: float | None = None,
 ) -> PointCalibration:
     """Every method, the recommended estimate, its 1σ and everyone's leave-one-pose-out errors
     (module docstring). ``mount``: the target's stated mount, used as given when ``mount_known``,
     else one more start; ``depth``: the ML fit uses a 3-D camera's depths too; ``path``: the
-    observations' file, named when there are too few usable views."""
-    views = view_poses(data, camera)
+    observations' file, named when there are too few usable views. The points are taken for
+    disc centroids and moved to the discs' centres (`refine.centred_on_discs`) when ``data``
+    carries their region areas (``areas_px``) or ``disc_radius_m`` gives the discs' radius."""
+    detected_views = views = view_poses(data, camera)
     data, depth_scale = to_target_scale(data, views)
     stated = mount if mount_known else None
     candidates = closed_forms(data, camera, stated, views)
@@ -217,6 +225,10 @@ def calibrate_points(
     if mount is not None and not mount_known:
         candidates |= {f"{n}, stated mount": Estimate(n, e.sensor, mount, e.poses_used) for n, e in candidates.items()}
     start = best_start(candidates, data, camera)
+    radius_m = None
+    if data.areas_px is not None or disc_radius_m is not None:
+        data, radius_m = centred_on_discs(data, camera, start.sensor, start.mount, disc_radius_m)
+        views = view_poses(data, camera)
     estimate_mount = not mount_known
     pixel_px = 0.0 if np.isnan(data.pixel_px) else data.pixel_px
     kept, rejected, ml, noise = reject_bad_poses(
@@ -250,7 +262,8 @@ def calibrate_points(
         estimate_mount=estimate_mount,
         noise=noise,
         depth_scale=depth_scale,
-        views=views,
+        views=detected_views,
+        disc_radius_m=radius_m,
     )
 
 

@@ -12,7 +12,9 @@ vector in its parent frame, rad; target origin shift there, m).
 A pose's residual block is its observed coordinates: u, v of each detected point, then, with
 ``depth``, the camera-frame z of each point the 3-D camera measured. Missing entries are zero in
 both the residuals and the Jacobians, so they drop out of every sum; `Fit.mask` says which are real.
-The four-dot plate's centroid-to-centre correction (`centred_on_dots`) lives here too.
+The centroid-to-centre correction of targets whose points are centroids of thresholded discs (the
+four-dot plate: `centred_on_discs` for any `PointData`, `centred_on_dots` for the thesis's
+`PoseData`) lives here too.
 """
 
 from __future__ import annotations
@@ -128,10 +130,39 @@ def centred_on_dots(
     thresholded region covers the dot's image area to ~1 % (the move scales with radius²).
     """
     pose = plates_in_camera(data, camera_in_base, plate_in_effector)
-    _, small_area = dot_images(pose, camera, dots_in_plate_m, SMALL_RADIUS_M)
-    radius_m = SMALL_RADIUS_M * float(np.sqrt(np.median(np.asarray(sizes_px, float) / small_area)))
+    radius_m = disc_radius_m(pose, camera, dots_in_plate_m, sizes_px)
     offsets, _ = dot_images(pose, camera, dots_in_plate_m, radius_m)
     return replace(data, dots_px=data.dots_px - offsets), radius_m
+
+
+def disc_radius_m(target_in_camera, camera: Camera, centres_m, areas_px) -> float:
+    """The radius (m) of discs about ``centres_m`` (K, 3, the target's z = 0 plane) whose images at
+    ``target_in_camera`` (N, 4, 4) have the region areas ``areas_px`` (N, K, px²; NaN where unseen):
+    the median over the seen of sqrt(area / the area a small disc images to), since the image area
+    goes with radius² (and a thresholded region covers a dot's image area to ~1 %)."""
+    _, small_area = dot_images(target_in_camera, camera, centres_m, SMALL_RADIUS_M)
+    ratio = np.asarray(areas_px, float) / small_area
+    return SMALL_RADIUS_M * float(np.sqrt(np.median(ratio[np.isfinite(ratio)])))
+
+
+def centred_on_discs(
+    data: PointData, camera: Camera, sensor: Transform, mount: Transform, radius_m: float | None = None
+) -> tuple[PointData, float]:
+    """``data`` (target points: disc centres in the target's z = 0 plane, either setup) with each
+    detected point moved from its disc image's centroid to the image of its centre, at the target
+    poses ``sensor⁻¹ · chain_i · mount`` of an estimate; and the disc radius (m) this used:
+    ``radius_m`` where given, else recovered from ``data.areas_px`` (`disc_radius_m`).
+
+    The move depends on the target's pose only through the geometry, so a first estimate's rough
+    pose gives it to well below detection noise (docs/calibration.md, "Centroid versus centre").
+    """
+    pose = np.linalg.inv(sensor.matrix) @ data.chain @ mount.matrix
+    if radius_m is None:
+        if data.areas_px is None:
+            raise ValueError("the disc radius is needed: give radius_m or data with areas_px")
+        radius_m = disc_radius_m(pose, camera, data.target_points_m, data.areas_px)
+    offsets, _ = dot_images(pose, camera, data.target_points_m, radius_m)
+    return replace(data, pixels_px=data.pixels_px - offsets), radius_m
 
 
 @dataclass(frozen=True)
