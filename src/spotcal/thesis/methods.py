@@ -17,13 +17,13 @@ import cv2
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ..calibrate.checks import MIN_POSES
 from ..calibrate.closed_forms import robot_world_hand_eye
 from ..calibrate.observations import PoseData
 from ..calibrate.points import Estimate
 from ..calibrate.refine import centred_on_dots
 from ..core.camera import Camera
 from ..core.transforms import Transform
-from ..calibrate.checks import MIN_POSES
 from ..session.model import Session
 
 
