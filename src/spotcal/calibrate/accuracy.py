@@ -21,10 +21,9 @@ import pandas as pd
 from ..core.transforms import Transform
 from ..session.model import Session
 from ..session.truth import TargetTruth, Truth
-from ..thesis.methods import centred_start
 from .ideal import Bound, ideal_bound, measured_detection_noise, measured_noise
 from .observations import DOT_PX, first_effector_per_pose, pose_data, read_frames
-from .refine import local_error
+from .refine import centred_on_discs, local_error
 from .weighting import NoiseModel
 
 BOUNDS = {"ideal": "ideal, bias-free", "ideal_with_detector_bias": "ideal with the detector's per-pose bias"}
@@ -61,13 +60,17 @@ def session_noise(session: Session, truth: Truth, frames: pd.DataFrame, poses) -
     )
 
 
-def centring_offsets_px(session: Session, frames_csv, frames: pd.DataFrame) -> pd.DataFrame:
+def centring_offsets_px(session: Session, calibration: dict, frames_csv, frames: pd.DataFrame) -> pd.DataFrame:
     """Per pose (index), the calibration's centroid-to-centre move of each dot (DOT_PX columns, px):
-    the same move `pipeline.calibrate` and the thesis analysis make, from the same method-3 start on
-    all detected poses (`thesis.methods.centred_start`)."""
+    the engine's move (`refine.centred_on_discs`) with the dot radius it used, at its answer's poses
+    (the move depends on the pose only through the geometry: the start's or the answer's differ far
+    below the detection noise)."""
     data, _, _ = pose_data(session, frames_csv, frames=frames)
-    _, moved, _ = centred_start(session, data)
-    return pd.DataFrame((data.dots_px - moved.dots_px).reshape(len(data), -1), index=data.poses, columns=DOT_PX)
+    sensor = Transform.from_matrix(calibration["camera_in_base"], "camera", "base")
+    mount = Transform.from_matrix(calibration["plate_in_effector"], "plate", "effector")
+    points = data.points(session.plate.dots_in_plate_m)
+    moved, _ = centred_on_discs(points, session.camera, sensor, mount, calibration.get("dot_radius_m"))
+    return pd.DataFrame((data.dots_px - moved.pixels_px).reshape(len(data), -1), index=data.poses, columns=DOT_PX)
 
 
 def detector_bias_px(frames: pd.DataFrame, offsets_px: pd.DataFrame, truth_dots: pd.DataFrame) -> float:
@@ -79,12 +82,14 @@ def detector_bias_px(frames: pd.DataFrame, offsets_px: pd.DataFrame, truth_dots:
     return measured_detection_noise(moved, truth_dots)[1]
 
 
-def session_bounds(session: Session, truth: Truth, frames_csv, poses, trials: int, seed: int = 0) -> dict:
+def session_bounds(
+    session: Session, truth: Truth, calibration: dict, frames_csv, poses, trials: int, seed: int = 0
+) -> dict:
     """`BOUNDS` name -> (noise, Bound) on the given poses; one seed, so both share their draws."""
     detected = read_frames(frames_csv, sizes=True)
     frames = detected[detected["pose"].isin(poses)]
     noise = session_noise(session, truth, frames, poses)
-    offsets = centring_offsets_px(session, frames_csv, detected)
+    offsets = centring_offsets_px(session, calibration, frames_csv, detected)
     biased = replace(noise, floor_px=detector_bias_px(frames, offsets, truth.dots))
     counts = frames.groupby("pose").size().reindex(poses).to_numpy()
     effectors = [truth.poses[p].effector_in_base.matrix for p in poses]
@@ -129,7 +134,7 @@ def accuracy_document(session: Session, truth: Truth, calibration: dict, frames_
     sigma = calibration["uncertainty"]
     recommended = errors[best]
     document = {"session": session.name, "method": best, "methods": errors}
-    bounds = session_bounds(session, truth, frames_csv, used, trials) if has_bound_truth(truth, used) else {}
+    bounds = session_bounds(session, truth, calibration, frames_csv, used, trials) if has_bound_truth(truth, used) else {}
     for name, (noise, bound) in bounds.items():
         document[name] = {**bound.to_dict(), "noise": noise.to_dict()}
         document[f"recommended_over_{name}"] = ratio_to(recommended, bound)

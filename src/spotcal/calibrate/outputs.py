@@ -57,6 +57,8 @@ def point_calibration_document(calibration: PointCalibration, warnings=()) -> di
     }
     if calibration.depth_scale is not None:
         document["depth_scale"] = calibration.depth_scale
+    if calibration.disc_radius_m is not None:
+        document["dot_radius_m"] = calibration.disc_radius_m
     return document
 
 
