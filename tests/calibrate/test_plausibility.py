@@ -16,7 +16,7 @@ from spotcal.calibrate.refine import refine
 from spotcal.calibrate.synthetic import random_rig, synthetic_point_data
 from spotcal.calibrate.weighting import LEVEL_BOUNDS, NoiseModel
 from spotcal.core.errors import SessionError
-from spotcal.intrinsics.estimate import Views
+from spotcal.core.lens_fit import Views
 
 SETUPS = ["eye_to_hand", "eye_in_hand"]
 ARM = NoiseModel(0.1, 0.02, 2e-4, np.radians(0.02))  # a board detector's 0.1 px, a good arm's repeatability

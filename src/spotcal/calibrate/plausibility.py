@@ -30,10 +30,10 @@ from scipy.spatial.transform import Rotation
 
 from ..core.camera import Camera
 from ..core.errors import SessionError
+from ..core.lens_fit import MIN_VIEWS as MIN_INTRINSIC_VIEWS
+from ..core.lens_fit import Views, estimate, fit_given
 from ..core.robot import load_robot, urdf_path
 from ..core.transforms import Transform
-from ..intrinsics.estimate import MIN_VIEWS as MIN_INTRINSIC_VIEWS
-from ..intrinsics.estimate import Views, estimate, fit_given
 from ..session.model import POSE_COLUMNS, Session, joint_columns
 from .points import PointData, chain_of
 from .refine import PIXEL, Fit, rows
@@ -218,7 +218,7 @@ def reading_warnings(
 
 def lens_warnings(views: Views, camera: Camera, distortion) -> list[str]:
     """A stated camera that fits the views significantly worse than intrinsics fitted to the same
-    views (`intrinsics.estimate`: fx, fy, cx, cy and the ``distortion`` terms session.yaml frees):
+    views (`core.lens_fit.estimate`: fx, fy, cx, cy and the ``distortion`` terms session.yaml frees):
     the F statistic of the two fits' squared residuals against its 0.1 % bound (`chi2_factor`,
     the denominator's many degrees of freedom making F ≈ χ²/k), and by a lens error at least as
     large as the detection noise (`LENS_EXCESS`: with thousands of points a real lens differs

@@ -10,8 +10,8 @@ import numpy as np
 
 from ..core.errors import SessionError
 from ..core.io import read_json, write_json
+from ..core.lens_fit import views_of
 from ..core.tables import read_csv_checked
-from ..intrinsics.estimate import views_of
 from ..intrinsics.outputs import read_camera_json
 from ..problems import check_calibration_geometry, guard, require_detected_poses
 from ..session.load import load_session

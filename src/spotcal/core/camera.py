@@ -17,6 +17,7 @@ import numpy as np
 # OpenCV stops after a fixed 5 iterations by default, which leaves ~0.05 mm at 1 m on the
 # thesis's lens; its EPS test compares the re-projected point with the measured one in pixels.
 UNDISTORT_CRITERIA = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 50, 1e-12)
+DISTORTION = ("k1", "k2", "p1", "p2", "k3")  # OpenCV's order; what the intrinsics estimate by default
 
 
 @dataclass(frozen=True)

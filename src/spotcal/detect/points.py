@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from ..intrinsics.estimate import Views, estimate, fit_given
+from ..core.lens_fit import Views, estimate, fit_given
 from ..session.frames import frame_problem
 from ..session.model import Session
 from ..session.observations import XYZ, read_observations

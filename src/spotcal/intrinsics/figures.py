@@ -8,7 +8,7 @@ import numpy as np
 
 from ..core.camera import project_px
 from ..core.figures import Manifest
-from .estimate import Fit, Views
+from ..core.lens_fit import Fit, Views
 from .plots import plot_residuals, plot_view_rms
 
 VIEWS_PLOT = "plots/intrinsics_views.png"

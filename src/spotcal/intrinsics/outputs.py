@@ -5,7 +5,7 @@ from __future__ import annotations
 from ..core.camera import Camera
 from ..core.errors import SessionError
 from ..core.io import read_json
-from .estimate import Fit, Views
+from ..core.lens_fit import Fit, Views
 
 SOURCES = ("estimated", "session.yaml")
 

@@ -9,12 +9,12 @@ import cv2
 
 from ..core.errors import SessionError
 from ..core.io import write_json
+from ..core.lens_fit import MIN_VIEWS, Fit, Views, estimate, fit_given, views_of
 from ..core.tables import read_csv_checked
 from ..problems import guard
 from ..session.frames import read_image_size
 from ..session.load import load_session
 from ..session.model import Session
-from .estimate import MIN_VIEWS, Fit, Views, estimate, fit_given, views_of
 from .outputs import camera_document
 
 log = logging.getLogger("spotcal.intrinsics")

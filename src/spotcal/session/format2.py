@@ -10,11 +10,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.camera import Camera
+from ..core.camera import DISTORTION, Camera
 from ..core.errors import SessionError
 from ..core.tables import read_csv_checked
 from ..core.transforms import Transform
-from .model import DISTORTION
 from .targets import (
     MOUNT_KEY,
     MOUNT_PARENT,

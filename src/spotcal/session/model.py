@@ -10,14 +10,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..core.camera import Camera
+from ..core.camera import DISTORTION, Camera
 from ..core.transforms import Transform
 from .targets import Target
 
 FORMAT = "spotcal-session/1"
 FORMAT_2 = "spotcal-session/2"
 FORMATS = (FORMAT, FORMAT_2)
-DISTORTION = ("k1", "k2", "p1", "p2", "k3")  # OpenCV's order; what the intrinsics estimate by default
 POSE_COLUMNS = ["x", "y", "z", "qx", "qy", "qz", "qw"]
 BASE_COLUMNS = ["frame", "pose", "file"]
 STATIC_COLUMNS = ["height", "tilt", "gx", "gy", "gz"]  # what is known of a static session's plate

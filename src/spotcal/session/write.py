@@ -6,9 +6,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.camera import DISTORTION
 from ..core.io import write_yaml
 from ..core.tables import write_csv
-from .model import DISTORTION, FORMAT, FORMAT_2, POSE_COLUMNS, Session, joint_columns
+from .model import FORMAT, FORMAT_2, POSE_COLUMNS, Session, joint_columns
 from .targets import MOUNT_KEY
 
 # session.yaml target key -> Target attribute

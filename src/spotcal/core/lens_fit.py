@@ -1,4 +1,6 @@
-"""The intrinsics of one camera from many views of a planar target, and the fit of a given camera.
+"""The intrinsics of one camera from many views of a planar target (`estimate`), and how well a
+given camera explains the views (`fit_given`): what the intrinsics stage records, the board
+detector uses to number its views and the calibration's plausibility checks test the lens with.
 
 The model is OpenCV's, as `spotcal.core.camera` uses it: fx, fy, cx, cy and the distortion
 coefficients session.yaml lets free (``intrinsics: {distortion: [...]}``; by default k1, k2, p1,
@@ -14,9 +16,8 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from ..core.camera import Camera, project_px
-from ..core.transforms import Transform
-from ..session.model import DISTORTION
+from .camera import DISTORTION, Camera, project_px
+from .transforms import Transform
 
 MIN_VIEWS = 3  # a planar target fixes focal lengths and principal point from three views on
 _FIX = {"k1": cv2.CALIB_FIX_K1, "k2": cv2.CALIB_FIX_K2, "k3": cv2.CALIB_FIX_K3, "p1": cv2.CALIB_ZERO_TANGENT_DIST}
