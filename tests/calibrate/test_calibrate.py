@@ -11,6 +11,7 @@ from spotcal.calibrate import methods, refine, robust, uncertainty
 from spotcal.calibrate.ideal import ideal_bound, measured_noise, noisy_readings, synthetic_pose_data
 from spotcal.calibrate.weighting import NoiseModel, estimate_noise
 from spotcal.core.camera import Camera
+from spotcal.core.pnp import solve_pnp
 from spotcal.core.transforms import FrameMismatch, Transform
 from spotcal.session.model import Plate
 
@@ -55,10 +56,10 @@ def test_pnp_result_is_read_as_base_in_camera_and_inverted_once():
     import cv2
 
     _, rvec, tvec = cv2.solvePnP(points, data.centre_px, CAMERA.matrix, CAMERA.dist_coeffs, flags=cv2.SOLVEPNP_SQPNP)
-    assert within(methods.camera_in_base_from_pnp(rvec, tvec), truth, 0.01, 1e-3)
+    assert within(methods.solve_centres_pnp(points, data.centre_px, CAMERA), truth, 0.01, 1e-3)
     swapped = Transform.from_rvec_tvec(rvec, tvec, "camera", "base")  # the classic hand-eye misreading
     assert not within(swapped, truth, 100, 10)
-    base_in_camera = methods.pnp_pose(rvec, tvec, "base")
+    base_in_camera = solve_pnp(points, data.centre_px, CAMERA, "sqpnp", "base", refine=False)
     plate_in_base = data.effector(0) @ PLATE.in_effector
     assert (base_in_camera @ plate_in_base).name == "plate_in_camera"
     with pytest.raises(FrameMismatch):

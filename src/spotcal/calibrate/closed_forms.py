@@ -1,7 +1,7 @@
 """OpenCV's closed-form hand-eye solutions, both setups, side by side with the fits.
 
-Each view's ``target_in_camera`` comes from `cv2.solvePnP` on that view's detected points (a
-planar target: IPPE, else SQPNP; both refined by Levenberg–Marquardt). From those and the robot
+Each view's ``target_in_camera`` comes from `spotcal.core.pnp.solve_pnp` on that view's detected
+points (a planar target: IPPE, else SQPNP; both refined by Levenberg–Marquardt). From those and the robot
 readings, `cv2.calibrateHandEye` (Tsai, Park, Horaud, Andreff, Daniilidis) finds the sensor, the
 mount then being the mean of what each view says it is, and `cv2.calibrateRobotWorldHandEye`
 (Shah, Li) finds both at once. They need no start and no noise model, which makes them the
@@ -15,6 +15,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..core.camera import Camera
+from ..core.pnp import solve_pnp
 from ..core.transforms import Transform
 from .points import Estimate, PointData
 
@@ -51,14 +52,10 @@ def view_poses(data: PointData, camera: Camera) -> np.ndarray:
 
 
 def _pnp(points_m, pixels_px, camera: Camera, planar: bool) -> np.ndarray:
-    obj = np.ascontiguousarray(points_m, dtype=float).reshape(-1, 1, 3)
-    img = np.ascontiguousarray(pixels_px, dtype=float).reshape(-1, 1, 2)
-    flags = cv2.SOLVEPNP_IPPE if planar else cv2.SOLVEPNP_SQPNP
-    ok, rvec, tvec = cv2.solvePnP(obj, img, camera.matrix, camera.dist_coeffs, flags=flags)
-    if not ok:
+    try:
+        return solve_pnp(points_m, pixels_px, camera, "ippe" if planar else "sqpnp", "target").matrix
+    except ValueError:  # no pose found
         return np.full((4, 4), np.nan)
-    rvec, tvec = cv2.solvePnPRefineLM(obj, img, camera.matrix, camera.dist_coeffs, rvec, tvec)
-    return Transform.from_rvec_tvec(rvec, tvec.ravel(), "target", "camera").matrix  # what solvePnP returns
 
 
 def _rigid(rotation, translation) -> np.ndarray:

@@ -15,21 +15,12 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..core.camera import Camera
+from ..core.pnp import solve_pnp
 from ..core.transforms import Transform
 from ..problems import MIN_POSES
 from .closed_forms import robot_world_hand_eye
 from .observations import PoseData
 from .points import Estimate
-
-
-def pnp_pose(rvec, tvec_m, object_frame: str) -> Transform:
-    """What ``cv2.solvePnP`` returns: the pose of the object points' frame in the camera frame."""
-    return Transform.from_rvec_tvec(rvec, tvec_m, object_frame, "camera")
-
-
-def camera_in_base_from_pnp(rvec, tvec_m) -> Transform:
-    """The one place OpenCV's base-frame PnP result (``base_in_camera``) is turned into ``camera_in_base``."""
-    return pnp_pose(rvec, tvec_m, "base").inverse()
 
 
 def centres_in_base(data: PoseData, plate_in_effector: Transform) -> np.ndarray:
@@ -38,14 +29,11 @@ def centres_in_base(data: PoseData, plate_in_effector: Transform) -> np.ndarray:
 
 
 def solve_centres_pnp(points_in_base_m, pixels, camera: Camera) -> Transform:
-    """PnP on plate centres: SQPNP (valid from 3 points) then LM refinement, as the thesis's DLT+iterative."""
-    obj = np.ascontiguousarray(points_in_base_m, dtype=float).reshape(-1, 1, 3)
-    img = np.ascontiguousarray(pixels, dtype=float).reshape(-1, 1, 2)
-    ok, rvec, tvec = cv2.solvePnP(obj, img, camera.matrix, camera.dist_coeffs, flags=cv2.SOLVEPNP_SQPNP)
-    if not ok:
-        raise ValueError("solvePnP found no camera pose for the plate centres")
-    rvec, tvec = cv2.solvePnPRefineLM(obj, img, camera.matrix, camera.dist_coeffs, rvec, tvec)
-    return camera_in_base_from_pnp(rvec, tvec)
+    """PnP on plate centres: SQPNP (valid from 3 points) then LM refinement, as the thesis's DLT+iterative.
+
+    The one place OpenCV's base-frame PnP result (``base_in_camera``) is turned into ``camera_in_base``.
+    """
+    return solve_pnp(points_in_base_m, pixels, camera, "sqpnp", "base").inverse()
 
 
 def method3_centres_pnp(data: PoseData, camera: Camera, plate_in_effector: Transform) -> Estimate:
@@ -63,19 +51,7 @@ def incremental(data: PoseData, camera: Camera, plate_in_effector: Transform) ->
 
 def plates_in_camera(data: PoseData, camera: Camera, dots_in_plate_m) -> list[Transform]:
     """Per-pose PnP on the four dots (planar: IPPE)."""
-    out = []
-    for pixels in data.dots_px:
-        ok, rvec, tvec = cv2.solvePnP(
-            np.asarray(dots_in_plate_m, float),
-            np.ascontiguousarray(pixels),
-            camera.matrix,
-            camera.dist_coeffs,
-            flags=cv2.SOLVEPNP_IPPE,
-        )
-        if not ok:
-            raise ValueError("solvePnP found no plate pose")
-        out.append(pnp_pose(rvec, tvec, "plate"))
-    return out
+    return [solve_pnp(dots_in_plate_m, pixels, camera, "ippe", "plate", refine=False) for pixels in data.dots_px]
 
 
 def method1_pose_based(

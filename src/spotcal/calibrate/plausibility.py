@@ -230,9 +230,9 @@ def lens_warnings(views: Views, camera: Camera, distortion) -> list[str]:
         return []
     try:
         refitted = estimate(views, (camera.width, camera.height), distortion)
-    except cv2.error:
+        given = fit_given(views, camera)
+    except (cv2.error, ValueError):  # ValueError: a view too small for its PnP (`core.pnp`)
         return []
-    given = fit_given(views, camera)
     stated, own = given.rms_px**2 * points, refitted.rms_px**2 * points
     significant = own > 0 and (stated - own) / free > chi2_factor(free) ** 2 * own / dof
     if not significant or stated < LENS_EXCESS * own:

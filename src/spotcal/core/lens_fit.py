@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from .camera import DISTORTION, Camera, project_px
+from .pnp import solve_pnp
 from .transforms import Transform
 
 MIN_VIEWS = 3  # a planar target fixes focal lengths and principal point from three views on
@@ -97,10 +98,7 @@ def fit_given(views: Views, camera: Camera) -> Fit:
     poses, squared, counts = [], [], []
     planar = all(np.allclose(p[:, 2], 0) for p in views.object_points_m)
     for objects, pixels in zip(views.object_points_m, views.pixels_px):
-        flag = cv2.SOLVEPNP_IPPE if planar else cv2.SOLVEPNP_SQPNP
-        _, rvec, tvec = cv2.solvePnP(objects, pixels, camera.matrix, camera.dist_coeffs, flags=flag)
-        rvec, tvec = cv2.solvePnPRefineLM(objects, pixels, camera.matrix, camera.dist_coeffs, rvec, tvec)
-        pose = Transform.from_rvec_tvec(rvec, tvec, "target", "camera")
+        pose = solve_pnp(objects, pixels, camera, "ippe" if planar else "sqpnp", "target")
         residual = project_px(camera, pose.apply(objects)) - pixels
         poses.append(pose)
         squared.append(float(np.sum(residual**2)))

@@ -86,8 +86,10 @@ def _across_views(session: Session, views: list[BoardView], size) -> None:
         return
     try:
         fit = _poses_fit(session, views, rows, size)
-    except cv2.error as exc:
-        log.warning("%s: no board poses to check the numbering against the robot (%s)", session.name, exc.err)
+    except (cv2.error, ValueError) as exc:  # ValueError: a view too small for its PnP (`core.pnp`)
+        log.warning(
+            "%s: no board poses to check the numbering against the robot (%s)", session.name, getattr(exc, "err", exc)
+        )
         _unresolved(views, rows, "the views' board poses could not be fitted to compare them with the robot")
         return
     effector = np.array([session.effector_in_base[r].rotation for r in rows])

@@ -41,7 +41,10 @@ def fit_session(session: Session, frames_csv, points_csv) -> tuple[Fit, Views, s
     points = read_csv_checked(points_csv, POINT_COLUMNS, "written by the detect stage")
     views = views_of(points, session.target.points_m)
     if session.camera is not None:
-        return fit_given(views, session.camera), views, "session.yaml"
+        try:
+            return fit_given(views, session.camera), views, "session.yaml"
+        except ValueError as exc:  # a view too small for its PnP (`core.pnp`)
+            raise SessionError(points_csv, f"the camera of session.yaml does not fit a view: {exc}") from None
     if len(views) < MIN_VIEWS:
         raise SessionError(
             frames_csv,
