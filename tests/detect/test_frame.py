@@ -145,8 +145,9 @@ def test_dot_centres_are_the_centroids_of_the_dot_images():
     from scipy.spatial.transform import Rotation
 
     from spotcal.calibrate.refine import dot_images
+    from spotcal.core.plate import DOT_RADIUS_M
     from spotcal.core.transforms import Transform
-    from spotcal.sim import render, scene
+    from spotcal.sim import render
 
     rng = np.random.default_rng(5)
     errors, moves = [], []
@@ -160,7 +161,7 @@ def test_dot_centres_are_the_centroids_of_the_dot_images():
         render.draw_plate(image, CAMERA, PLATE, render.PoseView(plate_in_camera, None, (True,) * 4, None), 16, False)
         result = detect_frame(cv2.convertScaleAbs(image), DETECTION, CAMERA, PLATE)
         assert result.status == "ok"
-        move, _ = dot_images(plate_in_camera.matrix[None], CAMERA, PLATE.dots_in_plate_m, scene.DOT_RADIUS_M)
+        move, _ = dot_images(plate_in_camera.matrix[None], CAMERA, PLATE.dots_in_plate_m, DOT_RADIUS_M)
         centres = project_px(CAMERA, plate_in_camera.apply(PLATE.dots_in_plate_m))
         errors.append(result.dots_px - centres - move[0])
         moves.append(move[0])

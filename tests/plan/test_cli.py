@@ -9,11 +9,11 @@ import pytest
 import yaml
 
 from spotcal.cli import main
+from spotcal.core.lab import LAB_CAMERA_IN_BASE
 from spotcal.core.robot import load_robot, urdf_path
 from spotcal.core.transforms import Transform
 from spotcal.problems import EXIT_BAD_INPUT
 from spotcal.session.load import load_session
-from spotcal.sim import scene
 
 
 @pytest.fixture(scope="module")
@@ -85,7 +85,7 @@ def test_plan_without_count_stops_when_the_target_is_met(small_lab, tmp_path, ca
 def test_plan_uses_the_calibration_result_and_refuses_a_broken_one(small_lab, tmp_path, capsys):
     results = tmp_path / "lab"
     results.mkdir()
-    camera_in_base = scene.LAB_CAMERA_IN_BASE.matrix
+    camera_in_base = LAB_CAMERA_IN_BASE.matrix
     camera_in_base[:3, 3] += [0.01, -0.01, 0.02]
     noise = {"pixel_px": 0.2, "floor_px": 0.05, "robot_translation_m": 1e-4, "robot_rotation_rad": 2e-4}
     (results / "calibration.json").write_text(
@@ -179,7 +179,7 @@ def test_plan_refuses_to_guess_the_camera_pose_then_plans_from_a_rough_one(small
     camera.write_text(yaml.safe_dump({"camera": doc["camera"]}))
     said = refused(folder, tmp_path, capsys, "--robot", "irp6p", "--camera", str(camera))
     assert "no camera_in_base to plan around" in said and "spotcal calibrate" in said
-    rough = scene.LAB_CAMERA_IN_BASE.matrix
+    rough = LAB_CAMERA_IN_BASE.matrix
     rough[:3, 3] += [0.05, -0.03, 0.02]
     camera.write_text(yaml.safe_dump({"camera": doc["camera"], "in_base": rough.tolist()}))
     assert plan(folder, tmp_path, "--robot", "irp6p", "--camera", str(camera)) == 0

@@ -13,6 +13,8 @@ from spotcal.calibrate.ideal import measured_detection_noise
 from spotcal.calibrate.observations import DOT_PX
 from spotcal.calibrate.weighting import NoiseModel
 from spotcal.core.camera import Camera, project_px
+from spotcal.core.lab import IMAGE_MARGIN_PX, LAB_CAMERA_IN_BASE, MAX_FACING_DEG
+from spotcal.core.plate import DOT_RADIUS_M, plate_outline_in_plate_m
 from spotcal.core.transforms import Transform
 from spotcal.plan import candidates as C
 from spotcal.plan import information as I
@@ -27,7 +29,7 @@ FRAMES = 10
 
 @pytest.fixture(scope="module")
 def cell():
-    return C.Cell(arm.lab_robot(), Camera(), Plate(), Detection(), scene.LAB_CAMERA_IN_BASE)
+    return C.Cell(arm.lab_robot(), Camera(), Plate(), Detection(), LAB_CAMERA_IN_BASE)
 
 
 @pytest.fixture(scope="module")
@@ -49,17 +51,15 @@ def information(cell, candidates):
 
 def test_candidates_are_reachable_visible_facing_and_pass_the_size_filter(cell, pool):
     assert len(pool) == 14
-    outline = np.vstack([scene.plate_outline_in_plate_m(), cell.plate.dots_in_plate_m])
+    outline = np.vstack([plate_outline_in_plate_m(), cell.plate.dots_in_plate_m])
     for c in pool:
         assert cell.robot.within_limits(c.q_rad)
         assert np.allclose(cell.robot.effector_in_base(c.q_rad).matrix, c.effector_in_base.matrix)
         plate_in_camera = cell.camera_in_base.inverse() @ c.effector_in_base @ cell.plate.in_effector
         px = project_px(cell.camera, plate_in_camera.apply(outline))
-        assert px.min() >= C.IMAGE_MARGIN_PX and np.all(
-            px.max(axis=0) <= [767 - C.IMAGE_MARGIN_PX, 575 - C.IMAGE_MARGIN_PX]
-        )
-        assert scene.facing_angle_deg(plate_in_camera) <= C.MAX_FACING_DEG
-        areas = C.dot_areas_px(plate_in_camera.matrix[None], cell.plate, scene.DOT_RADIUS_M, cell.camera)[0]
+        assert px.min() >= IMAGE_MARGIN_PX and np.all(px.max(axis=0) <= [767 - IMAGE_MARGIN_PX, 575 - IMAGE_MARGIN_PX])
+        assert scene.facing_angle_deg(plate_in_camera) <= MAX_FACING_DEG
+        areas = C.dot_areas_px(plate_in_camera.matrix[None], cell.plate, DOT_RADIUS_M, cell.camera)[0]
         assert np.all((areas > cell.detection.min_size) & (areas < cell.detection.max_size))
         assert C.problem(cell, c.q_rad) is None
     depths = [c.depth_m for c in pool]
@@ -102,11 +102,11 @@ def test_predicted_dot_area_matches_the_projected_disc(cell, pool):
                 np.zeros(200),
             ]
         )
-        * scene.DOT_RADIUS_M
+        * DOT_RADIUS_M
     )
     for c in pool[:4]:
         plate_in_camera = cell.camera_in_base.inverse() @ c.effector_in_base @ cell.plate.in_effector
-        predicted = C.dot_areas_px(plate_in_camera.matrix[None], cell.plate, scene.DOT_RADIUS_M, cell.camera)[0]
+        predicted = C.dot_areas_px(plate_in_camera.matrix[None], cell.plate, DOT_RADIUS_M, cell.camera)[0]
         for dot, area in zip(cell.plate.dots_in_plate_m, predicted):
             px = project_px(cell.camera, plate_in_camera.apply(rim + dot)).astype(np.float32)
             assert area == pytest.approx(cv2.contourArea(px), rel=0.08)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from spotcal.core.camera import Camera
+from spotcal.core.rays import rays_at
 from spotcal.sim import scene
 
 # a small image with the thesis camera's distortion (Camera()), so that the whole-image map is quick
@@ -20,8 +21,8 @@ def test_rays_at_a_few_positions_are_the_whole_image_maps():
     u = np.random.default_rng(0).uniform(-2, 66, 500)
     v = np.random.default_rng(1).uniform(-2, 50, 500)
     u[:4], v[:4] = [0, 63, 63, 12.5], [0, 47, 3.25, 47]
-    assert np.abs(scene.rays_at(camera, u, v) - scene.rays(camera, u, v)).max() < 1e-15
-    assert scene.rays_at(camera, u[:6].reshape(2, 3), v[:6].reshape(2, 3)).shape == (2, 3, 3)
+    assert np.abs(rays_at(camera, u, v) - scene.rays(camera, u, v)).max() < 1e-15
+    assert rays_at(camera, u[:6].reshape(2, 3), v[:6].reshape(2, 3)).shape == (2, 3, 3)
 
 
 def test_squared_distance_is_the_sum_over_the_last_axis_bit_for_bit():

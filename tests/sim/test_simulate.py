@@ -12,12 +12,11 @@ import yaml
 
 from fixtures.colours import colour_regions
 from spotcal.core.camera import Camera
+from spotcal.core.plate import DOT_RADIUS_M, PLATE, bgr
 from spotcal.session.load import load_session
 from spotcal.session.model import Detection
 from spotcal.session.truth import load_truth
 from spotcal.sim import simulate_session
-from spotcal.sim.render import PLATE, bgr
-from spotcal.sim.scene import DOT_RADIUS_M
 
 
 def weighted_centroid(image: np.ndarray, u: float, v: float, radius_px: float) -> tuple[float, float]:

@@ -4,7 +4,7 @@ camera, above the table, and at a distance where the dots pass the detector's si
 A candidate is built the way an operator places the plate: choose where its centre should appear
 in the image and how far from the camera, turn the plate to face the camera with the gripper
 pointing away from the robot (the lab's posture, thesis §4.2), add a spin about the plate normal
-and a small tilt, and ask the arm for joint angles (`spotcal.sim.arm.solve_ik`). Every test is
+and a small tilt, and ask the arm for joint angles (`spotcal.core.kinematics.solve_ik`). Every test is
 made against the *guessed* ``camera_in_base``: the planner never knows the true one.
 """
 
@@ -16,11 +16,13 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..core.camera import Camera, project_px
+from ..core.kinematics import random_starts, solve_ik
+from ..core.lab import IMAGE_MARGIN_PX, MAX_FACING_DEG, TABLE_Z_M
+from ..core.plate import DOT_RADIUS_M, plate_outline_in_plate_m
+from ..core.rays import inside_image, rays_at
 from ..core.robot import Robot
 from ..core.transforms import Transform
 from ..session.model import Detection, Plate
-from ..sim import arm, render, scene
-from ..sim.scenarios import IMAGE_MARGIN_PX, MAX_FACING_DEG
 
 SIZE_MARGIN = 1.25  # predicted dot area this far inside [min_size, max_size]: thresholding trims edges
 TABLE_CLEARANCE_M = 0.03  # the plate's lowest corner stays this far above the table
@@ -34,11 +36,11 @@ class Reach:
 
     margin_px: float = IMAGE_MARGIN_PX
     max_facing_deg: float = MAX_FACING_DEG
-    depth_m: tuple[float, float] = (0.40, 1.20)  # the colour boxes hold over this range (sim.render.lit)
+    depth_m: tuple[float, float] = (0.40, 1.20)  # the colour boxes hold over this range (spotcal.sim.render.lit)
     max_spin_deg: float = 40.0
     max_tilt_deg: float = 20.0
-    dot_radius_m: float = scene.DOT_RADIUS_M
-    table_z_m: float = render.TABLE_Z_M
+    dot_radius_m: float = DOT_RADIUS_M
+    table_z_m: float = TABLE_Z_M
 
 
 @dataclass(frozen=True)
@@ -97,7 +99,7 @@ def view_problems(cell: Cell, effector_in_base: np.ndarray) -> list[str | None]:
     """`view_problem` of each of many effector poses (N, 4, 4) at once: the first test each fails."""
     plate_in_base = effector_in_base @ cell.plate.in_effector.matrix
     plate_in_camera = cell.camera_in_base.inverse().matrix @ plate_in_base
-    r, outline = cell.reach, scene.plate_outline_in_plate_m()
+    r, outline = cell.reach, plate_outline_in_plate_m()
     depth_m, to_plate = plate_in_camera[:, 2, 3], plate_in_camera[:, :3, 3]
     with np.errstate(divide="ignore", invalid="ignore"):  # plates behind the camera fail before these count
         cosine = -np.sum(plate_in_camera[:, :3, 2] * to_plate, axis=1) / np.linalg.norm(to_plate, axis=1)
@@ -112,7 +114,7 @@ def view_problems(cell: Cell, effector_in_base: np.ndarray) -> list[str | None]:
             problems.append("plate behind the camera")
         elif facing_deg[k] > r.max_facing_deg:
             problems.append(f"plate turned more than {r.max_facing_deg:g} degrees away from the camera")
-        elif not scene.inside_image(cell.camera, px[k], r.margin_px):
+        elif not inside_image(cell.camera, px[k], r.margin_px):
             problems.append(f"plate not inside the image with a {r.margin_px:g} px margin")
         elif lowest_m[k] < r.table_z_m + TABLE_CLEARANCE_M:
             problems.append("plate too close to the table")
@@ -150,7 +152,7 @@ def target_poses(cell: Cell, centre_px, depth_m, spin_rad, tilt_rotvec) -> np.nd
     ``centre_px`` (N, 2), ``depth_m`` (N) from the camera, spun by ``spin_rad`` (N) about the plate
     normal and tilted by ``tilt_rotvec`` (N, 3)."""
     centre_px = np.asarray(centre_px, float).reshape(-1, 2)
-    rays = scene.rays_at(cell.camera, centre_px[:, 0], centre_px[:, 1])
+    rays = rays_at(cell.camera, centre_px[:, 0], centre_px[:, 1])
     centre = cell.camera_in_base.apply(np.asarray(depth_m, float)[:, None] * rays)
     mount = cell.plate.in_effector.rotation
     facing = facing_effector_rotations(centre, cell.camera_in_base, cell.plate.in_effector)
@@ -170,7 +172,7 @@ def target_pose(cell: Cell, centre_px, depth_m: float, spin_rad: float, tilt_rot
 
 
 def _solved(cell: Cell, target: Transform, centre_px, depth_m: float, starts) -> Candidate | None:
-    q = arm.solve_ik(cell.robot, target, starts)
+    q = solve_ik(cell.robot, target, starts)
     if q is None or problem(cell, q) is not None:
         return None
     return Candidate(q, cell.robot.effector_in_base(q), np.asarray(centre_px, float), float(depth_m))
@@ -210,7 +212,7 @@ def ik_starts(cell: Cell, known: list[Candidate], centre_px, depth_m: float, rng
     """Joint angles of the ``known`` candidates nearest to the placement, then random ones."""
     where = np.array([_where(cell, c.centre_px, c.depth_m) for c in known]).reshape(-1, 3)
     warm = _nearest(where, [c.q_rad for c in known], _where(cell, centre_px, depth_m))
-    return [*warm, *arm.random_starts(cell.robot, rng, IK_RANDOM_STARTS)]
+    return [*warm, *random_starts(cell.robot, rng, IK_RANDOM_STARTS)]
 
 
 def sample_candidates(cell: Cell, count: int, rng, max_tries: int | None = None) -> list[Candidate]:
@@ -221,7 +223,7 @@ def sample_candidates(cell: Cell, count: int, rng, max_tries: int | None = None)
     only placements in view are solved, in order, warm-started from the nearest solved ones.
     """
     tries = [
-        (_random_placement(cell, rng), arm.random_starts(cell.robot, rng, IK_RANDOM_STARTS))
+        (_random_placement(cell, rng), random_starts(cell.robot, rng, IK_RANDOM_STARTS))
         for _ in range(max_tries or 6 * count)
     ]
     targets = target_poses(cell, *(np.array([placement[k] for placement, _ in tries]) for k in range(4)))

@@ -7,16 +7,21 @@ import numpy as np
 
 from ..calibrate.uncertainty import camera_covariance, sigma_components
 from ..calibrate.weighting import NoiseModel
-from ..sim.options import Options
+from ..core.lab import REPEATABILITY_DEG, REPEATABILITY_M
 
 # A non-informative prior (1 rad, 1 m) only keeps the matrix invertible before the 3rd pose.
 PRIOR_SIGMA = 1.0
 
 
-def simulator_noise(pixel_px: float, floor_px: float, options: Options | None = None) -> NoiseModel:
-    """Detection levels as given, the robot's reading error as the simulator's repeatability."""
-    options = options or Options()
-    return NoiseModel(pixel_px, floor_px, options.repeatability_m, float(np.radians(options.repeatability_deg)))
+def simulator_noise(
+    pixel_px: float,
+    floor_px: float,
+    repeatability_m: float = REPEATABILITY_M,
+    repeatability_deg: float = REPEATABILITY_DEG,
+) -> NoiseModel:
+    """Detection levels as given, the robot's reading error as the simulator's repeatability (the
+    simulated lab's by default)."""
+    return NoiseModel(pixel_px, floor_px, repeatability_m, float(np.radians(repeatability_deg)))
 
 
 def prior_information(size: int) -> np.ndarray:

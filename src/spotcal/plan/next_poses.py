@@ -30,14 +30,13 @@ from ..calibrate.weighting import NoiseModel
 from ..core.camera import Camera
 from ..core.errors import SessionError
 from ..core.io import read_yaml
+from ..core.lab import LAB_CAMERA_IN_BASE, REPEATABILITY_DEG, REPEATABILITY_M
 from ..core.robot import BUILTIN_URDFS, load_robot, urdf_path
 from ..core.transforms import Transform
 from ..session.format2 import CAMERA_KEYS
 from ..session.legacy import read_legacy_config
 from ..session.limits import optional_session_file
 from ..session.model import Session, joint_columns
-from ..sim import scene
-from ..sim.options import Options
 from . import candidates as C
 from .information import prior_information, simulator_noise
 from .planner import MIN_CALIBRATION_POSES, Target, first_enough, greedy, sigma_curve
@@ -156,7 +155,7 @@ def _prior(session: Session, rig: Rig, calibration_json: Path) -> tuple[Transfor
     if rig.camera is not None and "in_base" in (spec := _camera_file(rig.camera)):
         return _matrix(spec["in_base"], rig.camera, "in_base", "camera", "base"), f"prior: in_base of {rig.camera}"
     if "simulation" in _session_doc(session):
-        return scene.LAB_CAMERA_IN_BASE, "prior: the simulated lab's rig (thesis Table 2)"
+        return LAB_CAMERA_IN_BASE, "prior: the simulated lab's rig (thesis Table 2)"
     raise SessionError(
         calibration_json,
         "no camera_in_base to plan around: calibrate the poses taken so far first (spotcal calibrate), "
@@ -164,14 +163,16 @@ def _prior(session: Session, rig: Rig, calibration_json: Path) -> tuple[Transfor
     )
 
 
-def _robot_noise(session: Session) -> Options:
-    """The simulator's settings recorded in session.yaml (its defaults for a real session)."""
+def _robot_noise(session: Session) -> tuple[float, float]:
+    """The robot's reporting noise (metres, degrees) the simulator recorded in session.yaml
+    (``simulation.options``; the simulated lab's for a real session)."""
     recorded = (_session_doc(session).get("simulation") or {}).get("options") or {}
-    known = {k: v for k, v in recorded.items() if k in Options.__dataclass_fields__}
     try:
-        return Options.from_keywords(**known)
+        return float(recorded.get("repeatability_m", REPEATABILITY_M)), float(
+            recorded.get("repeatability_deg", REPEATABILITY_DEG)
+        )
     except (TypeError, ValueError):
-        return Options()
+        return REPEATABILITY_M, REPEATABILITY_DEG
 
 
 def _noise(
@@ -192,7 +193,7 @@ def _noise(
         )
         if np.isfinite(scatter):
             pixel, source = scatter, f"frame scatter in {_shown(frames_csv)}"
-    return simulator_noise(pixel, 0.0, _robot_noise(session)), f"detection {source}; robot: simulator repeatability"
+    return simulator_noise(pixel, 0.0, *_robot_noise(session)), f"detection {source}; robot: simulator repeatability"
 
 
 def _robot(session: Session, rig: Rig):

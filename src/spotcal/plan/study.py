@@ -32,11 +32,12 @@ from ..calibrate.robust import reject_bad_poses
 from ..calibrate.uncertainty import pose_information
 from ..calibrate.weighting import NoiseModel
 from ..core.camera import Camera
+from ..core.lab import LAB_CAMERA_IN_BASE
 from ..core.transforms import Transform
 from ..detect.pipeline import detect_session
 from ..session.load import load_session
 from ..session.model import Detection, Plate
-from ..sim import arm, scene
+from ..sim import arm
 from ..sim.render import THESIS_CHROMA_NOISE_SIGMA
 from ..sim.scenarios import stream
 from ..sim.simulate import simulate_session
@@ -294,7 +295,7 @@ def study_results(
             levels = measure_noise(Path(tmp))
         detection_px = (max(m["pixel_px"] for m in levels), max(m["floor_px"] for m in levels))
     noise = simulator_noise(*detection_px)
-    truth = C.Cell(arm.lab_robot(), Camera(), Plate(), Detection(), scene.LAB_CAMERA_IN_BASE)
+    truth = C.Cell(arm.lab_robot(), Camera(), Plate(), Detection(), LAB_CAMERA_IN_BASE)
     results = run_study(truth, Study(noise=noise, seeds=seeds, first_seed=first_seed, criterion=criterion), jobs=jobs)
     summary = summarise(results)
     check = headline(summary)

@@ -1,7 +1,7 @@
 """The board scenarios (spotcal-session/2): a chessboard, a ChArUco board or a circle grid
 (symmetric or asymmetric), in either setup.
 
-* **eye-to-hand**: the board in the gripper, face up, under the lab camera (`scene.LAB_CAMERA_IN_BASE`),
+* **eye-to-hand**: the board in the gripper, face up, under the lab camera (`spotcal.core.lab.LAB_CAMERA_IN_BASE`),
   posed as the lab plate is (`scenarios.held_candidate`) but nearer (0.75-1.05 m), turned and tilted
   more, since the intrinsics are estimated from these views too.
 * **eye-in-hand**: the camera on the wrist (`CAMERA_IN_EFFECTOR`), the board lying on the table in
@@ -21,6 +21,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..core.camera import Camera, project_px
+from ..core.kinematics import random_starts, solve_ik
+from ..core.lab import LAB_CAMERA_IN_BASE, TABLE_Z_M
 from ..core.transforms import Transform
 from ..session.targets import (
     MOUNT_PARENT,
@@ -33,9 +35,8 @@ from ..session.targets import (
     chessboard_points_m,
     point_symmetries,
 )
-from . import arm, scene
+from . import arm
 from .options import Options
-from .render import TABLE_Z_M
 from .scenarios import held_candidate, reported_joints, stream
 
 # The boards as session.yaml's target blocks: one count of corners even and one odd, so that a
@@ -160,16 +161,16 @@ def _e2h_pose(index, robot, mount: Transform, target: Target, camera: Camera, rn
     centre, rotation = held_candidate(camera, rng, E2H_DISTANCE_M, E2H_SPIN_DEG, E2H_TILT_DEG, margin_px=150)
     grip = mount.apply(grid_centre_m(target))[0]
     wanted = Transform.from_rotation_translation(rotation, centre - rotation @ grip, "effector", "base")
-    in_camera = scene.LAB_CAMERA_IN_BASE.inverse() @ wanted @ mount
+    in_camera = LAB_CAMERA_IN_BASE.inverse() @ wanted @ mount
     if facing_deg(in_camera) > E2H_MAX_FACING_DEG or not _in_view(camera, target, in_camera, partial=False):
         return None
     guess = np.array([np.arctan2(centre[1], centre[0]), -1.4, 0.3, 0.0, 0.0, 0.0])
-    q = arm.solve_ik(robot, wanted, [guess, *arm.random_starts(robot, rng, 3)])
+    q = solve_ik(robot, wanted, [guess, *random_starts(robot, rng, 3)])
     if q is None:
         return None
     effector = robot.effector_in_base(q)
-    in_camera = scene.LAB_CAMERA_IN_BASE.inverse() @ effector @ mount
-    points = scene.LAB_CAMERA_IN_BASE.inverse().apply(arm.arm_points_in_base(robot, q))
+    in_camera = LAB_CAMERA_IN_BASE.inverse() @ effector @ mount
+    points = LAB_CAMERA_IN_BASE.inverse().apply(arm.arm_points_in_base(robot, q))
     return BoardPose(index, in_camera, effector, q, arm_points_in_camera_m=points)
 
 
@@ -196,7 +197,7 @@ def _eih_pose(index, robot, mount: Transform, target: Target, camera: Camera, rn
     wanted = camera_in_base @ CAMERA_IN_EFFECTOR.inverse()
     position = wanted.translation_m
     guess = np.array([np.arctan2(position[1], position[0]), -1.2, 0.4, 0.0, 0.0, 0.0])
-    q = arm.solve_ik(robot, wanted, [guess, *arm.random_starts(robot, rng, 3)])
+    q = solve_ik(robot, wanted, [guess, *random_starts(robot, rng, 3)])
     if q is None:
         return None
     effector = robot.effector_in_base(q)
@@ -228,5 +229,5 @@ def board_scenario(name: str, camera: Camera, seed: int, opts: Options) -> Board
     report_rng = stream(seed, "reported poses")
     for pose in poses:
         pose.q_reported_rad = reported_joints(robot, pose, report_rng, opts)
-    rig = scene.LAB_CAMERA_IN_BASE if setup == "eye_to_hand" else CAMERA_IN_EFFECTOR
+    rig = LAB_CAMERA_IN_BASE if setup == "eye_to_hand" else CAMERA_IN_EFFECTOR
     return BoardScenario(name, setup, camera, target, stated, rig, poses, frames)

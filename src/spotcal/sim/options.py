@@ -5,6 +5,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
+from ..core.lab import REPEATABILITY_DEG, REPEATABILITY_M
+
 BOARD_SCENARIOS = ("chessboard", "charuco", "circles", "asymmetric_circles")
 
 
@@ -41,8 +43,10 @@ class Options:
     occluded_frames: float = _opt(0.0, "fraction of frames in which one dot is hidden by a grey object")
     motion_blur_px: float = _opt(0.0, "blur length, pixels, of the first frame at each pose (arm still settling)")
     # what the robot reports
-    repeatability_m: float = _opt(0.0002, "robot pose-reporting noise, metres (1 sigma per axis, per pose)")
-    repeatability_deg: float = _opt(0.02, "robot pose-reporting noise, degrees (1 sigma per axis, per pose)")
+    repeatability_m: float = _opt(REPEATABILITY_M, "robot pose-reporting noise, metres (1 sigma per axis, per pose)")
+    repeatability_deg: float = _opt(
+        REPEATABILITY_DEG, "robot pose-reporting noise, degrees (1 sigma per axis, per pose)"
+    )
     joint_offsets_deg: tuple[float, ...] | None = _opt(
         None, "encoder zero offsets q1..q6 added to the reported joints, degrees (uncalibrated kinematics)", nargs=6
     )

@@ -12,21 +12,19 @@ import cv2
 import numpy as np
 
 from ..core.camera import Camera, project_px
+from ..core.lab import TABLE_Z_M
+from ..core.plate import DOT_RADIUS_M, GREEN_DOT, PLATE, PLATE_HALF_DIAGONAL_M, RED_DOT, bgr, plate_outline_in_plate_m
 from ..core.transforms import Transform
 from ..session.model import Plate
 from . import scene
 
-# (hue deg, S, V): green and red inside the Table 3 boxes, the rest outside both.
-GREEN_DOT = (92.0, 165.0, 160.0)
-RED_DOT = (4.0, 175.0, 125.0)
-PLATE = (220.0, 40.0, 26.0)
+# (hue deg, S, V): outside both Table 3 boxes, but for the robot (the plate's: `spotcal.core.plate`).
 ROBOT = (6.0, 165.0, 128.0)  # IRp-6 paint: passes the red box, but in regions far above max_size
 TABLE = (35.0, 28.0, 118.0)
 BELT = (0.0, 8.0, 42.0)
 BELT_SLAT = (0.0, 8.0, 70.0)
 RAIL = (210.0, 12.0, 160.0)
 OCCLUDER = (30.0, 20.0, 150.0)
-TABLE_Z_M = -0.05  # table and belt surface in the base frame (shoulder axis at z = 0)
 BELT_X_M = (0.92, 1.16)
 SLAT_PITCH_M = 0.06
 LIGHT_REFERENCE_M = 1.10
@@ -34,13 +32,6 @@ GLARE_SIGMA_M, GLARE_PEAK = 0.006, 170.0  # a lamp's reflection on the glossy pl
 # Arm links as tubes (from point, to point, radius m) over the points of arm.arm_points_in_base:
 # joint origins 0..5 (shoulder at 1), the effector (6) and the gripper tip (7).
 ARM_TUBES = ((1, 2, 0.06), (2, 3, 0.05), (3, 4, 0.045), (4, 6, 0.04), (6, 7, 0.022))
-
-
-def bgr(hsv_deg) -> np.ndarray:
-    """One colour, thesis HSV units -> float BGR 0..255."""
-    h, s, v = hsv_deg
-    pixel = np.array([[[h % 360.0, s / 255.0, v / 255.0]]], np.float32)
-    return cv2.cvtColor(pixel, cv2.COLOR_HSV2BGR)[0, 0] * 255.0
 
 
 def lit(hsv_deg, distance_m: float, lighting: bool) -> np.ndarray:
@@ -133,7 +124,7 @@ def draw_arm(image, camera: Camera, points_in_camera_m: np.ndarray) -> None:
 
 
 def _plate_box(camera: Camera, plate_in_camera: Transform) -> tuple[int, int, int, int]:
-    outline = project_px(camera, plate_in_camera.apply(scene.plate_outline_in_plate_m()))
+    outline = project_px(camera, plate_in_camera.apply(plate_outline_in_plate_m()))
     lo = np.floor(outline.min(axis=0)).astype(int) - 2
     hi = np.ceil(outline.max(axis=0)).astype(int) + 3
     lo = np.maximum(lo, 0)
@@ -150,7 +141,7 @@ def draw_plate(image, camera: Camera, plate: Plate, view: PoseView, factor: int,
     box = _plate_box(camera, view.plate_in_camera)
     u0, v0, u1, v1 = box
     xy = scene.intersect_plane(scene.supersample_rays(camera, box, factor), view.plate_in_camera)
-    on_plate = np.abs(xy[..., 0]) + np.abs(xy[..., 1]) <= scene.PLATE_HALF_DIAGONAL_M
+    on_plate = np.abs(xy[..., 0]) + np.abs(xy[..., 1]) <= PLATE_HALF_DIAGONAL_M
     distance = float(np.linalg.norm(view.plate_in_camera.translation_m))
     layer = image[v0:v1, u0:u1]
     plate_cover = scene.block_mean(on_plate.astype(np.float32), factor)[..., None]
@@ -159,7 +150,7 @@ def draw_plate(image, camera: Camera, plate: Plate, view: PoseView, factor: int,
     for k, centre in enumerate(plate.dots_in_plate_m):
         if not view.painted[k]:
             continue
-        inside = scene.squared_distance(xy, centre[:2]) <= scene.DOT_RADIUS_M**2
+        inside = scene.squared_distance(xy, centre[:2]) <= DOT_RADIUS_M**2
         cover = scene.block_mean(inside.astype(np.float32), factor)[..., None]
         colour = lit(RED_DOT if k == 0 else GREEN_DOT, distance, lighting)
         layer += cover * (colour - lit(PLATE, distance, lighting))
@@ -172,7 +163,7 @@ def draw_occluder(image, camera: Camera, plate: Plate, plate_in_camera: Transfor
     """A grey finger-tip over dot ``dot`` (0-based), 1.8 dot radii across."""
     centre_m = plate_in_camera.apply(plate.dots_in_plate_m[dot])[0]
     centre = project_px(camera, centre_m)
-    radius_px = 1.8 * scene.DOT_RADIUS_M * camera.fx / centre_m[2]
+    radius_px = 1.8 * DOT_RADIUS_M * camera.fx / centre_m[2]
     _disc(image, centre, radius_px, bgr(OCCLUDER))
 
 

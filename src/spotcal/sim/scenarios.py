@@ -13,13 +13,15 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..core.camera import Camera, project_px
+from ..core.kinematics import random_starts, solve_ik
+from ..core.lab import IMAGE_MARGIN_PX, LAB_CAMERA_IN_BASE, MAX_FACING_DEG
+from ..core.plate import plate_outline_in_plate_m
+from ..core.rays import inside_image
 from ..core.transforms import Transform
 from ..session.model import Plate
 from . import arm, scene
 from .options import Options
 
-IMAGE_MARGIN_PX = 15
-MAX_FACING_DEG = 25.0
 LAB_DISTANCE_M = (1.0, 1.2)
 LAB_MIN_SPACING_M = 0.06  # between plate centres, so the poses spread over the workspace
 TILT_BOARD_M = 0.30
@@ -90,8 +92,8 @@ def _turn_upside_down(poses: list, seed: int, opts: Options) -> None:
 
 
 def _fits(camera: Camera, plate: Plate, plate_in_camera: Transform) -> bool:
-    corners = np.vstack([scene.plate_outline_in_plate_m(), plate.dots_in_plate_m])
-    return scene.inside_image(camera, project_px(camera, plate_in_camera.apply(corners)), IMAGE_MARGIN_PX)
+    corners = np.vstack([plate_outline_in_plate_m(), plate.dots_in_plate_m])
+    return inside_image(camera, project_px(camera, plate_in_camera.apply(corners)), IMAGE_MARGIN_PX)
 
 
 def held_candidate(
@@ -105,7 +107,7 @@ def held_candidate(
     u = rng.uniform(margin_px, camera.width - margin_px)
     v = rng.uniform(margin_px, camera.height - margin_px)
     ray = scene.rays(camera, np.array(u), np.array(v))
-    centre = scene.LAB_CAMERA_IN_BASE.apply(rng.uniform(*distance_m) * ray)[0]
+    centre = LAB_CAMERA_IN_BASE.apply(rng.uniform(*distance_m) * ray)[0]
     radial = np.array([centre[0], centre[1], 0.0]) / np.hypot(centre[0], centre[1])
     up = np.array([0.0, 0.0, 1.0])
     nominal = np.column_stack([up, np.cross(radial, up), radial])
@@ -121,15 +123,15 @@ def _lab_pose(index: int, robot, mounting: Transform, camera: Camera, rng) -> Si
     centre, effector_rotation = held_candidate(camera, rng)
     wanted_plate = Transform.from_rotation_translation(effector_rotation @ mounting.rotation, centre, "plate", "base")
     guess = np.array([np.arctan2(centre[1], centre[0]), -1.4, 0.3, 0.0, 0.0, 0.0])
-    q = arm.solve_ik(robot, wanted_plate @ mounting.inverse(), [guess, *arm.random_starts(robot, rng, 3)])
+    q = solve_ik(robot, wanted_plate @ mounting.inverse(), [guess, *random_starts(robot, rng, 3)])
     if q is None:
         return None
     effector_in_base = robot.effector_in_base(q)
     plate_in_base = effector_in_base @ mounting
-    plate_in_camera = scene.LAB_CAMERA_IN_BASE.inverse() @ plate_in_base
+    plate_in_camera = LAB_CAMERA_IN_BASE.inverse() @ plate_in_base
     if scene.facing_angle_deg(plate_in_camera) > MAX_FACING_DEG or not _fits(camera, Plate(), plate_in_camera):
         return None
-    points = scene.LAB_CAMERA_IN_BASE.inverse().apply(arm.arm_points_in_base(robot, q))
+    points = LAB_CAMERA_IN_BASE.inverse().apply(arm.arm_points_in_base(robot, q))
     return SimPose(index, plate_in_camera, plate_in_base, effector_in_base, q_true_rad=q, arm_points_in_camera_m=points)
 
 
@@ -143,7 +145,7 @@ def reported_joints(robot, pose, rng, opts: Options) -> np.ndarray:
             reported = arm.offset_by(pose.effector_in_base, rng, *CORRUPTION)
         else:
             reported = arm.perturb(pose.effector_in_base, rng, opts.repeatability_m, opts.repeatability_deg)
-        q = arm.solve_ik(robot, reported, [q_true])
+        q = solve_ik(robot, reported, [q_true])
         if q is not None:
             return q + offsets
     raise RuntimeError(f"pose {pose.pose}: no reachable reported pose near the true one")
@@ -172,7 +174,7 @@ def lab(camera: Camera, seed: int, opts: Options) -> Scenario:
         pose.q_reported_rad = reported_joints(robot, pose, report_rng, opts)
     plate = replace(Plate(), in_effector_known=opts.in_effector_known)
     _turn_upside_down(poses, seed, opts)
-    return Scenario("lab", "calibration", camera, plate, scene.LAB_CAMERA_IN_BASE, mounting, poses, frames)
+    return Scenario("lab", "calibration", camera, plate, LAB_CAMERA_IN_BASE, mounting, poses, frames)
 
 
 def _shape(name: str, opts: Options) -> tuple[int, int]:
@@ -189,22 +191,20 @@ def _flat_plate(centre_in_base, spin_rad: float, tilt_about_y_rad: float = 0.0) 
 def _below_image_point(camera: Camera, u: float, v: float, distance_m: float) -> np.ndarray:
     """The base-frame point ``distance_m`` below the camera (along its axis) that shows at (u, v)."""
     ray = scene.rays(camera, np.array(u), np.array(v))
-    return scene.LAB_CAMERA_IN_BASE.apply(distance_m * ray)[0]
+    return LAB_CAMERA_IN_BASE.apply(distance_m * ray)[0]
 
 
 def _static(name: str, camera: Camera, seed: int, opts: Options, placements) -> Scenario:
     """A static scenario from (plate_in_base, known columns) per pose."""
     poses = []
     for i, (plate_in_base, known) in enumerate(placements):
-        in_camera = scene.LAB_CAMERA_IN_BASE.inverse() @ plate_in_base
+        in_camera = LAB_CAMERA_IN_BASE.inverse() @ plate_in_base
         if not _fits(camera, Plate(), in_camera):
             raise ValueError(f"{name}: the plate at pose {i} does not fit in the image; choose other options")
         poses.append(SimPose(i, in_camera, plate_in_base, known=known))
     _turn_upside_down(poses, seed, opts)
     extra = {"calibration": opts.calibration} if name == "dot_search" else {}
-    return Scenario(
-        name, "static", camera, Plate(), scene.LAB_CAMERA_IN_BASE, None, poses, _shape(name, opts)[1], extra
-    )
+    return Scenario(name, "static", camera, Plate(), LAB_CAMERA_IN_BASE, None, poses, _shape(name, opts)[1], extra)
 
 
 def still(camera: Camera, seed: int, opts: Options) -> Scenario:

@@ -1,8 +1,7 @@
-"""Geometry of the simulated lab: the camera rig, the plate and how pixels see them.
-
-The lab camera follows thesis Table 2 (§5.2.2): about 1.19 m above the base plane, 0.77 m in
-front of the shoulder axis, looking straight down with camera x along base y and camera y along
-base x, so that G_x = 0.77 + C_y, G_y = C_x, G_z = 1.19 - C_z.
+"""How the simulator's pixels see the lab: rays through every pixel and its sub-samples, where they
+meet a plane, and the coverage of each pixel. The lab itself (the camera rig of thesis Table 2,
+the table) is `spotcal.core.lab`, the plate as made `spotcal.core.plate`, rays through a few
+pixels `spotcal.core.rays`.
 """
 
 from __future__ import annotations
@@ -17,16 +16,6 @@ from ..core import camera as lens
 from ..core.camera import Camera
 from ..core.transforms import Transform
 from ..session.model import Plate
-
-CAMERA_HEIGHT_M = 1.19
-CAMERA_AHEAD_M = 0.77
-LAB_CAMERA_IN_BASE = Transform.from_rotation_translation(
-    [[0, 1, 0], [1, 0, 0], [0, 0, -1]], [CAMERA_AHEAD_M, 0.0, CAMERA_HEIGHT_M], "camera", "base"
-)
-DOT_RADIUS_M = 0.0075  # 1.5 cm dots: 35..2000 px areas from 0.4 m to 1.2 m (thesis size filter)
-# The plate outline is a square parallel to the dot square, 1.45 cm wider than the dots on
-# every side, so the gripper and the belt never touch a dot region.
-PLATE_HALF_DIAGONAL_M = 0.0707
 
 
 @lru_cache(maxsize=4)
@@ -130,20 +119,6 @@ def subpixel_offsets(factor: int) -> tuple[np.ndarray, np.ndarray]:
     return du.ravel(), dv.ravel()
 
 
-def rays_at(camera: Camera, u_px: np.ndarray, v_px: np.ndarray) -> np.ndarray:
-    """`rays` at a few positions (N,): the same bilinear interpolation, between the rays of the four
-    pixel centres around each position computed by the lens model for those alone, where the whole
-    image's map costs a quarter of a second."""
-    u = np.clip(np.asarray(u_px, float).ravel(), 0, camera.width - 1)  # map_coordinates' mode="nearest"
-    v = np.clip(np.asarray(v_px, float).ravel(), 0, camera.height - 1)
-    u0, v0 = np.minimum(np.floor(u), camera.width - 2), np.minimum(np.floor(v), camera.height - 2)
-    corners = np.stack([np.stack([u0 + du, v0 + dv], axis=-1) for dv in (0, 1) for du in (0, 1)])
-    xy = lens.rays(camera, corners)[..., :2]
-    fu, fv = (u - u0)[:, None], (v - v0)[:, None]
-    xy = (1 - fv) * ((1 - fu) * xy[0] + fu * xy[1]) + fv * ((1 - fu) * xy[2] + fu * xy[3])
-    return np.concatenate([xy, np.ones((len(u), 1))], axis=1).reshape(*np.shape(u_px), 3)
-
-
 def intersect_plane(directions: np.ndarray, plane_in_camera: Transform) -> np.ndarray:
     """Where rays from the camera centre meet the z = 0 plane of a frame, in that frame's (x, y), metres.
 
@@ -186,11 +161,6 @@ def block_mean(samples: np.ndarray, factor: int) -> np.ndarray:
     return samples.reshape(h, factor, w, factor).mean(axis=(1, 3))
 
 
-def plate_outline_in_plate_m() -> np.ndarray:
-    r = PLATE_HALF_DIAGONAL_M
-    return np.array([[r, 0, 0], [0, r, 0], [-r, 0, 0], [0, -r, 0]])
-
-
 def dots_in_camera_m(plate: Plate, plate_in_camera: Transform) -> np.ndarray:
     return plate_in_camera.apply(plate.dots_in_plate_m)
 
@@ -200,12 +170,3 @@ def facing_angle_deg(plate_in_camera: Transform) -> float:
     to_camera = -plate_in_camera.translation_m
     to_camera /= np.linalg.norm(to_camera)
     return math.degrees(math.acos(np.clip(plate_in_camera.rotation[:, 2] @ to_camera, -1, 1)))
-
-
-def inside_image(camera: Camera, px: np.ndarray, margin_px: float) -> bool:
-    u, v = px[:, 0], px[:, 1]
-    return bool(
-        np.all(np.isfinite(px))
-        and np.all((u >= margin_px) & (u <= camera.width - 1 - margin_px))
-        and np.all((v >= margin_px) & (v <= camera.height - 1 - margin_px))
-    )

@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from ..core.camera import Camera, project_px
+from ..core.plate import PLATE_HALF_DIAGONAL_M
 from ..session.model import FORMAT
 from . import board_session, render, scene
 from .arm import URDF
@@ -76,7 +77,7 @@ def _views(sc: Scenario, seed: int, opts: Options) -> list[render.PoseView]:
     for pose in sc.poses:
         glare = None
         if opts.glare:  # anywhere on the plate, so it covers a dot at some poses only
-            glare = rng.uniform(-1, 1, 2) * 0.8 * scene.PLATE_HALF_DIAGONAL_M
+            glare = rng.uniform(-1, 1, 2) * 0.8 * PLATE_HALF_DIAGONAL_M
         views.append(render.PoseView(pose.plate_in_camera, pose.arm_points_in_camera_m, painted, glare))
     return views
 

@@ -1,5 +1,6 @@
 """A target on a sheet of paper at exact scale: the target as the simulator draws it and the
-detector expects it (`spotcal.sim.board_render.paper`, `spotcal.sim.render`), its frame's arrows, a
+detector expects it (the plate's outline, dots and paint of `spotcal.core.plate`; boards as
+`spotcal.sim.board_render.paper` inks them), its frame's arrows, a
 scale bar to check the print with a ruler, and a caption with the session.yaml block.
 
 The figure's data units are millimetres on the page, origin at the top-left corner, y down, so that
@@ -18,9 +19,9 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyArrow, Polygon, Rectangle
 
+from ..core.plate import DOT_RADIUS_M, GREEN_DOT, PLATE, RED_DOT, bgr, plate_outline_in_plate_m
 from ..session.model import Plate
 from ..session.targets import CIRCLE_DIAMETER, Target, card_corners_m, charuco_board, charuco_origin_in_board_m, pitch_m
-from ..sim import render, scene
 from .spec import block_text, describe, frame_words
 
 PAPERS_MM = {  # portrait (width, height)
@@ -77,7 +78,7 @@ def to_page_mm(target: Target, points_m: np.ndarray) -> np.ndarray:
 def plate_outline_m(target: Target) -> np.ndarray:
     """The simulator's black square, widened with the dot spacing where that is not the thesis's."""
     side_m = float(np.linalg.norm(target.points_m[0] - target.points_m[1]))
-    return scene.plate_outline_in_plate_m() * max(1.0, side_m / Plate().side_m)
+    return plate_outline_in_plate_m() * max(1.0, side_m / Plate().side_m)
 
 
 def outline_m(target: Target) -> np.ndarray:
@@ -149,16 +150,16 @@ def make_sheet(target: Target, spec: dict, setup: str = "eye_to_hand", paper: st
 
 
 def _rgb(hsv_deg) -> tuple[float, float, float]:
-    b, g, r = render.bgr(hsv_deg) / 255.0
+    b, g, r = bgr(hsv_deg) / 255.0
     return float(r), float(g), float(b)
 
 
 def _draw_plate(ax, sheet: Sheet) -> None:
     target = sheet.target
-    ax.add_patch(Polygon(sheet.page_mm(plate_outline_m(target)), closed=True, color=_rgb(render.PLATE), lw=0))
+    ax.add_patch(Polygon(sheet.page_mm(plate_outline_m(target)), closed=True, color=_rgb(PLATE), lw=0))
     for k, centre in enumerate(sheet.page_mm(target.points_m)):
-        colour = render.RED_DOT if k == 0 else render.GREEN_DOT
-        ax.add_patch(Circle(centre, scene.DOT_RADIUS_M * MM_PER_M, color=_rgb(colour), lw=0, gid=f"dot-{k + 1}"))
+        colour = RED_DOT if k == 0 else GREEN_DOT
+        ax.add_patch(Circle(centre, DOT_RADIUS_M * MM_PER_M, color=_rgb(colour), lw=0, gid=f"dot-{k + 1}"))
 
 
 def _card(ax, sheet: Sheet) -> None:

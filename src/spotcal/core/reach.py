@@ -1,6 +1,6 @@
 """Poses the IRp-6 arm provably cannot reach: its closed-form inverse kinematics, used only to say no.
 
-`spotcal.sim.arm.solve_ik` searches numerically and, for a pose out of reach, spends three quarters
+`spotcal.core.kinematics.solve_ik` searches numerically and, for a pose out of reach, spends three quarters
 of the planner's time failing from every start. For a chain of the IRp-6p's shape (column about z,
 three parallel pitch joints, a wrist roll about the forearm and a flange turn whose axis is
 perpendicular to it, the tool straight along the flange axis) every solution is known in closed
@@ -20,11 +20,11 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..core.robot import Robot
-from ..core.transforms import Transform
+from .robot import Robot
+from .transforms import Transform
 
 JOINTS = ("JointModelRZ", "JointModelRY", "JointModelRY", "JointModelRY", "JointModelRX", "JointModelRZ")
-# A numerical solution counts when it reaches the pose within 1e-10 (arm.IK_TOLERANCE). Away from
+# A numerical solution counts when it reaches the pose within 1e-10 (kinematics.IK_TOLERANCE). Away from
 # the singularities below, joint angles move by at most ~1e3 times that for such an error, far
 # inside MARGIN_RAD: a branch outside the limits by more is outside for every numerical solution too.
 MARGIN_RAD = 1e-6

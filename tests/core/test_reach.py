@@ -1,13 +1,15 @@
-"""The closed-form reach test that spares the IK search its hopeless starts (`spotcal.sim.reach`)."""
+"""The closed-form reach test that spares the IK search its hopeless starts (`spotcal.core.reach`)."""
 
 import numpy as np
 import pytest
 
+from spotcal.core import kinematics, reach
 from spotcal.core.camera import Camera
+from spotcal.core.lab import LAB_CAMERA_IN_BASE
 from spotcal.core.robot import load_robot, urdf_path
 from spotcal.plan import candidates as C
 from spotcal.session.model import Detection, Plate
-from spotcal.sim import arm, reach, scene
+from spotcal.sim import arm
 
 
 @pytest.fixture(scope="module")
@@ -20,7 +22,7 @@ def _wrapped(a):
 
 
 def test_one_closed_form_branch_is_the_joint_angles_of_any_pose(robot):
-    lower, upper = arm._bounds(robot)
+    lower, upper = kinematics.joint_bounds(robot)
     rng = np.random.default_rng(1)
     for q in rng.uniform(lower, upper, (300, 6)):
         pose = robot.effector_in_base(q)
@@ -42,7 +44,7 @@ def test_a_pose_called_out_of_reach_is_one_the_search_never_solves(robot):
     """The planner's own placements (many of them out of reach), with the planner's IK starts: where
     the closed form says no, the search from every start fails too; and it says no to most failures
     (random starts also miss some reachable poses, which it rightly leaves to the search)."""
-    cell = C.Cell(robot, Camera(), Plate(), Detection(), scene.LAB_CAMERA_IN_BASE)
+    cell = C.Cell(robot, Camera(), Plate(), Detection(), LAB_CAMERA_IN_BASE)
     rng = np.random.default_rng(4)
     judged, failed = 0, 0
     while failed < 40:
@@ -50,9 +52,9 @@ def test_a_pose_called_out_of_reach_is_one_the_search_never_solves(robot):
         target = C.target_pose(cell, *placement)
         if C.view_problem(cell, target) is not None:
             continue
-        starts = arm.random_starts(robot, rng, 3)
-        solved = arm.search_ik(robot, target, starts) is not None
-        said_no = reach.out_of_reach(robot, target, *arm._bounds(robot))
+        starts = kinematics.random_starts(robot, rng, 3)
+        solved = kinematics.search_ik(robot, target, starts) is not None
+        said_no = reach.out_of_reach(robot, target, *kinematics.joint_bounds(robot))
         assert not (said_no and solved)
         failed += not solved
         judged += said_no
