@@ -1,12 +1,19 @@
-"""The layout's rules (docs/development.md): no import cycle among spotcal's modules, and no import
-of a spotcal module inside a function unless a comment there says it keeps the command line fast."""
+"""The layout's rules (docs/development.md): no import cycle among spotcal's modules, the core
+imports no stage, no stage imports a stage that runs after it, only the planning study imports the
+simulator, and no import of a spotcal module inside a function unless a comment there says it
+keeps the command line fast."""
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
 
-SRC = Path(__file__).resolve().parents[1] / "src"
+ROOT = Path(__file__).resolve().parents[1]
+SRC = ROOT / "src"
+# The stages in the order they run: a stage may import the ones before it, never one after it.
+STAGES = ("session", "target", "detect", "intrinsics", "calibrate", "localise", "plan", "export", "report")
+SIM_IMPORTERS = {"spotcal.plan.study"}  # the simulated planning study renders its noise sessions
 MODULES = {
     ".".join(p.relative_to(SRC).with_suffix("").parts).removesuffix(".__init__"): p
     for p in sorted((SRC / "spotcal").rglob("*.py"))
@@ -99,6 +106,73 @@ def test_the_core_imports_no_stage():
     edges = graph()
     core = [m for m in edges if m.startswith("spotcal.core")]
     assert {t for m in core for t in edges[m] if not t.startswith("spotcal.core")} == set()
+
+
+def package(module: str) -> str:
+    """The package of spotcal a module is in (``sim`` for ``spotcal.sim.scene`` and ``spotcal.sim``)."""
+    return module.split(".")[1] if "." in module else ""
+
+
+def sim_importers(edges: dict[str, set[str]]) -> list[str]:
+    """The modules outside ``spotcal.sim`` that import it, but for `SIM_IMPORTERS`."""
+    found = {m for m, targets in edges.items() if package(m) != "sim" and any(package(t) == "sim" for t in targets)}
+    return sorted(found - SIM_IMPORTERS)
+
+
+def later_stage_imports(edges: dict[str, set[str]]) -> list[tuple[str, str]]:
+    """(module, imported module) where a stage imports one that runs after it (`STAGES`)."""
+    rank = {stage: i for i, stage in enumerate(STAGES)}
+    return sorted(
+        (m, t)
+        for m, targets in edges.items()
+        for t in targets
+        if package(m) in rank and package(t) in rank and rank[package(t)] > rank[package(m)]
+    )
+
+
+def test_a_planted_simulator_import_is_found():
+    edges = {
+        "spotcal.target.sheet": {"spotcal.sim.render", "spotcal.core.plate"},
+        "spotcal.core.lab": {"spotcal.sim"},
+        "spotcal.plan.study": {"spotcal.sim.scene"},
+        "spotcal.sim.render": {"spotcal.sim.scene"},
+    }
+    assert sim_importers(edges) == ["spotcal.core.lab", "spotcal.target.sheet"]
+
+
+def test_only_the_planning_study_imports_the_simulator():
+    assert sim_importers(graph()) == []
+
+
+def test_the_workflow_enters_the_simulator_by_its_stage_only():
+    entries = {
+        m
+        for p in sorted((ROOT / "workflow" / "scripts").glob("*.py"))
+        for m in re.findall(r'run\("([\w.]+):', p.read_text())
+    }
+    assert {m for m in entries if package(m) == "sim"} == {"spotcal.sim.stage"}
+    assert entries <= set(MODULES)
+
+
+def test_a_planted_later_stage_import_is_found():
+    edges = {
+        "spotcal.detect.points": {"spotcal.intrinsics.estimate", "spotcal.session.model", "spotcal.core.camera"},
+        "spotcal.calibrate.stage": {"spotcal.intrinsics.outputs", "spotcal.problems"},
+        "spotcal.calibrate.methods": {"spotcal.localise.pnp"},
+        "spotcal.report.index": {"spotcal.plan.stage"},
+    }
+    assert later_stage_imports(edges) == [
+        ("spotcal.calibrate.methods", "spotcal.localise.pnp"),
+        ("spotcal.detect.points", "spotcal.intrinsics.estimate"),
+    ]
+
+
+def test_every_stage_of_the_order_is_a_package():
+    assert {package(m) for m in MODULES} >= set(STAGES)
+
+
+def test_no_stage_imports_a_stage_that_runs_after_it():
+    assert later_stage_imports(graph()) == []
 
 
 @pytest.mark.parametrize("module", sorted(MODULES))
