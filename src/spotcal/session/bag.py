@@ -1,6 +1,6 @@
 """A ROS 2 bag as a session's parts, read with the ``rosbags`` library (no ROS install needed):
 images of one topic, the camera's intrinsics from its ``camera_info`` and the arm's pose at each
-image's stamp from ``/tf`` and ``/tf_static`` (`spotcal.session.tftree`).
+image's stamp from ``/tf`` and ``/tf_static`` (`spotcal.core.tftree`).
 
 Images are ``sensor_msgs/Image`` (raw: rgb8, bgr8, mono8, mono16; written as lossless PNG) or
 ``sensor_msgs/CompressedImage`` (JPEG or PNG; kept byte for byte). An image's time is its
@@ -21,7 +21,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from ..core.camera import Camera
 from ..core.errors import SessionError
-from .tftree import TfGap, TfTree
+from ..core.tftree import TfGap, TfTree
 
 RAW = "sensor_msgs/msg/Image"
 COMPRESSED = "sensor_msgs/msg/CompressedImage"

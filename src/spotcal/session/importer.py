@@ -26,13 +26,13 @@ from ..core.camera import Camera
 from ..core.errors import SessionError
 from ..core.io import read_yaml, write_text, write_yaml
 from ..core.tables import write_csv
+from ..core.tftree import TfGap
 from ..core.transforms import Transform
 from . import bag as rosbag
 from .controller import IMAGE_SUFFIXES, PoseFormat, Readings, list_images, read_poses
 from .frames import check_frames
 from .load import check_session_name, load_session, validate_session_yaml
 from .model import BASE_COLUMNS, FORMAT, POSE_COLUMNS, Capture, Detection, Plate, Session
-from .tftree import TfGap
 from .write import session_document
 
 REPORT = "import_report.txt"

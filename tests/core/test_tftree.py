@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from spotcal.session.tftree import TfGap, TfTree
+from spotcal.core.tftree import TfGap, TfTree
 
 MS = 1_000_000
 
