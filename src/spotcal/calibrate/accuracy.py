@@ -134,7 +134,9 @@ def accuracy_document(session: Session, truth: Truth, calibration: dict, frames_
     sigma = calibration["uncertainty"]
     recommended = errors[best]
     document = {"session": session.name, "method": best, "methods": errors}
-    bounds = session_bounds(session, truth, calibration, frames_csv, used, trials) if has_bound_truth(truth, used) else {}
+    bounds = (
+        session_bounds(session, truth, calibration, frames_csv, used, trials) if has_bound_truth(truth, used) else {}
+    )
     for name, (noise, bound) in bounds.items():
         document[name] = {**bound.to_dict(), "noise": noise.to_dict()}
         document[f"recommended_over_{name}"] = ratio_to(recommended, bound)

@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 
 from ..core.io import read_json, write_json
+from ..core.lens_fit import views_of
 from ..core.tables import read_csv_checked
 from ..export.stage import export_answer
-from ..intrinsics.estimate import views_of
 from ..intrinsics.outputs import read_camera_json
 from ..problems import guard
 from ..session.load import load_session

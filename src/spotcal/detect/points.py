@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from ..intrinsics.estimate import Views, estimate, fit_given
+from ..core.lens_fit import Views, estimate, fit_given
 from ..session.frames import frame_problem
 from ..session.model import Session
 from ..session.observations import XYZ, read_observations
@@ -86,8 +86,10 @@ def _across_views(session: Session, views: list[BoardView], size) -> None:
         return
     try:
         fit = _poses_fit(session, views, rows, size)
-    except cv2.error as exc:
-        log.warning("%s: no board poses to check the numbering against the robot (%s)", session.name, exc.err)
+    except (cv2.error, ValueError) as exc:  # ValueError: a view too small for its PnP (`core.pnp`)
+        log.warning(
+            "%s: no board poses to check the numbering against the robot (%s)", session.name, getattr(exc, "err", exc)
+        )
         _unresolved(views, rows, "the views' board poses could not be fitted to compare them with the robot")
         return
     effector = np.array([session.effector_in_base[r].rotation for r in rows])

@@ -9,12 +9,12 @@ import cv2
 
 from ..core.errors import SessionError
 from ..core.io import write_json
+from ..core.lens_fit import MIN_VIEWS, Fit, Views, estimate, fit_given, views_of
 from ..core.tables import read_csv_checked
 from ..problems import guard
 from ..session.frames import read_image_size
 from ..session.load import load_session
 from ..session.model import Session
-from .estimate import MIN_VIEWS, Fit, Views, estimate, fit_given, views_of
 from .outputs import camera_document
 
 log = logging.getLogger("spotcal.intrinsics")
@@ -41,7 +41,10 @@ def fit_session(session: Session, frames_csv, points_csv) -> tuple[Fit, Views, s
     points = read_csv_checked(points_csv, POINT_COLUMNS, "written by the detect stage")
     views = views_of(points, session.target.points_m)
     if session.camera is not None:
-        return fit_given(views, session.camera), views, "session.yaml"
+        try:
+            return fit_given(views, session.camera), views, "session.yaml"
+        except ValueError as exc:  # a view too small for its PnP (`core.pnp`)
+            raise SessionError(points_csv, f"the camera of session.yaml does not fit a view: {exc}") from None
     if len(views) < MIN_VIEWS:
         raise SessionError(
             frames_csv,

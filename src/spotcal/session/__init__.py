@@ -13,5 +13,6 @@ Offers to the stages and the workflow:
 * ``truth``: `load_truth`, `load_target_truth` (accuracy code only); ``observations``:
   `read_observations`; ``legacy``: `read_legacy_config` (FraDIA's spots.cfg)
 * ``import_cli``, ``bag_cli``: the ``spotcal import`` and ``import-bag`` sub-commands (through
-  ``importer``, which builds a session from a controller's pose file or a ROS 2 bag)
+  ``importer``, which builds a session from a controller's pose file or a ROS 2 bag, with
+  `spotcal.core.tftree`)
 """

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.camera import Camera
+from ..core.camera import DISTORTION, Camera
 from ..core.errors import SessionError
 from ..core.transforms import Transform
 from .limits import (
@@ -21,7 +21,6 @@ from .limits import (
     named_file,
     read_named_table,
 )
-from .model import DISTORTION
 from .targets import (
     MOUNT_KEY,
     MOUNT_PARENT,

@@ -9,9 +9,10 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
+from ..core.camera import DISTORTION
 from ..core.io import write_text, write_yaml
 from ..core.tables import write_csv
-from .model import DISTORTION, FORMAT, FORMAT_2, Session
+from .model import FORMAT, FORMAT_2, Session
 from .targets import MOUNT_KEY
 
 # session.yaml target key -> Target attribute
