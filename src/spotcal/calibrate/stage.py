@@ -102,7 +102,7 @@ def accuracy_of(session, calibration: dict, folder: Path, frames_csv, trials: in
     """Every method's true error against the session's truth (``folder``: truth.yaml's): the
     four-dot plate's with its ideal-estimator bounds where the truth has the dots, any other
     target's sensor and mount."""
-    # the ideal bound's Monte-Carlo and the truth's readers only where there is truth
+    # the ideal bound's Monte-Carlo only where there is truth: keeps the command line (and the job) fast
     from .accuracy import accuracy_document, point_accuracy_document
 
     if session.target.type == "four_dots":
