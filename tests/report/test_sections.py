@@ -1,5 +1,5 @@
 """A page per session kind (spotcal.report.sections): each kind's report has the sections of the
-stages its kind runs (workflow/rules/common.smk, KIND_STAGES and POINT_STAGES), and no others."""
+stages its kind runs (workflow/rules/common.smk, session_stages), and no others."""
 
 import pytest
 
@@ -7,18 +7,18 @@ from spotcal.report.notebook import SHOWS
 from spotcal.report.sections import SHORT, sections
 from spotcal.session.outline import Outline
 
-DOTS_CALIBRATION = ["answer", "frames", "detect", "localise", "calibrate", "methods", "plan", "exports", "tables"]
+DOTS_CALIBRATION = ["answer", "frames", "detect", "calibrate", "methods", "thesis", "plan", "exports", "tables"]
 POINTS_CALIBRATION = ["answer", "frames", "detect", "camera", "calibrate", "methods", "exports", "tables"]
 
 
 @pytest.mark.parametrize(
     "found, study, ids",
     [
-        (Outline(kind="static"), False, ["frames", "detect", "localise", "tables"]),
+        (Outline(kind="static"), False, ["frames", "detect", "thesis", "tables"]),
         (
             Outline(kind="static", calibration="lab", names_calibration=True, truth=True),
             False,
-            ["frames", "detect", "localise", "dot_search", "tables", "truth"],
+            ["frames", "detect", "thesis", "tables", "truth"],
         ),
         (Outline(kind="static", target="chessboard"), False, ["frames", "detect", "camera", "tables"]),
         (Outline(kind="calibration", robot=True), False, DOTS_CALIBRATION),

@@ -159,7 +159,8 @@ def test_the_demo_runs_one_lane_every_target_through_the_same_rules(tmp_path):
     rule of its own for the accuracy against truth), and a calibration session costs at most five
     jobs with the four-dot plate (detect, calibrate, the thesis's analysis, plan, report) and four
     with a board (detect, intrinsics, calibrate, report), rendering aside."""
-    run = snakemake("-n", "--configfile", "config/demo.yaml", config=elsewhere(tmp_path, "plan={study: false}"))
+    config = elsewhere(tmp_path, f"raw_dir={tmp_path / 'raw'}", "plan={study: false}")
+    run = snakemake("-n", "--configfile", "config/demo.yaml", config=config)
     assert run.returncode == 0, run.stderr
     jobs = re.findall(r"^(?:local)?rule (\w+):\n(?:.*\n)*?\s+wildcards: session=(\w+)", run.stdout, re.M)
     rules = {rule for rule, _ in jobs}
