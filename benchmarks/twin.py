@@ -26,8 +26,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from spotcal.calibrate.stage import calibrate_points, calibrate_points_accuracy
-from spotcal.detect.stage import detect_points
+from spotcal.calibrate.stage import calibrate
+from spotcal.detect.stage import detect
 from spotcal.intrinsics.stage import estimate_intrinsics
 from spotcal.paths import rule_files
 from spotcal.sim import simulate_session
@@ -40,12 +40,15 @@ def one(scenario: str, setup: str, seed: int, poses: int, estimate: bool) -> dic
     with tempfile.TemporaryDirectory(prefix="spotcal-twin-") as tmp:
         raw, results = Path(tmp) / "raw" / scenario, Path(tmp) / "results" / scenario
         simulate_session(raw, scenario, seed, setup=setup, poses=poses, camera_in_session=not estimate)
-        detect_points(**rule_files("detect_points", raw, results))
-        estimate_intrinsics(**rule_files("estimate_intrinsics", raw, results))
-        calibrate_points(**rule_files("calibrate_points", raw, results), bootstrap=20)
-        calibrate_points_accuracy(**rule_files("calibrate_points_accuracy", raw, results))
+        detect(**{**rule_files("detect", raw, results), "figures": None})
+        estimate_intrinsics(**{**rule_files("intrinsics", raw, results), "figures": None})
+        truth = [raw / "truth.yaml", raw / "truth_points.csv"]
+        camera = [results / "camera.json"]
+        calibrate(
+            **{**rule_files("calibrate", raw, results), "figures": None}, camera=camera, truth=truth, bootstrap=20
+        )
         calibration = json.loads((results / "calibration.json").read_text())
-        accuracy = json.loads((results / "accuracy.json").read_text())
+    accuracy = calibration["accuracy"]
     error = accuracy["methods"][calibration["method"]]["sensor"]
     ratio = np.r_[
         accuracy["recommended_error_in_sigma"]["rotation"], accuracy["recommended_error_in_sigma"]["translation"]
