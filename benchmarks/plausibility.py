@@ -1,4 +1,4 @@
-"""Issue 15's mistakes in poses.csv on small twin sessions, through the calibrate stages, and what
+"""Issue 15's mistakes in poses.csv on small twin sessions, through the detect and calibrate stages, and what
 calibration.json's warnings say (docs/calibration.md, "Warnings"):
 
     .venv/bin/python benchmarks/plausibility.py [--seeds 1 2 3] [--poses 8] [--frames 3]
@@ -18,7 +18,6 @@ import argparse
 import shutil
 import sys
 import tempfile
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -26,12 +25,12 @@ import pandas as pd
 
 from spotcal.calibrate import plausibility
 from spotcal.calibrate.closed_forms import view_poses
-from spotcal.calibrate.observations import pose_data
-from spotcal.calibrate.stage import calibrate_camera
+from spotcal.calibrate.observations import first_effector_per_pose
+from spotcal.calibrate.points import point_data
+from spotcal.calibrate.stage import calibrate
 from spotcal.core.io import read_json
 from spotcal.core.transforms import Transform
-from spotcal.detect.stage import detect_dots
-from spotcal.localise.stage import localise_dots
+from spotcal.detect.stage import detect
 from spotcal.paths import rule_files
 from spotcal.problems import read_problems
 from spotcal.session.importer import poses_table
@@ -79,13 +78,14 @@ def mistakes(folder: Path, rng) -> dict[str, pd.DataFrame]:
 def margins(folder: Path, out: Path, found: dict) -> str:
     """The fit's rms against its bound, and the readings' rotation misfit against its limit."""
     session = load_session(folder)
-    data, _, pixel_px = pose_data(session, out / "frames.csv", out / "pose_positions.csv")
-    points = replace(data.points(session.plate.dots_in_plate_m), pixel_px=pixel_px)
+    table = pd.read_csv(out / "points.csv")
+    points = point_data(table, first_effector_per_pose(session), session.target.points_m, session.setup, "", "plate")
     kept = points.subset(np.searchsorted(points.poses, found["methods"][found["method"]]["poses_used"]))
     sensor = Transform.from_matrix(found["camera_in_base"], "camera", "base")
     mount = Transform.from_matrix(found["plate_in_effector"], "plate", "effector")
-    dof = int(kept.seen.sum()) * 2 - (12 if found["plate_in_effector_estimated"] else 6)
-    bound = plausibility.explained_rms_px(kept, session.camera, sensor, mount, pixel_px)
+    dof = int(kept.seen.sum()) * 2 - (12 if found["target_mount_estimated"] else 6)
+    # the bound depends on the geometry only, not on where the points are: the detected centroids serve
+    bound = plausibility.explained_rms_px(kept, session.camera, sensor, mount, points.pixel_px)
     bound *= plausibility.chi2_factor(dof)
     misfit = plausibility.rotation_mismatch_rad(points.chain, view_poses(points, session.camera))
     rms = found["methods"][found["method"]]["rms_reprojection_px"]
@@ -96,12 +96,13 @@ def margins(folder: Path, out: Path, found: dict) -> str:
 
 
 def run(folder: Path, out: Path) -> tuple[dict | None, str]:
-    detect_dots(**{**rule_files("detect_dots", folder, out), "figures": None})
-    localise_dots(**rule_files("localise_dots", folder, out))
-    try:
-        calibrate_camera(**rule_files("calibrate_camera", folder, out), bootstrap=10)
+    try:  # a reading no lab has (millimetres as metres) is refused by detect already
+        detect(**{**rule_files("detect", folder, out), "figures": None})
+        calibrate(**{**rule_files("calibrate", folder, out), "figures": None}, bootstrap=10)
     except SystemExit:
-        return None, "; ".join(p.message for p in read_problems(out / "problems.csv") if p.stage == "calibrate")
+        return None, "; ".join(
+            p.message for p in read_problems(out / "problems.csv") if p.stage in ("detect", "calibrate")
+        )
     found = read_json(out / "calibration.json")
     return found, margins(folder, out, found)
 
