@@ -1,35 +1,25 @@
-"""The point engine on four-dot sessions against today's four-dot pipeline, on the same frames.
+"""The engine on four-dot sessions: what its centroid-to-centre move and its choice of method do.
 
 For each session folder (with truth.yaml) and its frames.csv: points.csv is built in memory as the
 detect stage writes it (`detect.points.dots_as_points`, with the dots' region areas), read by
 `calibrate.points.point_data` and calibrated by `point_pipeline.calibrate_points` with the camera
-session.yaml states and the plate's stated mount; beside it `pipeline.calibrate` (today's
-four-dot lane, `refined_all_dots`) on the same frames. Printed: the engine's recommended method
-and paired t, and the true errors (camera_in_base against truth.yaml: mm, deg) of
+session.yaml states and the plate's stated mount, as the calibrate stage does. Printed: the
+engine's recommended method and paired t, and the true errors (camera_in_base against
+truth.yaml: mm, deg) of
 
-  * ``old``: `pipeline.calibrate`'s recommended estimate;
-  * ``new``: the engine's recommended one (centroid-to-centre move from the areas);
-  * ``new_ml``: the engine's maximum-likelihood fit (what it recommends unless `choose` says otherwise);
-  * ``no_move``: the engine's recommended estimate without the areas (no centroid-to-centre move);
+  * ``new``: the engine's recommended estimate (centroid-to-centre move from the areas);
+  * ``new_ml``: its maximum-likelihood fit (what it recommends unless `choose` says otherwise);
+  * ``no_move``: the recommended estimate without the areas (no centroid-to-centre move);
   * ``recentred``: the engine run again with the points moved at the first run's ML fit instead
     of at its start (the move recomputed once from a better pose, same radius).
 
-    PYTHONPATH=src .venv/bin/python benchmarks/engine_dots.py /work/base_demo/raw/lab \\
-        --frames /work/base_demo/results/lab/frames.csv
+    PYTHONPATH=src .venv/bin/python benchmarks/engine_dots.py demo/raw/lab --frames demo/results/lab/frames.csv
     PYTHONPATH=src .venv/bin/python benchmarks/engine_dots.py --seeds 10 --first-seed 1
-
-Measured 2026-12 (commit after 559604d), the engine's recommended against today's, true error:
-the demo's lab (seed 2009, chroma noise 4) 0.5127 mm / 0.0294 deg against 0.5128 / 0.0294; lab
-seeds 1-12 (simulator defaults) per seed within 0.3 % of today's, medians 0.1602 mm / 0.0105 deg
-both; seeds 1-5 with chroma noise 4 within 0.8 %, seeds 1-4 with the mount to estimate (plate
-offset 3 mm, 1 deg) within 0.15 %. The ML fit was recommended in all 21 (paired t -4.9 to 0.9).
-Without the move the medians were 0.1635 / 0.0095 (seeds 1-12): at 1-1.2 m the move is only
-0.005-0.01 px. Re-centring at the ML fit changed no median by more than 0.0006 mm: not adopted.
 
 With ``--seeds`` each seed's lab session is rendered (`spotcal simulate --scenario lab`, the
 simulator's defaults and ``--simulate-args``, e.g. "--chroma-noise-sigma 4" as the demo's lab, or
 "--plate-offset-m 0.003" for a mount to estimate) and detected (`spotcal detect`) in a temporary
-folder first.
+folder first. What it measured against the retired four-dot pipeline: docs/history/calibration.md.
 """
 
 from __future__ import annotations
@@ -44,8 +34,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from spotcal.calibrate.observations import first_effector_per_pose, pose_data
-from spotcal.calibrate.pipeline import calibrate
+from spotcal.calibrate.observations import first_effector_per_pose
 from spotcal.calibrate.point_pipeline import RECOMMENDED, calibrate_points
 from spotcal.calibrate.points import point_data, unseen_poses
 from spotcal.calibrate.refine import centred_on_discs
@@ -53,7 +42,7 @@ from spotcal.detect.points import dots_as_points
 from spotcal.session.load import load_session
 from spotcal.session.truth import load_truth
 
-VARIANTS = ["old", "new", "new_ml", "no_move", "recentred"]
+VARIANTS = ["new", "new_ml", "no_move", "recentred"]
 
 
 def errors(estimate, truth) -> tuple[float, float]:
@@ -76,17 +65,12 @@ def engine(session, data, **options):
     )
 
 
-def compare(folder: Path, frames_csv: Path, pose_positions_csv: Path | None = None) -> dict:
+def compare(folder: Path, frames_csv: Path) -> dict:
     session, truth = load_session(folder), load_truth(folder)
     frames = pd.read_csv(frames_csv, skipinitialspace=True)
     frames["status"] = frames["status"].astype(str).str.strip()
     effector = first_effector_per_pose(session)
     data = point_data(dots_as_points(frames), effector, session.target.points_m, session.setup, frames_csv, "plate")
-
-    started = time.perf_counter()
-    old_data, dropped, pixel_px = pose_data(session, frames_csv, pose_positions_csv)
-    old = calibrate(session, old_data, dropped, pixel_px, frames_csv, bootstrap_samples=0)
-    old_s = time.perf_counter() - started
 
     started = time.perf_counter()
     new = engine(session, data)
@@ -101,15 +85,11 @@ def compare(folder: Path, frames_csv: Path, pose_positions_csv: Path | None = No
         "session": str(folder),
         "method": new.method,
         "paired_t": new.choice["paired_t"],
-        "radius_old_mm": old.dot_radius_m * 1e3,
-        "radius_new_mm": new.disc_radius_m * 1e3,
-        "rejected_old": len(old.rejected),
-        "rejected_new": len(new.rejected),
-        "seconds_old": old_s,
-        "seconds_new": new_s,
+        "radius_mm": new.disc_radius_m * 1e3,
+        "rejected": len(new.rejected),
+        "seconds": new_s,
     }
     found = {
-        "old": old.recommended.sensor,
         "new": new.recommended.sensor,
         "new_ml": ml.sensor,
         "no_move": no_move.recommended.sensor,
@@ -133,35 +113,34 @@ def report(rows: list[dict]) -> None:
     table = pd.DataFrame(rows)
     columns = ["method", "paired_t", *(f"{v}_{u}" for v in VARIANTS for u in ("mm", "deg"))]
     with pd.option_context("display.width", 250, "display.max_columns", 40, "display.float_format", "{:.4f}".format):
-        print(table.set_index("session")[[*columns, "radius_old_mm", "radius_new_mm", "rejected_old", "rejected_new"]])
+        print(table.set_index("session")[[*columns, "radius_mm", "rejected"]])
         if len(table) > 1:
             print("\nmedians:")
             print(table[columns[2:]].median().to_frame().T.to_string(index=False))
             print(
                 f"\nengine recommends reprojection_ls on {int((table['method'] != RECOMMENDED).sum())} of {len(table)}"
             )
-            ratio = table["new_mm"] / table["old_mm"]
-            print(f"new / old translation error: median {ratio.median():.3f}, worst {ratio.max():.3f}")
-        print(f"\nseconds per session: old {table['seconds_old'].mean():.2f}, new {table['seconds_new'].mean():.2f}")
+            ratio = table["no_move_mm"] / table["new_mm"]
+            print(f"no_move / new translation error: median {ratio.median():.3f}, worst {ratio.max():.3f}")
+        print(f"\nseconds per session: {table['seconds'].mean():.2f}")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("folder", nargs="?", type=Path, help="a four-dot session folder with truth.yaml")
     parser.add_argument("--frames", type=Path, help="its frames.csv")
-    parser.add_argument("--pose-positions", type=Path, help="its pose_positions.csv (optional: method 2 only)")
     parser.add_argument("--seeds", type=int, default=0, help="render and detect this many lab seeds instead")
     parser.add_argument("--first-seed", type=int, default=1)
     parser.add_argument("--simulate-args", default="", help="more options of spotcal simulate, one string")
     args = parser.parse_args()
     rows = []
     if args.folder is not None:
-        rows.append(compare(args.folder, args.frames, args.pose_positions))
+        rows.append(compare(args.folder, args.frames))
     with tempfile.TemporaryDirectory() as tmp:
         for seed in range(args.first_seed, args.first_seed + args.seeds):
             raw, frames_csv = rendered(Path(tmp), seed, shlex.split(args.simulate_args))
             rows.append(compare(raw, frames_csv) | {"session": f"seed {seed}"})
-            print(f"seed {seed}: " + ", ".join(f"{k} {rows[-1][k]:.4f}" for k in ("old_mm", "new_mm", "new_ml_mm")))
+            print(f"seed {seed}: " + ", ".join(f"{k} {rows[-1][k]:.4f}" for k in ("new_mm", "new_ml_mm", "no_move_mm")))
     np.set_printoptions(precision=4)
     report(rows)
 
