@@ -1,12 +1,15 @@
 """Calibration over many simulated lab sessions: is the reported 1σ honest, and how does the
 error fall with the number of poses?
 
-For every seed: simulate the lab scenario, detect, localise, calibrate (as the pipeline does),
-then compare with the truth. Prints, all measured in this run:
+For every seed: simulate the lab scenario, detect and calibrate with the truth (the stages as the
+workflow runs them: calibration.json's ``accuracy``). Prints, all measured in this run:
   * the fraction of true errors within the reported 1σ per component (expected ≈ 68 %), for the
     Jacobian (sandwich) σ and for the bootstrap σ;
-  * the true error of method 3 (thesis) and of the recommended estimate against the number of
-    poses used (the first k poses, as an operator stopping early);
+  * the true error of method 3 (thesis, on the dots moved to their centres as the thesis analysis
+    moves them) and of the engine's maximum-likelihood fit against the
+    number of poses used (the first k detected poses, as an operator stopping early; the ML fit
+    started at method 3, on the points moved to the discs' centres as the engine moved them, no
+    bad-pose rejection);
   * the recommended estimate's error relative to both ideal-estimator bounds (bias-free, and with
     the detector's measured per-pose bias as floor; spotcal.calibrate.accuracy).
 
@@ -21,49 +24,53 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
-from spotcal.calibrate.accuracy import BOUNDS, ratio_to, session_bounds, true_errors
-from spotcal.calibrate.observations import pose_data
-from spotcal.calibrate.pipeline import calibrate
-from spotcal.calibrate.refine import local_error, refine
-from spotcal.calibrate.uncertainty import sigma_components
+from spotcal.calibrate.accuracy import BOUNDS
+from spotcal.calibrate.observations import first_effector_per_pose, pose_data
+from spotcal.calibrate.points import point_data
+from spotcal.calibrate.refine import centred_on_discs, refine
+from spotcal.calibrate.stage import calibrate
 from spotcal.calibrate.weighting import estimate_noise
-from spotcal.detect.stage import detect_dots
-from spotcal.localise.stage import localise_dots
+from spotcal.core.io import read_json
+from spotcal.core.transforms import Transform
+from spotcal.detect.stage import detect
 from spotcal.paths import rule_files
 from spotcal.session.load import load_session
 from spotcal.session.truth import load_truth
 from spotcal.sim import simulate_session
-from spotcal.thesis.methods import method3_centres_pnp
+from spotcal.thesis.methods import centred_start, method3_centres_pnp
 
 COMPONENTS = ["rx", "ry", "rz", "tx", "ty", "tz"]
 POSE_COUNTS = (6, 8, 10, 12, 14, 17)
 
 
-def prepare(folder: Path, seed: int, sim_options: dict):
+def prepare(folder: Path, seed: int, sim_options: dict, bootstrap: int, trials: int):
+    """The session, its truth, its results folder and calibration.json (with ``accuracy``)."""
     raw = simulate_session(folder / "raw" / "lab", "lab", seed, **sim_options)
     results = folder / "results" / "lab"
-    detect_dots(**{**rule_files("detect_dots", raw, results), "figures": None})
-    localise_dots(**rule_files("localise_dots", raw, results))
-    return load_session(raw), load_truth(raw), results
+    detect(**{**rule_files("detect", raw, results), "figures": None})
+    files = {**rule_files("calibrate", raw, results), "figures": None}
+    calibrate(**files, truth=[raw / "truth.yaml"], bootstrap=bootstrap, trials=trials)
+    return load_session(raw), load_truth(raw), results, read_json(results / "calibration.json")
 
 
-def error_vector(camera_in_base, truth) -> np.ndarray:
-    """(rotation deg ×3, translation mm ×3) in the local parameters of the 1σ."""
-    x = local_error(camera_in_base, truth.camera_in_base)
-    return np.r_[np.degrees(x[:3]), x[3:] * 1e3]
-
-
-def by_pose_count(session, truth, data, pixel_px) -> dict[int, tuple[float, float, float, float]]:
-    """k -> (method 3 mm, deg, recommended mm, deg) on the first k poses."""
-    plate, camera, dots = session.plate, session.camera, session.plate.dots_in_plate_m
+def by_pose_count(session, truth, results: Path, calibration: dict) -> dict[int, tuple[float, float, float, float]]:
+    """k -> (method 3 mm, deg, ML mm, deg) on the first k detected poses."""
+    plate, camera = session.plate, session.camera
+    _, data, _ = centred_start(session, pose_data(session, results / "frames.csv")[0])  # as the thesis analysis
+    table = pd.read_csv(results / "points.csv")
+    points = point_data(table, first_effector_per_pose(session), session.target.points_m, session.setup, "", "plate")
+    sensor = Transform.from_matrix(calibration["camera_in_base"], "camera", "base")
+    mount = Transform.from_matrix(calibration["plate_in_effector"], "plate", "effector")
+    points, _ = centred_on_discs(points, camera, sensor, mount, calibration["dot_radius_m"])
+    pixel_px = 0.0 if np.isnan(points.pixel_px) else points.pixel_px
     out = {}
     for k in POSE_COUNTS:
-        first = data.subset(np.arange(min(k, len(data))))
-        m3 = method3_centres_pnp(first, camera, plate.in_effector).sensor
-        points = first.points(dots)
-        plain = refine(points, camera, m3, plate.in_effector, not plate.in_effector_known)
-        ml, _ = estimate_noise(points, camera, plain, pixel_px)
+        first = np.arange(min(k, len(data)))
+        m3 = method3_centres_pnp(data.subset(first), camera, plate.in_effector).sensor
+        plain = refine(points.subset(first), camera, m3, plate.in_effector, not plate.in_effector_known)
+        ml, _ = estimate_noise(points.subset(first), camera, plain, pixel_px)
         out[k] = (
             *np.multiply(m3.distance_to(truth.camera_in_base), (1e3, 1)),
             *np.multiply(ml.sensor.distance_to(truth.camera_in_base), (1e3, 1)),
@@ -73,25 +80,19 @@ def by_pose_count(session, truth, data, pixel_px) -> dict[int, tuple[float, floa
 
 def one_seed(seed: int, bootstrap: int, trials: int, sim_options: dict) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
-        session, truth, results = prepare(Path(tmp), seed, sim_options)
-        data, dropped, pixel_px = pose_data(session, results / "frames.csv", results / "pose_positions.csv")
-        result = calibrate(session, data, dropped, pixel_px, results / "frames.csv", bootstrap)
-        bounds = session_bounds(session, truth, results / "frames.csv", result.data.poses.tolist(), trials, seed)
-        sigma = sigma_components(result.covariance)
-        boot = result.bootstrap
-        best = result.recommended.sensor
-        errors = true_errors(best, truth)
+        session, truth, results, calibration = prepare(Path(tmp), seed, sim_options, bootstrap, trials)
+        accuracy, sigma = calibration["accuracy"], calibration["uncertainty"]
+        best = accuracy["methods"][accuracy["method"]]
         return {
-            "error": error_vector(best, truth),
+            "error": np.r_[best["rotation_deg"], best["translation_mm"]],
             "sigma": np.r_[sigma["rotation_deg"], sigma["translation_mm"]],
-            "boot": np.r_[boot["rotation_deg"], boot["translation_mm"]],
+            "boot": np.r_[sigma["bootstrap"]["rotation_deg"], sigma["bootstrap"]["translation_mm"]],
             "ratio": {
-                name: [ratio_to(errors, bound)[k] for k in ("translation", "rotation")]
-                for name, (_, bound) in bounds.items()
+                name: [accuracy[f"recommended_over_{name}"][k] for k in ("translation", "rotation")] for name in BOUNDS
             },
-            "floor_px": bounds["ideal_with_detector_bias"][0].floor_px,
-            "by_k": by_pose_count(session, truth, result.data, 0.0 if np.isnan(pixel_px) else pixel_px),
-            "rejected": [r["pose"] for r in result.rejected],
+            "floor_px": accuracy["ideal_with_detector_bias"]["noise"]["floor_px"],
+            "by_k": by_pose_count(session, truth, results, calibration),
+            "rejected": [r["pose"] for r in calibration["poses_rejected"]],
         }
 
 
@@ -121,11 +122,11 @@ def report(rows: list[dict]) -> None:
         f"range {min(floors):.4f}-{max(floors):.4f}"
     )
     print("true error against poses used (RMS over seeds):")
-    print("  poses  method3_mm  method3_deg  recommended_mm  recommended_deg")
+    print("  poses  method3_mm  method3_deg  ml_mm  ml_deg")
     for k in POSE_COUNTS:
         values = np.array([r["by_k"][k] for r in rows])
         rms = np.sqrt(np.mean(values**2, axis=0))
-        print(f"  {k:5d}  {rms[0]:10.3f}  {rms[1]:11.4f}  {rms[2]:14.3f}  {rms[3]:15.4f}")
+        print(f"  {k:5d}  {rms[0]:10.3f}  {rms[1]:11.4f}  {rms[2]:5.3f}  {rms[3]:6.4f}")
 
 
 def main() -> None:

@@ -3,8 +3,9 @@ its size on disk, its detection noise against the truth and its calibration's tr
 
     PYTHONPATH=src .venv/bin/python benchmarks/lab_colour_noise.py [--out benchmarks/out/lab_noise] [--seed 2009]
 
-Renders ``lab`` at ``chroma_noise_sigma`` 0 and `THESIS_CHROMA_NOISE_SIGMA`, runs detect, localise,
-calibrate and accuracy stage functions on each, and prints one line per level.
+Renders ``lab`` at ``chroma_noise_sigma`` 0 and `THESIS_CHROMA_NOISE_SIGMA`, runs the detect and
+calibrate stage functions on each (calibrate with the truth: calibration.json's ``accuracy``),
+and prints one line per level.
 """
 
 from __future__ import annotations
@@ -16,10 +17,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from spotcal.calibrate.stage import calibrate_accuracy, calibrate_camera
+from spotcal.calibrate.stage import calibrate
 from spotcal.detect.accuracy import dot_errors_px, read_truth_dots, summary
-from spotcal.detect.stage import detect_dots
-from spotcal.localise.stage import localise_dots
+from spotcal.detect.stage import detect
 from spotcal.paths import rule_files
 from spotcal.sim import simulate_session
 from spotcal.sim.render import THESIS_CHROMA_NOISE_SIGMA
@@ -34,13 +34,11 @@ def folder_mb(folder: Path) -> float:
 def measure(out: Path, seed: int, chroma: float) -> dict:
     raw = simulate_session(out / "raw" / "lab", "lab", seed, chroma_noise_sigma=chroma)
     results = out / "results" / "lab"
-    detect_dots(**{**rule_files("detect_dots", raw, results), "figures": None})
-    localise_dots(**rule_files("localise_dots", raw, results))
-    calibrate_camera(**rule_files("calibrate_camera", raw, results))
-    calibrate_accuracy(**rule_files("calibrate_accuracy", raw, results))
+    detect(**{**rule_files("detect", raw, results), "figures": None})
+    calibrate(**{**rule_files("calibrate", raw, results), "figures": None}, truth=[raw / "truth.yaml"])
     frames = pd.read_csv(results / "frames.csv")
     dots = summary(dot_errors_px(frames, read_truth_dots(raw)))
-    accuracy = json.loads((results / "accuracy.json").read_text())
+    accuracy = json.loads((results / "calibration.json").read_text())["accuracy"]
     return {"mb": folder_mb(raw), "ok": int((frames["status"] == "ok").sum()), "dots": dots, "accuracy": accuracy}
 
 
