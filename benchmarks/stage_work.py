@@ -3,13 +3,15 @@
     .venv/bin/python benchmarks/stage_work.py --base REV [--sessions DIR] [--repeat 3] [--threads 2]
 
 For each of benchmarks/pipeline.py's captured sessions (rendered there first: `--sessions`, default
-benchmarks/out/sessions), the four-dot plate's chain of jobs (detect_dots, localise_dots,
-localise_figures, calibrate_camera, calibrate_figures, export_answer) runs through its stage
-functions twice, once with REV's ``src/`` (`git archive`) and once with this checkout's, each version
-on its own upstream results. Every call is a fresh process that imports the stage (and matplotlib)
-before its clock starts, so the times are the work alone; the two versions alternate (and which
-goes first), the best of ``--repeat`` is kept. Prints CPU and wall seconds per job, base then this
-checkout, and which of the job's outputs differ between the two (compared as bytes).
+benchmarks/out/sessions), the four-dot plate's chain of jobs (detect, calibrate with its figures
+and exports, thesis_calibration) runs through its stage functions twice, once with REV's ``src/``
+(`git archive`) and once with this checkout's, each version on its own upstream results. REV must
+have the same rules (the one lane: 813a0de or later); the retired lane's jobs (detect_dots,
+localise_dots, calibrate_camera, ...) were measured so up to 60864a1 (docs/history/workflow.md).
+Every call is a fresh process that imports the stage (and matplotlib) before its clock starts, so
+the times are the work alone; the two versions alternate (and which goes first), the best of
+``--repeat`` is kept. Prints CPU and wall seconds per job, base then this checkout, and which of
+the job's outputs differ between the two (compared as bytes).
 """
 
 from __future__ import annotations
@@ -27,13 +29,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SESSIONS = ("cap17", "cap16", "cap14")
-JOBS = {  # rule -> the stage module of its function
-    "detect_dots": "detect",
-    "localise_dots": "localise",
-    "localise_figures": "localise",
-    "calibrate_camera": "calibrate",
-    "calibrate_figures": "calibrate",
-    "export_answer": "export",
+JOBS = {  # rule -> the stage module and function its script runs (workflow/scripts/<rule>.py)
+    "detect": "detect:detect",
+    "calibrate": "calibrate:calibrate",
+    "thesis_calibration": "thesis:thesis_analysis",
 }
 WORKER = """
 import importlib, json, sys, time
@@ -41,15 +40,16 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot  # noqa: F401  figure jobs import it where they draw: not part of the work
 from spotcal.paths import rule_files
-job, stage_module, raw, results, threads = sys.argv[1:6]
-stage = getattr(importlib.import_module(f"spotcal.{stage_module}.stage"), job)
+job, stage_function, raw, results, threads = sys.argv[1:6]
+stage_module, function = stage_function.split(":")
+stage = getattr(importlib.import_module(f"spotcal.{stage_module}.stage"), function)
 for extra in ("figures", "plots"):
     try:
         importlib.import_module(f"spotcal.{stage_module}.{extra}")
     except ImportError:
         pass
 files = rule_files(job, raw, results)
-if job == "detect_dots":
+if job == "detect":
     files["threads"] = int(threads)
 wall, cpu = time.perf_counter(), time.process_time()
 stage(**files)
@@ -92,7 +92,7 @@ def main() -> None:
     parser.add_argument("--base", required=True, help="the earlier commit (any git revision)")
     parser.add_argument("--sessions", type=Path, default=ROOT / "benchmarks" / "out" / "sessions")
     parser.add_argument("--repeat", type=int, default=3)
-    parser.add_argument("--threads", type=int, default=2, help="detect_dots's decoding threads")
+    parser.add_argument("--threads", type=int, default=2, help="detect's decoding threads")
     args = parser.parse_args()
     missing = [s for s in SESSIONS if not (args.sessions / s / "session.yaml").is_file()]
     if missing:
