@@ -269,7 +269,7 @@ CASES = [
         static_naming("nowhere"),
         S,
         None,
-        "calibrate",
+        "thesis",
         r"^calibration: 'nowhere' is not a calibration session of this run: it must name a folder beside this one",
     ),
     Case(
@@ -467,7 +467,7 @@ TARGETS = {
     "frames": ["detect_figures.json"],
     "fx_up": ["calibration.json"],
     "upside_down": ["calibration.json"],
-    "cal_missing": ["dot_search_figures.json"],
+    "cal_missing": ["thesis_figures.json"],
 }
 UPSIDE_DOWN = Case("plate-upside-down-at-every-pose", "upside_down", None, P, 1, "detect", r"appears upside down")
 GOES_ON = {"frames"}  # its problems do not stop it
