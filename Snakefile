@@ -38,15 +38,12 @@ rule all:
 
 onstart:
     hold_run_lock()
-    start_job_server()
 
 
 onsuccess:
-    end_run()
     print_problems()
 
 
 onerror:
-    end_run()
     print_problems()
     write_index_anyway()

@@ -4,8 +4,6 @@ raw_dir: data/raw          # every folder with a session.yaml here is analysed
 results_dir: results
 logs_dir: logs              # logs/<session>/<rule>.log and .benchmark.tsv
 simulate: true             # false: never generate the simulated_sessions (none here; config/demo.yaml has them)
-warm_start: true           # local runs: jobs forked from one process that imported the libraries once
-                           # (spotcal.jobserver, docs/workflow.md); false: each job starts its own Python
 # Next-best-pose planning (docs/planning.md); every key optional.
 plan:
   target_mm: 1.0            # stopping rule: predicted 1 sigma of each translation component

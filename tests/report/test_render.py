@@ -7,7 +7,6 @@ import sys
 import nbformat
 import pytest
 
-from spotcal.report import render
 from spotcal.report.render import execute_notebook
 
 FIRST = """# %% tags=["parameters"]
@@ -52,17 +51,3 @@ def test_a_failing_cell_fails_the_execution(tmp_path):
     with pytest.raises(Exception, match="from the notebook"):
         execute_notebook(tmp_path / "failing.py", tmp_path / "failing.ipynb", {})
     assert not (tmp_path / "failing.ipynb").exists()
-
-
-def test_warming_up_changes_no_page():
-    # the job server warms up once and forks every report job from there, exporter and all
-    v4 = nbformat.v4
-    table = v4.new_output("display_data", data={"text/html": "<table><tr><td>2.5</td></tr></table>"})
-    notebook = v4.new_notebook(
-        cells=[v4.new_markdown_cell("## Result\n\n`camera_in_base`"), v4.new_code_cell("t", outputs=[table])]
-    )
-    render._html_exporter.cache_clear()
-    first = render.page(notebook)
-    render.warm_up()
-    assert render.page(notebook) == first
-    assert "<td>2.5</td>" in first and "camera_in_base" in first

@@ -6,10 +6,8 @@ import functools
 import os
 import re
 import sys
-import threading
 from pathlib import Path
 
-from spotcal import jobserver
 from spotcal.session.outline import TARGET_TYPES, Outline, discover_sessions, outline, skipped_sessions, usable_file
 
 RAW = Path(config["raw_dir"])
@@ -87,7 +85,7 @@ def shared_threads(wildcards):
 def calibration_first(wildcards):
     """Priority of a session's jobs: calibration sessions' first. Their chains (detection, the
     calibration, its accuracy and figures) are a run's longest, and one started last leaves the
-    other core idle at the end (make demo: 14 idle core-seconds in the job server's span, not 20)."""
+    other core idle at the end (make demo: 14 idle core-seconds, not 20; docs/history/workflow.md)."""
     return 1 if session_outline(wildcards.session).kind == "calibration" else 0
 
 
@@ -214,31 +212,6 @@ def hold_run_lock():
         hold_run(RESULTS)
     except RunLocked as exc:
         raise WorkflowError(f"spotcal: {exc}") from None
-
-
-JOB_SERVER = None  # this run's, where `start_job_server` started one
-
-
-def start_job_server():
-    """At the start of a local run in this Python (no cluster, no conda environments): the job server
-    that warm-starts its jobs (spotcal.jobserver), stopped by `end_run`."""
-    global JOB_SERVER
-    warm = config.get("warm_start", True) in (True, "true")
-    if warm and workflow.local_exec and not workflow.deployment_settings.deployment_method:
-        LOGS.mkdir(parents=True, exist_ok=True)
-        JOB_SERVER = jobserver.start(Path(workflow.basedir) / "workflow" / "scripts", LOGS / "job_server.log")
-
-
-def end_run():
-    """At the end of a run: the job server stopped, and the scheduler's last re-evaluation timer
-    cancelled. Snakemake starts a one-second threading.Timer (its job rate limit's) after every
-    scheduling round, and the process waits for the last one before it exits (about 0.9 s of every
-    run); it could only wake the scheduler that has finished."""
-    if JOB_SERVER is not None:
-        jobserver.stop(JOB_SERVER)
-    for thread in threading.enumerate():
-        if isinstance(thread, threading.Timer):
-            thread.cancel()
 
 
 NO_SESSIONS = """

@@ -12,10 +12,6 @@ properties:
     enum: [true, false, "true", "false"]
     default: true
     description: "false: never generate the simulated sessions"
-  warm_start:
-    enum: [true, false, "true", "false"]
-    default: true
-    description: "jobs forked from one process that imported the libraries once (spotcal.jobserver); false: each job starts its own Python"
   simulated_sessions:
     type: object
     default: {}

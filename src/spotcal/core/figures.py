@@ -7,7 +7,6 @@ results folder) for ``<stage>_figures.json``, the list the report notebook shows
 
 from __future__ import annotations
 
-import io
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -26,18 +25,6 @@ def save_figure(fig: plt.Figure, path) -> None:
     """PNG written atomically, without the matplotlib version in its metadata (byte-stable reruns)."""
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=DPI, metadata={"Software": None})
-    plt.close(fig)
-
-
-def warm_up() -> None:
-    """One figure drawn and encoded in memory: the fonts, the mathtext parser (log axes' labels)
-    and the PNG writer that a process's first figure loads, loaded for the job server
-    (`spotcal.jobserver`) to hand on to every job it forks."""
-    fig, ax = plt.subplots(layout="constrained")
-    ax.imshow([[0, 1]], cmap="gray")
-    ax.set_yscale("log")
-    ax.set_title("warm", family="monospace")
-    fig.savefig(io.BytesIO(), format="png", metadata={"Software": None})
     plt.close(fig)
 
 

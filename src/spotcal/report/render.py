@@ -180,38 +180,3 @@ def page(notebook) -> str:
         notebook, resources={"metadata": {"name": f"spotcal lab report {session}"}}
     )
     return body
-
-
-def warm_up() -> None:
-    """One small page rendered in memory, with what a report has (headings, a table, a figure, text
-    output), and a small notebook read as `execute_notebook` reads one: the templates compiled and
-    the markdown, HTML, CSS and jupytext machinery loaded, for the job server (`spotcal.jobserver`)
-    to hand on to every report job it forks. No notebook runs: a kernel leaves threads behind."""
-    v4 = nbformat.v4
-    outputs = [
-        v4.new_output("stream", name="stdout", text="warm\n"),
-        v4.new_output("display_data", data={"text/html": "<table><tr><td>1</td></tr></table>", "text/plain": "1"}),
-        v4.new_output("display_data", data={"image/png": _PIXEL_PNG, "text/plain": "<Figure>"}),
-    ]
-    cells = [v4.new_markdown_cell("# Warm\n\n*a* [link](#warm)"), v4.new_code_cell("1", outputs=outputs)]
-    page(v4.new_notebook(cells=cells))
-    jupytext.reads(_WARM_NOTEBOOK, fmt="py:percent")
-
-
-# a jupytext notebook in the percent format, as notebooks/report.py is
-_WARM_NOTEBOOK = """# ---
-# jupyter:
-#   kernelspec:
-#     display_name: Python 3
-#     language: python
-#     name: python3
-# ---
-
-# %% tags=["parameters"]
-x = 1
-
-# %% [markdown]
-# warm
-"""
-# a 1x1 PNG, base64 as notebooks carry images
-_PIXEL_PNG = "iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mNkYPhfDwAChwGA60e6kgAAAABJRU5ErkJggg=="

@@ -52,11 +52,6 @@ def _schema_check():
     return fastjsonschema.compile(_schema(), use_default=False, use_formats=False)
 
 
-def warm_up() -> None:
-    """The schema check compiled, for the job server (`spotcal.jobserver`) to hand on to every job it forks."""
-    _schema_check()
-
-
 def _first_schema_error(doc) -> str | None:
     """jsonschema's message for the first error (by path), as docs/session-format.md and problems.csv
     word it; imported only for a document the compiled check refused."""
