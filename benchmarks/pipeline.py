@@ -9,16 +9,14 @@
 2. The floor: every frame of the three decoded once with cv2.imread in this Python, on one thread
    (before and after the pipeline runs; their mean is the floor).
 3. A fresh pipeline on them (`--config simulate=false`, fresh results folder, `--cores`), then a
-   rerun with nothing changed; where the fresh run's time goes per rule (wall: the rules' benchmark
-   files; CPU: the job server's log, spotcal.jobserver).
+   rerun with nothing changed; where the fresh run's time goes per rule (the rules' benchmark
+   files, logs/<session>/<rule>.benchmark.tsv: wall ``s``, CPU ``cpu_time``).
 4. `spotcal detect` on the 170-frame session (fresh results folder) against decoding its frames.
 5. Start-up: for every rule, a fresh process doing what its workflow/scripts/<rule>.py imports,
    parsing the 170-frame session where the rule reads a session, and importing the stage's figures
    module where the rule draws (`JOB`), with the heavy libraries each loaded; against one importing
    only numpy, pandas, OpenCV, PyYAML and Pinocchio (what a job that reads a session and writes a
-   table needs). That is a job's start without the job server (a cluster node, `warm_start: false`);
-   with it (a local run), a job that parses the session through a running server: its own Python
-   with Snakemake's preamble, and its fork in the server. `--startup-only` measures only the first.
+   table needs): what every job of a run pays before its work. `--startup-only` measures only this.
 6. `make demo` after set-up (the default `make report` before issue 16): config/demo.yaml's simulated
    sessions into a fresh folder, with an empty spotcal cache as on a new machine (so the planning
    study is computed).
@@ -31,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import resource
 import subprocess
 import sys
@@ -42,8 +41,6 @@ import cv2
 import pandas as pd
 import yaml
 
-from spotcal import jobserver
-from spotcal.jobserver import JOB_LINE, STAGE
 from spotcal.sim import simulate_session
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -54,7 +51,9 @@ DETECTED = "cap17"
 DEMO = ROOT / "config" / "demo.yaml"  # the simulated sessions of `make demo`
 GOALS = {"fresh": 3.0, "detect": 1.3, "rerun_s": 5.0, "make_report_s": 60.0, "startup_s": 0.3}
 SCRIPTS = ROOT / "workflow" / "scripts"
+STAGE = re.compile(r"""run\(\s*["'](spotcal\.[\w.]+):(\w+)["']""")  # a workflow script's (module, stage)
 FLOOR_IMPORTS = "import numpy, pandas, cv2, yaml, pinocchio"
+PREAMBLE = "from snakemake import script"  # what Snakemake's `script:` runs in every job before the script
 # what start-up costs, a tenth to two thirds of a second each beyond numpy, listed per rule
 HEAVY = ("pandas", "matplotlib", "scipy.optimize", "scipy.spatial", "scipy.special", "scipy.ndimage", "scipy.stats")
 HEAVY += ("pinocchio", "cv2", "jsonschema", "nbformat", "papermill")
@@ -130,16 +129,13 @@ def pipeline(raw: Path, work: Path, cores: int, config=(), env=None, configfile=
 
 
 def per_rule(logs: Path) -> pd.DataFrame:
-    """Wall seconds per rule from the jobs' benchmark files, and their CPU seconds: from the job
-    server's log for the jobs it ran (Snakemake measures only the job's own process), else sampled by
-    Snakemake (short jobs show less than they used)."""
-    server = logs / "job_server.log"
-    served = {m["log"]: float(m["cpu"]) for m in JOB_LINE.finditer(server.read_text() if server.exists() else "")}
+    """Wall and CPU seconds per rule from the jobs' benchmark files (``s``, ``cpu_time``: the job's
+    process and its children, sampled by Snakemake every half second, so a job's last half second
+    of CPU can be missing; NA where it got no sample)."""
     rows = []
     for path in logs.rglob("*.benchmark.tsv"):
         bench = pd.read_csv(path, sep="\t").iloc[0]
-        log = str(path).removesuffix(".benchmark.tsv") + ".log"
-        rows.append((path.name.removesuffix(".benchmark.tsv"), bench["s"], served.get(log, bench["cpu_time"])))
+        rows.append((path.name.removesuffix(".benchmark.tsv"), bench["s"], pd.to_numeric(bench["cpu_time"], "coerce")))
     table = pd.DataFrame(rows, columns=["rule", "wall_s", "cpu_s"])
     summary = table.groupby("rule").agg(jobs=("wall_s", "size"), wall_s=("wall_s", "sum"), cpu_s=("cpu_s", "sum"))
     return summary.sort_values("wall_s", ascending=False)
@@ -166,10 +162,10 @@ print(" ".join(m for m in {heavy!r} if m in sys.modules))
 """
 
 
-def startup(session: Path) -> tuple[float, dict[str, tuple[float, str]]]:
-    """CPU seconds (best of three fresh processes) of the libraries every stage needs, and for each
-    rule: of what its job imports before its work (`JOB`, reading ``session``), with the `HEAVY`
-    libraries that loaded."""
+def startup(session: Path) -> tuple[float, float, dict[str, tuple[float, str]]]:
+    """CPU seconds (best of three fresh processes) of the libraries every stage needs, of Snakemake's
+    preamble, and for each rule: of what its job imports before its work (`JOB`, reading
+    ``session``), with the `HEAVY` libraries that loaded."""
 
     def best(code: str) -> tuple[float, str]:
         runs = [timed([sys.executable, "-c", code]) for _ in range(3)]
@@ -179,35 +175,13 @@ def startup(session: Path) -> tuple[float, dict[str, tuple[float, str]]]:
     for script in sorted(SCRIPTS.glob("*.py")):
         job = JOB.format(script_import=rule_import(script), rule=script.stem, session=str(session), heavy=HEAVY)
         rules[script.stem] = best(job)
-    return best(FLOOR_IMPORTS)[0], rules
+    return best(FLOOR_IMPORTS)[0], best(PREAMBLE)[0], rules
 
 
-# A job of the workflow with its job server (spotcal.jobserver): what every script runs (Snakemake's
-# preamble imports snakemake.script), its stage parsing the session in the server's fork.
-WARM_JOB = """import sys
-from snakemake import script
-from spotcal.jobserver import submit
-sys.exit(submit("spotcal.session.load:load_session", {{"folder": {session!r}}}, {log!r}))
-"""
-
-
-def warm_startup(session: Path, work: Path) -> tuple[float, float]:
-    """Wall and CPU seconds (best of three; CPU: the job's process and its fork in the server) of a
-    job that parses ``session`` through a job server that has imported its libraries."""
-    server = jobserver.start(SCRIPTS, work / "warm_server.log")
-    job = [sys.executable, "-c", WARM_JOB.format(session=str(session), log=str(work / "warm.log"))]
-    try:
-        time.sleep(8)  # every preload done, as for a run's jobs after its first ones
-        runs = [timed(job) for _ in range(3)]
-    finally:
-        jobserver.stop(server)
-    served = [float(m["cpu"]) for m in JOB_LINE.finditer((work / "warm_server.log").read_text())]
-    return min(wall for wall, _, _ in runs), min(cpu + fork for (_, cpu, _), fork in zip(runs, served))
-
-
-def print_startup(floor_imports: float, rules: dict[str, tuple[float, str]]) -> None:
+def print_startup(floor_imports: float, preamble: float, rules: dict[str, tuple[float, str]]) -> None:
     print(
-        f"start-up, CPU s (best of 3 fresh processes): `{FLOOR_IMPORTS}` {floor_imports:.2f}; per rule, its "
+        f"start-up, CPU s (best of 3 fresh processes): `{FLOOR_IMPORTS}` {floor_imports:.2f}; "
+        f"Snakemake's preamble `{PREAMBLE}` {preamble:.2f}, in every job besides what follows; per rule, its "
         f"job's imports, the session it reads and, where it draws, its figures module (goal <= {GOALS['startup_s']:g}):"
     )
     for rule, (cpu, loaded) in rules.items():
@@ -246,8 +220,7 @@ def main() -> int:
         detect_floor = decode(one)
         detect = [sys.executable, "-m", "spotcal.cli", "detect", str(raw / DETECTED), "--results-dir"]
         detect_s, detect_cpu, _ = timed([*detect, str(work / "detect")])
-        floor_imports, rules = startup(raw / DETECTED)
-        warm = warm_startup(raw / DETECTED, work)
+        floor_imports, preamble, rules = startup(raw / DETECTED)
         make = None
         if not args.no_make_report:
             env = {**os.environ, "SPOTCAL_CACHE": str(work / "empty-cache")}
@@ -273,11 +246,7 @@ def main() -> int:
             f"(goal <= {GOALS['detect']:g}x), in CPU {detect_cpu / detect_floor[1]:.2f}x"
             + shared_note(detect_s, detect_cpu, args.cores)
         )
-        print_startup(floor_imports, rules)
-        print(
-            f"  with the job server (the workflow's local runs): a job parsing the session {warm[0]:.2f} s wall, "
-            f"{warm[1]:.2f} s CPU (its process and its fork; goal <= {GOALS['startup_s']:g})"
-        )
+        print_startup(floor_imports, preamble, rules)
         if make:
             print(
                 f"make demo (fresh folder, empty cache): {make[0]:.1f} s wall, {make[1]:.1f} s CPU, "
