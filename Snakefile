@@ -4,7 +4,8 @@ import sys
 from snakemake.utils import min_version, validate
 
 # validate() imports jsonschema, whose check of the "iri" format (the config schema has none) builds
-# the optional rfc3987_syntax's Lark grammars: a second of every run, a no-op one too.
+# the optional rfc3987_syntax's Lark grammars: 2.4 s of CPU of every run, a no-op one too (snakemake -n:
+# 2.5-2.9 s with this, 4.9-5.7 s without; docs/workflow.md, "Speed").
 sys.modules.setdefault("rfc3987_syntax", None)
 
 min_version("9.0")

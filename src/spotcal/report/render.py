@@ -13,7 +13,8 @@ import tempfile
 from pathlib import Path
 
 # nbformat imports jsonschema, whose check of the "iri" format (no notebook schema has one) builds
-# the optional rfc3987_syntax's Lark grammars on import: a second of every report job. Without it,
+# the optional rfc3987_syntax's Lark grammars on import: 2.5 s of CPU of every report job (3.8-4.3 s
+# with this, 6.4-6.7 s without; docs/workflow.md, "Speed"). Without it,
 # jsonschema works as when that package is not installed. The kernel's debugger (debugpy) is never
 # used here and would warn in every log about frozen modules.
 sys.modules.setdefault("rfc3987_syntax", None)
