@@ -248,7 +248,7 @@ def test_a_missing_planning_study_is_said_not_a_crash(mini, monkeypatch):
 def _accuracy_json(folder, with_bias: bool) -> None:
     bound = {"trials": 200, "translation_rms_mm": 0.2, "rotation_rms_deg": 0.01, "noise": {"floor_px": 0.0}}
     doc = {
-        "methods": {"refined_all_dots": {"translation_error_mm": 0.3, "rotation_error_deg": 0.02}},
+        "methods": {"maximum_likelihood": {"translation_error_mm": 0.3, "rotation_error_deg": 0.02}},
         "ideal": bound,
         "recommended_over_ideal": {"translation": 1.5, "rotation": 2.0},
     }

@@ -13,11 +13,10 @@ METHOD_LABELS = {
     "nm_thesis_ippe_starts": "§3.2 with IPPE starts too",
     "ippe_square": "OpenCV IPPE-square",
     "appendix_b": "Appendix B from the §3.2 dots",
-    # calibrate, four-dot plate (docs/calibration.md)
+    # the thesis's methods of a four-dot session (docs/thesis.md)
     "method1_pose_based": "thesis method 1 (plate poses)",
     "method2_point_pairs": "thesis method 2 (point pairs)",
     "method3_centres_pnp": "thesis method 3 (centres, PnP)",
-    "refined_all_dots": "all dots, maximum likelihood",
     # calibrate, any target: OpenCV's closed forms and the fits
     "hand_eye_tsai": "OpenCV hand-eye, Tsai",
     "hand_eye_park": "OpenCV hand-eye, Park",
