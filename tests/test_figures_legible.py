@@ -221,6 +221,37 @@ def residuals():
     return pixels, 0.2 * RNG.normal(size=(2000, 2)), (1280, 720), "Residuals over the image"
 
 
+def rig(setup: str, thumbnail: bool = False):
+    """`calibrate.plots.plot_rig`'s inputs for a 7x5 board at 30 mm over 17 poses, 3 rejected: the
+    camera fixed above the arm (eye-to-hand), or on the arm looking down at the board (eye-in-hand)."""
+    from scipy.spatial.transform import Rotation
+
+    from spotcal.core.camera import Camera
+
+    grid = np.stack(np.meshgrid(np.arange(7), np.arange(5)), -1).reshape(-1, 2) * 0.03
+    points = np.column_stack([grid, np.zeros(len(grid))])
+    down = Rotation.from_euler("x", 180, degrees=True)
+    effector = {}
+    for pose in range(POSES):
+        tilt = Rotation.from_rotvec(RNG.normal(scale=0.15, size=3))
+        matrix = np.eye(4)
+        if setup == "eye_to_hand":
+            matrix[:3, :3] = tilt.as_matrix()
+            matrix[:3, 3] = (0.77, 0.0, 0.2) + RNG.uniform(-0.2, 0.2, 3)
+        else:
+            matrix[:3, :3] = (tilt * down).as_matrix()
+            matrix[:3, 3] = (0.5, 0.0, 0.55) + RNG.uniform(-0.1, 0.1, 3)
+        effector[pose] = matrix
+    if setup == "eye_to_hand":
+        sensor, mount = camera_in_base().matrix, np.eye(4)
+    else:
+        sensor = np.array([[0, -1, 0, 0.065], [1, 0, 0, 0], [0, 0, 1, 0.035], [0, 0, 0, 1.0]])
+        mount = np.eye(4)
+        mount[:3, 3] = (0.5, -0.06, 0.0)
+    used = list(range(POSES - 3))
+    return setup, sensor, mount, effector, used, [POSES - 3, POSES - 2, POSES - 1], points, Camera(), thumbnail
+
+
 def cases():
     """Each plot function by name (and, where its layout depends on the data, a variant in
     brackets), with a call that draws it on realistic inputs."""
@@ -243,6 +274,9 @@ def cases():
         "thesis.plot_dot_search": lambda: thesis.plot_dot_search(dot_search(), "lab"),
         "calibrate.plot_held_out": lambda: calibrate.plot_held_out(*validation()),
         "calibrate.plot_methods": lambda: calibrate.plot_methods(*methods(1.1)),
+        "calibrate.plot_rig": lambda: calibrate.plot_rig(*rig("eye_to_hand")),
+        "calibrate.plot_rig[eye in hand]": lambda: calibrate.plot_rig(*rig("eye_in_hand")),
+        "calibrate.plot_rig[thumbnail]": lambda: calibrate.plot_rig(*rig("eye_to_hand", thumbnail=True)),
         "calibrate.plot_methods[a decade and more apart]": lambda: calibrate.plot_methods(*methods(30.0)),
         "detect.plot_explanation": lambda: detect.plot_explanation(
             explanation(), "testing mode: frame 0 (frames/0000.png), pose 0"

@@ -1,5 +1,5 @@
-"""The calibrate stage's figures: every method's leave-one-pose-out error and the recommended
-estimate's validation per pose (calibrate_figures.json)."""
+"""The calibrate stage's figures: the rig in 3-D, every method's leave-one-pose-out error and the
+recommended estimate's validation per pose (calibrate_figures.json)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..core.figures import Manifest
+from ..core.figures import Manifest, save_figure
 from ..core.tables import write_csv
 from . import plots
 from .points import PER_POSE_COLUMNS
@@ -30,10 +30,49 @@ def add_validation(manifest: Manifest, validation: dict) -> None:
     )
 
 
-def write_point_figures(calibration: dict, manifest_path) -> Path:
-    """A session of any target: every method's leave-one-pose-out error and the recommended
-    estimate's per-pose validation, and calibrate_figures.json."""
+# The rig's picture (the report's answer box shows it) and its thumbnail for the index, which the
+# manifest entry names under "thumbnail".
+RIG_FIGURE, RIG_THUMBNAIL = "plots/rig.png", "plots/rig_thumbnail.png"
+SENSORS = {"eye_to_hand": "camera_in_base", "eye_in_hand": "camera_in_effector"}
+MOUNTS = ("target_in_effector", "target_in_base", "plate_in_effector")
+
+
+def add_rig(manifest: Manifest, calibration: dict, effector_in_base: dict, target_points_m, camera) -> None:
+    """The rig in 3-D and from the camera (`plots.plot_rig`) of calibration.json's recommended
+    answer, with its thumbnail."""
+    setup = calibration.get("setup", "eye_to_hand")
+    mount = next(key for key in MOUNTS if key in calibration)
+    used = (calibration["methods"].get(calibration["method"]) or {}).get("poses_used") or sorted(effector_in_base)
+    rejected = [r["pose"] for r in calibration.get("poses_rejected") or []]
+    args = (setup, calibration[SENSORS[setup]], calibration[mount], effector_in_base, used, rejected)
+    save_figure(plots.plot_rig(*args, target_points_m, camera, thumbnail=True), manifest.folder / RIG_THUMBNAIL)
+    where = (
+        "the camera fixed, the target on the effector at each pose"
+        if setup == "eye_to_hand"
+        else "the camera on the effector (its centre at each pose), the target fixed"
+    )
+    manifest.add(
+        plots.plot_rig(*args, target_points_m, camera),
+        RIG_FIGURE,
+        "The rig: where the answer puts the camera",
+        f"Left: the robot's base frame, {where}; blue the {len(used)} poses the answer used, red the "
+        f"{len(rejected)} it rejected. The camera is drawn at the recommended {SENSORS[setup]} with its field "
+        "of view reaching as far as the target and its axes in the optical convention (x right, y down, z "
+        "ahead); all to scale. Right: where the camera sees the target at each pose (pinhole, distortion left "
+        "out), numbered by pose.",
+    )
+    manifest.entries[-1]["thumbnail"] = RIG_THUMBNAIL
+
+
+def write_point_figures(
+    calibration: dict, manifest_path, effector_in_base: dict | None = None, target_points_m=None, camera=None
+) -> Path:
+    """A session of any target: the rig (where ``effector_in_base``, pose id -> 4x4, the target's
+    points in its frame and the ``camera`` intrinsics are given), every method's leave-one-pose-out
+    error and the recommended estimate's per-pose validation, and calibrate_figures.json."""
     manifest = Manifest(Path(manifest_path).parent)
+    if effector_in_base and target_points_m is not None and camera is not None:
+        add_rig(manifest, calibration, effector_in_base, target_points_m, camera)
     manifest.add(
         plots.plot_methods(calibration["methods"], calibration["method"]),
         "plots/methods_held_out.png",

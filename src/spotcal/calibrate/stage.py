@@ -95,7 +95,8 @@ def calibrate(
         # matplotlib only where figures are drawn: keeps the command line (and the other rules) fast
         from .figures import write_point_figures
 
-        return [*written, *exported, write_point_figures(read_json(calibration), figures)]
+        drawn = write_point_figures(read_json(calibration), figures, effector, target.points_m, intrinsics)
+        return [*written, *exported, drawn]
 
 
 def accuracy_of(session, calibration: dict, folder: Path, frames_csv, trials: int) -> dict:
