@@ -55,8 +55,8 @@ def add_rig(manifest: Manifest, calibration: dict, effector_in_base: dict, targe
         plots.plot_rig(*args, target_points_m, camera),
         RIG_FIGURE,
         "The rig: where the answer puts the camera",
-        f"Left: the robot's base frame, {where}; blue the {len(used)} poses the answer used, red the "
-        f"{len(rejected)} it rejected. The camera is drawn at the recommended {SENSORS[setup]} with its field "
+        f"Left: the robot's base frame, {where}; blue the poses the answer used ({len(used)}), red those "
+        f"it rejected ({len(rejected)}). The camera is drawn at the recommended {SENSORS[setup]} with its field "
         "of view reaching as far as the target and its axes in the optical convention (x right, y down, z "
         "ahead); all to scale. Right: where the camera sees the target at each pose (pinhole, distortion left "
         "out), numbered by pose.",

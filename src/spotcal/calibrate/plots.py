@@ -140,7 +140,8 @@ def plot_rig(
         if not poses:
             continue
         origins = np.array([effector_in_base[p][:3, 3] for p in poses])
-        ax.scatter(*origins.T, color=colour, s=14, depthshade=False, label=f"effector, {len(poses)} poses {name}")
+        count = f"{len(poses)} pose{'s' * (len(poses) != 1)}"
+        ax.scatter(*origins.T, color=colour, s=14, depthshade=False, label=f"effector, {count} {name}")
         drawn.append(origins)
         sheets = [_apply(targets[p], outline) for p in (poses if eye_to_hand else poses[:1])]
         if eye_to_hand or colour == USED:
