@@ -6,7 +6,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from fixtures.reports import CAMERA_IN_BASE, HOSTILE
-from spotcal.report.answerbox import answer, answer_html, decimals, with_sigma
+from spotcal.report.answerbox import answer, answer_html, decimals, significant, with_sigma
 
 
 @pytest.mark.parametrize(
@@ -48,7 +48,8 @@ def _calibration(key="camera_in_base", pose=CAMERA_IN_BASE, **extra):
 
 def test_the_numbers_read_back_to_the_pose_within_their_precision():
     shown = answer(_calibration())
-    assert shown["position_mm"] == ["770.00 ± 0.07", "0.00 ± 0.14", "1190.0 ± 0.9"]
+    # one precision per row: that of its smallest 1σ
+    assert shown["position_mm"] == ["770.00 ± 0.07", "0.00 ± 0.14", "1190.00 ± 0.90"]
     rotation = CAMERA_IN_BASE[:3, :3]
     quaternion = [float(q) for q in shown["quaternion_xyzw"]]
     # the smallest rotation σ, 0.005° = 8.7e-5 rad, moves a quaternion component by 4e-5: 5 decimals
@@ -56,7 +57,7 @@ def test_the_numbers_read_back_to_the_pose_within_their_precision():
     assert np.allclose(Rotation.from_quat(quaternion).as_matrix(), rotation, atol=1e-4)
     rpy = [float(a) for a in shown["rpy_deg"]]  # roll about x, pitch about y, yaw about z, all fixed axes
     assert np.allclose(Rotation.from_euler("xyz", rpy, degrees=True).as_matrix(), rotation, atol=1e-4)
-    assert shown["rotation_sigma_deg"] == ["0.008", "0.02", "0.005"]
+    assert shown["rotation_sigma_deg"] == ["0.008", "0.020", "0.005"]
 
 
 def test_a_rough_answer_is_shown_roughly_and_one_without_sigma_in_full():
@@ -71,12 +72,12 @@ def test_a_rough_answer_is_shown_roughly_and_one_without_sigma_in_full():
 
 def test_a_rotation_sigma_of_zero_is_shown_not_a_crash():
     exact = _calibration(uncertainty={"translation_mm": [0.07, 0.14, 0.9], "rotation_deg": [0.1, 0.0, 0.2]})
-    assert answer(exact)["rotation_sigma_deg"] == ["0.10", "0.000000", "0.2"]  # no precision from a 0 σ: in full
+    assert answer(exact)["rotation_sigma_deg"] == ["0.10", "0.000000", "0.20"]  # no precision from a 0 σ: in full
 
 
 def test_the_box_labels_the_rotation_sigma_as_small_rotations_about_the_parent_axes():
     page = answer_html(_calibration())
-    assert "small rotations about the base frame's x, y, z axes" in page and "not the 1σ of roll, pitch or yaw" in page
+    assert "Small rotations about the base frame's x, y, z axes" in page and "not the 1σ of roll, pitch or yaw" in page
     rpy_row = page[page.index("roll, pitch, yaw (deg)") :].split("</tr>")[0]
     assert "±" not in rpy_row and "σ" not in rpy_row
     assert "OpenCV optical frame" in page and "p_base = R · p_camera + t" in page
@@ -95,3 +96,29 @@ def test_warnings_show_escaped_and_only_when_there_are_some():
     page = answer_html(_calibration(warnings=["pose 3 moved", HOSTILE]))
     assert page.count("<li>") == 2 and "pose 3 moved" in page
     assert HOSTILE not in page and "&lt;script&gt;" in page
+
+
+@pytest.mark.parametrize(
+    "value, text",
+    [
+        (1.3456, "1.35"),
+        (3.27, "3.3"),
+        (0.2749, "0.27"),
+        (0.1449, "0.145"),
+        (0.586, "0.59"),
+        (19.9, "19.9"),
+        (None, "?"),
+    ],
+)
+def test_a_measured_error_shows_two_significant_digits_three_when_the_first_is_a_one(value, text):
+    assert significant(value) == text
+
+
+def test_the_box_says_in_one_line_what_to_expect_and_what_the_sigma_means():
+    validation = {"loo_px_median": 0.457, "loo_px_p95": 0.729, "loo_mm_median": 1.3456, "loo_mm_p95": 3.27, "poses": 17}
+    page = answer_html(_calibration(validation=validation))
+    lead = page[page.index('class="spotcal-expect"') :].split("</p>")[0]
+    assert "predicts an unseen pose to 1.35 mm median, 3.3 mm in 95 % (0.46 px median, 0.73 px in 95 %)" in lead
+    assert "each of 17 poses predicted from the others" in lead and 'href="#fig-validation_per_pose"' in lead
+    assert "The 1σ (± 0.07–0.90 mm here) is how far the answer itself may be from the true pose" in page
+    assert "spotcal-expect" not in answer_html(_calibration())  # no validation: no line of what to expect

@@ -74,7 +74,7 @@ def test_broken_manifest_json_is_a_session_error(mini):
 def test_index_escapes_input_text_and_links_reports(mini, tmp_path):
     (mini.results_dir / "report.html").write_text("<html></html>")
     page = index_html([mini])
-    assert 'href="mini/report.html"' in page and 'src="mini/plots/calibrate.png"' in page
+    assert 'href="mini/report.html"' in page and 'src="mini/plots/rig_thumbnail.png"' in page
     assert "<script" not in page
 
 
@@ -88,15 +88,41 @@ def _add_figure(mini, stage: str, file: str) -> None:
 
 
 def _thumbnail_cell(page: str) -> str:
-    return page[page.index("<tr><td><a") :].split("</td><td>")[1]
+    return page[page.index('<tr id="session-') :].split("<td>")[1].split("</td>")[0]
 
 
-def test_index_thumbnail_is_readable_and_links_the_report_and_the_full_figure(mini):
+def test_index_thumbnail_is_the_rig_drawn_for_its_size_and_links_the_report_and_the_full_figure(mini):
     (mini.results_dir / "report.html").write_text("<html></html>")
     cell = _thumbnail_cell(index_html([mini]))
-    assert cell.startswith('<a href="mini/report.html"><img src="mini/plots/calibrate.png"')
-    assert 'width="320"' in cell and 'alt="calibrate figure"' in cell
-    assert '<a href="mini/plots/calibrate.png">full size</a>' in cell
+    assert cell.startswith('<a href="mini/report.html"><img src="mini/plots/rig_thumbnail.png"')
+    assert 'width="220"' in cell and 'alt="The rig: where the answer puts the camera"' in cell
+    assert '<a class="small" href="mini/plots/rig.png">full size</a>' in cell
+
+
+def _row(page: str, name: str) -> str:
+    return page[page.index(f'<tr id="session-{name}">') :].split("</tr>")[0]
+
+
+def test_the_index_row_gives_the_answer_at_its_precision_and_thesis_columns_only_to_the_plate(tmp_path):
+    """Issue 28 item 3: mm and degrees ± 1σ, held-out median / p95, poses; err_tot only for four-dot sessions."""
+    from fixtures.reports import make_board
+
+    results, raw = make_results(tmp_path)
+    make_board(tmp_path, "board", "eye_to_hand")
+    sessions = [SessionResults.of(name, results, raw) for name in ("mini", "board")]
+    for s in sessions:
+        (s.results_dir / "report.html").write_text("<html></html>")
+    page = index_html(sessions)
+    plate, board = page.split('<h2 id="targets">')
+    assert "err_tot" in plate and "err_tot" not in board and "dot search" not in page
+    row = _row(page, "board")
+    assert "x 770.00 ± 0.07, y 0.00 ± 0.14, z 1190.00 ± 0.11 mm" in row and "roll 180.000" in row
+    assert "(1σ 0.005–0.008° about x, y, z)" in row
+    assert "0.30 / 0.52 mm<br>0.46 / 0.73 px" in row and "3 used<br>1 rejected" in row
+    assert 'data-status="warned"' in row and "Pose 2 moved the target by 4 mm" in row and HOSTILE not in page
+    assert "770.0 ± 0.4" in _row(page, "mini") and "19.9 mm" in _row(page, "mini")
+    strip = page[page.index('<nav class="strip">') :].split("</nav>")[0]
+    assert 'data-session="mini"' in strip and 'data-session="board"' in strip and "1 ok, 1 warned" in page
 
 
 def test_an_index_without_sessions_says_how_to_add_one():
@@ -107,6 +133,8 @@ def test_an_index_without_sessions_says_how_to_add_one():
 def test_a_calibration_row_shows_its_validation_not_the_planner_curve(mini):
     """Issue 16: the lab row showed the planner's curve (the latest stage's figure)."""
     (mini.results_dir / "report.html").write_text("<html></html>")
+    path = mini.results_dir / "calibrate_figures.json"
+    path.write_text(json.dumps([e for e in json.loads(path.read_text()) if e["file"] != "plots/rig.png"]))
     _add_figure(mini, "plan", "plots/plan_convergence.png")
     assert 'src="mini/plots/calibrate.png"' in _thumbnail_cell(index_html([mini]))  # the planner's advice last
     _add_figure(mini, "calibrate", "plots/validation_per_pose.png")
@@ -121,6 +149,7 @@ def test_a_dot_search_row_shows_its_validation(tmp_path):
         json.dumps({"format": "spotcal-session/1", "kind": "static", "calibration": "lab"})
     )
     (search.results_dir / "calibration.json").unlink()
+    (search.results_dir / "calibrate_figures.json").unlink()
     (search.results_dir / "incremental.csv").unlink()
     (search.results_dir / "report.html").write_text("<html></html>")
     (search.results_dir / "tables" / "table2_dot_search.csv").write_text(
@@ -129,9 +158,9 @@ def test_a_dot_search_row_shows_its_validation(tmp_path):
     _add_figure(search, "dot_search", "plots/table2_dot_search.png")
     assert headline(search)["dot_search_mm"] == pytest.approx([2.0, 4.0])
     page = index_html([search])
-    row = page[page.index("<tr><td><a") :].split("</tr>")[0]
-    assert "<td>2, 4</td>" in row and 'src="search/plots/table2_dot_search.png"' in row
-    assert "<td>—</td>" in row  # no calibration of its own
+    row = _row(page, "search")
+    assert "Δp median 2.0 mm, largest 4.0 mm" in row and 'src="search/plots/table2_dot_search.png"' in row
+    assert "the answer" not in page and "held-out" not in page  # no calibration of its own: no such columns
 
 
 def test_rendered_report_shows_sections_without_code_and_escapes(rendered):
@@ -139,7 +168,8 @@ def test_rendered_report_shows_sections_without_code_and_escapes(rendered):
     assert "from spotcal.report import notebook" not in page  # input cells hidden
     assert HOSTILE not in page and "&lt;script&gt;window.hostile" in page
     figures = re.findall(r'<img alt="([^"]*)"[^>]*src="data:image/png;base64', page)
-    assert figures == ["detect figure", "calibrate figure", "thesis figure"]  # embedded, in stage order
+    rig = "The rig: where the answer puts the camera"
+    assert figures == [rig, "detect figure", rig, "calibrate figure", "thesis figure"]  # the box's, then stage order
     assert "Table 1: incremental calibration" in page and "not available" in page  # no localise stage here
 
 
@@ -161,7 +191,7 @@ def test_the_report_is_byte_identical_when_made_again(rendered, tmp_path):
 
 def test_the_index_lists_folders_that_are_not_analysed_with_why(mini):
     page = index_html([mini], {"bad name": f"skipped: session name {HOSTILE!r} may only contain letters"})
-    row = page[page.index("<tr><td>bad name</td>") :].split("</tr>")[0]
+    row = page[page.index("<li>bad name") :].split("</li>")[0]
     assert "not analysed: skipped: session name" in row and HOSTILE not in page
 
 
@@ -185,23 +215,23 @@ def test_index_says_why_a_session_has_no_report(tmp_path):
     write_index(results / "index.html", ["absent", "broken", "good"], results, raw)
     page = (results / "index.html").read_text()
     assert 'href="good/report.html"' in page and "report.html" not in page.replace('href="good/report.html"', "")
-    broken = page[page.index("<td>broken</td>") :]
-    assert broken.startswith("<td>broken</td><td colspan")
-    assert "no report: failed at detect" in broken and "raw/broken/poses.csv</code>, row 4" in broken
+    broken = _row(page, "broken")
+    assert "<td>broken</td><td colspan" in broken and 'data-status="failed"' in broken
+    assert "failed</span> at detect" in broken and "raw/broken/poses.csv</code>, row 4" in broken
     assert HOSTILE not in page and "column &#x27;q3&#x27; is &lt;script&gt;" in page
-    assert "absent<br><em>not run yet</em>" in page
+    assert 'data-status="pending"' in _row(page, "absent") and "not run yet" in _row(page, "absent")
 
 
 def test_a_warning_keeps_the_report_a_failure_shows_over_an_old_one(mini):
     (mini.results_dir / "report.html").write_text("<html></html>")
     record_problems(mini.results_dir / "problems.csv", "detect", [Problem("poses.csv", 2, "detect", "frame 1: glare")])
     page = index_html([mini])
-    assert '<a href="mini/report.html">mini</a>' in page and "failed" not in page  # detect finished: a warning
+    assert '<a href="mini/report.html">mini</a>' in page and 'data-status="failed"' not in page  # a warning only
     record_problems(
         mini.results_dir / "problems.csv", "localise", [Problem("frames.csv", None, "localise", "no frames")]
     )
     page = index_html([mini])
-    assert "no report: failed at localise" in page and '(<a href="mini/report.html">previous report</a>)' in page
+    assert "failed</span> at localise" in page and '(<a href="mini/report.html">previous report</a>)' in page
     assert "<code>frames.csv</code>: no frames" in page and "frame 1: glare" in page
 
 
@@ -315,15 +345,16 @@ def test_the_answer_box_shows_the_warnings_validation_and_exports(rendered):
     page = _page(rendered, "board")
     box = page[page.index('id="answer"') : page.index("</section>")]
     assert "Pose 2 moved the target by 4 mm" in box and HOSTILE not in page
-    assert 'alt="calibrate validation_per_pose (thumbnail)"' in box and 'href="#fig-validation_per_pose"' in box
-    assert "median 0.46 px / 0.30 mm" in box and "results/board/export/" in box
+    assert 'alt="The rig: where the answer puts the camera"' in box and 'href="#fig-rig"' in box
+    assert "predicts an unseen pose to 0.30 mm median, 0.52 mm in 95 % (0.46 px median, 0.73 px in 95 %)" in box
+    assert 'href="#fig-validation_per_pose"' in box and "results/board/export/" in box
     exports = page[page.index('<h2 id="exports"') :]
     assert all(f'href="export/{name}"' in exports for name in EXPORT_FILES)
 
 
 def test_an_eye_in_hand_report_gives_camera_in_effector(rendered):
     page = _page(rendered, "inhand")
-    assert "The answer: camera_in_effector" in page and "camera_in_effector per method" in page
+    assert "The answer: camera_in_effector" in page and "The camera_in_effector of every method" in page
     assert "camera on the arm (eye-in-hand)" in page
     methods = page[page.index('<h2 id="methods"') : page.index('<h2 id="exports"')]
     assert "<td>65.00</td>" in methods and "<td>35.00</td>" in methods  # mm at 0.01 mm, not 4 digits
@@ -345,10 +376,27 @@ def test_the_warnings_show_in_the_answer_box_and_on_the_index(mini):
     """Issue 15: a fit that is not believable says so, in the answer and on the index (escaped)."""
     path = mini.results_dir / "calibration.json"
     found = json.loads(path.read_text())
-    for warnings, index in (([], "<td>none</td>"), ([f"Most likely {HOSTILE}", "second"], "⚠ 2: Most likely &lt;")):
+    (mini.results_dir / "report.html").write_text("<html></html>")
+    for warnings, index in (([], 'data-status="ok"'), ([f"Most likely {HOSTILE}", "second"], "<li>Most likely &lt;")):
         path.write_text(json.dumps({**found, "warnings": warnings}))
         box = answer_html(json.loads(path.read_text()))
         assert ("Do not use this answer" in box) == bool(warnings) and HOSTILE not in box
         assert index in index_html([mini])
     path.write_text(json.dumps(found))  # calibration.json from before the warnings
     assert headline(mini)["warnings"] is None and "Do not use" not in answer_html(found)
+
+
+def test_the_methods_table_reads_as_a_table_for_people(rendered):
+    """Issue 28 item 4: labelled columns, ✓ for the recommended one, no Python literals, captions as sentences."""
+    page = _page(rendered, "board")
+    methods = page[page.index('<h2 id="methods"') : page.index('<h2 id="exports"')]
+    assert "<th>x (mm)</th>" in methods and "<th>from the recommended (mm)</th>" in methods
+    assert re.search(r"<td>maximum likelihood with the noise model</td>\s*<td>✓</td>", methods)
+    assert not re.search(r">(True|False|None|nan|NaN)<", methods) and "from_recommended" not in methods
+    assert "rms_reprojection_px" not in methods and "loo_px_median" not in methods
+    how = (
+        "from the fit's Jacobian and its residuals grouped by pose (a cluster-robust sandwich, CR3), the fit unweighted"
+    )
+    assert how in methods
+    assert "shifts along, and small rotations about, the base frame's x, y, z axes" in methods
+    assert "spread over 20 resamplings of the poses (bootstrap)." in methods

@@ -16,10 +16,9 @@ import pandas as pd
 from ..core.errors import SessionError
 from ..export.answer import CONVENTION_TEXT, SENSOR_KEYS, sensor_key
 from ..export.stage import EXPORTS
-from .answerbox import VALIDATION_FIGURE, answer_html, validation_text
+from .answerbox import RIG_FIGURE, answer_html, rounded, row_places
 from .results import (
     NOT_AVAILABLE,
-    POSE_TABLE_DECIMALS,
     STUDY_DIR,
     SessionResults,
     camera_pose_table,
@@ -60,10 +59,16 @@ def show_missing(what: str) -> None:
 
 
 def show_table(
-    table: pd.DataFrame | None, what: str, max_rows: int = 60, folded: bool = False, decimals: dict | None = None
+    table: pd.DataFrame | None,
+    what: str,
+    max_rows: int = 60,
+    folded: bool = False,
+    decimals: dict | None = None,
+    css_class: str = "",
 ) -> None:
     """A table (text escaped), or "not available"; long tables are cut with a note, ``folded`` ones
-    open on a click. Numbers show 4 significant digits, those of the ``decimals`` columns that many places."""
+    open on a click. Numbers show 4 significant digits, those of the ``decimals`` columns that many
+    places; ``css_class`` names the table's own look (`STYLE`)."""
     if table is None:
         show_missing(what)
         return
@@ -75,6 +80,7 @@ def show_table(
     body = table.head(max_rows).to_html(
         index=False, escape=True, float_format=lambda x: f"{x:.4g}", na_rep="", formatters=formatters
     )
+    body = f'<div class="{escape(css_class)}">{body}</div>' if css_class else body
     title = f"<strong>{escape(what)}</strong> ({len(table)} row{'s' * (len(table) != 1)})"
     if folded:
         _display_html(f"<details><summary>{title}</summary>{body}{note}</details>")
@@ -145,14 +151,18 @@ STYLE = """<style>
 h1.spotcal-title { font-size: 1.6em; margin: 0.3em 0 0.2em; }
 .spotcal-answer { border: 2px solid #2e7d32; border-radius: 6px; padding: 0.4em 1em 0.6em; margin: 0.6em 0; }
 .spotcal-answer h2 { margin-top: 0.3em; font-size: 1.4em; }
-.spotcal-answer-body > div { flex: 0 1 auto; max-width: 720px; }
+.spotcal-answer-body > div { flex: 0 1 auto; max-width: 560px; }
 .spotcal-small { font-size: 0.9em; line-height: 1.4; }
 .spotcal-answer-body { display: flex; flex-wrap: wrap; gap: 1em; align-items: flex-start; }
 .spotcal-answer-body table { font-size: 1.05em; }
 .spotcal-answer-body td, .spotcal-answer-body th { text-align: left; padding: 0.25em 0.6em; white-space: nowrap; }
-.spotcal-answer-body figure { margin: 0; flex: 1 1 300px; min-width: 0; max-width: 440px; }
-.spotcal-answer-body figure img { max-width: 100%; max-height: 240px; }
+.spotcal-answer-body figure { margin: 0; flex: 1 1 480px; min-width: 0; max-width: 640px; }
+.spotcal-answer-body figure img { max-width: 100%; }
+.spotcal-expect { font-size: 1.1em; margin: 0.3em 0 0.5em; }
 .spotcal-answer-body figcaption { font-size: 0.9em; }
+.spotcal-methods table { font-size: 0.9em; }
+.spotcal-methods th { white-space: normal; max-width: 7em; vertical-align: bottom; }
+.spotcal-methods td:first-child { white-space: normal; min-width: 12em; text-align: left; }
 .spotcal-warnings { background: #fff3e0; border-left: 4px solid #e65100; padding: 0.4em 0.4em 0.4em 1.6em; }
 </style>"""
 
@@ -206,19 +216,18 @@ def summary(s: SessionResults) -> str:
 
 
 def show_answer(s: SessionResults) -> None:
-    """The answer box (`spotcal.report.answerbox`) with the leave-one-pose-out figure beside it."""
+    """The answer box (`spotcal.report.answerbox`) with the rig's picture beside it."""
     calibration = s.calibration
     if not calibration:
         show_missing("the answer (calibration.json; see the problems under Frames)")
         return
-    entry = next((e for _, es in manifests(s.results_dir) for e in es if e["file"] == VALIDATION_FIGURE), None)
-    path = s.results_dir / VALIDATION_FIGURE
-    validation = ""
+    entry = next((e for _, es in manifests(s.results_dir) for e in es if e["file"] == RIG_FIGURE), None)
+    path = s.results_dir / RIG_FIGURE
+    figure = ""
     if entry and path.is_file():
-        validation = (
-            f'<figure><a href="#{figure_id(VALIDATION_FIGURE)}"><img alt="{escape(entry["title"])} (thumbnail)" '
-            f'src="{_png_src(path)}"></a><figcaption>{escape(entry["title"])}: '
-            f"{escape(validation_text(calibration.get('validation')))}.</figcaption></figure>"
+        figure = (
+            f'<figure class="spotcal-rig"><a href="#{figure_id(RIG_FIGURE)}"><img alt="{escape(entry["title"])}" '
+            f'src="{_png_src(path)}"></a><figcaption>{escape(RIG_CAPTION)}</figcaption></figure>'
         )
     exports = (
         "<p><strong>For robot software:</strong> the files in "
@@ -226,7 +235,15 @@ def show_answer(s: SessionResults) -> None:
         "the ROS 2 launch file or command, a YAML with the 1σ, mm with each controller's rotation convention "
         '(<a href="#exports">which file where</a>).</p>'
     )
-    _display_html(answer_html(calibration, validation, exports))
+    _display_html(answer_html(calibration, figure, exports))
+
+
+# The rig's picture in the answer box: what it shows in a line (the figure's own caption, in the
+# calibration section, says it in full).
+RIG_CAPTION = (
+    "The rig to scale: the base frame, the effector at each pose (blue used, red rejected), the target "
+    "and the camera's field of view; right, the target as the camera sees it at each pose."
+)
 
 
 @_shows_problems
@@ -245,29 +262,52 @@ def show_methods(s: SessionResults) -> None:
     if not calibration:
         show_missing("calibration.json")
         return
+    key = sensor_key(calibration)
     show_table(
         camera_pose_table(calibration),
-        f"{sensor_key(calibration)} per method (mm, degrees; an angle near ±180° may show either sign: "
-        "from_recommended_mm and _deg say how far each is from the recommended estimate)",
-        decimals=POSE_TABLE_DECIMALS,
+        f"The {key} of every method, in mm and degrees; ✓ marks the recommended one, and the two "
+        "columns after the angles say how far each method's answer is from it. An angle near ±180° "
+        "may show either sign.",
+        css_class="spotcal-methods",
     )
     unc = calibration.get("uncertainty") or {}
-    boot = unc.get("bootstrap") or {}
-    rows = {
-        "component": ["x", "y", "z"],
-        "translation_mm": unc.get("translation_mm"),
-        "rotation_deg": unc.get("rotation_deg"),
+    show_table(sigma_table(unc) if unc else None, sigma_caption(unc, SENSOR_KEYS[key]))
+
+
+def sigma_table(uncertainty: dict) -> pd.DataFrame:
+    """The recommended estimate's 1σ per axis as text, each column at the precision of its smallest
+    1σ, the bootstrap's beside the model's where there is one."""
+    columns = {
+        "translation 1σ (mm)": uncertainty.get("translation_mm"),
+        "rotation 1σ (°)": uncertainty.get("rotation_deg"),
     }
+    boot = uncertainty.get("bootstrap") or {}
     if boot:
-        rows.update(
-            translation_mm_bootstrap=boot.get("translation_mm"), rotation_deg_bootstrap=boot.get("rotation_deg")
+        columns["bootstrap translation 1σ (mm)"] = boot.get("translation_mm")
+        columns["bootstrap rotation 1σ (°)"] = boot.get("rotation_deg")
+    table = {"axis": ["x", "y", "z"]}
+    for name, values in columns.items():
+        values = list(values or [None] * 3)
+        places = row_places(values)
+        table[name] = ["—" if v is None else rounded(v, places) for v in values]
+    return pd.DataFrame(table)
+
+
+def sigma_caption(uncertainty: dict, parent: str) -> str:
+    """The 1σ table's caption as a sentence: what the numbers are and how they were found."""
+    model = uncertainty.get("model") or ""
+    if model.startswith("cluster-robust Jacobian sandwich"):
+        weighted = "weighted by the noise model" in model
+        how = "from the fit's Jacobian and its residuals grouped by pose (a cluster-robust sandwich, CR3), " + (
+            "the fit weighted by the noise model" if weighted else "the fit unweighted"
         )
-    show_table(
-        pd.DataFrame(rows) if unc else None,
-        f"1σ of the recommended estimate: shifts along and small rotations about the "
-        f"{SENSOR_KEYS[sensor_key(calibration)]} axes ({unc.get('model', 'model not named')}"
-        + (f"; bootstrap over {boot.get('samples')} resamplings of the poses" if boot else "")
-        + ")",
+    else:
+        how = f"by the model “{model}”" if model else "by a model the file does not name"
+    boot = uncertainty.get("bootstrap") or {}
+    check = f"; beside it, the spread over {boot.get('samples')} resamplings of the poses (bootstrap)" if boot else ""
+    return (
+        f"The recommended estimate's 1σ: shifts along, and small rotations about, the {parent} frame's "
+        f"x, y, z axes, {how}{check}."
     )
 
 

@@ -19,6 +19,7 @@ import pandas as pd
 from ..core import io
 from ..core.errors import SessionError
 from ..core.io import read_yaml
+from ..core.labels import label
 from ..export.answer import SENSOR_KEYS, sensor_pose
 from ..session.limits import MAX_TRUTH_BYTES, MAX_TRUTH_VALUES
 from ..session.outline import Outline, outline, usable_file
@@ -132,43 +133,48 @@ def frame_statuses(frames: pd.DataFrame | None) -> pd.DataFrame | None:
 
 
 # camera_pose_table's numbers at the scale methods differ by: 0.01 mm, 0.001°, 0.01 px.
-POSE_TABLE_DECIMALS = {
-    **dict.fromkeys(["x_mm", "y_mm", "z_mm", "from_recommended_mm"], 2),
-    **dict.fromkeys(["roll_deg", "pitch_deg", "yaw_deg", "from_recommended_deg"], 3),
-    **dict.fromkeys(["rms_reprojection_px", "loo_px_median"], 2),
-}
+MM_PLACES, DEG_PLACES, PX_PLACES = 2, 3, 2
+RECOMMENDED = "✓"
+MISSING = "—"  # a number a method does not have (a closed form has no held-out error of its own)
 
 
 def camera_pose_table(calibration: dict) -> pd.DataFrame:
     """The camera's pose (camera_in_base, or camera_in_effector of an eye-in-hand session) of every
-    method: translation (mm), roll-pitch-yaw (deg), and how far each is from the recommended
-    estimate. No ZYZ angles: at a camera looking straight down (θ = 180°) φ and ψ jump freely."""
+    method as the report shows it, every cell text: the method's name for readers, ✓ for the
+    recommended one, translation (mm), roll-pitch-yaw (deg), how far each is from the recommended
+    estimate, its reprojection RMS and held-out median (px) and its poses. No ZYZ angles: at a
+    camera looking straight down (θ = 180°) φ and ψ jump freely."""
     rows = []
     methods = calibration.get("methods") or {calibration.get("method", "result"): calibration}
     recommended = sensor_pose(calibration)
     for name, result in methods.items():
         pose = sensor_pose(result)
-        tx, ty, tz = pose.translation_m * 1e3
-        roll, pitch, yaw = pose.euler_deg("xyz")
         shift_m, turn_deg = recommended.distance_to(pose)
         rows.append(
             {
-                "method": name,
-                "recommended": name == calibration.get("method"),
-                "x_mm": tx,
-                "y_mm": ty,
-                "z_mm": tz,
-                "roll_deg": roll,
-                "pitch_deg": pitch,
-                "yaw_deg": yaw,
-                "from_recommended_mm": shift_m * 1e3,
-                "from_recommended_deg": turn_deg,
-                "rms_reprojection_px": result.get("rms_reprojection_px"),
-                "loo_px_median": (result.get("validation") or {}).get("loo_px_median"),
-                "poses_used": _count(result.get("poses_used")),
+                "method": label(name),
+                "recommended": RECOMMENDED if name == calibration.get("method") else "",
+                **dict(zip(("x (mm)", "y (mm)", "z (mm)"), _numbers(pose.translation_m * 1e3, MM_PLACES))),
+                **dict(zip(("roll (°)", "pitch (°)", "yaw (°)"), _numbers(pose.euler_deg("xyz"), DEG_PLACES))),
+                "from the recommended (mm)": _number(shift_m * 1e3, MM_PLACES),
+                "from the recommended (°)": _number(turn_deg, DEG_PLACES),
+                "reprojection RMS (px)": _number(result.get("rms_reprojection_px"), PX_PLACES),
+                "held-out median (px)": _number((result.get("validation") or {}).get("loo_px_median"), PX_PLACES),
+                "poses used": _number(_count(result.get("poses_used")), 0),
             }
         )
     return pd.DataFrame(rows)
+
+
+def _number(value, places: int) -> str:
+    """A table's number as text at ``places`` decimals, never "-0.00"; `MISSING` for none."""
+    if value is None or (isinstance(value, float) and not np.isfinite(value)):
+        return MISSING
+    return f"{round(float(value), places) + 0.0:.{places}f}"
+
+
+def _numbers(values, places: int) -> list[str]:
+    return [_number(v, places) for v in values]
 
 
 def _count(value):
