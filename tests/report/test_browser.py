@@ -32,7 +32,13 @@ window.addEventListener('load', () => setTimeout(() => {
   document.body.setAttribute('data-probe', JSON.stringify({images: imgs.length, broken: broken,
     title: document.title, hostile: window.hostile === 1, errors: window.probeErrors,
     remote: fetched.filter(name => !/^(file|data|blob|about):/.test(name)),
-    answer_bottom: box ? box.getBoundingClientRect().bottom : null, scrolled: window.scrollY}));
+    answer_bottom: box ? box.getBoundingClientRect().bottom : null, scrolled: window.scrollY,
+    scroll_width: document.documentElement.scrollWidth, client_width: document.documentElement.clientWidth,
+    statuses: Array.from(document.querySelectorAll('[data-session]')).map(a => ({session: a.dataset.session,
+      status: a.querySelector('[data-status]').dataset.status, bottom: a.getBoundingClientRect().bottom,
+      right: a.getBoundingClientRect().right})),
+    rig: Array.from(document.querySelectorAll('#answer figure.spotcal-rig img')).map(i => ({loaded:
+      i.complete && i.naturalWidth > 0, bottom: i.getBoundingClientRect().bottom, width: i.width}))}));
 }, 500));
 </script>"""
 # A remote script, stylesheet, image or CSS import written into the page itself.
@@ -71,7 +77,7 @@ def probe(page, tmp_path):
 
 def test_session_report_loads_with_every_figure(rendered, tmp_path):  # noqa: F811
     seen = probe(rendered / "mini" / "report.html", tmp_path)
-    assert seen["title"] == "spotcal lab report mini" and seen["images"] == 2 and seen["broken"] == [], seen
+    assert seen["title"] == "spotcal lab report mini" and seen["images"] == 5 and seen["broken"] == [], seen
     assert not seen["hostile"], "text from the inputs ran as a script"
 
 
@@ -105,3 +111,34 @@ def test_the_probe_sees_a_remote_request_and_a_console_error(tmp_path):
 def test_index_loads_and_its_headline_figure_renders(rendered, tmp_path):  # noqa: F811
     seen = probe(rendered / "index.html", tmp_path)
     assert seen["title"] == "spotcal results" and seen["images"] == 1 and seen["broken"] == [], seen
+
+
+@pytest.mark.parametrize("name", [name for name, kind in KINDS.items() if kind != "static"])
+def test_every_calibration_report_shows_the_rig_on_its_first_screen(rendered, tmp_path, name):  # noqa: F811
+    """Issue 28 items 5-6: the rig's picture in the answer box, loaded, readable and in view."""
+    seen = probe(rendered / name / "report.html", tmp_path)
+    assert len(seen["rig"]) == 1 and seen["rig"][0]["loaded"], seen
+    assert seen["rig"][0]["bottom"] <= WINDOW[1] and seen["rig"][0]["width"] >= 400, seen
+
+
+def test_the_index_of_ten_sessions_fits_1280_px_with_every_status_in_view(rendered, tmp_path):  # noqa: F811
+    """Issue 28 item 6: no horizontal scroll at 1280 px, and each of ten sessions' status on the first screen."""
+    from spotcal.report.stage import index
+
+    raw = rendered.parent / "raw"
+    names = list(KINDS)
+    for k in range(10 - len(names)):  # more board sessions, each a copy of the first
+        copy = f"board_copy_{k}"
+        if not (rendered / copy).exists():
+            shutil.copytree(rendered / "board", rendered / copy)
+            shutil.copytree(raw / "board", raw / copy)
+        names.append(copy)
+    page = tmp_path / "index.html"
+    index(page, names, rendered, raw)
+    shutil.copy(page, rendered / "index_ten.html")  # beside the sessions: its links and pictures resolve
+    seen = probe(rendered / "index_ten.html", tmp_path)
+    assert seen["broken"] == [] and seen["errors"] == [], seen
+    assert seen["scroll_width"] <= seen["client_width"] <= WINDOW[0], seen
+    assert sorted(s["session"] for s in seen["statuses"]) == sorted(names), seen
+    assert {s["status"] for s in seen["statuses"]} >= {"ok", "warned"}, seen
+    assert all(s["bottom"] <= WINDOW[1] and s["right"] <= WINDOW[0] for s in seen["statuses"]), seen
