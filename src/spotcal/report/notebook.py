@@ -151,12 +151,12 @@ STYLE = """<style>
 h1.spotcal-title { font-size: 1.6em; margin: 0.3em 0 0.2em; }
 .spotcal-answer { border: 2px solid #2e7d32; border-radius: 6px; padding: 0.4em 1em 0.6em; margin: 0.6em 0; }
 .spotcal-answer h2 { margin-top: 0.3em; font-size: 1.4em; }
-.spotcal-answer-body > div { flex: 0 1 auto; max-width: 560px; }
+.spotcal-answer-body > div { flex: 0 0 auto; max-width: 700px; }
 .spotcal-small { font-size: 0.9em; line-height: 1.4; }
 .spotcal-answer-body { display: flex; flex-wrap: wrap; gap: 1em; align-items: flex-start; }
-.spotcal-answer-body table { font-size: 1.05em; }
-.spotcal-answer-body td, .spotcal-answer-body th { text-align: left; padding: 0.25em 0.6em; white-space: nowrap; }
-.spotcal-answer-body figure { margin: 0; flex: 1 1 480px; min-width: 0; max-width: 640px; }
+.spotcal-answer-body table { font-size: 1em; }
+.spotcal-answer-body td, .spotcal-answer-body th { text-align: left; padding: 0.25em 0.45em; white-space: nowrap; }
+.spotcal-answer-body figure { margin: 0; flex: 1 1 420px; min-width: 400px; max-width: 640px; }
 .spotcal-answer-body figure img { max-width: 100%; }
 .spotcal-expect { font-size: 1.1em; margin: 0.3em 0 0.5em; }
 .spotcal-answer-body figcaption { font-size: 0.9em; }
