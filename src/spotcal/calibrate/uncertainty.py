@@ -102,6 +102,14 @@ def pose_information(
     (`camera_covariance`) it is the Cramér–Rao bound of the ML fit: what the pose planner minimises.
     """
     data = poses_only(effector_in_base, frames, target_points_m, setup)
+    return data_information(data, sensor, mount, camera, noise, estimate_mount)
+
+
+def data_information(
+    data: PointData, sensor: Transform, mount: Transform, camera: Camera, noise: NoiseModel, estimate_mount: bool
+) -> np.ndarray:
+    """`pose_information` of the poses of ``data`` with only the points it has seen (finite pixels;
+    their values are not used): a pose showing part of a board adds the information of that part."""
     if not len(data):
         size = 12 if estimate_mount else 6
         return np.zeros((0, size, size))

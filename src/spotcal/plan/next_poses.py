@@ -38,6 +38,7 @@ from ..session.legacy import read_legacy_config
 from ..session.limits import optional_session_file
 from ..session.model import Session, joint_columns
 from . import candidates as C
+from . import general as G
 from .information import prior_information, simulator_noise
 from .planner import MIN_CALIBRATION_POSES, Target, first_enough, greedy, sigma_curve
 
@@ -47,7 +48,7 @@ MAX_PLANNED = 20  # poses proposed when no count is given and the target is neve
 
 @dataclass(frozen=True)
 class Plan:
-    cell: C.Cell
+    cell: C.Cell | G.Scene
     session_effector_in_base: np.ndarray  # (N, 4, 4), pose order
     planned: list[C.Candidate]
     curve: pd.DataFrame  # predicted 1σ after each pose, session poses first
@@ -230,15 +231,17 @@ def plan_session(
     """The next poses for ``session`` (``count`` of them, or until ``target`` is met), from its
     calibration.json and frames.csv where they exist, and what ``rig`` gives where the session is silent."""
     calibration_json, frames_csv = Path(calibration_json), Path(frames_csv)
-    if session.kind != "calibration" or session.effector_in_base is None:
+    if session.kind != "calibration":
+        raise SessionError(session.folder / "session.yaml", "planning needs a calibration session (kind: calibration)")
+    if session.effector_in_base is None:
         raise SessionError(
-            session.folder / "session.yaml", "planning needs a calibration session (kind: calibration, arm poses)"
+            session.folder / "poses.csv",
+            "planning needs the arm's poses: the arm's URDF (session.yaml 'robot: {urdf: <file>.urdf, frame: <link>}' "
+            "or --robot URDF) with joint angles q1..qN in poses.csv, or Cartesian effector readings "
+            "(x, y, z, qx, qy, qz, qw) in poses.csv",
         )
     if session.target.type != "four_dots":
-        raise SessionError(
-            session.folder / "session.yaml",
-            f"target: the planner models the four-dot plate, not a {session.target.type}: choose its poses by hand",
-        )
+        return _plan_points(session, calibration_json, count, target, seed, candidates, criterion, rig)
     robot, camera = _robot(session, rig), _camera(session, rig)
     session = replace(session, camera=camera)
     calibration = read_calibration(calibration_json)
@@ -268,12 +271,7 @@ def plan_session(
         )
     prior = prior_information(12 if estimate_plate else 6)
     have, offer = information(existing), information(C.effector_matrices(pool))
-    chosen = greedy(prior + have.sum(axis=0), offer, count or MAX_PLANNED, criterion, target)
-    if count is None:
-        curve = sigma_curve(prior, np.concatenate([have, offer[chosen]]))
-        enough = first_enough(curve, target, MIN_CALIBRATION_POSES)
-        chosen = chosen[: max(enough - len(existing), 0)] if enough is not None else chosen
-    curve = sigma_curve(prior, np.concatenate([have, offer[chosen]]))
+    chosen, curve = _chosen(prior, have, offer, count, criterion, target)
     return Plan(
         cell,
         existing,
@@ -283,6 +281,101 @@ def plan_session(
         noise,
         {"camera_in_base": camera_source, "noise": noise_source},
     )
+
+
+def _chosen(prior, have, offer, count, criterion: str, target: Target) -> tuple[list[int], pd.DataFrame]:
+    """The candidates (indices into ``offer``) chosen after the session's poses (``have``): ``count``
+    of them, or until the stopping rule; and the predicted-1σ curve over all poses."""
+    chosen = greedy(prior + have.sum(axis=0), offer, count or MAX_PLANNED, criterion, target)
+    if count is None:
+        curve = sigma_curve(prior, np.concatenate([have, offer[chosen]]))
+        enough = first_enough(curve, target, MIN_CALIBRATION_POSES)
+        chosen = chosen[: max(enough - len(have), 0)] if enough is not None else chosen
+    return chosen, sigma_curve(prior, np.concatenate([have, offer[chosen]]))
+
+
+def _board_camera(session: Session, calibration_json: Path, rig: Rig) -> Camera:
+    """The camera of a board session: the --camera file's, session.yaml's, else the intrinsics
+    stage's camera.json beside calibration.json."""
+    if rig.camera is None and session.camera is None:
+        estimated = calibration_json.parent / "camera.json"
+        if not estimated.is_file():
+            raise SessionError(
+                estimated, "planning needs the camera's intrinsics: run the intrinsics stage, or give --camera FILE"
+            )
+        rig = replace(rig, camera=estimated)
+    return _camera(session, rig) if rig.camera is not None else session.camera
+
+
+def _plan_points(session, calibration_json: Path, count, target: Target, seed, candidates, criterion, rig) -> Plan:
+    """`plan_session` for any target other than the four-dot plate, either setup (`general`)."""
+    calibration = read_calibration_points(calibration_json, session.setup)
+    camera = _board_camera(session, calibration_json, rig)
+    sensor_key, mount_key = SENSOR_KEY[session.setup], MOUNT_KEY[session.setup]
+    sensor = np.asarray(calibration[sensor_key], float)
+    mount = np.asarray(calibration.get(mount_key, session.target.mount.matrix), float)
+    by_pose = first_effector_per_pose(session)
+    existing = np.stack(list(by_pose.values()))
+    method = calibration.get("method")
+    used = ((calibration.get("methods") or {}).get(method) or {}).get("poses_used") or list(by_pose)
+    accepted = np.stack([by_pose[p] for p in used if p in by_pose])
+    robot = None if rig.robot is None and session.robot is None else _robot(session, rig)
+    first = session.frames.groupby("pose", sort=True).head(1)
+    joints = joint_columns(first.columns)
+    recorded_q = first[joints].to_numpy(float) if robot is not None and joints else None
+    scene = G.scene_of(
+        session.setup,
+        camera,
+        sensor,
+        mount,
+        session.target.points_m,
+        session.target.type,
+        accepted,
+        cartesian=recorded_q is None,
+    )
+    noise, noise_source = _noise(session, calibration, calibration_json, Path("/nonexistent"))
+    estimate_mount = bool(calibration.get("target_mount_estimated", not session.target.mount_known))
+    frames = session.capture.pic_count
+
+    def information(effector):
+        return G.information(scene, effector, frames, noise, estimate_mount)
+
+    pool = G.sample(scene, existing, candidates, np.random.default_rng(seed), robot, recorded_q)
+    if not pool:
+        raise SessionError(
+            calibration_json, "no candidate pose between the recorded ones shows the target usably: record more poses"
+        )
+    prior = prior_information(12 if estimate_mount else 6)
+    have = information(existing)
+    offer = information(np.stack([c.effector_in_base.matrix for c in pool]))
+    chosen, curve = _chosen(prior, have, offer, count, criterion, target)
+    reach = "URDF joint limits" if recorded_q is not None else "the recorded poses' hull"
+    return Plan(
+        scene,
+        existing,
+        [pool[i] for i in chosen],
+        curve,
+        first_enough(curve, target, MIN_CALIBRATION_POSES),
+        noise,
+        {"camera_in_base": f"{_shown(calibration_json)} {sensor_key}; reach: {reach}", "noise": noise_source},
+    )
+
+
+SENSOR_KEY = {"eye_to_hand": "camera_in_base", "eye_in_hand": "camera_in_effector"}
+MOUNT_KEY = {"eye_to_hand": "target_in_effector", "eye_in_hand": "target_in_base"}
+
+
+def read_calibration_points(path: Path, setup: str) -> dict:
+    """calibration.json of a session of any target: must exist and hold the setup's sensor pose."""
+    if not path.is_file():
+        raise SessionError(path, "planning for this target needs its calibration first: run spotcal calibrate")
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise SessionError(path, f"not valid JSON ({exc})") from None
+    if not isinstance(doc, dict) or SENSOR_KEY[setup] not in doc:
+        raise SessionError(path, f"expected a mapping with {SENSOR_KEY[setup]!r}")
+    return doc
 
 
 def _pose_columns(effector_in_base: Transform) -> dict:
@@ -313,7 +406,7 @@ def plan_table(plan: Plan, session: Session) -> pd.DataFrame:
             {
                 "source": "plan",
                 "pose": next_pose + k,
-                **{f"q{j + 1}": q for j, q in enumerate(c.q_rad)},
+                **{f"q{j + 1}": q for j, q in enumerate(() if c.q_rad is None else c.q_rad)},
                 **_pose_columns(c.effector_in_base),
                 "u_px": c.centre_px[0],
                 "v_px": c.centre_px[1],
