@@ -24,9 +24,23 @@ POINTS_CALIBRATION = ["answer", "frames", "detect", "camera", "calibrate", "meth
         (Outline(kind="calibration", robot=True), False, DOTS_CALIBRATION),
         (Outline(kind="calibration"), False, [s for s in DOTS_CALIBRATION if s != "plan"]),  # no robot: not planned
         (Outline(kind="calibration", robot=True), True, [*DOTS_CALIBRATION[:7], "study", *DOTS_CALIBRATION[7:]]),
-        (Outline(kind="calibration", target="charuco"), True, POINTS_CALIBRATION),  # no planner for boards yet
+        (Outline(kind="calibration", target="charuco"), True, POINTS_CALIBRATION),  # no URDF, no readings: no plan
+        (
+            Outline(kind="calibration", target="charuco", cartesian=True),
+            True,
+            [*POINTS_CALIBRATION[:6], "plan", *POINTS_CALIBRATION[6:]],  # the plate's study is not a board's
+        ),
     ],
-    ids=["static", "static naming a calibration", "static board", "calibration", "no robot", "with study", "board"],
+    ids=[
+        "static",
+        "static naming a calibration",
+        "static board",
+        "calibration",
+        "no robot",
+        "with study",
+        "board",
+        "board with readings",
+    ],
 )
 def test_each_kind_has_the_sections_of_its_stages(found, study, ids):
     assert [section.id for section in sections(found, study)] == ids

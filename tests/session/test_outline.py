@@ -73,3 +73,10 @@ def test_the_outline_says_whether_session_yaml_names_a_robot(tmp_path):
     session_yaml(tmp_path / "b", robot={"urdf": "irp6p"})
     session_yaml(tmp_path / "c", robot="irp6p")  # not a mapping: the loader says why, the planner is not run
     assert [outline(tmp_path / n).robot for n in "abc"] == [False, True, False]
+
+
+def test_the_outline_says_whether_poses_csv_gives_effector_poses(tmp_path):
+    for name, header in (("a", "frame,pose,file,q1,q2"), ("b", "frame,pose,file,x,y,z,qx,qy,qz,qw")):
+        session_yaml(tmp_path / name)
+        (tmp_path / name / "poses.csv").write_text(header + "\n")
+    assert [outline(tmp_path / n).cartesian for n in "abc"] == [False, True, False]

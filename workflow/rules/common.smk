@@ -120,15 +120,23 @@ def sessions_of(kind=None, dots=None):
     return "|".join(re.escape(name) for name in names) or "(?!)"
 
 
+def plans(found, simulated):
+    """Whether the planner has an arm to plan for: a URDF (or the simulated lab's), or for a target
+    other than the four-dot plate Cartesian readings in poses.csv (it stays within their hull);
+    as spotcal.report.sections's ``plan``."""
+    return found.robot or simulated or (found.points and found.cartesian)
+
+
 def session_stages(session):
     """The stages a session runs: detect; a board's intrinsics; a calibration session's calibrate
-    (with its export) and, where it names a robot, plan; a four-dot session's thesis analysis."""
+    (with its export) and, where it has an arm to plan for (`plans`), plan; a four-dot session's
+    thesis analysis."""
     found = session_outline(session)
     calibration = found.kind == "calibration"
     stages = ["detect"] + ["intrinsics"] * found.points + ["calibrate"] * calibration
     if not found.points:
         stages += ["thesis"] + ["thesis_calibration"] * calibration
-    if calibration and not found.points and (found.robot or session in SIMULATED):  # the planner guesses no robot
+    if calibration and plans(found, session in SIMULATED):
         stages.append("plan")
     return stages
 
@@ -178,7 +186,7 @@ def named_inputs(wildcards):
 
 
 def study_inputs(session):
-    calibration = "plan" in session_stages(session)
+    calibration = "plan" in session_stages(session) and not session_outline(session).points  # the plate's study
     return [str(RESULTS / "plan_study" / name) for name in STUDY_OUTPUTS] if STUDY and calibration else []
 
 

@@ -2,10 +2,11 @@
 PLAN = config.get("plan", {})
 
 
-# The next arm poses for a calibration session and the predicted-1σ convergence curve.
+# The next arm poses for a calibration session (any target, either setup) and the predicted-1σ
+# convergence curve; a board's camera.json is read beside calibration.json (made before it).
 rule plan_poses:
     wildcard_constraints:
-        session=sessions_of(kind="calibration", dots=True),
+        session=sessions_of(kind="calibration"),
     input:
         unpack(session_inputs),
         frames=res("{session}", "frames.csv"),

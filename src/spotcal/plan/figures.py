@@ -21,11 +21,12 @@ def write_plan_figures(plan, target: Target, manifest_path) -> Path:
     """The predicted-1σ curve of the session's poses then the planned ones, and plan_figures.json."""
     manifest = Manifest(Path(manifest_path).parent)
     figure = plot_convergence(plan.curve, target, len(plan.session_effector_in_base), plan.enough_at)
+    sensor = plan.sources.get("sensor", "camera_in_base")
     manifest.add(
         figure,
         CONVERGENCE_PLOT,
-        "Predicted 1σ of camera_in_base: the session's poses, then the planned ones",
-        f"Predicted from the calibration's noise model ({plan.sources['noise']}) at camera_in_base from "
+        f"Predicted 1σ of {sensor}: the session's poses, then the planned ones",
+        f"Predicted from the calibration's noise model ({plan.sources['noise']}) at {sensor} from "
         f"{plan.sources['camera_in_base']}; dashed: the stopping rule's target "
         f"({target.translation_mm:g} mm, {target.rotation_deg:g} deg per component).",
     )

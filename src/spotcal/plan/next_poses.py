@@ -357,7 +357,11 @@ def _plan_points(session, calibration_json: Path, count, target: Target, seed, c
         curve,
         first_enough(curve, target, MIN_CALIBRATION_POSES),
         noise,
-        {"camera_in_base": f"{_shown(calibration_json)} {sensor_key}; reach: {reach}", "noise": noise_source},
+        {
+            "camera_in_base": f"{_shown(calibration_json)} (reach: {reach})",
+            "noise": noise_source,
+            "sensor": sensor_key,
+        },
     )
 
 

@@ -56,7 +56,8 @@ def plan_poses(
 def summary_lines(plan: Plan, target: Target) -> list[str]:
     last = plan.curve.iloc[-1]
     lines = [
-        f"camera_in_base from {plan.sources['camera_in_base']}; noise: {plan.sources['noise']}",
+        f"{plan.sources.get('sensor', 'camera_in_base')} from {plan.sources['camera_in_base']}; "
+        f"noise: {plan.sources['noise']}",
         f"{len(plan.session_effector_in_base)} session poses, {len(plan.planned)} planned; predicted 1σ after "
         f"{int(last['poses'])}: translation {max(last['tx_mm'], last['ty_mm'], last['tz_mm']):.3f} mm, "
         f"rotation {max(last['rx_deg'], last['ry_deg'], last['rz_deg']):.4f} deg (largest component)",

@@ -41,8 +41,8 @@ def sections(found: Outline, study: bool = False) -> list[Section]:
     """The report's sections in page order for a session of ``found``'s kind and target; ``study``:
     whether the run made the simulated planning study (results/plan_study/) for it."""
     calibration, dots = found.kind == "calibration", not found.points
-    # as the workflow plans (rules/common.smk session_stages): the four-dot plate's sessions naming a robot
-    plan = calibration and dots and found.robot
+    # as the workflow plans (rules/common.smk plans): a URDF, or a board's Cartesian readings
+    plan = calibration and (found.robot or (found.points and found.cartesian))
     chosen = [
         Section("answer", "The answer") if calibration else None,
         Section("frames", "Frames and poses used and rejected", _frames_intro(dots, calibration)),
@@ -68,7 +68,7 @@ def sections(found: Outline, study: bool = False) -> list[Section]:
             "Planner-chosen poses against random reachable ones and a thesis-like hand spread, true error "
             "against the number of poses over many seeds (results/plan_study/, docs/planning.md).",
         )
-        if plan and study
+        if plan and study and dots
         else None,
         Section("exports", "The answer for robot software (export/)") if calibration else None,
         Section("tables", "Tables"),

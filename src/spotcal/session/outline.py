@@ -41,6 +41,7 @@ class Outline:
         default_factory=dict
     )  # observations, target_points: the /2 files it names that are usable
     robot: bool = False  # session.yaml names the arm's URDF: the planner has a robot to plan for
+    cartesian: bool = False  # poses.csv gives effector poses (x, y, z, qx, qy, qz, qw): the planner stays in their hull
 
     @property
     def points(self) -> bool:
@@ -91,7 +92,24 @@ def outline(folder) -> Outline:
         target=target_type(doc),
         named_files=named_files(doc, folder),
         robot=isinstance(doc.get("robot"), dict),
+        cartesian=cartesian_readings(folder),
     )
+
+
+POSE_COLUMNS = {"x", "y", "z", "qx", "qy", "qz", "qw"}
+HEADER_BYTES = 4096
+
+
+def cartesian_readings(folder: Path) -> bool:
+    """Whether poses.csv's header names the effector pose columns (its first line only; never raises)."""
+    if not usable_file(folder, "poses.csv"):
+        return False
+    try:
+        with open(folder / "poses.csv", "rb") as handle:
+            header = handle.read(HEADER_BYTES).split(b"\n", 1)[0].decode("utf-8", "replace")
+    except OSError:
+        return False
+    return POSE_COLUMNS <= {name.strip() for name in header.split(",")}
 
 
 def named_files(doc: dict, folder: Path) -> dict:
