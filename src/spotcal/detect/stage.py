@@ -12,7 +12,7 @@ import pandas as pd
 from ..core.tables import write_csv
 from ..problems import guard
 from ..session.load import load_session
-from .checks import check_detected_frames, check_session_input
+from .checks import check_detected_frames, check_pose_table, check_session_input
 from .pipeline import detect_session, poses_of
 from .points import detect_points_of, dots_as_points
 
@@ -41,6 +41,7 @@ def detect(
     folder = Path(session_yaml).parent
     with guard("detect", Path(frames).parent / "problems.csv", folder.name) as recorder:
         session = load_session(folder)
+        check_pose_table(session)
         named = check_session_input(session, recorder)
         if session.target.type == "four_dots":
             found, per_pose = detect_session(session, threads=threads)

@@ -11,6 +11,7 @@ from ..core.errors import SessionError
 from ..core.io import write_json
 from ..core.lens_fit import MIN_VIEWS, Fit, Views, estimate, fit_given, views_of
 from ..core.tables import read_csv_checked
+from ..detect.checks import require_target_found
 from ..problems import guard
 from ..session.frames import read_image_size
 from ..session.load import load_session
@@ -40,6 +41,7 @@ def fit_session(session: Session, frames_csv, points_csv) -> tuple[Fit, Views, s
     """The camera of a session and its fit: session.yaml's as given, else estimated from its views."""
     points = read_csv_checked(points_csv, POINT_COLUMNS, "written by the detect stage")
     views = views_of(points, session.target.points_m)
+    require_target_found(session, frames_csv, MIN_VIEWS)
     if session.camera is not None:
         try:
             return fit_given(views, session.camera), views, "session.yaml"

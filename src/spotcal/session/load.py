@@ -122,6 +122,10 @@ def _settings(doc: dict, path: Path, legacy: dict) -> tuple[Camera, Plate, Detec
     return camera, plate, detection, capture
 
 
+MAX_FIELD_DEG = 170.0  # wider than any lens the pinhole model (with OpenCV's distortion) describes
+MIN_FOCAL_SHARE = 0.5 / np.tan(np.radians(MAX_FIELD_DEG / 2))  # of the image's larger side: fx, fy at least
+
+
 def _check_settings(camera: Camera, detection: Detection, capture: Capture, path: Path) -> None:
     numbers = {**{f"camera/{k}": v for k, v in vars(camera).items()}, "capture/max_error": capture.max_error}
     for name, value in numbers.items():
@@ -143,6 +147,15 @@ def _check_settings(camera: Camera, detection: Detection, capture: Capture, path
                 raise SessionError(path, f"detection/{colour}/{channel}: min {lo} > max {hi} (only hue may wrap)")
     if not (0 <= camera.cx <= camera.width and 0 <= camera.cy <= camera.height):
         raise SessionError(path, "camera: principal point (cx, cy) lies outside the image")
+    least = max(camera.width, camera.height) * MIN_FOCAL_SHARE
+    for name in ("fx", "fy"):
+        if getattr(camera, name) < least:
+            raise SessionError(
+                path,
+                f"camera: {name} {getattr(camera, name):g} is less than any lens gives on a {camera.width}x"
+                f"{camera.height} image ({least:.3g} px: a {MAX_FIELD_DEG:g}° field of view); {name} is in pixels "
+                "(the focal length divided by the pixel pitch), not millimetres",
+            )
     too_large = check_pixels(camera.width, camera.height)
     if too_large:
         raise SessionError(path, f"camera: width x height {too_large}")
