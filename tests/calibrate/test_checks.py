@@ -4,8 +4,17 @@ import numpy as np
 import pytest
 
 from fixtures.small import small_session
-from spotcal.calibrate.checks import check_calibration_geometry, geometry_conditioning, require_poses
+from spotcal.calibrate.checks import (
+    REFUSE_ROTATION_DEG,
+    WARN_ROTATION_DEG,
+    check_calibration_geometry,
+    check_motion,
+    geometry_conditioning,
+    motion_spread,
+    require_poses,
+)
 from spotcal.calibrate.observations import first_effector_per_pose
+from spotcal.calibrate.synthetic import random_rig, restricted_rig
 from spotcal.core.errors import SessionError
 from spotcal.detect.checks import check_session_input
 from spotcal.problems import Recorder
@@ -68,3 +77,38 @@ def test_too_few_poses_with_detected_dots_blames_frames_csv(tmp_path):
             session, _cloud([0.4, 0.6, 0.3], n=3), tmp_path / "frames.csv", Recorder("calibrate")
         )
     assert refused.value.path.name == "frames.csv"
+
+
+# Degenerate arm motions (issue 29, item 4): refused or warned on both setups, naming what to add.
+SETUPS = ["eye_to_hand", "eye_in_hand"]
+
+
+def _chain(setup, motion, degrees=30.0, seed=3):
+    rng = np.random.default_rng(seed)
+    rig = random_rig(setup, rng, poses=12) if motion == "good" else restricted_rig(setup, rng, motion, 12, degrees)
+    return rig.chain()
+
+
+@pytest.mark.parametrize("setup", SETUPS)
+@pytest.mark.parametrize("mount_known", [False, True])
+def test_pure_translations_are_refused_naming_the_motion_to_add(setup, mount_known):
+    with pytest.raises(SessionError, match=r"translations only .* about two or more non-parallel axes") as caught:
+        check_motion(_chain(setup, "translations"), setup, mount_known, "poses.csv")
+    assert "add poses with the" in str(caught.value) and "about two different axes" in str(caught.value)
+
+
+@pytest.mark.parametrize("setup", SETUPS)
+def test_rotations_about_one_axis_are_refused_with_the_axis(setup):
+    frame = {"eye_to_hand": "base", "eye_in_hand": "effector"}[setup]
+    with pytest.raises(SessionError, match=rf"turns about one axis only .* of the {frame} frame"):
+        check_motion(_chain(setup, "one_axis"), setup, False, "poses.csv")
+    assert check_motion(_chain(setup, "one_axis"), setup, True, "poses.csv") == ""  # a known mount fixes it
+
+
+@pytest.mark.parametrize("setup", SETUPS)
+def test_little_rotation_about_a_second_axis_is_warned_and_enough_is_not(setup):
+    largest, off_axis, _ = motion_spread(_chain(setup, "little_rotation", 6.0))
+    assert REFUSE_ROTATION_DEG < off_axis < WARN_ROTATION_DEG
+    message = check_motion(_chain(setup, "little_rotation", 6.0), setup, False, "poses.csv")
+    assert message.startswith("warning: the arm turns little about a second axis") and "add poses" in message
+    assert check_motion(_chain(setup, "good"), setup, False, "poses.csv") == ""

@@ -15,13 +15,15 @@ import numpy as np
 from ..core.io import read_json, write_json
 from ..core.lens_fit import views_of
 from ..core.tables import read_csv_checked
+from ..detect.checks import require_target_found
 from ..export.stage import export_answer
 from ..intrinsics.outputs import read_camera_json
 from ..problems import guard
 from ..session.load import load_session
 from ..session.truth import load_target_truth, load_truth
 from . import plausibility, point_pipeline
-from .checks import check_calibration_geometry, require_detected_poses
+from .checks import check_calibration_geometry, check_motion, require_detected_poses
+from .closed_forms import MIN_VIEWS
 from .observations import first_effector_per_pose
 from .outputs import write_point_outputs
 from .points import POINT_COLUMNS, point_data, unseen_poses
@@ -65,12 +67,17 @@ def calibrate(
         target, dots = session.target, session.target.type == "four_dots"
         if dots:
             require_detected_poses(session, frames)
+        else:
+            require_target_found(session, frames, MIN_VIEWS)
         effector = first_effector_per_pose(session)
         table = read_csv_checked(points, POINT_COLUMNS, "run the detect stage first")
         data = point_data(table, effector, target.points_m, session.setup, points, "plate" if dots else "target")
         if dots:
             centres = (data.chain @ target.mount.matrix)[:, :3, 3]
             check_calibration_geometry(session, centres, frames, recorder)
+        motion = check_motion(data.chain, session.setup, target.mount_known, session.folder / "poses.csv")
+        if motion:
+            recorder.add(session.folder / "poses.csv", motion)
         intrinsics = read_camera_json(camera[0]) if camera else session.camera
         result = point_pipeline.calibrate_points(
             session.name,
@@ -84,6 +91,8 @@ def calibrate(
         )
         lens = stated_lens_warnings(session, table, intrinsics, camera[0]) if camera else []
         warnings = _warnings(session, data, intrinsics, result.views, result, result.rms_px[result.method], lens)
+        if motion:  # calibration.json's warnings are sentences
+            warnings = ["T" + motion.removeprefix("warning: t"), *warnings]
         written = write_point_outputs(result, calibration, ros, matrix, warnings)
         if truth:
             found = read_json(calibration)

@@ -119,3 +119,36 @@ def synthetic_point_data(
         setup=rig.setup,
         points_in_camera_m=measured,
     )
+
+
+MOTIONS = ("translations", "one_axis", "little_rotation")
+
+
+def restricted_rig(setup: str, rng, motion: str, poses: int = 12, degrees: float = 30.0, distance_m=0.8) -> Rig:
+    """A rig of ``setup`` whose arm poses differ only by ``motion`` (`MOTIONS`), the degenerate
+    pose sets of hand-eye calibration (Tsai and Lenz: rotations about two non-parallel axes are
+    needed): ``translations`` (the target moved within ±5 cm, never turned), ``one_axis`` (also
+    turned by up to ±``degrees`` about one axis through its centre) or ``little_rotation`` (turned
+    about random axes by up to ``degrees``, which should be small). The first pose is one of
+    `target_views`; the others move the target in the camera frame, so that the arm's motions
+    (conjugate by the sensor) are of the same kind."""
+    if motion not in MOTIONS:
+        raise ValueError(f"motion must be one of {MOTIONS}, not {motion!r}")
+    rig = random_rig(setup, rng, poses=1, distance_m=distance_m)
+    first = np.linalg.inv(rig.sensor.matrix) @ rig.chain()[0] @ rig.mount.matrix  # target_in_camera
+    centre = first[:3, :3] @ rig.target_points_m.mean(axis=0) + first[:3, 3]
+    axis = Rotation.random(random_state=rng).apply([0.0, 0.0, 1.0])
+    views = []
+    while len(views) < poses:
+        move = np.eye(4)
+        if motion == "one_axis":
+            move[:3, :3] = Rotation.from_rotvec(np.radians(rng.uniform(-degrees, degrees)) * axis).as_matrix()
+        elif motion == "little_rotation":
+            move[:3, :3] = Rotation.from_rotvec(np.radians(degrees) * rng.uniform(-1, 1, 3) / np.sqrt(3)).as_matrix()
+        move[:3, 3] = centre - move[:3, :3] @ centre + rng.uniform(-0.05, 0.05, 3)
+        view = move @ first
+        pixels = project_px(rig.camera, points_in_parent(view[None], np.eye(4), rig.target_points_m)[0])
+        if (pixels >= 0).all() and (pixels < [rig.camera.width, rig.camera.height]).all() and (view[2, 3] > 0.1):
+            views.append(view)
+    chains = rig.sensor.matrix @ np.stack(views) @ np.linalg.inv(rig.mount.matrix)
+    return Rig(setup, rig.sensor, rig.mount, chain_of(chains, setup), rig.camera, rig.target_points_m)
