@@ -146,33 +146,41 @@ def test_observations_give_frames_and_points_without_reading_an_image(tmp_path):
     )
     pd.DataFrame(
         {
-            "frame": [2, 0, 0],
-            "point": [7, 3, 1],
-            "u": [1.0, 2.0, 3.0],
-            "v": [4.0, 5.0, 6.0],
-            "x": [0.1, None, 0.3],
-            "y": [0.1, None, 0.3],
-            "z": [1.0, None, 1.0],
+            "frame": [2, 0, 0, 2, 2, 2, 0, 0],
+            "point": [7, 3, 1, 8, 9, 10, 5, 6],
+            "u": [1.0, 2.0, 3.0, 4, 5, 6, 7, 8],
+            "v": [4.0, 5.0, 6.0, 7, 8, 9, 10, 11],
+            "x": [0.1, None, 0.3, 0.1, 0.1, 0.1, 0.1, 0.1],
+            "y": [0.1, None, 0.3, 0.1, 0.1, 0.1, 0.1, 0.1],
+            "z": [1.0, None, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0],
         }
     ).to_csv(folder / "observations.csv", index=False)
     frames, points = detect(**rule_files("detect", folder, tmp_path / "results"))
-    assert list(frames["status"]) == ["ok", "no_points", "ok"] and list(frames["points"]) == [2, 0, 1]
-    assert points[["frame", "point"]].values.tolist() == [[0, 1], [0, 3], [2, 7]]
+    assert list(frames["status"]) == ["ok", "no_points", "ok"] and list(frames["points"]) == [4, 0, 4]
+    assert points[["frame", "point"]].values.tolist() == [
+        [0, 1],
+        [0, 3],
+        [0, 5],
+        [0, 6],
+        [2, 7],
+        [2, 8],
+        [2, 9],
+        [2, 10],
+    ]
     assert list(points.columns) == ["frame", "pose", "point", "u", "v", "x", "y", "z"]
     assert np.isnan(points.loc[1, "x"]) and points.loc[0, "u"] == 3.0
     written = pd.read_csv(tmp_path / "results" / "points.csv")
-    assert len(written) == 3 and (tmp_path / "results" / "plots" / "detect_points.png").is_file()
+    assert len(written) == 8 and (tmp_path / "results" / "plots" / "detect_points.png").is_file()
 
 
 def test_the_command_takes_a_board_session_to_its_points_as_the_workflow_does(tmp_path):
     folder = write_board_session(
         tmp_path / "obs", "chessboard", observations="observations.csv", frames=2, camera={"width": 640, "height": 480}
     )
-    pd.DataFrame({"frame": [0, 1], "point": [1, 2], "u": [3.0, 4.0], "v": [5.0, 6.0]}).to_csv(
-        folder / "observations.csv", index=False
-    )
+    observed = {"frame": [0] * 4 + [1] * 4, "point": [1, 2, 3, 4] * 2, "u": np.arange(8.0), "v": np.arange(8.0)}
+    pd.DataFrame(observed).to_csv(folder / "observations.csv", index=False)
     assert main(["detect", str(folder), "--results-dir", str(tmp_path / "results"), "--no-figures"]) == 0
-    assert len(pd.read_csv(tmp_path / "results" / "obs" / "points.csv")) == 2
+    assert len(pd.read_csv(tmp_path / "results" / "obs" / "points.csv")) == 8
 
 
 def test_a_four_dot_session_writes_its_dots_as_points_0_to_3(make_session, tmp_path):

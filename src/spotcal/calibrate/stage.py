@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.errors import SessionError
 from ..core.io import read_json, write_json
 from ..core.lens_fit import views_of
 from ..core.tables import read_csv_checked
@@ -29,6 +30,7 @@ from .outputs import write_point_outputs
 from .points import POINT_COLUMNS, point_data, unseen_poses
 
 DEFAULT_BOOTSTRAP = 200
+SENSOR = {"eye_to_hand": "camera_in_base", "eye_in_hand": "camera_in_effector"}
 DEFAULT_TRIALS = 200
 
 
@@ -96,8 +98,12 @@ def calibrate(
         written = write_point_outputs(result, calibration, ros, matrix, warnings)
         if truth:
             found = read_json(calibration)
-            found["accuracy"] = accuracy_of(session, found, Path(truth[0]).parent, frames, trials)
-            write_json(calibration, found)
+            try:
+                found["accuracy"] = accuracy_of(session, found, Path(truth[0]).parent, frames, trials)
+            except SessionError as exc:  # a truth that does not fit the session costs the accuracy, not the answer
+                recorder.add(exc.path, f"warning: no accuracy against the truth: {exc.message}", exc.row)
+            else:
+                write_json(calibration, found)
         exported = export_answer(calibration, launch, command, pose_yaml, controller, readme, frame_id, child_frame_id)
         if figures is None:
             return [*written, *exported]
@@ -116,7 +122,14 @@ def accuracy_of(session, calibration: dict, folder: Path, frames_csv, trials: in
 
     if session.target.type == "four_dots":
         return accuracy_document(session, load_truth(folder), calibration, frames_csv, trials)
-    return point_accuracy_document(calibration, load_target_truth(folder))
+    truth = load_target_truth(folder)
+    if truth.setup != session.setup:
+        raise SessionError(
+            folder / "truth.yaml",
+            f"setup: {truth.setup}, but the session is {session.setup}: a truth of the other setup gives "
+            f"{truth.rig.name}, not the {SENSOR[session.setup]} this session finds",
+        )
+    return point_accuracy_document(calibration, truth)
 
 
 def _warnings(session, data, camera, views, result, rms_px: float, lens=()) -> list[str]:

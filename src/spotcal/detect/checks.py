@@ -18,6 +18,7 @@ from ..session.outline import truth_notes
 BAD_FRAME_STATUSES = {
     "unreadable": "the image cannot be read",
     "wrong_size": "the image size differs from camera width x height in session.yaml",
+    "too_few_points": "observations.csv gives fewer than 4 of its points, too few for a view's pose; left out",
     "upside_down": "the plate appears upside down (half a turn: the red dot is where the arm pose puts "
     "dot 3; docs/detection.md); mount it as in thesis §4.2, red dot on the right",
 }
@@ -55,7 +56,8 @@ def check_detected_frames(session: Session, frames: pd.DataFrame, found: Recorde
 def _frame_message(frame, file, status: str, detail: str = "") -> str:
     """What is wrong with a frame in plain words, then its frames.csv status and, where known, why."""
     why = f" ({status}: {detail})" if detail else ""
-    return f"frame {frame} ({file}): {BAD_FRAME_STATUSES[status]}{why}"
+    named = f" ({file})" if isinstance(file, str) and file else ""  # observations.csv's frames have no file
+    return f"frame {frame}{named}: {BAD_FRAME_STATUSES[status]}{why}"
 
 
 TARGET_HINTS = {

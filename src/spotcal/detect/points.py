@@ -2,7 +2,8 @@
 
 Every frame of poses.csv gets a status: ``ok`` (its points are in points.csv) or why not
 (``unreadable``, ``wrong_size``, ``not_found``, ``ambiguous_numbering``,
-``inconsistent_numbering``; ``no_points`` for a frame observations.csv has nothing for). Points are
+``inconsistent_numbering``; ``no_points`` and ``too_few_points`` for a frame observations.csv has
+nothing or fewer than four points for). Points are
 numbered as the target (`spotcal.session.targets`), tied to the physical board in every view
 (`spotcal.detect.numbering`). A session with observations.csv reads no image: both tables come
 from it.
@@ -21,7 +22,7 @@ from ..session.frames import frame_problem
 from ..session.model import Session
 from ..session.observations import XYZ, read_observations
 from ..session.targets import point_symmetries
-from .boards import BoardView, find_board, read_grey
+from .boards import MIN_POINTS, BoardView, find_board, read_grey
 from .numbering import MIN_VIEWS, TOLERANCE_DEG, consistent_across_views, fix_view
 
 log = logging.getLogger("spotcal.detect")
@@ -148,8 +149,14 @@ def from_observations(session: Session) -> tuple[pd.DataFrame, pd.DataFrame]:
     counts = points.groupby("frame").size()
     frames = session.frames[["frame", "pose", "file"]].reset_index(drop=True).copy()
     frames["points"] = frames["frame"].map(counts).fillna(0).astype(int)
-    frames["status"] = np.where(frames["points"] > 0, "ok", "no_points")
-    frames["message"] = np.where(frames["points"] > 0, "", "observations.csv has no point of this frame")
+    few = (frames["points"] > 0) & (frames["points"] < MIN_POINTS)  # no pose of its own: OpenCV's PnP asserts
+    frames["status"] = np.select([frames["points"] == 0, few], ["no_points", "too_few_points"], "ok")
+    frames["message"] = np.select(
+        [frames["points"] == 0, few],
+        ["observations.csv has no point of this frame", f"fewer than {MIN_POINTS} points: too few for its pose"],
+        "",
+    )
+    points = points[points["frame"].isin(frames.loc[frames["status"] == "ok", "frame"])]
     columns = POINT_COLUMNS + [c for c in XYZ if c in points.columns]
     return _sorted(frames[FRAME_COLUMNS], ["frame"]), _rounded(points[columns])
 

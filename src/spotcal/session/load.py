@@ -147,6 +147,9 @@ def _check_settings(camera: Camera, detection: Detection, capture: Capture, path
                 raise SessionError(path, f"detection/{colour}/{channel}: min {lo} > max {hi} (only hue may wrap)")
     if not (0 <= camera.cx <= camera.width and 0 <= camera.cy <= camera.height):
         raise SessionError(path, "camera: principal point (cx, cy) lies outside the image")
+    too_large = check_pixels(camera.width, camera.height)
+    if too_large:
+        raise SessionError(path, f"camera: width x height {too_large}")
     least = max(camera.width, camera.height) * MIN_FOCAL_SHARE
     for name in ("fx", "fy"):
         if getattr(camera, name) < least:
@@ -156,9 +159,6 @@ def _check_settings(camera: Camera, detection: Detection, capture: Capture, path
                 f"{camera.height} image ({least:.3g} px: a {MAX_FIELD_DEG:g}° field of view); {name} is in pixels "
                 "(the focal length divided by the pixel pitch), not millimetres",
             )
-    too_large = check_pixels(camera.width, camera.height)
-    if too_large:
-        raise SessionError(path, f"camera: width x height {too_large}")
 
 
 def load_session(folder) -> Session:
