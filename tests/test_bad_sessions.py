@@ -30,15 +30,17 @@ import pytest
 import yaml
 
 from fixtures.boards import CAMERA as BOARD_CAMERA
-from fixtures.boards import write_board_session
+from fixtures.boards import restricted_board_session, write_board_session
 from fixtures.files import edit_csv, edit_yaml, snapshot, zeros_png
 from spotcal.core.robot import urdf_path
 from spotcal.problems import read_problems
 from spotcal.runlock import lock_results
+from spotcal.sim import simulate_session
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 S, P = "session.yaml", "poses.csv"
+SETUPS = ("eye_to_hand", "eye_in_hand")
 
 
 def fifo(name):
@@ -146,6 +148,52 @@ def observations_u(value):
         table.to_csv(folder / "observations.csv", index=False)
 
     return make
+
+
+def board_session(scenario, breakage=None, seed=29, **options):
+    """The session as a rendered board session of the twin (8 poses), then ``breakage``."""
+
+    def make(folder, outside):
+        shutil.rmtree(folder)
+        simulate_session(folder, scenario, seed, poses=8, **options)
+        if breakage is not None:
+            breakage(folder, outside)
+
+    return make
+
+
+def restricted(motion, setup, mount_known=True):
+    """A rendered chessboard session whose arm poses differ only by ``motion`` (issue 29, item 4)."""
+
+    def make(folder, outside):
+        shutil.rmtree(folder)
+        restricted_board_session(folder, motion, setup, mount_known=mount_known)
+
+    return make
+
+
+def truth_of_the_other_setup(folder, outside):
+    """truth.yaml (and truth_points.csv) of an eye-in-hand session in an eye-to-hand one."""
+    other = outside / f"{folder.name}-eye-in-hand"
+    simulate_session(other, "chessboard", 30, poses=4, setup="eye_in_hand")
+    for name in ("truth.yaml", "truth_points.csv"):
+        shutil.copy(other / name, folder / name)
+
+
+def rows_column(column, value):
+    """Every row of poses.csv gets ``value`` in ``column``."""
+
+    def make(folder, outside):
+        table = pd.read_csv(folder / P, dtype=str)
+        table[column] = value
+        table.to_csv(folder / P, index=False)
+
+    return make
+
+
+def focal_length_in_millimetres(folder, outside):
+    fx = yaml.safe_load((folder / S).read_text())["camera"]["fx"]
+    edit_yaml(folder, f"fx: {fx}", "fx: 4.8")
 
 
 def folder_instead(name):
@@ -448,6 +496,98 @@ CASES = [
         "detect",
         r"^warning: ignored without truth.yaml \(the accuracy needs its camera_in_base\)$",
     ),
+    # issue 29, items 4 and 5: the arm's motions, and causes that used to show only as their consequences
+    *[
+        Case(
+            f"board-pure-translations-{setup.replace('_', '-')}",
+            f"translations_{setup}",
+            restricted("translations", setup),
+            P,
+            None,
+            "calibrate",
+            r"^the arm poses differ by translations only \(the largest rotation between two poses is [^)]*°\): .*; "
+            rf"add poses with the {'target' if setup == 'eye_to_hand' else 'camera'} \(the effector\) turned",
+        )
+        for setup in ("eye_to_hand", "eye_in_hand")
+    ],
+    *[
+        Case(
+            f"board-one-axis-rotations-{setup.replace('_', '-')}",
+            f"one_axis_{setup}",
+            restricted("one_axis", setup, mount_known=False),
+            P,
+            None,
+            "calibrate",
+            rf"^the arm turns about one axis only \(the rotations between poses spread .* of the "
+            rf"{'base' if setup == 'eye_to_hand' else 'effector'} frame.*\): .*add poses with the",
+        )
+        for setup in ("eye_to_hand", "eye_in_hand")
+    ],
+    Case(
+        "charuco-wrong-dictionary",
+        "charuco_dictionary",
+        board_session("charuco", yaml_edit("DICT_4X4_50", "DICT_5X5_100")),
+        S,
+        None,
+        "intrinsics",
+        r"^target: the charuco session.yaml describes is not in the images: 0 pose\(s\) of 8 with the target found, "
+        r"3 needed; 8 of 8 frames not_found \(frames.csv, frame 0: 0 ChArUco corners from 0 DICT_5X5_100 markers",
+    ),
+    Case(
+        "chessboard-pattern-in-squares",
+        "chessboard_squares",
+        board_session("chessboard", yaml_edit("pattern: [9, 6]", "pattern: [10, 7]")),
+        S,
+        None,
+        "intrinsics",
+        r"^target: the chessboard session.yaml describes is not in the images: .*no 10x7-corner chessboard found\); "
+        r"check the target block \(pattern counts the inner corners",
+    ),
+    Case(
+        "every-row-one-image",
+        "one_image",
+        rows_column("file", "frames/0000.png"),
+        P,
+        3,
+        "detect",
+        r"^file 'frames/0000.png' is named at pose 0 \(row 1\) and at pose 1: an image is taken at one arm pose",
+    ),
+    Case(
+        "every-frame-one-pose",
+        "one_pose",
+        rows_column("pose", "0"),
+        P,
+        3,
+        "detect",
+        r"^row 3 gives pose 0 another arm reading than row 1 .*: the frames of one pose share its reading",
+    ),
+    Case(
+        "focal-length-in-millimetres",
+        "fx_mm",
+        focal_length_in_millimetres,
+        S,
+        None,
+        "detect",
+        r"^camera: fx 4.8 is less than any lens gives on a 768x576 image .*; fx is in pixels .*not millimetres$",
+    ),
+    Case(
+        "observations-of-two-points",
+        "observations_few",
+        points_session(lambda folder, outside: None),
+        P,
+        1,
+        "detect",
+        r"^frame 0: observations.csv gives fewer than 4 of its points, too few for a view's pose; left out$",
+    ),
+    Case(
+        "truth-of-the-other-setup",
+        "truth_other",
+        board_session("chessboard", truth_of_the_other_setup),
+        "truth.yaml",
+        None,
+        "calibrate",
+        r"^warning: no accuracy against the truth: setup: eye_in_hand, but the session is eye_to_hand",
+    ),
     # (nearly) every frame rejected: the detect figures used to crash (KeyError: "['ok'] not in index")
     Case(
         "focal-length-ten-percent-up",
@@ -468,16 +608,21 @@ TARGETS = {
     "fx_up": ["calibration.json"],
     "upside_down": ["calibration.json"],
     "cal_missing": ["dot_search_figures.json"],
+    **{f"{motion}_{setup}": ["calibration.json"] for motion in ("translations", "one_axis") for setup in SETUPS},
+    "charuco_dictionary": ["camera.json"],
+    "chessboard_squares": ["camera.json"],
+    "truth_other": ["calibration.json"],
+    "good_board": ["calibration.json"],
 }
 UPSIDE_DOWN = Case("plate-upside-down-at-every-pose", "upside_down", None, P, 1, "detect", r"appears upside down")
-GOES_ON = {"frames"}  # its problems do not stop it
+GOES_ON = {"frames", "truth_other"}  # its problems do not stop it
 PERIODIC = "cell1_run_" + "0" * 20  # Snakemake's PeriodicWildcardError stopped every session (issue 29)
 SKIPPED = {
     "bad name": "skipped: session name 'bad name' may only contain",
     "plan_study": "is reserved",
     PERIODIC: f"skipped: session name '{PERIODIC}' ends in '0' repeated 20 times or more, which Snakemake refuses",
 }
-CALIBRATED = ("good", "measured")
+CALIBRATED = ("good", "measured", "good_board")
 
 
 def build_raw(raw: Path, outside: Path, good: Path, upside_down: Path) -> None:
@@ -490,12 +635,14 @@ def build_raw(raw: Path, outside: Path, good: Path, upside_down: Path) -> None:
     shutil.copytree(good, raw / "measured")
     truth_only_camera_in_base(raw / "measured", outside)
     shutil.copytree(upside_down, raw / UPSIDE_DOWN.session)
+    (raw / "good_board").mkdir()
+    board_session("chessboard")(raw / "good_board", outside)  # the board cases' good session
     for name in SKIPPED:
         shutil.copytree(good, raw / name)
 
 
 def targets(tmp_path: Path) -> list[str]:
-    sessions = sorted({c.session for c in CASES} | {"good", "measured", UPSIDE_DOWN.session})
+    sessions = sorted({c.session for c in CASES} | {*CALIBRATED, UPSIDE_DOWN.session})
     return [str(tmp_path / "results" / s / name) for s in sessions for name in TARGETS.get(s, ["frames.csv"])]
 
 
@@ -602,8 +749,7 @@ def test_a_measured_camera_in_base_alone_gives_the_accuracy_of_the_answer(hostil
 def test_a_name_read_from_a_session_makes_no_results_folder(hostile_run):
     assert not (results(hostile_run) / "nowhere").exists()
     assert {p.name for p in results(hostile_run).iterdir() if p.is_dir()} <= {c.session for c in CASES} | {
-        "good",
-        "measured",
+        *CALIBRATED,
         UPSIDE_DOWN.session,
     }
 
