@@ -12,21 +12,25 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.errors import SessionError
 from ..core.io import read_json, write_json
 from ..core.lens_fit import views_of
 from ..core.tables import read_csv_checked
+from ..detect.checks import require_target_found
 from ..export.stage import export_answer
 from ..intrinsics.outputs import read_camera_json
 from ..problems import guard
 from ..session.load import load_session
 from ..session.truth import load_target_truth, load_truth
 from . import plausibility, point_pipeline
-from .checks import check_calibration_geometry, require_detected_poses
+from .checks import check_calibration_geometry, check_motion, require_detected_poses
+from .closed_forms import MIN_VIEWS
 from .observations import first_effector_per_pose
 from .outputs import write_point_outputs
 from .points import POINT_COLUMNS, point_data, unseen_poses
 
 DEFAULT_BOOTSTRAP = 200
+SENSOR = {"eye_to_hand": "camera_in_base", "eye_in_hand": "camera_in_effector"}
 DEFAULT_TRIALS = 200
 
 
@@ -65,12 +69,17 @@ def calibrate(
         target, dots = session.target, session.target.type == "four_dots"
         if dots:
             require_detected_poses(session, frames)
+        else:
+            require_target_found(session, frames, MIN_VIEWS)
         effector = first_effector_per_pose(session)
         table = read_csv_checked(points, POINT_COLUMNS, "run the detect stage first")
         data = point_data(table, effector, target.points_m, session.setup, points, "plate" if dots else "target")
         if dots:
             centres = (data.chain @ target.mount.matrix)[:, :3, 3]
             check_calibration_geometry(session, centres, frames, recorder)
+        motion = check_motion(data.chain, session.setup, target.mount_known, session.folder / "poses.csv")
+        if motion:
+            recorder.add(session.folder / "poses.csv", motion)
         intrinsics = read_camera_json(camera[0]) if camera else session.camera
         result = point_pipeline.calibrate_points(
             session.name,
@@ -84,11 +93,17 @@ def calibrate(
         )
         lens = stated_lens_warnings(session, table, intrinsics, camera[0]) if camera else []
         warnings = _warnings(session, data, intrinsics, result.views, result, result.rms_px[result.method], lens)
+        if motion:  # calibration.json's warnings are sentences
+            warnings = ["T" + motion.removeprefix("warning: t"), *warnings]
         written = write_point_outputs(result, calibration, ros, matrix, warnings)
         if truth:
             found = read_json(calibration)
-            found["accuracy"] = accuracy_of(session, found, Path(truth[0]).parent, frames, trials)
-            write_json(calibration, found)
+            try:
+                found["accuracy"] = accuracy_of(session, found, Path(truth[0]).parent, frames, trials)
+            except SessionError as exc:  # a truth that does not fit the session costs the accuracy, not the answer
+                recorder.add(exc.path, f"warning: no accuracy against the truth: {exc.message}", exc.row)
+            else:
+                write_json(calibration, found)
         exported = export_answer(calibration, launch, command, pose_yaml, controller, readme, frame_id, child_frame_id)
         if figures is None:
             return [*written, *exported]
@@ -108,7 +123,14 @@ def accuracy_of(session, calibration: dict, folder: Path, frames_csv, trials: in
 
     if session.target.type == "four_dots":
         return accuracy_document(session, load_truth(folder), calibration, frames_csv, trials)
-    return point_accuracy_document(calibration, load_target_truth(folder))
+    truth = load_target_truth(folder)
+    if truth.setup != session.setup:
+        raise SessionError(
+            folder / "truth.yaml",
+            f"setup: {truth.setup}, but the session is {session.setup}: a truth of the other setup gives "
+            f"{truth.rig.name}, not the {SENSOR[session.setup]} this session finds",
+        )
+    return point_accuracy_document(calibration, truth)
 
 
 def _warnings(session, data, camera, views, result, rms_px: float, lens=()) -> list[str]:
