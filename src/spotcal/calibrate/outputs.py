@@ -50,7 +50,11 @@ def point_calibration_document(calibration: PointCalibration, warnings=()) -> di
             for name, e in calibration.estimates.items()
         },
         "uncertainty": point_uncertainty(calibration),
-        "validation": summary(calibration.validation, UNWEIGHTED if calibration.fit.weights is None else NOISE_FIXED),
+        "validation": {
+            **summary(calibration.validation, UNWEIGHTED if calibration.fit.weights is None else NOISE_FIXED),
+            **({"coverage_68": calibration.coverage} if calibration.coverage is not None else {}),
+        },
+        "arm_model": calibration.arm,
         "poses_rejected": calibration.rejected,
         "warnings": list(warnings),
         "frames": frames_sentence(best.sensor, best.mount),

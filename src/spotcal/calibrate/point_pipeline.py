@@ -44,13 +44,25 @@ from scipy.optimize import least_squares
 from ..core.camera import Camera
 from ..core.errors import SessionError
 from ..core.transforms import Transform
+from .arm import ORDER, PLAIN, WHAT, ArmCorrection, sigmas
 from .closed_forms import MIN_VIEW_POINTS, MIN_VIEWS, closed_forms, view_poses
 from .points import Estimate, PointData
 from .refine import Fit, camera_points, centred_on_discs, perturbed, points_in_parent, project, refine
 from .robust import reject_bad_poses
-from .uncertainty import bootstrap, covariance, sigma_components
-from .validation import Estimator, leave_one_out, noise_fixed_refit, reprojection_rms_px
-from .weighting import NoiseModel
+from .uncertainty import (
+    COVERAGE_RANGE,
+    REGION,
+    WIDE,
+    bootstrap,
+    covariance,
+    coverage,
+    coverage_factor,
+    covering,
+    held_out_mahalanobis,
+    sigma_components,
+)
+from .validation import Estimator, headline, leave_one_out, noise_fixed_refit, reprojection_rms_px
+from .weighting import NoiseModel, estimate_noise, fit_with_noise
 
 RECOMMENDED = "maximum_likelihood"
 REPROJECTION = "reprojection_ls"
@@ -78,6 +90,9 @@ class PointCalibration:
     depth_scale: float | None  # the factor the 3-D points were scaled by (None without 3-D points)
     views: np.ndarray  # (N, 4, 4) every detected pose's target_in_camera (`closed_forms.view_poses`) as detected
     disc_radius_m: float | None = None  # the discs' radius the centroid-to-centre move used (None: no move)
+    arm: dict | None = None  # calibration.json's ``arm_model`` (`arm_document`)
+    coverage: dict | None = None  # the share of held-out points in the predicted 68 % region (`uncertainty`)
+    inflation: dict | None = None  # how the 1σ was grown: {factor, covering} (docs/calibration.md)
 
     @property
     def recommended(self) -> Estimate:
@@ -88,15 +103,23 @@ class PointCalibration:
         return self.held_out[self.method]
 
 
+def pose_rms(table: pd.DataFrame) -> pd.Series:
+    """Each held-out pose's RMS pixel error (`validation.leave_one_out`'s table)."""
+    return table.groupby("pose")["error_px"].apply(lambda e: float(np.sqrt(np.mean(e**2))))
+
+
+def paired_t(first: pd.DataFrame, second: pd.DataFrame) -> float:
+    """The paired t, over poses, of the first's held-out RMS pixel errors minus the second's:
+    positive where the second predicts the held-out poses better."""
+    difference = (pose_rms(first) - pose_rms(second)).to_numpy()
+    return float(difference.mean() / (difference.std(ddof=1) / np.sqrt(len(difference))))
+
+
 def choose(held_out: dict[str, pd.DataFrame]) -> tuple[str, dict]:
     """``maximum_likelihood`` unless ``reprojection_ls`` predicts held-out poses significantly
     better: the paired t, over poses, of the difference of their held-out RMS pixel errors."""
-    per_pose = {
-        name: held_out[name].groupby("pose")["error_px"].apply(lambda e: float(np.sqrt(np.mean(e**2))))
-        for name in (RECOMMENDED, REPROJECTION)
-    }
-    difference = (per_pose[RECOMMENDED] - per_pose[REPROJECTION]).to_numpy()
-    t = float(difference.mean() / (difference.std(ddof=1) / np.sqrt(len(difference))))
+    per_pose = {name: pose_rms(held_out[name]) for name in (RECOMMENDED, REPROJECTION)}
+    t = paired_t(held_out[RECOMMENDED], held_out[REPROJECTION])
     name = REPROJECTION if t > SIGNIFICANT else RECOMMENDED
     return name, {
         "rule": f"{RECOMMENDED} unless {REPROJECTION} predicts the held-out poses better with paired t > {SIGNIFICANT}",
@@ -194,6 +217,93 @@ def _held_out(used, camera, estimators: dict[str, Estimator]) -> dict[str, pd.Da
     return out
 
 
+def arm_refit(camera: Camera, fit: Fit, noise: NoiseModel) -> Estimator:
+    """``fit``'s estimator (plain or ML, with its arm model) redone on other poses, started at ``fit``."""
+    if fit.weights is not None:
+        return noise_fixed_refit(camera, fit, noise)
+
+    def estimate(subset: PointData):
+        again = refine(subset, camera, fit.sensor, fit.mount, fit.estimate_mount, jacobian=False, arm=fit.arm)
+        return again.sensor, again.mount, again.arm
+
+    return estimate
+
+
+@dataclass(frozen=True)
+class ArmChoice:
+    """Every arm error model tried (`arm`) with the recommended estimator: fits, held-out errors, tests."""
+
+    name: str  # the chosen one
+    fits: dict[str, Fit]
+    held_out: dict[str, pd.DataFrame]
+    tests: dict[str, dict]  # name -> {against, paired_t}: the sequence of paired tests that chose
+    skipped: dict[str, str]  # name -> why it could not be fitted
+
+    @property
+    def fit(self) -> Fit:
+        return self.fits[self.name]
+
+
+def choose_arm(used: PointData, camera: Camera, fit: Fit, noise: NoiseModel, plain_held_out) -> ArmChoice:
+    """The arm error model (`arm.ORDER`, simplest first) of the recommended estimator ``fit``
+    (``plain_held_out``: its held-out errors without one): each richer model is fitted jointly,
+    validated by leave-one-pose-out through its own correction, and taken only where it predicts
+    the held-out poses better than the one chosen so far by paired t > `SIGNIFICANT`."""
+    fits, held_out, tests, skipped, best = {PLAIN: fit}, {PLAIN: plain_held_out}, {}, {}, PLAIN
+    for name in ORDER[1:]:
+        start = ArmCorrection.zero(name, used.effector_in_base)
+        try:
+            if fit.weights is None:
+                found = refine(used, camera, fit.sensor, fit.mount, fit.estimate_mount, arm=start)
+            else:
+                found = fit_with_noise(
+                    used, camera, fit.sensor, fit.mount, fit.estimate_mount, noise, fit.depth, arm=start
+                )
+            table = leave_one_out(used, camera, arm_refit(camera, found, noise))
+        except (np.linalg.LinAlgError, ValueError) as error:
+            skipped[name] = str(error)
+            continue
+        fits[name], held_out[name] = found, table
+        tests[name] = {"against": best, "paired_t": paired_t(held_out[best], table)}
+        if tests[name]["paired_t"] > SIGNIFICANT:
+            best = name
+        elif name == "affine":
+            break  # the orientation terms only on top of the positions' (the rest of `arm.ORDER`)
+    return ArmChoice(best, fits, held_out, tests, skipped)
+
+
+def arm_document(choice: ArmChoice, covariances: dict[str, np.ndarray]) -> dict:
+    """calibration.json's ``arm_model``: the chosen model, its parameters and their 1σ, the
+    leave-one-pose-out errors with it and without (plain), every model tried, and the target's
+    scale with its 1σ."""
+    fit = choice.fit
+    offset = 12 if fit.estimate_mount else 6
+    sigma = np.sqrt(np.diag(covariances[choice.name])[offset:])
+    out = {
+        "name": choice.name,
+        "what": WHAT[choice.name],
+        "rule": f"the simplest of {', '.join(ORDER)} unless a richer one predicts the held-out poses better "
+        f"than the one chosen so far with paired t > {SIGNIFICANT}",
+        "parameters": {} if fit.arm is None else fit.arm.parameters(),
+        "sigma": sigmas(choice.name, sigma),
+        "loo_with": headline(choice.held_out[choice.name]),
+        "loo_without": headline(choice.held_out[PLAIN]),
+        "models": {
+            name: {"what": WHAT[name], **headline(table), **choice.tests.get(name, {})}
+            for name, table in choice.held_out.items()
+        },
+        "skipped": choice.skipped,
+    }
+    if "target_scale" in choice.fits:
+        scaled = choice.fits["target_scale"]
+        out["target_scale"] = {
+            "value": scaled.arm.scale,
+            "sigma": float(np.sqrt(covariances["target_scale"][-1, -1])),
+            "what": "fitted with the target_scale model, whether chosen or not",
+        }
+    return out
+
+
 def calibrate_points(
     session: str,
     data: PointData,
@@ -246,17 +356,30 @@ def calibrate_points(
         used, camera, _estimators(used, camera, estimates, stated, used_views, ml, noise, estimate_mount)
     )
     method, choice = choose(held_out)
-    fit = plain if method == REPROJECTION else ml
+    arms = choose_arm(used, camera, plain if method == REPROJECTION else ml, noise, held_out[method])
+    fit = arms.fit
+    if fit.arm is not None:
+        estimates[method] = Estimate(method, fit.sensor, fit.mount, used.poses.tolist())
+        held_out[method] = arms.held_out[arms.name]
+    covariances = {name: covariance(f) for name, f in arms.fits.items()}
+    cov, grown = covering(covariances[arms.name], fit.sensor, _equally_good(arms, covariances))
+    # the levels the misfit leaves once the arm model took its part: what a held-out pose then errs by
+    predicting = noise if fit.arm is None else estimate_noise(used, camera, fit, pixel_px, fit.depth)[1]
+    distances = held_out_mahalanobis(used, camera, fit, predicting, held_out[method])
+    factor = max(1.0, coverage_factor(distances)) if coverage(distances) < COVERAGE_RANGE[0] else 1.0
+    rms_px = {name: reprojection_rms_px(e, used, camera) for name, e in sorted(estimates.items())}
+    if fit.arm is not None:
+        rms_px[method] = reprojection_rms_px(estimates[method], fit.arm.apply(used), camera)
     return PointCalibration(
         session=session,
         data=used,
         estimates=dict(sorted(estimates.items())),
-        rms_px={name: reprojection_rms_px(e, used, camera) for name, e in sorted(estimates.items())},
+        rms_px=rms_px,
         held_out=held_out,
         method=method,
         choice=choice,
         fit=fit,
-        covariance=covariance(fit),
+        covariance=cov * factor**2,
         bootstrap=bootstrap(used, camera, fit, bootstrap_samples),
         rejected=sorted([*dropped, *rejected], key=lambda r: r["pose"]),
         estimate_mount=estimate_mount,
@@ -264,19 +387,88 @@ def calibrate_points(
         depth_scale=depth_scale,
         views=detected_views,
         disc_radius_m=radius_m,
+        arm=arm_document(arms, covariances),
+        coverage={
+            "region": REGION,
+            "share": coverage(distances),
+            "share_reported": coverage(distances, factor),
+            "share_95": coverage(distances, factor, WIDE),
+            "range": list(COVERAGE_RANGE),
+            "points": len(distances),
+            "noise_model": predicting.to_dict(),
+        },
+        inflation={"factor": factor, "covering": grown},
     )
+
+
+SCALE_WARNING = (3.0, 0.002)  # the target's scale is named when off 1 by more than 3σ and 0.2 %
+
+
+def arm_warnings(calibration: PointCalibration) -> list[str]:
+    """Plain sentences for calibration.json's ``warnings``: a target scale off 1, and a 1σ that the
+    held-out poses do not bear out (the share of their points in the predicted 68 % region)."""
+    out = []
+    scale = (calibration.arm or {}).get("target_scale")
+    if scale and abs(scale["value"] - 1) > max(SCALE_WARNING[0] * scale["sigma"], SCALE_WARNING[1]):
+        out.append(
+            f"The target measures {scale['value']:.4f} ± {scale['sigma']:.4f} times its stated size against the "
+            "arm's translations: a print not at 100 %, a wrong square or dot size in session.yaml, or the arm's "
+            "lengths off by as much; check the printed size with a ruler"
+        )
+    cover = calibration.coverage
+    if cover is None:
+        return out
+    low, high = cover["range"]
+    share, wide = cover["share_reported"], cover["share_95"]
+    if share > high and wide < 0.95:
+        out.append(
+            f"The held-out poses do not err as a Gaussian: {share:.0%} of their points fall inside the "
+            f"{cover['region']:.0%} region the 1σ and the noise model predict ({low:.0%}-{high:.0%} expected) but "
+            f"only {wide:.0%} inside the 95 % region: most poses are predicted better than the noise model says and "
+            "a few much worse (the arm errs more at some poses than at others): the 1σ is a typical pose's, not a "
+            "bound"
+        )
+    elif share > high:
+        out.append(
+            f"The 1σ is cautious: {share:.0%} of the held-out points fall inside the {cover['region']:.0%} region it "
+            f"predicts ({low:.0%}-{high:.0%} expected): the noise model's levels are larger than what the held-out "
+            "poses err by"
+        )
+    return out
+
+
+def _equally_good(arms: ArmChoice, covariances: dict) -> list[tuple]:
+    """(name, sensor, covariance) of the arm models that predict the held-out poses as well as the
+    chosen one (neither better nor worse by paired t beyond `SIGNIFICANT`)."""
+    chosen = arms.held_out[arms.name]
+    return [
+        (name, arms.fits[name].sensor, covariances[name])
+        for name, table in arms.held_out.items()
+        if name != arms.name and abs(paired_t(chosen, table)) <= SIGNIFICANT
+    ]
 
 
 def point_uncertainty(calibration: PointCalibration) -> dict:
     """The 1σ reported next to the result (sensor, and the mount where estimated), with its bootstrap check."""
     fit = calibration.fit
     weighted = "weighted by the noise model" if fit.weights is not None else "unweighted"
+    model = f"cluster-robust Jacobian sandwich (per pose, CR3) of the {weighted} fit; "
+    model += f"rotation about {fit.sensor.parent} axes"
+    inflation = calibration.inflation or {"factor": 1.0, "covering": []}
+    if inflation["covering"]:
+        model += "; grown to cover " + ", ".join(c["estimator"] for c in inflation["covering"])
+        model += ", which predict the held-out poses as well and disagree by more than both 1σ"
+    if inflation["factor"] > 1:
+        model += (
+            f"; times {inflation['factor']:.2f}, the factor the held-out errors exceed what the 1σ and the noise"
+            f" model predict by (a {REGION:.0%} region holding {REGION:.0%} of the held-out points)"
+        )
     out = {
         **sigma_components(calibration.covariance),
-        "model": f"cluster-robust Jacobian sandwich (per pose, CR3) of the {weighted} fit; "
-        f"rotation about {fit.sensor.parent} axes",
+        "model": model,
         "bootstrap": calibration.bootstrap,
         "noise_model": calibration.noise.to_dict(),
+        "inflation": inflation,
     }
     if calibration.estimate_mount:
         out[fit.mount.name] = sigma_components(calibration.covariance[6:, 6:])

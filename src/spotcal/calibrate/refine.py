@@ -28,7 +28,7 @@ from scipy.spatial.transform import Rotation
 from ..core.camera import Camera, project_px
 from ..core.transforms import Transform, rotvec_to_matrix
 from .observations import PoseData
-from .points import PointData
+from .points import PointData, chain_of
 
 JACOBIAN_STEP = 1e-7  # rad / m: well above rounding, far below any real correction
 SMALL_RADIUS_M = 1e-3  # a disc this small images to an area ∝ radius² to ~1e-4
@@ -176,6 +176,7 @@ class Fit:
     estimate_mount: bool
     depth: bool  # whether the rows after the pixels are depths (m)
     weights: object = None  # `weighting.Whitening` of each pose, None for plain least squares
+    arm: object = None  # the fitted `arm.ArmCorrection` (its parameters follow the sensor's and mount's), None: plain
 
     @property
     def points(self) -> int:
@@ -209,11 +210,13 @@ class Model:
         mount: Transform,
         estimate_mount: bool,
         depth: bool = False,
+        arm=None,
     ):
         self.data, self.camera = data, camera
         self.sensor_ref, self.mount_ref = sensor, mount
         self.sensor_ref_matrix, self.mount_ref_matrix = sensor.matrix, mount.matrix
         self.estimate_mount, self.depth = estimate_mount, depth
+        self.arm = arm  # `arm.ArmCorrection` whose values the parameters after the mount's correct, or None
         self.chain = data.chain
         self.mask, self.kinds = rows(data, depth)
         measured = [data.pixels_px.reshape(len(data), -1)]
@@ -222,12 +225,23 @@ class Model:
         self.measured = np.where(self.mask, np.concatenate(measured, axis=1), 0.0)
         # a mount held fixed puts the points in the sensor's parent frame once, not at every evaluation
         self.fixed_in_parent = (
-            None if estimate_mount else points_in_parent(self.chain, self.mount_ref_matrix, data.target_points_m)
+            None
+            if estimate_mount or arm is not None
+            else points_in_parent(self.chain, self.mount_ref_matrix, data.target_points_m)
         )
 
     @property
-    def size(self) -> int:
+    def poses_size(self) -> int:
+        """Parameters of the sensor and the mount (the arm's follow)."""
         return 12 if self.estimate_mount else 6
+
+    @property
+    def size(self) -> int:
+        return self.poses_size + (0 if self.arm is None else self.arm.size)
+
+    def correction(self, x):
+        """The `arm.ArmCorrection` at parameters ``x`` (None without an arm model)."""
+        return None if self.arm is None else self.arm.moved(x[self.poses_size :])
 
     def matrices(self, x) -> tuple[np.ndarray, np.ndarray]:
         sensor = perturbed(self.sensor_ref_matrix, x[:6])
@@ -251,7 +265,11 @@ class Model:
     def values(self, x) -> np.ndarray:
         sensor, mount = self.matrices(x)
         in_parent = self.fixed_in_parent
-        if in_parent is None:
+        if self.arm is not None:
+            arm = self.correction(x)
+            chain = chain_of(arm.effector_in_base(self.data.effector_in_base), self.data.setup)
+            in_parent = points_in_parent(chain, mount, arm.target_points(self.data.target_points_m))
+        elif in_parent is None:
             in_parent = points_in_parent(self.chain, mount, self.data.target_points_m)
         return self.observables(camera_points(sensor, in_parent))
 
@@ -282,15 +300,17 @@ def refine(
     weights=None,
     jacobian: bool = True,
     depth: bool = False,
+    arm=None,
 ) -> Fit:
     """Least-squares (``loss='linear'``: Levenberg–Marquardt) fit starting from the given poses.
 
     ``weights`` (`spotcal.calibrate.weighting.Whitening`) whiten each pose's residuals; without
     them depths (m) would weigh nothing against pixels, so ``depth`` goes with weights. A second,
     re-centred solve makes the reported Jacobian that of the local parameters at the solution
-    itself, so its components are rotations/shifts about the estimate.
+    itself, so its components are rotations/shifts about the estimate. ``arm``
+    (`arm.ArmCorrection`): the arm error model fitted jointly, started at its values.
     """
-    model = Model(data, camera, sensor, mount, estimate_mount, depth)
+    model = Model(data, camera, sensor, mount, estimate_mount, depth, arm)
     for _ in range(2 if jacobian else 1):
         solution = least_squares(
             lambda x, model=model: _whiten(weights, model.residuals(x)).ravel(),
@@ -301,7 +321,7 @@ def refine(
             x_scale=1e-3,
         )
         found_sensor, found_mount = model.transforms(solution.x)
-        model = Model(data, camera, found_sensor, found_mount, estimate_mount, depth)
+        model = Model(data, camera, found_sensor, found_mount, estimate_mount, depth, model.correction(solution.x))
     zero = np.zeros(model.size)
     residuals = model.residuals(zero)
     weighted_jacobian = _whiten(weights, model.jacobian(zero)) if jacobian else None
@@ -315,4 +335,5 @@ def refine(
         estimate_mount,
         depth,
         weights,
+        model.arm,
     )

@@ -84,6 +84,7 @@ def calibrate(
         )
         lens = stated_lens_warnings(session, table, intrinsics, camera[0]) if camera else []
         warnings = _warnings(session, data, intrinsics, result.views, result, result.rms_px[result.method], lens)
+        warnings += point_pipeline.arm_warnings(result)
         written = write_point_outputs(result, calibration, ros, matrix, warnings)
         if truth:
             found = read_json(calibration)

@@ -61,6 +61,7 @@ def bootstrap(data: PointData, camera: Camera, fit: Fit, samples: int = 200, see
             weights=None if fit.weights is None else fit.weights.subset(pick),
             jacobian=False,
             depth=fit.depth,
+            arm=fit.arm,
         )
         errors.append(local_error(again.sensor, fit.sensor))
     spread = np.std(np.array(errors), axis=0, ddof=1) if len(errors) > 1 else np.full(6, np.nan)
@@ -116,3 +117,81 @@ def pose_information(
 def camera_covariance(information) -> np.ndarray:
     """Covariance(s) of the sensor's six local parameters from total information (..., p, p)."""
     return np.linalg.inv(information)[..., :6, :6]
+
+
+REGION = 0.68  # the predicted region whose share of held-out points is checked
+REGION_CHI2 = float(-2 * np.log(1 - REGION))  # χ²(2) quantile: a point's 2-D Mahalanobis limit
+COVERAGE_RANGE = (0.55, 0.80)  # a share outside says the 1σ is wrong (twenty poses give ±0.05 or so)
+
+
+def without_each_pose(fit: Fit) -> np.ndarray:
+    """(N, p, p) the cluster-robust sandwich (`covariance`) of the fit on all poses but one, each:
+    the bread without pose i's information, the meat without its leverage-corrected score."""
+    jac, residuals = fit.weighted_jacobian, fit.weighted_residuals
+    information = np.einsum("ndi,ndk->nik", jac, jac)
+    bread = np.linalg.inv(information.sum(axis=0))
+    scores = np.stack([j.T @ np.linalg.solve(np.eye(len(r)) - j @ bread @ j.T, r) for j, r in zip(jac, residuals)])
+    meat = np.einsum("ni,nk->ik", scores, scores)
+    breads = np.linalg.inv(information.sum(axis=0) - information)
+    return breads @ (meat - np.einsum("ni,nk->nik", scores, scores)) @ breads
+
+
+def held_out_mahalanobis(data: PointData, camera: Camera, fit: Fit, noise: NoiseModel, held_out) -> np.ndarray:
+    """Each held-out point's squared Mahalanobis distance (2-D) of its leave-one-pose-out error
+    (``held_out``: `validation.leave_one_out`'s table, ``du_px, dv_px``) under what the fit
+    predicts for it: the calibration's covariance without that pose (`without_each_pose`)
+    through the point's pixel derivatives, plus the noise model's detection and reading-error
+    covariance of the point (`weighting`)."""
+    corrected = data if fit.arm is None else fit.arm.apply(data)
+    model = Model(data, camera, fit.sensor, fit.mount, fit.estimate_mount, fit.depth, fit.arm)
+    jac = model.jacobian(np.zeros(model.size))[:, : 2 * data.points]
+    robot = robot_jacobians(corrected, camera, fit.sensor, fit.mount)[:, : 2 * data.points]
+    levels = np.square([noise.robot_rotation_rad] * 3 + [noise.robot_translation_m] * 3)
+    detection = noise.pixel_px**2 / np.asarray(data.frames, float) + noise.floor_px**2
+    calibration = without_each_pose(fit)
+    index = np.searchsorted(data.poses, held_out["pose"].to_numpy())
+    point = held_out["point"].to_numpy()
+    rows = np.stack([2 * point, 2 * point + 1], axis=1)
+    j = jac[index[:, None], rows]  # (K, 2, p)
+    r = robot[index[:, None], rows]  # (K, 2, 6)
+    predicted = j @ calibration[index] @ np.swapaxes(j, 1, 2) + (r * levels) @ np.swapaxes(r, 1, 2)
+    predicted = predicted + detection[index, None, None] * np.eye(2)
+    error = held_out[["du_px", "dv_px"]].to_numpy()
+    return np.einsum("ki,ki->k", error, np.linalg.solve(predicted, error[..., None])[..., 0])
+
+
+WIDE = 0.95  # a second region, which tells heavy tails from a 1σ too large
+
+
+def coverage(mahalanobis, factor: float = 1.0, region: float = REGION) -> float:
+    """The share of held-out points inside the predicted ``region`` (its covariance × ``factor``²)."""
+    return float(np.mean(np.asarray(mahalanobis) <= -2 * np.log(1 - region) * factor**2))
+
+
+def coverage_factor(mahalanobis) -> float:
+    """The factor the predicted covariance's square root needs for `REGION` of the points to fall inside."""
+    return float(np.sqrt(np.quantile(mahalanobis, REGION) / REGION_CHI2))
+
+
+def covering(cov, estimate: Transform, others) -> tuple[np.ndarray, list[dict]]:
+    """``cov`` with its sensor components grown to cover estimators that predict the held-out
+    poses as well (``others``: (name, sensor Transform, its covariance)) where they disagree by
+    more than both 1σ together: σ_k → √(σ_k² + d_k²), d_k the disagreement (correlations kept);
+    and what was grown, by whom."""
+    sigma = np.sqrt(np.diag(cov)[:6])
+    grown, notes = sigma.copy(), []
+    for name, sensor, other in others:
+        difference = local_error(sensor, estimate)
+        beyond = np.abs(difference) > np.hypot(sigma, np.sqrt(np.diag(other)[:6]))
+        if beyond.any():
+            grown = np.where(beyond, np.maximum(grown, np.hypot(sigma, difference)), grown)
+            notes.append(
+                {
+                    "estimator": name,
+                    "components": [c for c, b in zip(("rx", "ry", "rz", "tx", "ty", "tz"), beyond) if b],
+                    "difference": {"rotation_deg": np.degrees(difference[:3]), "translation_mm": difference[3:] * 1e3},
+                }
+            )
+    scale = np.ones(len(cov))
+    scale[:6] = grown / sigma
+    return cov * np.outer(scale, scale), notes

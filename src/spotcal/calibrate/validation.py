@@ -27,8 +27,9 @@ from .points import PER_POSE_COLUMNS, Estimate, PointData
 from .refine import Fit, camera_points, points_in_parent, project
 from .weighting import NoiseModel, fit_with_noise
 
-Estimator = Callable[[PointData], tuple[Transform, Transform]]  # poses -> (sensor, mount)
-COLUMNS = ["pose", "point", "error_px", "error_mm", "measured_3d"]
+# poses -> (sensor, mount) or (sensor, mount, `arm.ArmCorrection` the held-out readings are corrected by)
+Estimator = Callable[[PointData], tuple]
+COLUMNS = ["pose", "point", "error_px", "error_mm", "measured_3d", "du_px", "dv_px"]
 LATERAL = "the pixel error times the predicted depth over the focal length (the lateral error at the point's distance)"
 
 
@@ -58,18 +59,24 @@ def prediction_errors(data: PointData, camera: Camera, sensor: Transform, mount:
             "error_px": np.linalg.norm(delta, axis=-1)[seen],
             "error_mm": error_m[seen] * 1e3,
             "measured_3d": located[seen],
+            "du_px": delta[..., 0][seen],
+            "dv_px": delta[..., 1][seen],
         },
         columns=COLUMNS,
     )
 
 
 def leave_one_out(data: PointData, camera: Camera, estimator: Estimator) -> pd.DataFrame:
-    """`prediction_errors` of every pose from the estimate fitted on all the other poses."""
+    """`prediction_errors` of every pose from the estimate fitted on all the other poses (its
+    reading corrected by the estimate's arm model where it has one)."""
     every = np.arange(len(data))
     tables = []
     for i in every:
-        sensor, mount = estimator(data.subset(np.delete(every, i)))
-        tables.append(prediction_errors(data.subset([i]), camera, sensor, mount))
+        sensor, mount, *arm = estimator(data.subset(np.delete(every, i)))
+        held = data.subset([i])
+        if arm and arm[0] is not None:
+            held = arm[0].apply(held)
+        tables.append(prediction_errors(held, camera, sensor, mount))
     return pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=COLUMNS)
 
 
@@ -82,9 +89,11 @@ def noise_fixed_refit(camera: Camera, fit: Fit, noise: NoiseModel) -> Estimator:
     re-estimated: the levels move little with one pose less, and this skips the profile
     likelihood), started at the full fit's solution."""
 
-    def estimate(data: PointData) -> tuple[Transform, Transform]:
-        again = fit_with_noise(data, camera, fit.sensor, fit.mount, fit.estimate_mount, noise, fit.depth, False)
-        return again.sensor, again.mount
+    def estimate(data: PointData) -> tuple:
+        again = fit_with_noise(
+            data, camera, fit.sensor, fit.mount, fit.estimate_mount, noise, fit.depth, False, fit.arm
+        )
+        return (again.sensor, again.mount) if fit.arm is None else (again.sensor, again.mount, again.arm)
 
     return estimate
 

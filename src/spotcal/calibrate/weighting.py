@@ -184,7 +184,7 @@ def _starting_levels(robot, observed: Model, pixel_px: float, rms_px: float) -> 
     if not observed.depth:
         return explanations
     depths = observed.mask & (observed.kinds == DEPTH)
-    depth_m = max(float(np.sqrt(np.mean(observed.residuals(np.zeros(6))[depths] ** 2))), SMALL_DEPTH_M)
+    depth_m = max(float(np.sqrt(np.mean(observed.residuals(np.zeros(observed.size))[depths] ** 2))), SMALL_DEPTH_M)
     return [DepthNoiseModel(**asdict(n), depth_m=depth_m) for n in explanations]
 
 
@@ -197,12 +197,14 @@ def fit_with_noise(
     noise: NoiseModel,
     depth: bool = False,
     jacobian: bool = True,
+    arm=None,
 ) -> Fit:
-    """The weighted (ML) fit for known noise levels, linearised at the given start."""
-    robot = robot_jacobians(data, camera, sensor, mount, depth)
+    """The weighted (ML) fit for known noise levels, linearised at the given start (and with the
+    arm error model ``arm``, `arm.ArmCorrection`, fitted jointly from its values)."""
+    robot = robot_jacobians(data if arm is None else arm.apply(data), camera, sensor, mount, depth)
     model = Model(data, camera, sensor, mount, estimate_mount, depth)
     weights = pose_whitening(robot, data.frames, noise, model.mask, model.kinds)
-    return refine(data, camera, sensor, mount, estimate_mount, weights=weights, jacobian=jacobian, depth=depth)
+    return refine(data, camera, sensor, mount, estimate_mount, weights=weights, jacobian=jacobian, depth=depth, arm=arm)
 
 
 def profile_deviance(data: PointData, camera: Camera, start: Fit, pixel_px: float, depth: bool = False):
@@ -216,8 +218,10 @@ def profile_deviance(data: PointData, camera: Camera, start: Fit, pixel_px: floa
     it with the iterated fit), and one step with one projection replaces Levenberg–Marquardt's
     iterations at each level tried.
     """
-    robot = robot_jacobians(data, camera, start.sensor, start.mount, depth)
-    model = Model(data, camera, start.sensor, start.mount, start.estimate_mount, depth)
+    robot = robot_jacobians(
+        data if start.arm is None else start.arm.apply(data), camera, start.sensor, start.mount, depth
+    )
+    model = Model(data, camera, start.sensor, start.mount, start.estimate_mount, depth, start.arm)
     zero = np.zeros(model.size)
     pixels, residuals = model.jacobian(zero), model.residuals(zero)
     names = _names(depth)
@@ -239,9 +243,10 @@ def profile_deviance(data: PointData, camera: Camera, start: Fit, pixel_px: floa
 def estimate_noise(
     data: PointData, camera: Camera, start: Fit, pixel_px: float, depth: bool = False
 ) -> tuple[Fit, NoiseModel]:
-    """ML fit with the floor, robot (and depth) levels chosen by the profile likelihood (``pixel_px`` given)."""
+    """ML fit with the floor, robot (and depth) levels chosen by the profile likelihood (``pixel_px``
+    given), with ``start``'s arm error model (`arm`) where it has one."""
     negative_log_likelihood, model, robot = profile_deviance(data, camera, start, pixel_px, depth)
-    observed = Model(data, camera, start.sensor, start.mount, False, depth)
+    observed = Model(data, camera, start.sensor, start.mount, False, depth, start.arm)
     runs = [
         minimize(
             negative_log_likelihood,
@@ -253,4 +258,5 @@ def estimate_noise(
         for initial in _starting_levels(robot, observed, pixel_px, start.rms_px)
     ]
     noise = model(min(runs, key=lambda run: run.fun).x)
-    return fit_with_noise(data, camera, start.sensor, start.mount, start.estimate_mount, noise, depth), noise
+    fit = fit_with_noise(data, camera, start.sensor, start.mount, start.estimate_mount, noise, depth, arm=start.arm)
+    return fit, noise

@@ -1,0 +1,64 @@
+"""The arm's own error models (`spotcal.calibrate.arm`) in the engine, on synthetic rigs of both setups:
+a planted affine position error is found, within its 1σ, and chosen; without one the plain model is kept."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy.stats import chi2
+
+from spotcal.calibrate.arm import ArmCorrection
+from spotcal.calibrate.outputs import point_calibration_document
+from spotcal.calibrate.point_pipeline import calibrate_points
+from spotcal.calibrate.synthetic import random_rig, synthetic_point_data
+from spotcal.calibrate.weighting import NoiseModel
+
+ARM = NoiseModel(0.0, 0.1, 2e-4, np.radians(0.02))
+B = np.array([[0.01, 0.003, 0.0], [0.0, -0.01, 0.0], [0.005, 0.0, 0.005]])  # 1 % over the arm's reach
+
+
+def session(setup, planted, seed=3, poses=16):
+    """A rig's observations whose readings err by the affine position error ``planted`` (B), or not."""
+    rig = random_rig(setup, np.random.default_rng(seed), poses=poses)
+    data = synthetic_point_data(rig, ARM, np.random.default_rng(seed + 1))
+    if planted is not None:
+        true = data.effector_in_base
+        centre = true[:, :3, 3].mean(axis=0)
+        reported = true.copy()  # the reading whose correction t + B (t − centre) is the true position
+        reported[:, :3, 3] = np.linalg.solve(np.eye(3) + planted, (true[:, :3, 3] + planted @ centre).T).T
+        data = replace(data, effector_in_base=reported)
+    return rig, data
+
+
+def test_a_correction_moves_positions_and_scales_the_target():
+    readings = np.tile(np.eye(4), (3, 1, 1))
+    readings[:, :3, 3] = [[0, 0, 0], [1, 0, 0], [2, 0, 0]]
+    affine = ArmCorrection.zero("affine", readings).moved(np.eye(3).ravel() * 0.1)
+    assert np.allclose(affine.effector_in_base(readings)[:, 0, 3], [-0.1, 1.0, 2.1])
+    scaled = ArmCorrection.zero("target_scale", readings).moved([0.01])
+    assert np.allclose(scaled.target_points([[1.0, 2.0, 0.0]]), [[1.01, 2.02, 0.0]])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("setup", ["eye_to_hand", "eye_in_hand"])
+def test_a_planted_affine_error_is_recovered_within_its_1_sigma_and_chosen(setup):
+    rig, data = session(setup, B)
+    found = calibrate_points("twin", data, rig.camera, bootstrap_samples=0)
+    document = point_calibration_document(found)["arm_model"]
+    assert document["name"] == "affine", document["models"]
+    assert document["loo_with"]["loo_px_median"] < 0.5 * document["loo_without"]["loo_px_median"]
+    offset = 12 if found.estimate_mount else 6
+    error = (found.fit.arm.values - B.ravel())[:9]
+    inside = error @ np.linalg.solve(found.covariance[offset : offset + 9, offset : offset + 9], error)
+    assert inside < chi2.ppf(0.954, 9), (inside, document["parameters"]["B"], document["sigma"]["B"])  # "2σ" in 9-D
+    assert 0.55 <= found.coverage["share_reported"] <= 0.80, found.coverage
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("setup", ["eye_to_hand", "eye_in_hand"])
+def test_without_an_arm_error_the_plain_model_is_kept_and_the_answer_unchanged(setup):
+    rig, data = session(setup, None)
+    found = calibrate_points("twin", data, rig.camera, bootstrap_samples=0)
+    assert found.arm["name"] == "plain" and found.fit.arm is None, found.arm["models"]
+    assert found.arm["loo_with"] == found.arm["loo_without"]
+    assert 0.55 <= found.coverage["share_reported"] <= 0.80, found.coverage
