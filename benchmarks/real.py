@@ -7,7 +7,13 @@ with the issue's goals (issue 13):
   points): leave-one-pose-out ≤ 0.91 px median, ≤ 2.26 px p95;
 * kuka2_eyeinhand (eye-in-hand, 28 images of a 17 x 24-corner chessboard, no intrinsics): all 28
   views detected with one numbering, intrinsics RMS ≤ 0.1 px, leave-one-pose-out ≤ 1.0 px median,
-  ≤ 2.3 px p95.
+  ≤ 2.3 px p95;
+
+and issue 25's, with the arm error model the leave-one-pose-out test chose (calibration.json
+``arm_model``): kuka2 ≤ 0.80 px median, ≤ 1.70 px p95; jin2023 no worse than before (≤ 0.884 /
+2.260 px); on both the share of held-out points inside the predicted 68 % region in 0.55-0.80
+or a warning that names why not. Printed: each session's arm model with its LOO with and without,
+the paired t of every model tried, the target scale, the coverage and the warnings.
 
     .venv/bin/python benchmarks/real.py [--real ../shared/real] [--keep DIR]
 
@@ -32,7 +38,8 @@ from scipy.spatial.transform import Rotation
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 # dataset -> (leave-one-pose-out px median, p95) goals of issue 13
-GOALS_PX = {"jin2023_eyetobase": (0.91, 2.26), "kuka2_eyeinhand": (1.0, 2.3)}
+GOALS_PX = {"jin2023_eyetobase": (0.884, 2.260), "kuka2_eyeinhand": (0.80, 1.70)}  # issue 25 (13: 0.91/2.26, 1.0/2.3)
+COVERAGE_GOAL = (0.55, 0.80)  # the share of held-out points in the predicted 68 % region (or a warning saying why not)
 INTRINSICS_RMS_GOAL_PX = 0.1
 # jin2023: the intrinsics the 3-D points imply (SOURCE.md: they lie on a pinhole's rays to 1e-4 px);
 # the pixels are undistorted. Its image size is not shipped: a size that holds every pixel used.
@@ -141,6 +148,10 @@ def summary(results: Path, name: str) -> dict:
     met = loo["loo_px_median"] <= median_goal and loo["loo_px_p95"] <= p95_goal
     if camera["source"] == "estimated":
         met = met and camera["rms_px"] <= INTRINSICS_RMS_GOAL_PX and (frames["status"] == "ok").all()
+    share = loo["coverage_68"]["share_reported"]
+    low, high = COVERAGE_GOAL
+    met = met and (low <= share <= high or any("1σ" in w for w in calibration["warnings"]))
+    arm = calibration["arm_model"]
     return {
         "dataset": name,
         "setup": calibration["setup"],
@@ -152,6 +163,10 @@ def summary(results: Path, name: str) -> dict:
         "LOO px p95": loo["loo_px_p95"],
         "LOO mm median": loo["loo_mm_median"],
         "LOO mm p95": loo["loo_mm_p95"],
+        "arm model": arm["name"],
+        "plain px median": arm["loo_without"]["loo_px_median"],
+        "plain px p95": arm["loo_without"]["loo_px_p95"],
+        "in 68 %": share,
         "goal px": f"<= {median_goal} / {p95_goal}",
         "met": "yes" if met else "NO",
         "poses rejected": len(calibration["poses_rejected"]),
@@ -166,6 +181,29 @@ def methods_table(results: Path) -> pd.DataFrame:
         if "validation" in m
     ]
     return pd.DataFrame(rows).sort_values("loo_px_median")
+
+
+def arm_table(results: Path) -> tuple[pd.DataFrame, str]:
+    """Every arm error model tried (`spotcal.calibrate.arm`): its LOO and paired t; and the rest in words."""
+    calibration = json.loads((results / "calibration.json").read_text())
+    arm = calibration["arm_model"]
+    rows = [
+        {"arm model": name, **{k: v for k, v in m.items() if k.startswith("loo") or k in ("against", "paired_t")}}
+        for name, m in arm["models"].items()
+    ]
+    scale, cover = arm.get("target_scale", {}), calibration["validation"]["coverage_68"]
+    inflation = calibration["uncertainty"]["inflation"]
+    words = [
+        f"chosen: {arm['name']} ({arm['what']}); target scale {scale.get('value', float('nan')):.4f} "
+        f"± {scale.get('sigma', float('nan')):.4f}",
+        f"held-out points inside the predicted 68 % region: {cover['share']:.3f} (95 %: {cover['share_95']:.3f}); "
+        f"1σ times {inflation['factor']:.2f}, grown to cover: "
+        + (", ".join(c["estimator"] for c in inflation["covering"]) or "none"),
+        f"1σ rotation deg {np.round(calibration['uncertainty']['rotation_deg'], 4).tolist()}, "
+        f"translation mm {np.round(calibration['uncertainty']['translation_mm'], 3).tolist()}",
+        *(f"warning: {w}" for w in calibration["warnings"]),
+    ]
+    return pd.DataFrame(rows), "\n".join(words)
 
 
 def main() -> int:
@@ -189,6 +227,10 @@ def main() -> int:
         for name in BUILDERS:
             print(f"\n{name}: every method's leave-one-pose-out error")
             print(methods_table(work / "results" / name).to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+            arms, words = arm_table(work / "results" / name)
+            print(f"\n{name}: the arm error models (chosen by leave-one-pose-out, paired t > 2 over the one before)")
+            print(arms.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+            print(words)
     return 0 if (table["met"] == "yes").all() else 1
 
 
