@@ -27,4 +27,10 @@ def test_jin2023_predicts_held_out_poses_as_well_as_the_best_of_nine_estimators(
     assert 1.2 < min(closed) and max(closed) < 2.0
     assert [r["pose"] for r in found["poses_rejected"]] == [13]
     assert found["depth_scale"] == pytest.approx(1 / 1.0015, abs=3e-4)
-    assert max(found["uncertainty"]["translation_mm"]) < 2.0  # the camera position's 1σ under 2 mm
+    # issue 25: the plain arm model kept (the affine one predicts no better), and the 1σ grown to
+    # cover it, since it predicts as well and turns the camera by 1.5° about the base's z
+    assert found["arm_model"]["name"] == "plain"
+    assert [c["estimator"] for c in found["uncertainty"]["inflation"]["covering"]] == ["affine"]
+    assert max(found["uncertainty"]["translation_mm"]) < 6.0
+    share = found["validation"]["coverage_68"]["share_reported"]
+    assert 0.55 <= share <= 0.80 or any("1σ" in w for w in found["warnings"]), (share, found["warnings"])
