@@ -37,6 +37,8 @@ def one(seed: int, work: Path, scenario: str) -> dict:
         "t affine": arm["models"].get("affine", {}).get("paired_t"),
         "target scale": arm["target_scale"]["value"],
         "coverage 68": cover["share"],
+        "after inflation": cover["share_reported"],
+        "1σ factor": found["uncertainty"]["inflation"]["factor"],
         "coverage 95": cover["share_95"],
         "warnings": len(found["warnings"]),
     }
@@ -56,7 +58,9 @@ def main() -> int:
     table = pd.DataFrame(rows)
     plain = float((table["arm model"] == "plain").mean())
     inside = float(table["coverage 68"].between(0.55, 0.80).mean())
+    after = float(table["after inflation"].between(0.55, 0.80).mean())
     print(f"plain kept on {plain:.0%} of seeds (goal >= 90 %); coverage in 0.55-0.80 on {inside:.0%}")
+    print(f"after the 1σ's inflation on {after:.0%}")
     return 0 if plain >= 0.9 else 1
 
 
