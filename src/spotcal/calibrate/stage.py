@@ -95,6 +95,7 @@ def calibrate(
         warnings = _warnings(session, data, intrinsics, result.views, result, result.rms_px[result.method], lens)
         if motion:  # calibration.json's warnings are sentences
             warnings = ["T" + motion.removeprefix("warning: t"), *warnings]
+        warnings += point_pipeline.arm_warnings(result)
         written = write_point_outputs(result, calibration, ros, matrix, warnings)
         if truth:
             found = read_json(calibration)
