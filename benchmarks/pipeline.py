@@ -141,10 +141,11 @@ def per_rule(logs: Path) -> pd.DataFrame:
     return summary.sort_values("wall_s", ascending=False)
 
 
-def rule_import(script: Path) -> str:
-    """The import of the stage function a rule's script names (``run("spotcal.<stage>...:<rule>", ...)``)."""
+def rule_import(script: Path) -> tuple[str, str]:
+    """The import of the stage function a rule's script names (``run("spotcal.<stage>...:<function>",
+    ...)``), and that function's name."""
     module, function = STAGE.search(script.read_text()).groups()
-    return f"from {module} import {function}"
+    return f"from {module} import {function}", function
 
 
 # What a rule's job imports before its work: its script's import; the session, where it reads one (its
@@ -173,7 +174,8 @@ def startup(session: Path) -> tuple[float, float, dict[str, tuple[float, str]]]:
 
     rules = {}
     for script in sorted(SCRIPTS.glob("*.py")):
-        job = JOB.format(script_import=rule_import(script), rule=script.stem, session=str(session), heavy=HEAVY)
+        script_import, function = rule_import(script)
+        job = JOB.format(script_import=script_import, rule=function, session=str(session), heavy=HEAVY)
         rules[script.stem] = best(job)
     return best(FLOOR_IMPORTS)[0], best(PREAMBLE)[0], rules
 
