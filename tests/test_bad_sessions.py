@@ -717,11 +717,11 @@ def test_a_hostile_session_leaves_its_problem_and_an_index_row(hostile_run, case
     ]
     assert match, f"{case}: got {problems}"
     index = (results(hostile_run) / "index.html").read_text()
-    row = index[index.index(f"<tr><td>{case.session}") :].split("</tr>")[0]
+    row = index[index.index(f'<tr id="session-{case.session}">') :].split("</tr>")[0]
     if case.session in GOES_ON:
-        assert "failed at" not in row, row
+        assert 'data-status="failed"' not in row, row
     else:
-        assert "no report: failed at" in row and html.escape(match[0].message) in row, row
+        assert 'data-status="failed"' in row and html.escape(match[0].message) in row, row
 
 
 @pytest.mark.slow
@@ -758,8 +758,8 @@ def test_a_name_read_from_a_session_makes_no_results_folder(hostile_run):
 def test_folders_skipped_for_their_name_are_on_the_index_with_why(hostile_run):
     index = (results(hostile_run) / "index.html").read_text()
     for name, why in SKIPPED.items():
-        row = index[index.index(f"<tr><td>{name}</td>") :].split("</tr>")[0]
-        assert "not analysed: " in row and why in row.replace("&#x27;", "'"), row
+        row = index[index.index(f"<li>{html.escape(name)}: not analysed: ") :].split("</li>")[0]
+        assert why in row.replace("&#x27;", "'"), row
 
 
 @pytest.mark.slow

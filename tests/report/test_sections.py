@@ -28,7 +28,7 @@ POINTS_CALIBRATION = ["answer", "frames", "detect", "camera", "calibrate", "meth
         (
             Outline(kind="calibration", target="charuco", cartesian=True),
             True,
-            [*POINTS_CALIBRATION[:6], "plan", *POINTS_CALIBRATION[6:]],  # the plate's study is not a board's
+            POINTS_CALIBRATION,  # planned by hand (spotcal plan): a fifth job for a board
         ),
     ],
     ids=[

@@ -144,7 +144,7 @@ def test_one_small_simulated_session_end_to_end(tmp_path):
     for name in CALIBRATION_OUTPUTS:
         assert (tmp_path / "results" / "tiny" / name).is_file(), name
     page = (tmp_path / "results" / "tiny" / "report.html").read_text()
-    assert "camera_in_base per method" in page and "Traceback" not in page
+    assert "The camera_in_base of every method" in page and "Traceback" not in page
     again = snakemake(target, "-n", "--configfile", str(configfile), "--config", *config)
     assert "Nothing to be done" in again.stdout + again.stderr
     bundle = tmp_path / "report.zip"

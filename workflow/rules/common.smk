@@ -121,10 +121,11 @@ def sessions_of(kind=None, dots=None):
 
 
 def plans(found, simulated):
-    """Whether the planner has an arm to plan for: a URDF (or the simulated lab's), or for a target
-    other than the four-dot plate Cartesian readings in poses.csv (it stays within their hull);
-    as spotcal.report.sections's ``plan``."""
-    return found.robot or simulated or (found.points and found.cartesian)
+    """Whether the workflow plans the session's next poses: a four-dot session with an arm to plan
+    for (a URDF, or the simulated lab's); as spotcal.report.sections's ``plan``. A board session's
+    plan would be its fifth job (detect, intrinsics, calibrate, report are four): `spotcal plan`
+    plans it by hand (docs/planning.md) until its intrinsics share the calibrate job."""
+    return not found.points and (found.robot or simulated)
 
 
 def session_stages(session):

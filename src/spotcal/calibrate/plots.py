@@ -191,6 +191,7 @@ def plot_rig(
 
     view = fig.add_subplot(grid[1])
     view.add_patch(plt.Rectangle((0, 0), camera.width, camera.height, fill=False, color="0.3", lw=1))
+    labelled = []  # where pose numbers stand: a target that lands on another's number stays unnumbered
     for poses, colour, style in ((used, USED, "-"), (rejected, REJECTED, "--")):
         for p in poses:
             inside = _apply(np.linalg.inv(cameras[p]) @ targets[p], outline)
@@ -199,8 +200,12 @@ def plot_rig(
             u = camera.fx * inside[:, 0] / inside[:, 2] + camera.cx
             v = camera.fy * inside[:, 1] / inside[:, 2] + camera.cy
             view.fill(u, v, facecolor=colour, edgecolor=colour, alpha=0.15, ls=style, lw=1, clip_on=True)
-            if 0 <= u.mean() <= camera.width and 0 <= v.mean() <= camera.height:
-                view.text(u.mean(), v.mean(), str(p), color=colour, fontsize=7, ha="center", va="center")
+            centre = np.array([u.mean(), v.mean()])
+            inside_image = 0 <= centre[0] <= camera.width and 0 <= centre[1] <= camera.height
+            clear = all(np.abs(centre - other).max() > 0.06 * camera.width for other in labelled)
+            if inside_image and clear:
+                labelled.append(centre)
+                view.text(*centre, str(p), color=colour, fontsize=7, ha="center", va="center")
     margin = 0.08 * camera.width
     view.set(xlim=(-margin, camera.width + margin), ylim=(camera.height + margin, -margin), aspect="equal")
     view.set(xlabel="image u, along camera x → [px]", ylabel="image v, along camera y ↓ [px]")

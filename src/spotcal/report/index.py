@@ -147,7 +147,9 @@ def _status(s: SessionResults, state: SessionState) -> tuple[str, str]:
     if warnings:
         return "warned", '<ul class="why">' + "".join(f"<li>{escape(w)}</li>" for w in warnings) + "</ul>"
     if not state.has_report:
-        return "pending", _span("no report yet" if state.has_results else "not run yet")
+        why = s.outline.settings_problem  # session.yaml that cannot be used: its detect job records why
+        said = "no report yet" if state.has_results else "not run yet"
+        return "pending", _span(f"{said}: {escape(why)}" if why else said)
     return "ok", ""
 
 

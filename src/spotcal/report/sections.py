@@ -41,8 +41,8 @@ def sections(found: Outline, study: bool = False) -> list[Section]:
     """The report's sections in page order for a session of ``found``'s kind and target; ``study``:
     whether the run made the simulated planning study (results/plan_study/) for it."""
     calibration, dots = found.kind == "calibration", not found.points
-    # as the workflow plans (rules/common.smk plans): a URDF, or a board's Cartesian readings
-    plan = calibration and (found.robot or (found.points and found.cartesian))
+    # as the workflow plans (rules/common.smk plans): a four-dot session naming its robot
+    plan = calibration and dots and found.robot
     chosen = [
         Section("answer", "The answer") if calibration else None,
         Section("frames", "Frames and poses used and rejected", _frames_intro(dots, calibration)),
