@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import logging
 from collections import Counter
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import Future
 from dataclasses import dataclass, field
 
 import cv2
@@ -27,6 +27,7 @@ from ..session.frames import frame_problem
 from ..session.model import Session
 from .frame import FrameResult, detect_frame
 from .orientation import upside_down_poses
+from .pool import frame_pool
 
 log = logging.getLogger("spotcal.detect")
 
@@ -118,7 +119,8 @@ def detect_session(
     limit = session.kind == "calibration" if every_frame is None else not every_frame
     table = session.frames.reset_index(drop=True)
     rows, tallies = [None] * len(table), {}
-    with _Ahead(session, threads) as ahead:
+    with frame_pool(threads) as pool:
+        ahead = _Ahead(session, pool)
         groups = list(table.groupby("pose", sort=False))
         for pose, group in groups:
             tallies[int(pose)] = PoseTally(session.capture.pic_count, session.capture.max_pic, limit)
@@ -143,23 +145,12 @@ def detect_session(
 
 
 class _Ahead:
-    """Frames examined on a thread pool, each at most once, as soon as the rule is sure to need them."""
+    """Frames examined on ``pool`` (`frame_pool`; None: each when asked for), each at most once, as
+    soon as the rule is sure to need them."""
 
-    def __init__(self, session: Session, threads: int):
-        self.session, self.threads = session, max(1, int(threads))
+    def __init__(self, session: Session, pool):
+        self.session, self.pool = session, pool
         self.pending: dict[int, Future] = {}
-
-    def __enter__(self) -> "_Ahead":
-        self.pool = ThreadPoolExecutor(self.threads) if self.threads > 1 else None
-        self.cv2_threads = cv2.getNumThreads()
-        if self.pool is not None:  # one frame per thread: OpenCV's own threads would only compete
-            cv2.setNumThreads(1)
-        return self
-
-    def __exit__(self, *exc) -> None:
-        if self.pool is not None:
-            self.pool.shutdown(cancel_futures=True)
-        cv2.setNumThreads(self.cv2_threads)
 
     def submit(self, rows) -> None:
         if self.pool is None:

@@ -11,6 +11,7 @@ from it.
 from __future__ import annotations
 
 import logging
+from itertools import repeat
 
 import cv2
 import numpy as np
@@ -23,6 +24,7 @@ from ..session.observations import XYZ, read_observations
 from ..session.targets import point_symmetries
 from .boards import BoardView, find_board, read_grey
 from .numbering import MIN_VIEWS, TOLERANCE_DEG, consistent_across_views, fix_view
+from .pool import frame_pool
 
 log = logging.getLogger("spotcal.detect")
 
@@ -48,15 +50,20 @@ def _examine(session: Session, i: int, size: tuple[int, int] | None) -> tuple[Bo
     return view, size
 
 
-def detect_views(session: Session) -> list[BoardView]:
-    """Every frame of the session, in poses.csv order, numbered physically (across views too)."""
-    size = session.frame_size
-    views = []
-    for i in range(len(session.frames)):
-        view, size = _examine(session, i, size)
+def detect_views(session: Session, threads: int = 1) -> list[BoardView]:
+    """Every frame of the session, in poses.csv order, numbered physically (across views too),
+    decoded and detected on ``threads`` threads (`frame_pool`): the same views on any number."""
+    size, count = session.frame_size, len(session.frames)
+    views: list[BoardView] = []
+    while size is None and len(views) < count:  # the first readable frame sets the size: those in order
+        view, size = _examine(session, len(views), size)
         views.append(view)
+    with frame_pool(threads) as pool:
+        examined = (pool.map if pool else map)(_examine, repeat(session), range(len(views), count), repeat(size))
+        views += [view for view, _ in examined]
+    for frame, view in zip(session.frames["frame"], views):
         if view.status != "ok":
-            log.debug("frame %s: %s: %s", session.frames["frame"].iloc[i], view.status, view.message)
+            log.debug("frame %s: %s: %s", frame, view.status, view.message)
     _across_views(session, views, size)
     return views
 
@@ -154,11 +161,11 @@ def from_observations(session: Session) -> tuple[pd.DataFrame, pd.DataFrame]:
     return _sorted(frames[FRAME_COLUMNS], ["frame"]), _rounded(points[columns])
 
 
-def detect_points_of(session: Session) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """(frames, points) of a session that is not the four-dot plate's."""
+def detect_points_of(session: Session, threads: int = 1) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(frames, points) of a session that is not the four-dot plate's, its frames on ``threads`` threads."""
     if session.observations is not None:
         return from_observations(session)
-    return tables(session, detect_views(session))
+    return tables(session, detect_views(session, threads))
 
 
 def dots_as_points(frames: pd.DataFrame) -> pd.DataFrame:

@@ -31,7 +31,7 @@ def detect(
     threads: int = 1,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """frames.csv, points.csv and detection_poses.csv of a session of any target, and its figures
-    listed in ``figures`` unless that is None; four-dot frames decoded on ``threads`` threads. Bad
+    listed in ``figures`` unless that is None; frames decoded and detected on ``threads`` threads. Bad
     input ends in problems.csv (`spotcal.problems.guard`).
 
     The four-dot plate's points are its dots 1..4 as points 0..3 of the frames its §4.2 rule
@@ -46,7 +46,7 @@ def detect(
             found, per_pose = detect_session(session, threads=threads)
             table = dots_as_points(found)
         else:
-            found, table = detect_points_of(session)
+            found, table = detect_points_of(session, threads)
             per_pose = poses_of(found)
         write_csv(frames, found)
         write_csv(points, table)

@@ -10,6 +10,7 @@ point k = row · cols + col, rows and cols as in OpenCV's ``patternSize`` = (col
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import cv2
@@ -131,8 +132,16 @@ def point_symmetries(points_m: np.ndarray) -> dict[str, np.ndarray]:
     Keys ``half_turn`` (180° about the centroid), ``quarter_turn`` (90°), ``mirror_x`` (x reflected
     about the centroid), ``mirror_y``; each value maps point k to the point that takes its place.
     A detector can number a target up to these, so each is a numbering the image must rule out.
+    Remembered per point set: the detect stage asks once a view (some 0.03 s for 408 points).
     """
-    xy = points_m[:, :2] - points_m[:, :2].mean(axis=0)
+    xy = np.ascontiguousarray(points_m[:, :2], float)
+    return {name: match.copy() for name, match in _symmetries(xy.tobytes(), len(xy)).items()}
+
+
+@lru_cache(maxsize=16)
+def _symmetries(xy_bytes: bytes, count: int) -> dict[str, np.ndarray]:
+    xy = np.frombuffer(xy_bytes, float).reshape(count, 2)
+    xy = xy - xy.mean(axis=0)
     moves = {
         "half_turn": -xy,
         "quarter_turn": np.column_stack([-xy[:, 1], xy[:, 0]]),
