@@ -62,5 +62,6 @@ def test_a_view_turned_half_a_turn_numbers_the_same_physical_corners(kuka2, fram
     status, _, pixels = fix_view(session.target, turned, view.pixels_px)
     height, width = grey.shape
     expected = [width - 1, height - 1] - points[points["frame"] == frame][["u", "v"]].to_numpy()
-    # the same corners to the detector's sub-pixel repeatability; another numbering would be >= 25 px off
-    assert status == "ok" and np.abs(pixels - expected).max() < 0.2
+    # the same corners to the detector's sub-pixel repeatability (without CALIB_CB_ACCURACY up to 0.4 px,
+    # frame 0; 0.19 px with it); another numbering would be >= 25 px off
+    assert status == "ok" and np.abs(pixels - expected).max() < 0.5
