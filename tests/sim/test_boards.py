@@ -17,7 +17,7 @@ from spotcal.session.targets import charuco_board, charuco_origin_in_board_m
 from spotcal.session.truth import load_target_truth
 from spotcal.sim import scene, simulate_session
 from spotcal.sim.board_render import _box, _levels, draw_board, paper
-from spotcal.sim.boards import board_target
+from spotcal.sim.boards import board_camera, board_target
 
 SMALL = {"poses": 8}
 
@@ -115,3 +115,15 @@ def test_a_charuco_print_is_opencv_s_own_board_image():
     beside_an_edge = cv2.dilate(image.astype(np.uint8), kernel) != cv2.erode(image.astype(np.uint8), kernel)
     assert beside_an_edge.mean() < 0.3 and (~image).mean() > 0.3  # markers and black squares drawn
     assert np.array_equal(drawn[~beside_an_edge], image[~beside_an_edge])
+
+
+@pytest.mark.parametrize("megapixels", [1, 2, 8])
+def test_megapixels_scale_the_pixel_grid_of_the_same_view_and_lens(megapixels):
+    camera, scaled = Camera(), board_camera(megapixels)
+    assert abs(scaled.width * scaled.height / 1e6 - megapixels) < 0.05 * megapixels
+    assert scaled.width % 16 == 0 and scaled.width * 3 == scaled.height * 4 and scaled.dist == camera.dist
+    rays = np.array([[0.1, -0.05, 1.0], [-0.2, 0.15, 1.0]])
+    scale = np.array([scaled.width / camera.width, scaled.height / camera.height])
+    # pixel edges at -0.5 .. width - 0.5: a ray falls on the same place of the picture
+    assert np.allclose(project_px(scaled, rays) + 0.5, (project_px(camera, rays) + 0.5) * scale)
+    assert board_camera(None) == camera

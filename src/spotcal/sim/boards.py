@@ -15,7 +15,7 @@ offsets, a corrupted pose). Nothing here touches pixels.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -202,6 +202,27 @@ def _eih_pose(index, robot, mount: Transform, target: Target, camera: Camera, rn
         return None
     effector = robot.effector_in_base(q)
     return BoardPose(index, (effector @ CAMERA_IN_EFFECTOR).inverse() @ mount, effector, q)
+
+
+def board_camera(megapixels: float | None) -> Camera:
+    """The thesis camera, or with ``megapixels`` its pixel grid scaled to about that many million
+    pixels, 4:3, sides multiples of 16: the same field of view and lens (the focal lengths and the
+    principal point, pixel centres at integers, scale with the pixels; the distortion is in the rays)."""
+    camera = Camera()
+    if megapixels is None:
+        return camera
+    width = 16 * max(1, round(np.sqrt(megapixels * 1e6 * 4 / 3) / 16))
+    height = width * 3 // 4
+    su, sv = width / camera.width, height / camera.height
+    return replace(
+        camera,
+        width=width,
+        height=height,
+        fx=camera.fx * su,
+        fy=camera.fy * sv,
+        cx=(camera.cx + 0.5) * su - 0.5,
+        cy=(camera.cy + 0.5) * sv - 0.5,
+    )
 
 
 def board_scenario(name: str, camera: Camera, seed: int, opts: Options) -> BoardScenario:

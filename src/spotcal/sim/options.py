@@ -66,6 +66,9 @@ class Options:
     camera_in_session: bool = _board_opt(
         True, "write the camera into session.yaml (false: leave it out, to be estimated from the board views)"
     )
+    megapixels: float | None = _board_opt(
+        None, "image size: the thesis camera's 768 x 576 pixels scaled to about this many million (same view and lens)"
+    )
 
     def __post_init__(self):
         if not 0 <= self.missing_dot <= 4:
@@ -78,6 +81,8 @@ class Options:
             raise ValueError(f"upside_down_poses must be >= 0, got {self.upside_down_poses}")
         if self.supersample < 1:
             raise ValueError("supersample must be at least 1")
+        if self.megapixels is not None and self.megapixels <= 0:
+            raise ValueError(f"megapixels must be positive, got {self.megapixels}")
         if self.setup not in ("eye_to_hand", "eye_in_hand"):
             raise ValueError(f"setup must be eye_to_hand or eye_in_hand, got {self.setup!r}")
 

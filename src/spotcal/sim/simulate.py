@@ -15,7 +15,7 @@ from ..session.model import FORMAT
 from ..session.write import write_session_files
 from . import board_session, render, scene
 from .arm import URDF
-from .boards import board_scenario
+from .boards import board_camera, board_scenario
 from .files import FrameWriter, camera_block, matrix, poses_table
 from .options import BOARD_SCENARIOS, Options
 from .scenarios import SCENARIOS, Scenario, stream
@@ -78,7 +78,7 @@ def _fresh_folder(out: Path) -> Path:
 
 
 def _board_session(out: Path, scenario: str, seed: int, opts: Options, threads: int) -> Path:
-    sc = board_scenario(scenario, Camera(), seed, opts)
+    sc = board_scenario(scenario, board_camera(opts.megapixels), seed, opts)
     with FrameWriter(out, threads) as writer:
         points = board_session.render_frames(sc, seed, opts, writer)
     poses = poses_table(sc.poses, sc.frames_per_pose)
