@@ -189,7 +189,18 @@ def main() -> int:
         for name in BUILDERS:
             print(f"\n{name}: every method's leave-one-pose-out error")
             print(methods_table(work / "results" / name).to_string(index=False, float_format=lambda v: f"{v:.3f}"))
-    return 0 if (table["met"] == "yes").all() else 1
+        detect_met = detect_speed(work / "raw")
+    return 0 if (table["met"] == "yes").all() and detect_met else 1
+
+
+def detect_speed(raw: Path) -> bool:
+    """The detect stage against OpenCV's detector alone, in this process (benchmarks/detect_real.py),
+    for the sessions with images; whether it is within the goal."""
+    from detect_real import GOAL_RATIO, describe, detect_ratio
+
+    row = detect_ratio(raw / "kuka2_eyeinhand")
+    print("\n" + describe(row))
+    return row["job_ratio"] <= GOAL_RATIO
 
 
 if __name__ == "__main__":

@@ -1,0 +1,128 @@
+"""The detect stage of a real board session against OpenCV's own detector call (issue 26: within
+1.3x), in one process and alternating, so that the shared machine's load hits both alike.
+
+* baseline: the frames decoded before the clock starts, then the target's detector called on each
+  in turn with spotcal's flags (`spotcal.detect.boards`: ``findChessboardCornersSB`` with
+  `CHESSBOARD_FLAGS`, the ChArUco or circle-grid detector), on OpenCV's own ``threads`` threads;
+* spotcal: `spotcal.detect.stage.detect` as the workflow's detect job calls it (decoding, detection,
+  numbering, its tables; ``threads`` threads), with the job's figures and without (``tables``).
+
+Prints wall and CPU seconds of each and the ratios, the best of ``repeats`` alternating rounds
+(the lowest wall time each: the least disturbed). ``benchmarks/real.py`` prints this for
+kuka2_eyeinhand; by itself:
+
+    .venv/bin/python benchmarks/detect_real.py [--real ../shared/real] [--threads 2] [--repeats 2]
+
+Exits 1 when spotcal's detect job (with its figures) takes more than 1.3x the baseline's wall time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import cv2
+
+ROOT = Path(__file__).resolve().parents[1]
+GOAL_RATIO = 1.3
+
+
+def _timed(function) -> tuple[float, float]:
+    wall, cpu = time.perf_counter(), time.process_time()
+    function()
+    return time.perf_counter() - wall, time.process_time() - cpu
+
+
+def opencv_baseline(session, threads: int):
+    """A function that calls the session's detector on every frame, decoded beforehand (as 8-bit grey)."""
+    from spotcal.detect.boards import find_board, read_grey
+
+    greys = [read_grey(session.frame_path(i)) for i in range(len(session.frames))]
+
+    def run() -> None:
+        before = cv2.getNumThreads()
+        cv2.setNumThreads(threads)
+        try:
+            for grey in greys:  # find_board: the detector call with spotcal's flags, nothing else
+                find_board(grey, session.target)
+        finally:
+            cv2.setNumThreads(before)
+
+    return run
+
+
+def detect_ratio(folder: Path, threads: int = 2, repeats: int = 2) -> dict:
+    """Wall and CPU seconds of the baseline and of spotcal's detect stage (with and without its
+    figures) on the session in ``folder``, the best of ``repeats`` alternating rounds, and the ratios."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from spotcal.detect import figures  # noqa: F401  (imported before the clock, as the job server has it)
+    from spotcal.detect.stage import detect
+    from spotcal.paths import rule_files
+    from spotcal.session.load import load_session
+
+    session = load_session(folder)
+    baseline = opencv_baseline(session, threads)
+    best: dict[str, tuple[float, float]] = {}
+    with tempfile.TemporaryDirectory(prefix="spotcal-detect-") as out:
+        files = rule_files("detect", folder, Path(out))
+        runs = {
+            "opencv": baseline,
+            "job": lambda: detect(**files, threads=threads),
+            "tables": lambda: detect(**{**files, "figures": None}, threads=threads),
+        }
+        for _ in range(repeats):
+            for name, run in runs.items():
+                measured = _timed(run)
+                best[name] = min(best.get(name, measured), measured)
+    row = {"session": folder.name, "frames": len(session.frames), "threads": threads}
+    for name, (wall, cpu) in best.items():
+        row[f"{name}_wall_s"], row[f"{name}_cpu_s"] = wall, cpu
+    return {
+        **row,
+        "job_ratio": row["job_wall_s"] / row["opencv_wall_s"],
+        "tables_ratio": row["tables_wall_s"] / row["opencv_wall_s"],
+    }
+
+
+def describe(row: dict) -> str:
+    return (
+        f"{row['session']} detect ({row['frames']} frames, {row['threads']} threads): OpenCV's detector alone "
+        f"{row['opencv_wall_s']:.2f} s wall ({row['opencv_cpu_s']:.2f} s CPU); spotcal's detect job "
+        f"{row['job_wall_s']:.2f} s ({row['job_cpu_s']:.2f} s CPU) = {row['job_ratio']:.2f}x, without its figures "
+        f"{row['tables_wall_s']:.2f} s ({row['tables_cpu_s']:.2f} s CPU) = {row['tables_ratio']:.2f}x "
+        f"(goal <= {GOAL_RATIO}x)"
+    )
+
+
+def _shared_real() -> Path:
+    """``shared/real`` beside the checkout or a folder above it (worktrees sit deeper)."""
+    found = [parent / "shared" / "real" for parent in ROOT.parents if (parent / "shared" / "real").is_dir()]
+    return found[0] if found else ROOT.parent / "shared" / "real"
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--real", type=Path, default=_shared_real(), help="default: ../shared/real above the checkout")
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--repeats", type=int, default=2)
+    args = parser.parse_args()
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from real import kuka2_session
+
+    source = args.real / "kuka2_eyeinhand"
+    if not source.is_dir():
+        print(f"skipped: kuka2_eyeinhand is not in {args.real} (the real datasets are not part of the project)")
+        return 2
+    with tempfile.TemporaryDirectory(prefix="spotcal-real-") as tmp:
+        row = detect_ratio(kuka2_session(source, Path(tmp) / "kuka2_eyeinhand"), args.threads, args.repeats)
+    print(describe(row))
+    return 0 if row["job_ratio"] <= GOAL_RATIO else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
