@@ -12,6 +12,7 @@ from scipy.spatial.transform import Rotation
 
 from fixtures.boards import write_board_session
 from spotcal.cli import main
+from spotcal.detect import points as points_module
 from spotcal.detect.boards import find_board, read_grey
 from spotcal.detect.numbering import TOLERANCE_DEG, colour_agreement, consistent_across_views, fix_view
 from spotcal.detect.points import detect_points_of
@@ -111,6 +112,18 @@ def test_views_are_checked_against_the_robot_and_symmetric_ones_turned():
     assert sorted(np.flatnonzero(turns)) == [2, 5, 7] and mismatch.max() < 1e-6
     turns, mismatch = consistent_across_views(numbered, effector, may_turn=False)
     assert not turns.any() and sorted(np.flatnonzero(mismatch > TOLERANCE_DEG)) == [2, 5, 7]
+
+
+def test_the_numbering_check_of_a_large_session_takes_its_camera_from_a_spread_of_views(make_session, monkeypatch):
+    """Without a stated camera, more views than CHECK_CAMERA_VIEWS: the camera from that many, each
+    view's pose by PnP; the same statuses and points (a half turn is >= 142 deg off, the cut costs far less)."""
+    folder = make_session("circles", 32, setup="eye_in_hand", camera_in_session=False, **SMALL)
+    frames, points = detect_points_of(load_session(folder))
+    monkeypatch.setattr(points_module, "CHECK_CAMERA_VIEWS", 4)
+    spread_frames, spread_points = detect_points_of(load_session(folder))
+    assert (frames["status"] == "ok").all()
+    pd.testing.assert_frame_equal(spread_frames, frames)
+    pd.testing.assert_frame_equal(spread_points, points)
 
 
 def test_a_wrongly_numbered_view_is_refused_in_frames_csv(make_session, tmp_path):

@@ -31,6 +31,10 @@ log = logging.getLogger("spotcal.detect")
 FRAME_COLUMNS = ["frame", "pose", "file", "status", "points", "message"]
 POINT_COLUMNS = ["frame", "pose", "point", "u", "v"]
 DECIMALS_PX = 4  # as the four-dot frames.csv: far below any corner noise, stable across platforms
+# Without a stated camera, the numbering check's camera comes from at most this many views spread
+# over the session, then each view's pose by PnP: calibrateCamera's cost grows with the cube of the
+# views (0.4 s for 100, 7 s for 300), and the check needs the rotations only to degrees.
+CHECK_CAMERA_VIEWS = 30
 
 
 def _examine(session: Session, i: int, size: tuple[int, int] | None) -> tuple[BoardView, tuple[int, int] | None]:
@@ -117,12 +121,16 @@ def _across_views(session: Session, views: list[BoardView], size) -> None:
 
 
 def _poses_fit(session: Session, views: list[BoardView], rows: list[int], size):
-    """Each view's board pose, with the given camera or one estimated from these views (a half-turn
-    symmetric grid numbered either way is the same point set, so the intrinsics do not care)."""
+    """Each view's board pose, with the given camera or one estimated from these views (from
+    `CHECK_CAMERA_VIEWS` of them in a larger session; a half-turn symmetric grid numbered either
+    way is the same point set, so the intrinsics do not care)."""
     chosen = _view_set(session, views, rows)
     if session.camera is not None:
         return fit_given(chosen, session.camera)
-    return estimate(chosen, size, session.distortion)
+    if len(rows) <= CHECK_CAMERA_VIEWS:
+        return estimate(chosen, size, session.distortion)
+    spread = [rows[k] for k in np.linspace(0, len(rows) - 1, CHECK_CAMERA_VIEWS).round().astype(int)]
+    return fit_given(chosen, estimate(_view_set(session, views, spread), size, session.distortion).camera)
 
 
 def tables(session: Session, views: list[BoardView]) -> tuple[pd.DataFrame, pd.DataFrame]:
