@@ -60,11 +60,13 @@ def detect_ratio(folder: Path, threads: int = 2, repeats: int = 2) -> dict:
     import matplotlib
 
     matplotlib.use("Agg")
+    from spotcal.core.figures import warm_up
     from spotcal.detect import figures  # noqa: F401  (imported before the clock, as the job server has it)
     from spotcal.detect.stage import detect
     from spotcal.paths import rule_files
     from spotcal.session.load import load_session
 
+    warm_up()  # fonts and the PNG writer, as the job server warms them up before it takes jobs
     session = load_session(folder)
     baseline = opencv_baseline(session, threads)
     best: dict[str, tuple[float, float]] = {}
