@@ -231,7 +231,18 @@ def main() -> int:
             print(f"\n{name}: the arm error models (chosen by leave-one-pose-out, paired t > 2 over the one before)")
             print(arms.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
             print(words)
-    return 0 if (table["met"] == "yes").all() else 1
+        detect_met = detect_speed(work / "raw")
+    return 0 if (table["met"] == "yes").all() and detect_met else 1
+
+
+def detect_speed(raw: Path) -> bool:
+    """The detect stage against OpenCV's detector alone, in this process (benchmarks/detect_real.py),
+    for the sessions with images; whether it is within the goal."""
+    from detect_real import GOAL_RATIO, describe, detect_ratio
+
+    row = detect_ratio(raw / "kuka2_eyeinhand")
+    print("\n" + describe(row))
+    return row["job_ratio"] <= GOAL_RATIO
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@ from it.
 from __future__ import annotations
 
 import logging
+from itertools import repeat
 
 import cv2
 import numpy as np
@@ -24,12 +25,17 @@ from ..session.observations import XYZ, read_observations
 from ..session.targets import point_symmetries
 from .boards import MIN_POINTS, BoardView, find_board, read_grey
 from .numbering import MIN_VIEWS, TOLERANCE_DEG, consistent_across_views, fix_view
+from .pool import frame_pool
 
 log = logging.getLogger("spotcal.detect")
 
 FRAME_COLUMNS = ["frame", "pose", "file", "status", "points", "message"]
 POINT_COLUMNS = ["frame", "pose", "point", "u", "v"]
 DECIMALS_PX = 4  # as the four-dot frames.csv: far below any corner noise, stable across platforms
+# Without a stated camera, the numbering check's camera comes from at most this many views spread
+# over the session, then each view's pose by PnP: calibrateCamera's cost grows with the cube of the
+# views (0.4 s for 100, 7 s for 300), and the check needs the rotations only to degrees.
+CHECK_CAMERA_VIEWS = 30
 
 
 def _examine(session: Session, i: int, size: tuple[int, int] | None) -> tuple[BoardView, tuple[int, int] | None]:
@@ -49,15 +55,20 @@ def _examine(session: Session, i: int, size: tuple[int, int] | None) -> tuple[Bo
     return view, size
 
 
-def detect_views(session: Session) -> list[BoardView]:
-    """Every frame of the session, in poses.csv order, numbered physically (across views too)."""
-    size = session.frame_size
-    views = []
-    for i in range(len(session.frames)):
-        view, size = _examine(session, i, size)
+def detect_views(session: Session, threads: int = 1) -> list[BoardView]:
+    """Every frame of the session, in poses.csv order, numbered physically (across views too),
+    decoded and detected on ``threads`` threads (`frame_pool`): the same views on any number."""
+    size, count = session.frame_size, len(session.frames)
+    views: list[BoardView] = []
+    while size is None and len(views) < count:  # the first readable frame sets the size: those in order
+        view, size = _examine(session, len(views), size)
         views.append(view)
+    with frame_pool(threads) as pool:
+        examined = (pool.map if pool else map)(_examine, repeat(session), range(len(views), count), repeat(size))
+        views += [view for view, _ in examined]
+    for frame, view in zip(session.frames["frame"], views):
         if view.status != "ok":
-            log.debug("frame %s: %s: %s", session.frames["frame"].iloc[i], view.status, view.message)
+            log.debug("frame %s: %s: %s", frame, view.status, view.message)
     _across_views(session, views, size)
     return views
 
@@ -111,12 +122,16 @@ def _across_views(session: Session, views: list[BoardView], size) -> None:
 
 
 def _poses_fit(session: Session, views: list[BoardView], rows: list[int], size):
-    """Each view's board pose, with the given camera or one estimated from these views (a half-turn
-    symmetric grid numbered either way is the same point set, so the intrinsics do not care)."""
+    """Each view's board pose, with the given camera or one estimated from these views (from
+    `CHECK_CAMERA_VIEWS` of them in a larger session; a half-turn symmetric grid numbered either
+    way is the same point set, so the intrinsics do not care)."""
     chosen = _view_set(session, views, rows)
     if session.camera is not None:
         return fit_given(chosen, session.camera)
-    return estimate(chosen, size, session.distortion)
+    if len(rows) <= CHECK_CAMERA_VIEWS:
+        return estimate(chosen, size, session.distortion)
+    spread = [rows[k] for k in np.linspace(0, len(rows) - 1, CHECK_CAMERA_VIEWS).round().astype(int)]
+    return fit_given(chosen, estimate(_view_set(session, views, spread), size, session.distortion).camera)
 
 
 def tables(session: Session, views: list[BoardView]) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -161,11 +176,11 @@ def from_observations(session: Session) -> tuple[pd.DataFrame, pd.DataFrame]:
     return _sorted(frames[FRAME_COLUMNS], ["frame"]), _rounded(points[columns])
 
 
-def detect_points_of(session: Session) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """(frames, points) of a session that is not the four-dot plate's."""
+def detect_points_of(session: Session, threads: int = 1) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(frames, points) of a session that is not the four-dot plate's, its frames on ``threads`` threads."""
     if session.observations is not None:
         return from_observations(session)
-    return tables(session, detect_views(session))
+    return tables(session, detect_views(session, threads))
 
 
 def dots_as_points(frames: pd.DataFrame) -> pd.DataFrame:
