@@ -615,7 +615,7 @@ TARGETS = {
     "good_board": ["calibration.json"],
 }
 UPSIDE_DOWN = Case("plate-upside-down-at-every-pose", "upside_down", None, P, 1, "detect", r"appears upside down")
-GOES_ON = {"frames", "truth_other"}  # its problems do not stop it
+GOES_ON = {"frames", "truth_other", "observations_few"}  # their problems do not stop them
 PERIODIC = "cell1_run_" + "0" * 20  # Snakemake's PeriodicWildcardError stopped every session (issue 29)
 SKIPPED = {
     "bad name": "skipped: session name 'bad name' may only contain",
