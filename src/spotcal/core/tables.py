@@ -51,3 +51,21 @@ def read_csv_checked(
     if missing:
         raise SessionError(path, f"missing column(s) {', '.join(missing)}")
     return table
+
+
+def dots_as_rows(table: pd.DataFrame, kept: list[str], per_dot: dict[str, str], dots: int = 4) -> pd.DataFrame:
+    """One row per dot of every row of ``table`` (the four-dot plate's tables: a column per dot and
+    quantity, ``u1..u4``): its ``kept`` columns, ``point`` (dot k as point k - 1, as the detector
+    numbers them) and, for each ``per_dot`` name, the column its pattern names for the dot
+    (``{k}``, from 1); dot after dot, each in the table's order."""
+    parts = [
+        pd.DataFrame(
+            {
+                **{name: table[name] for name in kept},
+                "point": k,
+                **{name: table[pattern.format(k=k + 1)] for name, pattern in per_dot.items()},
+            }
+        )
+        for k in range(dots)
+    ]
+    return pd.concat(parts, ignore_index=True)

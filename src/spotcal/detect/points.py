@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from ..core.lens_fit import Views, estimate, fit_given
+from ..core.tables import dots_as_rows
 from ..session.frames import frame_problem
 from ..session.model import Session
 from ..session.observations import XYZ, read_observations
@@ -189,18 +190,5 @@ def dots_as_points(frames: pd.DataFrame) -> pd.DataFrame:
     the dots' radius for the centroid-to-centre move (`spotcal.calibrate.refine.centred_on_discs`)."""
     ok = frames[frames["status"] == "ok"]
     columns = [*POINT_COLUMNS, "area_px"]
-    parts = [
-        pd.DataFrame(
-            {
-                "frame": ok["frame"],
-                "pose": ok["pose"],
-                "point": k,
-                "u": ok[f"u{k + 1}"],
-                "v": ok[f"v{k + 1}"],
-                "area_px": ok[f"size{k + 1}"],
-            }
-        )
-        for k in range(4)
-    ]
-    points = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=columns)
+    points = dots_as_rows(ok, ["frame", "pose"], {"u": "u{k}", "v": "v{k}", "area_px": "size{k}"})
     return _sorted(_rounded(points[columns]), ["frame", "point"])

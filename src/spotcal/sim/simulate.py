@@ -11,6 +11,7 @@ import pandas as pd
 
 from ..core.camera import Camera, project_px
 from ..core.plate import PLATE_HALF_DIAGONAL_M
+from ..core.tables import dots_as_rows
 from ..session.model import FORMAT
 from ..session.write import write_session_files
 from . import board_session, render, scene
@@ -54,19 +55,8 @@ def simulate_session(out_dir, scenario: str = "lab", seed: int = 0, threads: int
 def dots_as_points(dots: pd.DataFrame) -> pd.DataFrame:
     """truth_points.csv of a four-dot session (every target's form: frame, point, u, v, visible)
     from its truth_dots.csv table: dots 1..4 as points 0..3, as the detector numbers them."""
-    parts = [
-        pd.DataFrame(
-            {
-                "frame": dots["frame"],
-                "point": k,
-                "u": dots[f"u{k + 1}"],
-                "v": dots[f"v{k + 1}"],
-                "visible": dots[f"visible{k + 1}"],
-            }
-        )
-        for k in range(4)
-    ]
-    return pd.concat(parts, ignore_index=True).sort_values(["frame", "point"], kind="stable").reset_index(drop=True)
+    points = dots_as_rows(dots, ["frame"], {"u": "u{k}", "v": "v{k}", "visible": "visible{k}"})
+    return points.sort_values(["frame", "point"], kind="stable").reset_index(drop=True)
 
 
 def _fresh_folder(out: Path) -> Path:
