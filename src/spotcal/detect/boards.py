@@ -14,11 +14,11 @@ import numpy as np
 
 from ..session.targets import Target, charuco_board
 
-# The corner detector's most thorough search (free where the board is found at once); its
-# up-sampled sub-pixel refinement (ACCURACY, 4x the time) only on a retry of the views that search
-# misses: measured, it does not improve the answer or the leave-one-pose-out error (docs/detection.md).
-CHESSBOARD_FLAGS = cv2.CALIB_CB_EXHAUSTIVE
-CHESSBOARD_RETRY_FLAGS = cv2.CALIB_CB_EXHAUSTIVE | cv2.CALIB_CB_ACCURACY
+# The corner detector's most thorough search and its up-sampled sub-pixel refinement. Measured, the
+# refinement (4x the time) does not improve the answer or the leave-one-pose-out error, but without
+# it a later findCirclesGrid in the same process missed a grid it finds otherwise (OpenCV 4.x; seen
+# in tests/target/test_sheet.py): kept until that is understood (docs/detection.md).
+CHESSBOARD_FLAGS = cv2.CALIB_CB_EXHAUSTIVE | cv2.CALIB_CB_ACCURACY
 MIN_POINTS = 4  # a view gives a pose only from four points on
 # 16-bit frames: scaled so that these percentiles span 0..255 (a few hot pixels do not squash the board)
 STRETCH_PERCENTILES = (0.1, 99.9)
@@ -53,8 +53,6 @@ def read_grey(path) -> np.ndarray | None:
 
 def find_chessboard(grey: np.ndarray, target: Target) -> BoardView:
     found, corners = cv2.findChessboardCornersSB(grey, target.pattern, flags=CHESSBOARD_FLAGS)
-    if not found:
-        found, corners = cv2.findChessboardCornersSB(grey, target.pattern, flags=CHESSBOARD_RETRY_FLAGS)
     if not found:
         cols, rows = target.pattern
         return BoardView("not_found", f"no {cols}x{rows}-corner chessboard found")
