@@ -177,7 +177,7 @@ def _robot_noise(session: Session) -> tuple[float, float]:
 
 
 def _noise(
-    session: Session, calibration: dict | None, calibration_json: Path, frames_csv: Path
+    session: Session, calibration: dict | None, calibration_json: Path, frames_csv: Path | None
 ) -> tuple[NoiseModel, str]:
     model = ((calibration or {}).get("uncertainty") or {}).get("noise_model")
     if isinstance(model, dict) and all(k in model for k in NoiseModel.__dataclass_fields__):
@@ -187,7 +187,7 @@ def _noise(
             raise SessionError(calibration_json, f"uncertainty/noise_model: {model} is not numbers") from None
         return NoiseModel(**levels), "calibration.json noise_model"
     pixel, source = DEFAULT_PIXEL_PX, f"default {DEFAULT_PIXEL_PX} px per frame"
-    if frames_csv.is_file():
+    if frames_csv is not None and frames_csv.is_file():  # the four-dot plate's frames.csv: its dots' scatter
         frames = read_frames(frames_csv)
         scatter = (
             pooled_scatter_px(frames[DOT_PX].to_numpy(float), frames["pose"].to_numpy()) if len(frames) else np.nan
@@ -269,17 +269,10 @@ def plan_session(
         raise SessionError(
             session.folder / "session.yaml", "no reachable pose shows the plate usably; check camera and robot"
         )
-    prior = prior_information(12 if estimate_plate else 6)
-    have, offer = information(existing), information(C.effector_matrices(pool))
-    chosen, curve = _chosen(prior, have, offer, count, criterion, target)
-    return Plan(
-        cell,
-        existing,
-        [pool[i] for i in chosen],
-        curve,
-        first_enough(curve, target, MIN_CALIBRATION_POSES),
-        noise,
-        {"camera_in_base": camera_source, "noise": noise_source},
+    offer = information(C.effector_matrices(pool))
+    sources = {"camera_in_base": camera_source, "noise": noise_source}
+    return _plan(
+        cell, existing, pool, information(existing), offer, estimate_plate, count, criterion, target, noise, sources
     )
 
 
@@ -292,6 +285,14 @@ def _chosen(prior, have, offer, count, criterion: str, target: Target) -> tuple[
         enough = first_enough(curve, target, MIN_CALIBRATION_POSES)
         chosen = chosen[: max(enough - len(have), 0)] if enough is not None else chosen
     return chosen, sigma_curve(prior, np.concatenate([have, offer[chosen]]))
+
+
+def _plan(place, existing, pool, have, offer, estimate_mount: bool, count, criterion, target, noise, sources) -> Plan:
+    """The plan of ``pool``'s candidates (their information ``offer``) after the session's poses
+    (``have``), from the prior of the sensor (and the mount where it is estimated)."""
+    chosen, curve = _chosen(prior_information(12 if estimate_mount else 6), have, offer, count, criterion, target)
+    enough = first_enough(curve, target, MIN_CALIBRATION_POSES)
+    return Plan(place, existing, [pool[i] for i in chosen], curve, enough, noise, sources)
 
 
 def _board_camera(session: Session, calibration_json: Path, rig: Rig) -> Camera:
@@ -333,7 +334,7 @@ def _plan_points(session, calibration_json: Path, count, target: Target, seed, c
         accepted,
         cartesian=recorded_q is None,
     )
-    noise, noise_source = _noise(session, calibration, calibration_json, Path("/nonexistent"))
+    noise, noise_source = _noise(session, calibration, calibration_json, None)
     estimate_mount = bool(calibration.get("target_mount_estimated", not session.target.mount_known))
     frames = session.capture.pic_count
 
@@ -345,23 +346,22 @@ def _plan_points(session, calibration_json: Path, count, target: Target, seed, c
         raise SessionError(
             calibration_json, "no candidate pose between the recorded ones shows the target usably: record more poses"
         )
-    prior = prior_information(12 if estimate_mount else 6)
-    have = information(existing)
     offer = information(np.stack([c.effector_in_base.matrix for c in pool]))
-    chosen, curve = _chosen(prior, have, offer, count, criterion, target)
     reach = "URDF joint limits" if recorded_q is not None else "the recorded poses' hull"
-    return Plan(
+    sources = {"camera_in_base": f"{_shown(calibration_json)} (reach: {reach})", "noise": noise_source}
+    have = information(existing)
+    return _plan(
         scene,
         existing,
-        [pool[i] for i in chosen],
-        curve,
-        first_enough(curve, target, MIN_CALIBRATION_POSES),
+        pool,
+        have,
+        offer,
+        estimate_mount,
+        count,
+        criterion,
+        target,
         noise,
-        {
-            "camera_in_base": f"{_shown(calibration_json)} (reach: {reach})",
-            "noise": noise_source,
-            "sensor": sensor_key,
-        },
+        {**sources, "sensor": sensor_key},
     )
 
 
