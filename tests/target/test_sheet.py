@@ -1,14 +1,18 @@
 """The printed target at scale: features where the spec puts them, in the SVG and in a PNG rendered at
 a known dpi, and boards the project's own detector finds and numbers as the simulator's."""
 
+import json
 import re
+import subprocess
+import sys
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
 
-from spotcal.detect.boards import find_board
+from spotcal.detect.boards import BoardView
 from spotcal.detect.numbering import COLOUR_AGREEMENT, colour_agreement
 from spotcal.session.targets import card_corners_m
 from spotcal.target.sheet import PAPERS_MM, DoesNotFit, make_sheet, write_sheet
@@ -76,11 +80,35 @@ def test_rewritten_sheet_is_byte_identical(tmp_path):
     assert [p.read_bytes() for p in write_sheet(sheet_of(CHARUCO), tmp_path / "b")] == first
 
 
+# Detected in a Python of its own, as a detect job runs (one target a process): OpenCV's
+# findCirclesGrid misses this grid in a process that has run other board searches before (the
+# intrinsics tests on the same worker; so at 60864a1 too), and finds it in a fresh one.
+FRESH_DETECTION = """import json, sys
+import cv2, numpy as np
+sys.path.insert(0, sys.argv[4])
+from spotcal.detect.boards import find_board
+from target.test_sheet import sheet_of
+view = find_board(cv2.imread(sys.argv[2], cv2.IMREAD_GRAYSCALE), sheet_of(json.loads(sys.argv[1])).target)
+np.savez(sys.argv[3], status=view.status, ids=-np.ones(0) if view.ids is None else view.ids,
+         pixels=np.zeros((0, 2)) if view.pixels_px is None else view.pixels_px)
+"""
+
+
+def detected_in_a_fresh_process(spec, png, tmp_path) -> BoardView:
+    out = tmp_path / "view.npz"
+    tests = str(Path(__file__).resolve().parents[1])
+    subprocess.run([sys.executable, "-c", FRESH_DETECTION, json.dumps(spec), str(png), str(out), tests], check=True)
+    found = np.load(out)
+    ids = found["ids"].astype(int) if found["status"] == "ok" else None
+    return BoardView(str(found["status"]), ids=ids, pixels_px=found["pixels"] if ids is not None else None)
+
+
 @pytest.mark.parametrize("spec", [CHESSBOARD, CHARUCO, CIRCLES], ids=lambda s: s["type"])
 def test_detector_finds_every_point_where_the_spec_puts_it(tmp_path, spec):
     sheet = sheet_of(spec)
     target = sheet.target
-    view = find_board(grey_png(sheet, tmp_path), target)
+    grey_png(sheet, tmp_path)
+    view = detected_in_a_fresh_process(spec, tmp_path / "sheet.png", tmp_path)
     assert view.status == "ok" and view.count == target.count
     cols = target.pattern[0]
     span_px = np.linalg.norm(view.pixels_px[cols - 1] - view.pixels_px[0])
