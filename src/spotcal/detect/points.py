@@ -26,6 +26,7 @@ from ..session.observations import XYZ, read_observations
 from ..session.targets import point_symmetries
 from .boards import MIN_POINTS, BoardView, find_board, read_grey
 from .numbering import MIN_VIEWS, TOLERANCE_DEG, consistent_across_views, fix_view
+from .pairing import check_pairing
 from .pool import frame_pool
 
 log = logging.getLogger("spotcal.detect")
@@ -109,6 +110,8 @@ def _across_views(session: Session, views: list[BoardView], size) -> None:
     board = np.array([pose.rotation for pose in fit.target_in_camera])
     open_turn = any(views[r].status == "half_turn_open" for r in rows)
     turns, mismatch = consistent_across_views(board, effector, open_turn)
+    if (mismatch > TOLERANCE_DEG).any():  # the readings paired wrongly, before every view is inconsistent
+        check_pairing(session, rows, board, mismatch <= TOLERANCE_DEG, open_turn)
     half_turn = point_symmetries(session.target.points_m).get("half_turn")
     for r, turn, off in zip(rows, turns, mismatch):
         view = views[r]
