@@ -60,6 +60,14 @@ def test_poses_csv_over_the_row_limit_is_refused_before_it_is_all_parsed(tmp_pat
         load_session(tmp_path / "s")
 
 
+def test_more_poses_than_the_engine_calibrates_in_minutes_are_refused_by_name(tmp_path):
+    write_board_session(tmp_path / "most", frames=limits.MAX_POSES)
+    assert len(load_session(tmp_path / "most").poses) == 300
+    write_board_session(tmp_path / "more", frames=limits.MAX_POSES + 1)
+    with pytest.raises(SessionError, match=r"poses.csv: 301 distinct poses, more than the limit of 300: the calib"):
+        load_session(tmp_path / "more")
+
+
 def test_a_camera_of_too_many_pixels_is_refused(tmp_path):
     write_small_session(tmp_path / "s")
     edit_yaml(tmp_path / "s", "width: 64", "width: 100000")

@@ -25,8 +25,11 @@ MAX_SESSION_YAML_BYTES = 1 * MIB  # a hand-written settings file is a few kB
 MAX_SESSION_YAML_VALUES = 100_000  # values once YAML aliases are expanded; a real one has ~100
 MAX_SPOTS_CFG_BYTES = 1 * MIB
 MAX_POSES_CSV_BYTES = 64 * MIB  # 100 000 rows of 16 pose or joint columns are ~20 MB
-MAX_FRAMES = 100_000  # rows of poses.csv: 1000 poses x 100 frames (thesis: 17 x 10)
-MAX_POSES = 10_000  # distinct pose ids
+MAX_FRAMES = 100_000  # rows of poses.csv: 300 poses x 333 frames (thesis: 17 x 10)
+# distinct pose ids: the calibration's cost grows with the square of the poses and more (its
+# leave-one-pose-out refits; 100 poses took 66 s CPU, 300 over 800 s, docs/workflow.md
+# "Speed"); 300 is what the engine is to calibrate within 5 minutes, six times jin2023's 51 poses
+MAX_POSES = 300
 MAX_URDF_BYTES = 16 * MIB
 MAX_TRUTH_BYTES = 256 * MIB  # truth.yaml and truth_dots.csv of a simulated session of MAX_FRAMES frames
 MAX_TRUTH_VALUES = 10_000_000
@@ -191,7 +194,11 @@ def check_pose_count(table: pd.DataFrame, path) -> None:
     """poses.csv (read within `MAX_FRAMES` rows by `read_named_table`) within `MAX_POSES` pose ids."""
     poses = table["pose"].nunique()
     if poses > MAX_POSES:
-        raise SessionError(path, f"{poses} distinct poses, more than the limit of {MAX_POSES}")
+        raise SessionError(
+            path,
+            f"{poses} distinct poses, more than the limit of {MAX_POSES}: the calibration's time grows with the "
+            "square of the poses, and 15-50 poses turned about two axes fix a camera; keep a well-spread subset",
+        )
 
 
 def check_ids(values: pd.Series, column: str, path) -> pd.Series:
