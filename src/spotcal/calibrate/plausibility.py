@@ -18,10 +18,14 @@ and, where a cause can be tested cheaply, which cause it is (docs/calibration.md
 * the camera, where a board's views can test it (`lens_warnings`).
 
 Positions farther from the base than any arm reaches (`MAX_REACH_M`) are refused (`check_reach`):
-no answer from them is meaningful.
+no answer from them is meaningful; so is an answer whose camera is that far from the base or the
+flange (`check_camera_distance`: a target's size in millimetres given as metres). A target whose
+size the arm's translations measure off the stated one is named with the factor (`scale_warning`).
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -66,6 +70,58 @@ def check_reach(effector_in_base, poses_csv) -> None:
             f"({MAX_REACH_M:g} m): positions must be in metres (millimetres given?)",
             int(far[0]) + 1,
         )
+
+
+# what sets each target type's size in session.yaml, and how a sentence names it
+TARGET_SIZE = {
+    "chessboard": ("the chessboard's squares look", "target/square"),
+    "charuco": ("the ChArUco board's squares look", "target/square and target/marker"),
+    "circles": ("the circle grid's spacing looks", "target/spacing"),
+    "asymmetric_circles": ("the circle grid's spacing looks", "target/spacing"),
+    "four_dots": ("the plate's dots look", "target/side"),
+    "points": ("the target's points look", "the coordinates of target/points' file"),
+}
+
+
+def scale_warning(target_type: str, scale: float, sigma: float) -> str:
+    """The sentence naming a target measured at ``scale`` ± ``sigma`` times its stated size (the
+    arm model's ``target_scale``, fitted against the arm's translations)."""
+    looks, key = TARGET_SIZE[target_type]
+    percent, sigma_percent = abs(scale - 1) * 100, sigma * 100
+    decimals = max(1, -int(np.floor(np.log10(sigma_percent)))) if sigma_percent > 0 else 1
+    way = "larger" if scale > 1 else "smaller"
+    return (
+        f"{looks[0].upper()}{looks[1:]} {percent:.{decimals}f} ± {sigma_percent:.{decimals}f} % {way} than stated "
+        f"(the target measures {scale:.4f} times its stated size against the arm's translations): measure the "
+        f"print and correct {key} in session.yaml (or the arm's lengths are off by as much)"
+    )
+
+
+def check_camera_distance(sensors: dict[str, Transform], target_type: str, folder, warnings=()) -> None:
+    """Refuse a calibration whose camera is farther from the base (eye-to-hand) or the flange
+    (eye-in-hand) than any lab puts it (`MAX_REACH_M`) in any of ``sensors`` (method -> its sensor
+    pose: the answer, and the fits of the target as stated, which an arm model's target scale may
+    have pulled back). The cause named: a reading mistake `warnings` found (`MOST_LIKELY`, at the
+    session ``folder``'s poses.csv), else the units of the target's size (session.yaml: millimetres
+    given as metres put the camera 1000 times too far)."""
+    distances_m = {name: float(np.linalg.norm(sensor.translation_m)) for name, sensor in sensors.items()}
+    name = max(sorted(distances_m), key=distances_m.get)
+    if distances_m[name] <= MAX_REACH_M:
+        return
+    sensor = sensors[name]
+    frame = "robot's base" if sensor.parent == "base" else "flange (the effector)"
+    seen = (
+        f"the calibration puts the camera {distances_m[name]:.4g} m from the {frame} ({sensor.name} of {name}), "
+        f"farther than any lab ({MAX_REACH_M:g} m); not exported: "
+    )
+    cause = next((w for w in warnings if w.startswith(MOST_LIKELY)), None)
+    if cause is not None:
+        raise SessionError(Path(folder) / "poses.csv", seen + cause[0].lower() + cause[1:])
+    raise SessionError(
+        Path(folder) / "session.yaml",
+        f"{seen}check the units of {TARGET_SIZE[target_type][1]} (metres: millimetres given as metres put the "
+        "camera 1000 times too far) and of poses.csv's positions (metres)",
+    )
 
 
 def level_warnings(noise: NoiseModel) -> list[str]:
@@ -166,6 +222,7 @@ def rotation_mismatch_rad(chain, views) -> float:
     return hand_eye_misfit(chain, views)[0]
 
 
+MOST_LIKELY = "Most likely "  # how a warning naming the reading mistake begins (`reading_warnings`)
 SHIFTED = "the robot readings are shifted by one pose (each image belongs to the reading {})"
 
 
@@ -210,7 +267,7 @@ def reading_warnings(
         # rotations alone cannot tell w-first from conjugated quaternions (each is the other up to
         # fixed rotations on either side, which the sensor and the mount absorb): the translations can
         name = min(found, key=lambda n: scores[n][1])
-        return [f"Most likely {name}: {seen}, and {np.degrees(found[name]):.3g}° read that way."]
+        return [f"{MOST_LIKELY}{name}: {seen}, and {np.degrees(found[name]):.3g}° read that way."]
     if disagree and lens_fits:
         return [f"The robot readings do not match the images: {seen}; are the readings shuffled between poses?"]
     return []

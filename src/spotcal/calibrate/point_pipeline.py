@@ -46,6 +46,7 @@ from ..core.errors import SessionError
 from ..core.transforms import Transform
 from .arm import ORDER, PLAIN, WHAT, ArmCorrection, sigmas
 from .closed_forms import MIN_VIEW_POINTS, MIN_VIEWS, closed_forms, view_poses
+from .plausibility import scale_warning
 from .points import Estimate, PointData
 from .refine import Fit, camera_points, centred_on_discs, perturbed, points_in_parent, project, refine
 from .robust import reject_bad_poses
@@ -67,6 +68,7 @@ from .weighting import NoiseModel, estimate_noise, fit_with_noise
 RECOMMENDED = "maximum_likelihood"
 REPROJECTION = "reprojection_ls"
 POINTS_3D = "points_3d_ls"
+FITS = (RECOMMENDED, REPROJECTION)  # the fits every calibration has, one of them the answer
 
 
 SIGNIFICANT = 2.0  # paired t of the held-out errors: one-sided ~2 % chance under the ML's model
@@ -404,37 +406,38 @@ def calibrate_points(
 SCALE_WARNING = (3.0, 0.002)  # the target's scale is named when off 1 by more than 3σ and 0.2 %
 
 
-def arm_warnings(calibration: PointCalibration) -> list[str]:
-    """Plain sentences for calibration.json's ``warnings``: a target scale off 1, and a 1σ that the
-    held-out poses do not bear out (the share of their points in the predicted 68 % region)."""
-    out = []
+def scale_warnings(calibration: PointCalibration, target_type: str) -> list[str]:
+    """The sentence naming the target's scale (`plausibility.scale_warning`, worded for
+    ``target_type``) where the arm's translations measure it off 1 beyond `SCALE_WARNING`."""
     scale = (calibration.arm or {}).get("target_scale")
     if scale and abs(scale["value"] - 1) > max(SCALE_WARNING[0] * scale["sigma"], SCALE_WARNING[1]):
-        out.append(
-            f"The target measures {scale['value']:.4f} ± {scale['sigma']:.4f} times its stated size against the "
-            "arm's translations: a print not at 100 %, a wrong square or dot size in session.yaml, or the arm's "
-            "lengths off by as much; check the printed size with a ruler"
-        )
+        return [scale_warning(target_type, scale["value"], scale["sigma"])]
+    return []
+
+
+def coverage_warnings(calibration: PointCalibration) -> list[str]:
+    """Plain sentences for calibration.json's ``warnings``: a 1σ that the held-out poses do not
+    bear out (the share of their points in the predicted 68 % region)."""
     cover = calibration.coverage
     if cover is None:
-        return out
+        return []
     low, high = cover["range"]
     share, wide = cover["share_reported"], cover["share_95"]
     if share > high and wide < 0.95:
-        out.append(
+        return [
             f"The held-out poses do not err as a Gaussian: {share:.0%} of their points fall inside the "
             f"{cover['region']:.0%} region the 1σ and the noise model predict ({low:.0%}-{high:.0%} expected) but "
             f"only {wide:.0%} inside the 95 % region: most poses are predicted better than the noise model says and "
             "a few much worse (the arm errs more at some poses than at others): the 1σ is a typical pose's, not a "
             "bound"
-        )
-    elif share > high:
-        out.append(
+        ]
+    if share > high:
+        return [
             f"The 1σ is cautious: {share:.0%} of the held-out points fall inside the {cover['region']:.0%} region it "
             f"predicts ({low:.0%}-{high:.0%} expected): the noise model's levels are larger than what the held-out "
             "poses err by"
-        )
-    return out
+        ]
+    return []
 
 
 def _equally_good(arms: ArmChoice, covariances: dict) -> list[tuple]:

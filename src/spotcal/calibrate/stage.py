@@ -93,9 +93,14 @@ def calibrate(
         )
         lens = stated_lens_warnings(session, table, intrinsics, camera[0]) if camera else []
         warnings = _warnings(session, data, intrinsics, result.views, result, result.rms_px[result.method], lens)
+        sensors = {name: result.estimates[name].sensor for name in point_pipeline.FITS}
+        plausibility.check_camera_distance(sensors, target.type, session.folder, warnings)
         if motion:  # calibration.json's warnings are sentences
             warnings = ["T" + motion.removeprefix("warning: t"), *warnings]
-        warnings += point_pipeline.arm_warnings(result)
+        scale = point_pipeline.scale_warnings(result, target.type)
+        for sentence in scale:  # session.yaml's size is what to correct
+            recorder.add(session.folder / "session.yaml", f"warning: {sentence[0].lower()}{sentence[1:]}")
+        warnings += [*scale, *point_pipeline.coverage_warnings(result)]
         written = write_point_outputs(result, calibration, ros, matrix, warnings)
         if truth:
             found = read_json(calibration)
