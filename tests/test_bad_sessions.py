@@ -150,12 +150,12 @@ def observations_u(value):
     return make
 
 
-def board_session(scenario, breakage=None, seed=29, **options):
-    """The session as a rendered board session of the twin (8 poses), then ``breakage``."""
+def board_session(scenario, breakage=None, seed=29, poses=8, **options):
+    """The session as a rendered board session of the twin (``poses`` poses), then ``breakage``."""
 
     def make(folder, outside):
         shutil.rmtree(folder)
-        simulate_session(folder, scenario, seed, poses=8, **options)
+        simulate_session(folder, scenario, seed, poses=poses, **options)
         if breakage is not None:
             breakage(folder, outside)
 
@@ -189,6 +189,38 @@ def rows_column(column, value):
         table.to_csv(folder / P, index=False)
 
     return make
+
+
+def readings_one_pose_late(folder, outside):
+    """Each row gets the next row's arm reading (recorded one pose late); the last row goes."""
+    table = pd.read_csv(folder / P)
+    reading = [c for c in table.columns if c not in ("frame", "pose", "file")]
+    table[reading] = table[reading].shift(-1)
+    table.iloc[:-1].to_csv(folder / P, index=False)
+
+
+def rows_sorted_by_file_name(folder, outside):
+    """The images renamed frame_0.png, frame_1.png, ... (no leading zeros) and the rows listed in
+    file-name order (frame_10 before frame_2) beside the readings in the order they were taken."""
+    table = pd.read_csv(folder / P)
+    for row, name in enumerate(table["file"]):
+        (folder / name).rename(folder / f"frames/frame_{row}.png")
+    table["file"] = sorted(f"frames/frame_{row}.png" for row in range(len(table)))
+    table.to_csv(folder / P, index=False)
+
+
+def stated_square(factor):
+    """session.yaml's chessboard square times ``factor`` (the board as printed stays)."""
+
+    def make(folder, outside):
+        square = yaml.safe_load((folder / S).read_text())["target"]["square"]
+        edit_yaml(folder, f"square: {square}", f"square: {square * factor:g}")
+
+    return make
+
+
+square_in_millimetres = stated_square(1000)  # millimetres where metres are read
+square_three_percent_large = stated_square(1.03)
 
 
 def focal_length_in_millimetres(folder, outside):
@@ -588,6 +620,50 @@ CASES = [
         "calibrate",
         r"^warning: no accuracy against the truth: setup: eye_in_hand, but the session is eye_to_hand",
     ),
+    # issue 29, items 3 and 5: readings paired with the wrong images, named before every view is inconsistent
+    Case(
+        "readings-one-pose-late",
+        "readings_late",
+        board_session("chessboard", readings_one_pose_late, poses=12),
+        P,
+        1,
+        "detect",
+        r"^the arm readings are paired with the wrong images: [0-5] of 11 views agree with the robot as read, "
+        r"(9|10) of 10 when each image belongs to the reading poses.csv gives the pose before it: move every reading "
+        r"one pose later",
+    ),
+    Case(
+        "rows-sorted-by-file-name",
+        "rows_sorted",
+        board_session("chessboard", rows_sorted_by_file_name, poses=12),
+        P,
+        3,
+        "detect",
+        r"^the arm readings are paired with the wrong images: [0-5] of 12 views agree with the robot as read, "
+        r"1[12] of 12 when poses.csv lists the images in file-name order \(frames/frame_11.png before "
+        r"frames/frame_2.png\) beside readings in the order they were taken: list the rows by the images' numbers",
+    ),
+    # issue 29, item 3 (scale): a square in millimetres is refused, one 3 % off named and calibrated
+    Case(
+        "square-in-millimetres",
+        "square_mm",
+        board_session("chessboard", square_in_millimetres),
+        S,
+        None,
+        "calibrate",
+        r"^the calibration puts the camera \d+(\.\d+)? m from the robot's base \(camera_in_base of [a-z_]+\), farther "
+        r"than any lab \(5 m\); not exported: check the units of target/square",
+    ),
+    Case(
+        "square-three-percent-large",
+        "square_large",
+        board_session("chessboard", square_three_percent_large),
+        S,
+        None,
+        "calibrate",
+        r"^warning: the chessboard's squares look [23]\.\d+ ± 0\.\d+ % smaller than stated \(the target measures "
+        r"0\.9\d+ times its stated size against the arm's translations\): measure the print",
+    ),
     # (nearly) every frame rejected: the detect figures used to crash (KeyError: "['ok'] not in index")
     Case(
         "focal-length-ten-percent-up",
@@ -612,10 +688,12 @@ TARGETS = {
     "charuco_dictionary": ["camera.json"],
     "chessboard_squares": ["camera.json"],
     "truth_other": ["calibration.json"],
-    "good_board": ["calibration.json"],
+    "square_mm": ["calibration.json"],
+    "square_large": ["calibration.json"],
+    "good_board": ["report.html"],
 }
 UPSIDE_DOWN = Case("plate-upside-down-at-every-pose", "upside_down", None, P, 1, "detect", r"appears upside down")
-GOES_ON = {"frames", "truth_other", "observations_few"}  # their problems do not stop them
+GOES_ON = {"frames", "truth_other", "observations_few", "square_large"}  # their problems do not stop them
 PERIODIC = "cell1_run_" + "0" * 20  # Snakemake's PeriodicWildcardError stopped every session (issue 29)
 SKIPPED = {
     "bad name": "skipped: session name 'bad name' may only contain",
@@ -716,6 +794,7 @@ def test_a_hostile_session_leaves_its_problem_and_an_index_row(hostile_run, case
         if (p.file, p.row, p.stage) == (expected, case.row, case.stage) and re.search(case.message, p.message)
     ]
     assert match, f"{case}: got {problems}"
+    assert not [p for p in problems if "a bug" in p.message], problems  # the input is at fault, and named
     index = (results(hostile_run) / "index.html").read_text()
     row = index[index.index(f'<tr id="session-{case.session}">') :].split("</tr>")[0]
     if case.session in GOES_ON:
@@ -730,6 +809,7 @@ def test_the_good_and_the_measured_truth_sessions_are_calibrated_beside_them(hos
         assert (results(hostile_run) / name / "calibration.json").is_file(), name
         assert read_problems(results(hostile_run) / name / "problems.csv") == []
     assert (results(hostile_run) / "good" / "report.html").is_file()
+    assert (results(hostile_run) / "good_board" / "report.html").is_file()  # beside the board cases
     assert 'href="good/report.html"' in (results(hostile_run) / "index.html").read_text()
 
 
