@@ -288,8 +288,8 @@ def stopped(stage, *args, **options):
 
 
 CAMERA_IN_BASE = Transform.from_matrix(
-    [[1.0, 0, 0, 0], [0, -1, 0, 0], [0, 0, -1, 6], [0, 0, 0, 1]], "camera", "base"
-)  # 6 m up, looking down
+    [[1.0, 0, 0, 0], [0, -1, 0, 0], [0, 0, -1, 4.5], [0, 0, 0, 1]], "camera", "base"
+)  # 4.5 m up, looking down (from 5 m on the calibrate stage refuses a camera: farther than any lab)
 
 
 def plate_where_the_arm_puts_it(folder, results, named_rows):
@@ -342,7 +342,7 @@ def test_the_small_session_itself_has_no_problems(tmp_path):
     assert problems_of(tmp_path / "s", tmp_path) == (None, [])
     found = json.loads((tmp_path / "results" / "calibration.json").read_text())["camera_in_base"]
     dt_m, da_deg = Transform.from_matrix(found, "camera", "base").distance_to(CAMERA_IN_BASE)
-    assert dt_m < 0.15 and da_deg < 2  # calibrate ran to the end on consistent data (1 px is ~7 cm at 6 m)
+    assert dt_m < 0.15 and da_deg < 2  # calibrate ran to the end on consistent data (1 px is ~6 cm at 4.5 m)
 
 
 @pytest.mark.parametrize("breakage, expected", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
