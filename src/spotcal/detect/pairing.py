@@ -20,7 +20,7 @@ import numpy as np
 
 from ..core.errors import SessionError
 from ..session.model import Session
-from .numbering import TOLERANCE_DEG, consistent_across_views
+from .numbering import MIN_VIEWS, TOLERANCE_DEG, consistent_across_views
 
 EXPLAINS = 0.5  # share of the views a pairing must make agree with the robot to be named
 NUMBER = re.compile(r"(\d+)\D*$")  # the last number in a file name: frame_10.png -> 10
@@ -80,27 +80,23 @@ def check_pairing(session: Session, rows: list[int], board, agree_as_read: np.nd
     of the views (``rows`` of session.frames, ``board`` their target_in_camera rotations) agree with
     the robot, where fewer than `EXPLAINS` of them agree as read (``agree_as_read``: which do) and
     it explains at least that share, and more."""
+    if agree_as_read.mean() >= EXPLAINS:
+        return
     board, best = np.asarray(board, float), None
     for cause, (kept, readings, note) in pairings(session, rows).items():
-        if len(kept) < 3:
+        if len(kept) < MIN_VIEWS:
             continue
         effector = np.array([session.effector_in_base[r].rotation for r in readings])
         agree = _agreeing(board[kept], effector, may_turn)
         if best is None or agree.mean() > best[0]:
             moved = [min(r, rows[k]) for k, r in zip(kept, readings) if r != rows[k]]
-            best = (
-                float(agree.mean()),
-                cause,
-                note,
-                f"{agree.sum()} of {len(kept)}",
-                min(moved) + 1 if moved else None,
-            )
-    if best is None or agree_as_read.mean() >= EXPLAINS or best[0] < EXPLAINS or best[0] <= agree_as_read.mean():
+            best = (float(agree.mean()), f"{agree.sum()} of {len(kept)} when {cause}", note, min(moved, default=-1) + 1)
+    if best is None or best[0] < EXPLAINS or best[0] <= agree_as_read.mean():
         return
-    _, cause, note, agreeing, row = best
+    _, explained, note, row = best
     raise SessionError(
         session.folder / "poses.csv",
         f"the arm readings are paired with the wrong images: {agree_as_read.sum()} of {len(rows)} views agree with "
-        f"the robot as read, {agreeing} when {cause}{f' ({note})' if note else ''}",
-        row,
+        f"the robot as read, {explained}{f' ({note})' if note else ''}",
+        row or None,
     )
