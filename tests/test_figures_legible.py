@@ -190,6 +190,21 @@ def tilt() -> pd.DataFrame:
     )
 
 
+def arm_per_pose(turned: bool) -> pd.DataFrame:
+    """calibration.json's ``arm_model.per_pose`` of 28 poses, as kuka2's (`calibrate.arm.pose_changes`)."""
+    shift = 1.5 * RNG.normal(size=(28, 3))
+    return pd.DataFrame(
+        {
+            "pose": range(28),
+            **{f"d{axis}_mm": shift[:, k] for k, axis in enumerate("xyz")},
+            "shift_mm": np.linalg.norm(shift, axis=1),
+            "turn_deg": 0.05 * np.abs(RNG.normal(size=28)) if turned else np.zeros(28),
+            "loo_px_with": 0.8 + 0.3 * np.abs(RNG.normal(size=28)),
+            "loo_px_without": 1.1 + 0.5 * np.abs(RNG.normal(size=28)),
+        }
+    )
+
+
 def pose_errors() -> pd.DataFrame:
     """Per method and pose, as `localise.accuracy.pose_errors` gives them (its method names)."""
     names = ["nm_thesis", "nm_thesis_no_distortion", "nm_thesis_ippe_starts", "ippe_square", "appendix_b"]
@@ -274,6 +289,10 @@ def cases():
         "thesis.plot_dot_search": lambda: thesis.plot_dot_search(dot_search(), "lab"),
         "calibrate.plot_held_out": lambda: calibrate.plot_held_out(*validation()),
         "calibrate.plot_methods": lambda: calibrate.plot_methods(*methods(1.1)),
+        "calibrate.plot_arm_correction": lambda: calibrate.plot_arm_correction(arm_per_pose(False), "affine"),
+        "calibrate.plot_arm_correction[turned]": lambda: calibrate.plot_arm_correction(
+            arm_per_pose(True), "affine_rotation"
+        ),
         "calibrate.plot_rig": lambda: calibrate.plot_rig(*rig("eye_to_hand")),
         "calibrate.plot_rig[eye in hand]": lambda: calibrate.plot_rig(*rig("eye_in_hand")),
         "calibrate.plot_rig[thumbnail]": lambda: calibrate.plot_rig(*rig("eye_to_hand", thumbnail=True)),

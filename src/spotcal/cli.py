@@ -1,7 +1,8 @@
 """The `spotcal` console command: ``spotcal <stage> SESSION [--results-dir DIR]``, one sub-command
 per stage, each with its own arguments in ``spotcal/<stage>/cli.py``; ``spotcal import`` and
 ``spotcal import-bag`` make a new session folder SESSION (``spotcal/session/import_cli.py``, ``bag_cli.py``);
-``spotcal target OUT`` a printable target (``spotcal/target/cli.py``)."""
+``spotcal target OUT`` a printable target (``spotcal/target/cli.py``); ``spotcal correct-pose FILE`` one
+arm reading corrected by a calibration's arm model (``spotcal/export/correct_cli.py``)."""
 
 from __future__ import annotations
 
@@ -33,9 +34,14 @@ COMMANDS = {
         False,
     ),
     "target": ("spotcal.target.cli", "OUT.pdf and OUT.svg: a target to print at exact scale", False),
+    "correct-pose": (
+        "spotcal.export.correct_cli",
+        "one arm reading (effector_in_base) corrected by a calibration's export/arm_correction.yaml",
+        False,
+    ),
 }
 # sub-commands that read no session folder: they name their own positional arguments
-NO_SESSION = {"target"}
+NO_SESSION = {"target", "correct-pose"}
 
 
 def parse(argv: list[str]) -> tuple[argparse.Namespace, object]:

@@ -14,6 +14,7 @@ EXPORT = {
     "pose_yaml": ("results", "export/camera_pose.yaml"),
     "controller": ("results", "export/controller.yaml"),
     "readme": ("results", "export/README.txt"),
+    "arm_correction": ("results", "export/arm_correction.yaml"),
 }
 RULES = {
     "detect": {

@@ -6,7 +6,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from spotcal.calibrate.arm import ArmCorrection
+from spotcal.calibrate.arm import ArmCorrection, pose_changes
 from spotcal.calibrate.outputs import point_calibration_document
 from spotcal.calibrate.point_pipeline import calibrate_points
 from spotcal.calibrate.synthetic import random_rig, synthetic_point_data
@@ -63,3 +63,18 @@ def test_without_an_arm_error_the_plain_model_is_kept_and_the_answer_unchanged(s
     assert found.arm["name"] == "plain" and found.fit.arm is None, found.arm["models"]
     assert found.arm["loo_with"] == found.arm["loo_without"]
     assert 0.55 <= found.coverage["share_reported"] <= 0.80, found.coverage
+
+
+def test_a_correction_read_back_from_its_parameters_is_the_same_and_says_what_it_does_per_pose():
+    readings = np.tile(np.eye(4), (3, 1, 1))
+    readings[:, :3, 3] = [[0, 0, 0], [1, 0, 0], [2, 0, 0]]
+    turn = np.zeros((3, 3))
+    turn[2, 0] = 0.1
+    correction = ArmCorrection.zero("affine_rotation", readings).moved(np.r_[np.eye(3).ravel() * 0.01, turn.ravel()])
+    again = ArmCorrection.from_parameters(correction.name, correction.parameters())
+    np.testing.assert_array_equal(again.effector_in_base(readings), correction.effector_in_base(readings))
+    changes = pose_changes(correction, [4, 5, 6], readings)
+    # about the mean position (1, 0, 0): 1 % of ±1 m is ±10 mm along x; C turns about z by 0.1 rad per m along x
+    assert [c["dx_mm"] for c in changes] == pytest.approx([-10.0, 0.0, 10.0])
+    assert [c["turn_deg"] for c in changes] == pytest.approx([np.degrees(0.1), 0.0, np.degrees(0.1)])
+    assert [c["pose"] for c in changes] == [4, 5, 6]

@@ -1,13 +1,20 @@
 """The calibration of a real rig (issue 13's must-show): jin2023_eyetobase from ../shared/real made
-into a session as benchmarks/real.py makes it, through the stages the workflow runs; skipped,
-saying why, where that folder is absent."""
+into a session as benchmarks/real.py makes it, through the stages the workflow runs; and kuka2's
+arm model shown and exported (issue 25); skipped, saying why, where that folder is absent."""
 
+import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
-from fixtures.real import jin2023_session, real_dataset
+from fixtures.real import jin2023_session, kuka2_session, real_dataset
 from fixtures.stages import calibrate_session
+from spotcal.calibrate.arm import ArmCorrection
 from spotcal.calibrate.closed_forms import HAND_EYE, ROBOT_WORLD
+from spotcal.calibrate.observations import first_effector_per_pose
+from spotcal.export.correction import correct_reading
+from spotcal.report.answerbox import answer_html
+from spotcal.session.load import load_session
 
 JIN = real_dataset("jin2023_eyetobase")
 
@@ -34,3 +41,31 @@ def test_jin2023_predicts_held_out_poses_as_well_as_the_best_of_nine_estimators(
     assert max(found["uncertainty"]["translation_mm"]) < 6.0
     share = found["validation"]["coverage_68"]["share_reported"]
     assert 0.55 <= share <= 0.80 or any("1σ" in w for w in found["warnings"]), (share, found["warnings"])
+
+
+KUKA2 = real_dataset("kuka2_eyeinhand")
+
+
+@pytest.mark.skipif(KUKA2 is None, reason="../shared/real/kuka2_eyeinhand is absent (real data, not in the repo)")
+@pytest.mark.slow
+def test_kuka2_shows_the_arms_error_on_the_first_screen_and_exports_its_correction(tmp_path):
+    """Issue 25's must-show: the answer box says the held-out p95 and the arm's error in one
+    sentence; the export keeps the plain answer and the correction, which `correct_reading`
+    applies to a reading as the calibration did."""
+    folder, results = kuka2_session(KUKA2, tmp_path / "raw" / "kuka2"), tmp_path / "results"
+    found = calibrate_session(folder, results, bootstrap=0)
+    arm = found["arm_model"]
+    assert arm["name"] == "affine" and arm["loo_with"]["loo_px_p95"] <= 1.70, arm["models"]
+    sentence = answer_html(found)
+    assert f"off by up to {arm['largest_shift_mm']:.2g} mm" in sentence
+    assert f"{arm['loo_with']['loo_px_p95']:.2f} px in 95 % (p95)" in sentence
+    exported = yaml.safe_load((results / "export" / "arm_correction.yaml").read_text())
+    plain = yaml.safe_load((results / "export" / "camera_pose.yaml").read_text())
+    assert [plain["translation_m"][k] for k in "xyz"] == pytest.approx(
+        np.asarray(arm["plain"]["camera_in_effector"])[:3, 3]
+    )
+    correction = ArmCorrection.from_parameters(arm["name"], arm["parameters"])
+    reading = first_effector_per_pose(load_session(folder))[0]
+    np.testing.assert_allclose(
+        correct_reading(exported, reading), correction.effector_in_base(reading[None])[0], atol=1e-9
+    )

@@ -11,6 +11,7 @@ from spotcal.core.rotations import CONVENTIONS, columns, to_matrices
 from spotcal.core.transforms import Transform
 from spotcal.export.answer import Frames, ros_arguments
 from spotcal.export.stage import export_answer
+from spotcal.paths import EXPORT
 
 CAMERA_IN_BASE = np.array([[0, 1, 0, 0.77], [1, 0, 0, 0.001], [0, 0, -1, 1.19], [0, 0, 0, 1.0]])
 
@@ -26,8 +27,7 @@ def exported(request, tmp_path):
             "uncertainty": {"translation_mm": [0.1, 0.2, 0.3], "rotation_deg": [0.01, 0.02, 0.03]},
         },
     )
-    names = ["static_transform.launch.py", "static_transform.sh", "camera_pose.yaml", "controller.yaml", "README.txt"]
-    export_answer(tmp_path / "calibration.json", *(tmp_path / "export" / n for n in names))
+    export_answer(tmp_path / "calibration.json", **{k: tmp_path / name for k, (_, name) in EXPORT.items()})
     return key, tmp_path / "export"
 
 

@@ -352,6 +352,17 @@ def test_the_answer_box_shows_the_warnings_validation_and_exports(rendered):
     assert all(f'href="export/{name}"' in exports for name in EXPORT_FILES)
 
 
+def test_the_arms_error_is_on_the_first_screen_and_in_a_section_of_its_own(rendered):
+    page = _page(rendered, "board")
+    box = page[page.index('id="answer"') : page.index("</section>")]
+    shown = "positions are off by up to 3.1 mm across these 3 poses"
+    assert shown in box and "plain answer in export/camera_pose.yaml" in box and 'href="#arm"' in box
+    arm = page[page.index('<h2 id="arm"') : page.index('<h2 id="methods"')]
+    assert shown in arm and "affine position ✓" in arm and 'id="fig-arm_correction"' in arm
+    calibrate = page[page.index('<h2 id="calibrate"') : page.index('<h2 id="arm"')]
+    assert 'id="fig-arm_correction"' not in calibrate and 'id="fig-validation_per_pose"' in calibrate
+
+
 def test_an_eye_in_hand_report_gives_camera_in_effector(rendered):
     page = _page(rendered, "inhand")
     assert "The answer: camera_in_effector" in page and "The camera_in_effector of every method" in page

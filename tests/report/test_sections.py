@@ -7,8 +7,8 @@ from spotcal.report.notebook import SHOWS
 from spotcal.report.sections import SHORT, sections
 from spotcal.session.outline import Outline
 
-DOTS_CALIBRATION = ["answer", "frames", "detect", "calibrate", "methods", "thesis", "plan", "exports", "tables"]
-POINTS_CALIBRATION = ["answer", "frames", "detect", "camera", "calibrate", "methods", "exports", "tables"]
+DOTS_CALIBRATION = ["answer", "frames", "detect", "calibrate", "arm", "methods", "thesis", "plan", "exports", "tables"]
+POINTS_CALIBRATION = ["answer", "frames", "detect", "camera", "calibrate", "arm", "methods", "exports", "tables"]
 
 
 @pytest.mark.parametrize(
@@ -23,7 +23,7 @@ POINTS_CALIBRATION = ["answer", "frames", "detect", "camera", "calibrate", "meth
         (Outline(kind="static", target="chessboard"), False, ["frames", "detect", "camera", "tables"]),
         (Outline(kind="calibration", robot=True), False, DOTS_CALIBRATION),
         (Outline(kind="calibration"), False, [s for s in DOTS_CALIBRATION if s != "plan"]),  # no robot: not planned
-        (Outline(kind="calibration", robot=True), True, [*DOTS_CALIBRATION[:7], "study", *DOTS_CALIBRATION[7:]]),
+        (Outline(kind="calibration", robot=True), True, [*DOTS_CALIBRATION[:8], "study", *DOTS_CALIBRATION[8:]]),
         (Outline(kind="calibration", target="charuco"), True, POINTS_CALIBRATION),  # no URDF, no readings: no plan
         (
             Outline(kind="calibration", target="charuco", cartesian=True),

@@ -28,6 +28,7 @@ rule calibrate:
         pose_yaml=res("{session}", "export/camera_pose.yaml"),
         controller=res("{session}", "export/controller.yaml"),
         readme=res("{session}", "export/README.txt"),
+        arm_correction=res("{session}", "export/arm_correction.yaml"),
     params:
         frame_id=EXPORT.get("frame_id"),
         child_frame_id=EXPORT.get("child_frame_id", "camera_optical_frame"),

@@ -24,7 +24,14 @@ os.environ.update(PYTHONPATH=os.pathsep.join(filter(None, [str(SRC), os.environ.
 
 # What each stage writes into results/<session>/ (docs/outputs.md): one name per file for every
 # target; which stages a session runs follows from its kind and target (`session_stages`).
-EXPORT_FILES = ["static_transform.launch.py", "static_transform.sh", "camera_pose.yaml", "controller.yaml", "README.txt"]
+EXPORT_FILES = [
+    "static_transform.launch.py",
+    "static_transform.sh",
+    "camera_pose.yaml",
+    "controller.yaml",
+    "README.txt",
+    "arm_correction.yaml",
+]
 STAGE_OUTPUTS = {
     "detect": ["frames.csv", "points.csv", "detection_poses.csv", "detect_figures.json"],
     "intrinsics": ["camera.json", "intrinsics_figures.json"],

@@ -27,6 +27,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ..export.correction import corrected_readings
 from .points import PointData
 
 PLAIN = "plain"
@@ -51,6 +52,19 @@ class ArmCorrection:
         """No correction yet, about the readings' mean position."""
         return cls(name, np.zeros(SIZES[name]), np.asarray(effector_in_base, float)[:, :3, 3].mean(axis=0))
 
+    @classmethod
+    def from_parameters(cls, name: str, parameters: dict) -> "ArmCorrection":
+        """The correction calibration.json's ``arm_model`` (``name``, ``parameters``) states."""
+        position = np.ravel(parameters.get("B", np.zeros((3, 3))))
+        turn = np.ravel(parameters.get("C_rad_per_m", np.zeros((3, 3))))
+        values = {
+            PLAIN: [],
+            "target_scale": [parameters.get("target_scale", 1.0) - 1.0],
+            "affine": position,
+            "affine_rotation": np.concatenate([position, turn]),
+        }[name]
+        return cls(name, np.asarray(values, float), np.asarray(parameters.get("centre_m", np.zeros(3)), float))
+
     @property
     def size(self) -> int:
         return SIZES[self.name]
@@ -73,15 +87,16 @@ class ArmCorrection:
         return self.values[9:18].reshape(3, 3) if self.name == "affine_rotation" else np.zeros((3, 3))
 
     def effector_in_base(self, readings) -> np.ndarray:
-        """(N, 4, 4) the corrected readings."""
-        out = np.array(readings, dtype=float)
-        if not self.name.startswith("affine"):
-            return out
-        offset = out[:, :3, 3] - self.centre_m
-        out[:, :3, 3] = out[:, :3, 3] + offset @ self.position_matrix.T
-        if self.name == "affine_rotation":
-            out[:, :3, :3] = Rotation.from_rotvec(offset @ self.rotation_matrix.T).as_matrix() @ out[:, :3, :3]
-        return out
+        """(N, 4, 4) the corrected readings (`spotcal.export.correction`, as robot software corrects them)."""
+        return corrected_readings(readings, self.centre_m, self.position_matrix, self.rotation_matrix)
+
+    def change(self, readings) -> tuple[np.ndarray, np.ndarray]:
+        """What the correction does to each reading ``effector_in_base`` (N, 4, 4), both in the base
+        frame: (N, 3) the effector's shift (m) and (N, 3) the rotation vector (rad) it is turned by."""
+        readings = np.asarray(readings, float)
+        corrected = self.effector_in_base(readings)
+        turn = Rotation.from_matrix(corrected[:, :3, :3] @ np.transpose(readings[:, :3, :3], (0, 2, 1)))
+        return corrected[:, :3, 3] - readings[:, :3, 3], turn.as_rotvec()
 
     def target_points(self, points_m) -> np.ndarray:
         return np.asarray(points_m, float) * self.scale
@@ -118,3 +133,46 @@ def sigmas(name: str, sigma) -> dict:
     if name == "affine_rotation":
         out["C_rad_per_m"] = sigma[9:18].reshape(3, 3)
     return out
+
+
+def pose_changes(correction: ArmCorrection, poses, readings) -> list[dict]:
+    """Per pose (``poses`` ids of ``readings`` effector_in_base (N, 4, 4)): what ``correction`` does to
+    its reading in the base frame, the shift in mm (x, y, z and its length) and the turn in degrees."""
+    shift_m, turn_rad = correction.change(readings)
+    return [
+        {
+            "pose": int(pose),
+            **{f"d{axis}_mm": float(v) * 1e3 for axis, v in zip("xyz", shift)},
+            "shift_mm": float(np.linalg.norm(shift)) * 1e3,
+            "turn_deg": float(np.degrees(np.linalg.norm(turn))),
+        }
+        for pose, shift, turn in zip(poses, shift_m, turn_rad)
+    ]
+
+
+def meaning(name: str, changes: list[dict], loo_with: dict, loo_without: dict, scale: float = 1.0) -> str:
+    """What the chosen model means for the user, in one sentence (the report's answer box)."""
+    predicted = (
+        f"a held-out pose is predicted to {loo_with['loo_px_median']:.2f} px median, {loo_with['loo_px_p95']:.2f} px "
+        f"in 95 % (p95), against {loo_without['loo_px_median']:.2f} / {loo_without['loo_px_p95']:.2f} px with the "
+        "readings as reported"
+    )
+    if name == PLAIN:
+        return (
+            "No model of the arm's own error predicted the held-out poses better than the readings as the arm "
+            f"reports them, so they are used as they are: a held-out pose is predicted to "
+            f"{loo_with['loo_px_median']:.2f} px median, {loo_with['loo_px_p95']:.2f} px in 95 % (p95)."
+        )
+    if name == "target_scale":
+        return (
+            f"The target measures {scale:.4f} times its stated size against the arm's translations (a print not at "
+            f"100 %, or the arm's lengths off by as much); with that scale {predicted}."
+        )
+    shift = [c["shift_mm"] for c in changes]
+    turn = max((c["turn_deg"] for c in changes), default=0.0)
+    turned = f" and turned by up to {turn:.2g}°" if name == "affine_rotation" else ""
+    return (
+        f"Your arm's positions are off by up to {max(shift):.2g} mm (median {np.median(shift):.2g} mm){turned} across "
+        f"these {len(changes)} poses, in a pattern the {name} model learns from them: with each reading corrected "
+        f"(export/arm_correction.yaml, spotcal correct-pose) {predicted}."
+    )

@@ -30,6 +30,28 @@ def add_validation(manifest: Manifest, validation: dict) -> None:
     )
 
 
+ARM_FIGURE = "plots/arm_correction.png"
+ARM_COLUMNS = ["pose", "dx_mm", "dy_mm", "dz_mm", "shift_mm", "turn_deg", "loo_px_with", "loo_px_without"]
+
+
+def add_arm(manifest: Manifest, arm: dict) -> None:
+    """The arm's error over the poses (calibration.json ``arm_model``): its table under tables/ and its plot."""
+    per_pose = pd.DataFrame(arm["per_pose"])[ARM_COLUMNS]
+    write_csv(manifest.folder / "tables" / "arm_correction_per_pose.csv", per_pose)
+    tried = ", ".join(f"{name} (paired t {m['paired_t']:.2f})" for name, m in arm["models"].items() if "paired_t" in m)
+    manifest.add(
+        plots.plot_arm_correction(per_pose, arm["name"]),
+        ARM_FIGURE,
+        "The arm's own error over the poses",
+        f"{arm['meaning']} Top: the correction of the chosen model ({arm['name']}: {arm['what']}) at each pose, the "
+        "shift of the effector's reading in mm along the robot's base axes"
+        + (" and its turn in degrees" if arm["name"] == "affine_rotation" else "")
+        + "; bottom: each pose's held-out RMS pixel error, predicted from the other poses with the readings as "
+        f"reported and corrected by the model (refitted without the pose). Models tried: {tried or 'none'}; "
+        f"{arm['rule']}.",
+    )
+
+
 # The rig's picture (the report's answer box shows it) and its thumbnail for the index, which the
 # manifest entry names under "thumbnail".
 RIG_FIGURE, RIG_THUMBNAIL = "plots/rig.png", "plots/rig_thumbnail.png"
@@ -83,4 +105,6 @@ def write_point_figures(
         f"({calibration['method_choice']['rule']}; paired t = {calibration['method_choice']['paired_t']:.2f}).",
     )
     add_validation(manifest, calibration["validation"])
+    if (calibration.get("arm_model") or {}).get("per_pose"):
+        add_arm(manifest, calibration["arm_model"])
     return manifest.write(manifest_path)

@@ -52,6 +52,33 @@ def plot_methods(methods: dict, recommended: str) -> plt.Figure:
     return fig
 
 
+def plot_arm_correction(per_pose: pd.DataFrame, name: str) -> plt.Figure:
+    """The arm error model ``name`` over the poses (calibration.json ``arm_model.per_pose``): what it
+    does to each reading in the base frame (shift in mm along x, y, z and its length; the turn in
+    degrees where the model turns readings), and each pose's held-out RMS error with and without it."""
+    turns = bool(per_pose["turn_deg"].any())
+    fig, axes = plt.subplots(3 if turns else 2, 1, figsize=(8, 8.4 if turns else 6), sharex=True, layout="constrained")
+    x = np.arange(len(per_pose))
+    for k, axis in enumerate("xyz"):
+        axes[0].bar(x + (k - 1) * 0.27, per_pose[f"d{axis}_mm"], 0.27, color=f"C{k}", label=f"shift along base {axis}")
+    axes[0].plot(x, per_pose["shift_mm"], "k_", ms=12, label="length of the shift")
+    axes[0].axhline(0, color="0.5", lw=0.6)
+    axes[0].set(ylabel="correction [mm]")
+    axes[0].set_title(f"What the {label(name)} model does to each reading (base frame)")
+    if turns:
+        axes[1].bar(x, per_pose["turn_deg"], 0.6, color="C4", label="turn of the reading")
+        axes[1].set(ylabel="turn [deg]")
+    held = axes[-1]
+    held.bar(x - 0.2, per_pose["loo_px_without"], 0.4, color="0.7", label="held out, readings as reported")
+    held.bar(x + 0.2, per_pose["loo_px_with"], 0.4, color="C9", label="held out, readings corrected")
+    held.set(ylabel="held-out RMS [px]", xlabel="pose")
+    held.set_xticks(x, [str(p) for p in per_pose["pose"]], rotation=90 if len(x) > 25 else 0)
+    handles = [h for ax in axes for h in ax.get_legend_handles_labels()[0]]
+    labels = [t for ax in axes for t in ax.get_legend_handles_labels()[1]]
+    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize="small")
+    return fig
+
+
 # The rig picture's colours: poses the answer used, poses it rejected, the camera's axes x, y, z.
 USED, REJECTED, AXES = "C0", "C3", ("tab:red", "tab:green", "tab:blue")
 

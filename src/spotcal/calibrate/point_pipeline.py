@@ -44,7 +44,7 @@ from scipy.optimize import least_squares
 from ..core.camera import Camera
 from ..core.errors import SessionError
 from ..core.transforms import Transform
-from .arm import ORDER, PLAIN, WHAT, ArmCorrection, sigmas
+from .arm import ORDER, PLAIN, WHAT, ArmCorrection, meaning, pose_changes, sigmas
 from .closed_forms import MIN_VIEW_POINTS, MIN_VIEWS, closed_forms, view_poses
 from .points import Estimate, PointData
 from .refine import Fit, camera_points, centred_on_discs, perturbed, points_in_parent, project, refine
@@ -272,13 +272,21 @@ def choose_arm(used: PointData, camera: Camera, fit: Fit, noise: NoiseModel, pla
     return ArmChoice(best, fits, held_out, tests, skipped)
 
 
-def arm_document(choice: ArmChoice, covariances: dict[str, np.ndarray]) -> dict:
+def arm_document(choice: ArmChoice, covariances: dict[str, np.ndarray], used: PointData) -> dict:
     """calibration.json's ``arm_model``: the chosen model, its parameters and their 1σ, the
-    leave-one-pose-out errors with it and without (plain), every model tried, and the target's
-    scale with its 1σ."""
+    leave-one-pose-out errors with it and without (plain), every model tried, the target's
+    scale with its 1σ, what the correction does at each of the ``used`` poses beside their held-out
+    errors with and without it, the plain answer (for the readings as reported) and what it means."""
     fit = choice.fit
     offset = 12 if fit.estimate_mount else 6
     sigma = np.sqrt(np.diag(covariances[choice.name])[offset:])
+    correction = fit.arm or ArmCorrection.zero(PLAIN, used.effector_in_base)
+    changes = pose_changes(correction, used.poses, used.effector_in_base)
+    with_, without = (pose_rms(choice.held_out[name]) for name in (choice.name, PLAIN))
+    for row in changes:
+        row["loo_px_with"], row["loo_px_without"] = float(with_[row["pose"]]), float(without[row["pose"]])
+    plain = choice.fits[PLAIN]
+    loo_with, loo_without = headline(choice.held_out[choice.name]), headline(choice.held_out[PLAIN])
     out = {
         "name": choice.name,
         "what": WHAT[choice.name],
@@ -286,13 +294,25 @@ def arm_document(choice: ArmChoice, covariances: dict[str, np.ndarray]) -> dict:
         f"than the one chosen so far with paired t > {SIGNIFICANT}",
         "parameters": {} if fit.arm is None else fit.arm.parameters(),
         "sigma": sigmas(choice.name, sigma),
-        "loo_with": headline(choice.held_out[choice.name]),
-        "loo_without": headline(choice.held_out[PLAIN]),
+        "loo_with": loo_with,
+        "loo_without": loo_without,
         "models": {
             name: {"what": WHAT[name], **headline(table), **choice.tests.get(name, {})}
             for name, table in choice.held_out.items()
         },
         "skipped": choice.skipped,
+        "per_pose": changes,
+        "largest_shift_mm": max(row["shift_mm"] for row in changes),
+        "largest_turn_deg": max(row["turn_deg"] for row in changes),
+        "meaning": meaning(choice.name, changes, loo_with, loo_without, correction.scale),
+        "plain": {
+            plain.sensor.name: plain.sensor.matrix,
+            plain.mount.name: plain.mount.matrix,
+            "uncertainty": sigma_components(covariances[PLAIN]),
+            "what": "the answer for the readings as the arm reports them (export/camera_pose.yaml and the other "
+            "export files), its 1σ the fit's own sandwich (not grown); the recommended answer holds for readings "
+            "corrected by this model",
+        },
     }
     if "target_scale" in choice.fits:
         scaled = choice.fits["target_scale"]
@@ -387,7 +407,7 @@ def calibrate_points(
         depth_scale=depth_scale,
         views=detected_views,
         disc_radius_m=radius_m,
-        arm=arm_document(arms, covariances),
+        arm=arm_document(arms, covariances, used),
         coverage={
             "region": REGION,
             "share": coverage(distances),

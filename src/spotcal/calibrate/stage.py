@@ -47,6 +47,7 @@ def calibrate(
     pose_yaml,
     controller,
     readme,
+    arm_correction,
     camera=(),
     truth=(),
     poses=None,
@@ -105,7 +106,9 @@ def calibrate(
                 recorder.add(exc.path, f"warning: no accuracy against the truth: {exc.message}", exc.row)
             else:
                 write_json(calibration, found)
-        exported = export_answer(calibration, launch, command, pose_yaml, controller, readme, frame_id, child_frame_id)
+        exported = export_answer(
+            calibration, launch, command, pose_yaml, controller, readme, arm_correction, frame_id, child_frame_id
+        )
         if figures is None:
             return [*written, *exported]
         # matplotlib only where figures are drawn: keeps the command line (and the other rules) fast

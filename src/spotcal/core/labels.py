@@ -28,6 +28,11 @@ METHOD_LABELS = {
     "reprojection_ls": "reprojection least squares",
     "points_3d_ls": "3-D points least squares",
     "maximum_likelihood": "maximum likelihood with the noise model",
+    # calibrate: the arm's own error models (calibrate.arm)
+    "plain": "no arm model",
+    "target_scale": "target scale",
+    "affine": "affine position",
+    "affine_rotation": "affine position and rotation",
 }
 STATED_MOUNT = ", stated mount"  # a closed form given the session's mount (calibrate.point_pipeline)
 

@@ -6,6 +6,7 @@ from pathlib import Path
 
 from ..core.io import read_json, write_text, write_yaml
 from .answer import CONVENTION_TEXT, Frames, controller_document, pose_document, ros_command, ros_launch, sensor_pose
+from .correction import correction_document, plain_calibration
 
 # The ROS names of the frame the answer is given in, per that frame (REP 105: base_link, tool0).
 DEFAULT_PARENTS = {"base": "base_link", "effector": "tool0"}
@@ -18,6 +19,10 @@ EXPORTS = {
         "position in mm with the rotation in each controller's convention:",
         "kuka-abc (KUKA A, B, C), fanuc-wpr (FANUC W, P, R), quat-wxyz (ABB q1..q4),",
         "rotvec (Universal Robots, radians), rpy-deg, zyx-deg, rpy-rad, quat-xyzw (ROS)",
+    ],
+    "arm_correction.yaml": [
+        "the arm model the calibration chose: how to correct a reading (spotcal correct-pose),",
+        "and the answer for corrected readings; the files above are for the readings as reported",
     ],
 }
 _LISTING = "\n".join(
@@ -40,12 +45,16 @@ def export_answer(
     pose_yaml,
     controller,
     readme,
+    arm_correction,
     frame_id: str | None = None,
     child_frame_id: str = "camera_optical_frame",
 ) -> list[Path]:
-    """The four export files and their README from ``calibration`` (calibration.json); ``frame_id``:
-    the receiving software's name of the base (eye-to-hand) or flange/tool frame (eye-in-hand)."""
-    found = read_json(calibration, "run the calibrate stage first")
+    """The export files and their README from ``calibration`` (calibration.json); ``frame_id``:
+    the receiving software's name of the base (eye-to-hand) or flange/tool frame (eye-in-hand).
+    The four robot-software files hold the plain answer (for the readings as the arm reports them),
+    ``arm_correction`` the arm model and the answer for readings it corrects (`correction`)."""
+    recommended = read_json(calibration, "run the calibrate stage first")
+    found = plain_calibration(recommended)
     pose = sensor_pose(found)
     frames = Frames(frame_id or DEFAULT_PARENTS[pose.parent], child_frame_id)
     session = str(found.get("session", ""))
@@ -63,4 +72,5 @@ def export_answer(
         write_yaml(pose_yaml, pose_document(found, frames)),
         write_yaml(controller, controller_document(pose)),
         write_text(readme, text),
+        write_yaml(arm_correction, correction_document(recommended)),
     ]

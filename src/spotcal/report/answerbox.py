@@ -25,6 +25,7 @@ PARENTS = {
 # leave-one-pose-out validation's figure further down, which the line of what to expect links.
 RIG_FIGURE = "plots/rig.png"
 VALIDATION_ANCHOR = "fig-validation_per_pose"
+ARM_ANCHOR = "arm"
 UNSURE_DECIMALS = 6  # where no 1σ is known: enough to copy the number without loss that matters
 
 
@@ -138,6 +139,18 @@ def expectation(calibration: dict) -> str:
     return f"This answer {said}" + (f", each of {poses} poses predicted from the others." if poses else ".")
 
 
+def arm_text(calibration: dict) -> str:
+    """The arm error model's sentence (calibration.json ``arm_model.meaning``) and which answer holds
+    for which readings; nothing where no model was chosen (the readings are used as reported)."""
+    arm = calibration.get("arm_model") or {}
+    if arm.get("name", "plain") == "plain" or not arm.get("meaning"):
+        return ""
+    return (
+        f"{arm['meaning']} The numbers below are for corrected readings; for the readings as the arm reports "
+        "them use the plain answer in export/camera_pose.yaml."
+    )
+
+
 def sigma_text(calibration: dict) -> str:
     """What the 1σ beside the numbers means, in a sentence."""
     shown = answer(calibration)
@@ -186,6 +199,12 @@ def answer_html(calibration: dict, figure: str = "", exports: str = "") -> str:
         if expect
         else ""
     )
+    arm = arm_text(calibration)
+    if arm:
+        lead += (
+            f'<p class="spotcal-expect"><strong>The arm:</strong> {escape(arm)} '
+            f'(<a href="#{ARM_ANCHOR}">the arm\'s error</a>)</p>'
+        )
     conventions = (
         f'<p class="spotcal-small">{escape(sigma_text(calibration))} '
         f"* Small rotations about the {parent} frame's x, y, z axes that cover the "

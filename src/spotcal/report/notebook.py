@@ -14,6 +14,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..core.errors import SessionError
+from ..core.labels import label
 from ..export.answer import CONVENTION_TEXT, SENSOR_KEYS, sensor_key
 from ..export.stage import EXPORTS
 from .answerbox import RIG_FIGURE, answer_html, rounded, row_places
@@ -93,12 +94,17 @@ def _fixed(value, places: int) -> str:
 
 
 @_shows_problems
-def show_figures(s: SessionResults, stage: str, what: str) -> None:
-    """A stage's manifest in order, each PNG embedded in the page with its title and caption."""
-    entries = dict(manifests(s.results_dir)).get(stage)
+def show_figures(s: SessionResults, stage: str, what: str, files=None, leave_out=()) -> None:
+    """A stage's manifest in order (only the ``files`` where given, none of ``leave_out``), each PNG
+    embedded in the page with its title and caption."""
+    entries = [
+        e
+        for e in dict(manifests(s.results_dir)).get(stage) or []
+        if (files is None or e["file"] in files) and e["file"] not in leave_out
+    ]
     if not entries:
         show_missing(what)
-    for entry in entries or []:
+    for entry in entries:
         _display_html(figure_html(s.results_dir / entry["file"], entry))
 
 
@@ -254,6 +260,39 @@ def show_section(s: SessionResults, section: Section) -> None:
     intro = f"<p>{escape(section.intro)}</p>" if section.intro else ""
     _display_html(f'<h2 id="{escape(section.id)}">{escape(section.title)}</h2>{intro}')
     SHOWS[section.id](s)
+
+
+# The arm's figure (calibrate_figures.json) has a section of its own.
+ARM_FIGURE = "plots/arm_correction.png"
+
+
+@_shows_problems
+def show_arm(s: SessionResults) -> None:
+    """What the arm's error model means, every model tried with its held-out errors, and its figure."""
+    arm = (s.calibration or {}).get("arm_model")
+    if not arm:
+        show_missing("the arm's error model (calibration.json arm_model)")
+        return
+    if arm.get("meaning"):
+        _display_html(f"<p><strong>{escape(arm['meaning'])}</strong></p>")
+    show_table(arm_models_table(arm), "Every arm model tried, judged by the poses it did not see (calibration.json)")
+    show_figures(s, "calibrate", "the arm's error figure", files=(ARM_FIGURE,))
+
+
+def arm_models_table(arm: dict) -> pd.DataFrame:
+    """One row per arm model tried: its held-out errors and the paired test that kept or refused it."""
+    rows = [
+        {
+            "model": label(name) + (" ✓" if name == arm["name"] else ""),
+            "what": m.get("what", ""),
+            "held-out median (px)": m.get("loo_px_median"),
+            "held-out p95 (px)": m.get("loo_px_p95"),
+            "against": label(m["against"]) if "against" in m else "",
+            "paired t": m.get("paired_t"),
+        }
+        for name, m in (arm.get("models") or {}).items()
+    ]
+    return pd.DataFrame(rows)
 
 
 def show_methods(s: SessionResults) -> None:
@@ -424,7 +463,8 @@ SHOWS = {
     "frames": show_rejections,
     "detect": lambda s: show_figures(s, "detect", "detection figures"),
     "camera": show_intrinsics,
-    "calibrate": lambda s: show_figures(s, "calibrate", "calibration figures"),
+    "calibrate": lambda s: show_figures(s, "calibrate", "calibration figures", leave_out=(ARM_FIGURE,)),
+    "arm": show_arm,
     "methods": show_methods,
     "thesis": show_thesis,
     "plan": show_plan,

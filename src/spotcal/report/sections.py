@@ -14,6 +14,7 @@ SHORT = {
     "detect": "Detection",
     "camera": "Intrinsics",
     "calibrate": "Calibration",
+    "arm": "Arm's error",
     "methods": "Methods",
     "thesis": "Thesis",
     "plan": "Next poses",
@@ -57,6 +58,7 @@ def sections(found: Outline, study: bool = False) -> list[Section]:
             "As session.yaml gives them, or estimated from the session's own views.",
         ),
         Section("calibrate", "Calibration: every method, judged by the poses it did not see") if calibration else None,
+        Section("arm", "The arm's own error: modelled, shown and used", ARM_INTRO) if calibration else None,
         Section("methods", "Every method's answer") if calibration else None,
         Section("thesis", _thesis_title(calibration, found.names_calibration), THESIS_INTRO if calibration else "")
         if dots
@@ -77,6 +79,12 @@ def sections(found: Outline, study: bool = False) -> list[Section]:
     return [section for section in chosen if section is not None]
 
 
+ARM_INTRO = (
+    "A real arm's readings err mostly systematically (the same at nearby poses), which no per-pose noise "
+    "model learns. Small models of that error (the target's scale, an affine correction of the effector's "
+    "positions, a rotation linear in position) are fitted with the camera and kept only where they predict the "
+    'held-out poses better (docs/calibration.md, "The arm\'s own error").'
+)
 THESIS_INTRO = (
     "The thesis's own analysis of the four-dot plate's session, beside the answer above: the Nelder–Mead "
     "dot positions, its methods 1–3 and the incremental PnP with err_curr and err_tot. Fig. 23 gives the "
