@@ -239,6 +239,11 @@ BAD = {
         "duplicate",
         (T, 2, "ids must be 0..4, each once"),
     ),
+    "points-two": (  # one point is a one-point target (calibrate.one_point); two or three are no target
+        {"target": {"type": "points", "points": T}, "camera": CAMERA},
+        "twopoints",
+        (T, None, "2 points; a target needs one .seen by a 3-D camera. or at least 4"),
+    ),
     "points-outside": (
         {"target": {"type": "points", "points": "../x.csv"}, "camera": CAMERA},
         None,
@@ -282,6 +287,8 @@ def _break(folder, files):
         table = pd.read_csv(folder / T)
         table.loc[1, "point"] = 2
         table.to_csv(folder / T, index=False)
+    elif files == "twopoints":
+        pd.read_csv(folder / T).sort_values("point").head(2).to_csv(folder / T, index=False)
     elif files == "blankfile":
         table = pd.read_csv(folder / P)
         table.loc[1, "file"] = ""

@@ -95,6 +95,8 @@ def write_point_figures(
     manifest = Manifest(Path(manifest_path).parent)
     if effector_in_base and target_points_m is not None and camera is not None:
         add_rig(manifest, calibration, effector_in_base, target_points_m, camera)
+    choice = calibration["method_choice"]
+    test = f"; paired t = {choice['paired_t']:.2f}" if "paired_t" in choice else ""
     manifest.add(
         plots.plot_methods(calibration["methods"], calibration["method"]),
         "plots/methods_held_out.png",
@@ -102,7 +104,7 @@ def write_point_figures(
         "Leave-one-pose-out error of each estimator (OpenCV's closed forms from per-view PnP, the plain "
         "reprojection least squares, the maximum-likelihood fit with the noise model): median and 95th "
         f"percentile over every held-out point. Recommended: {calibration['method']} "
-        f"({calibration['method_choice']['rule']}; paired t = {calibration['method_choice']['paired_t']:.2f}).",
+        f"({choice['rule']}{test}).",
     )
     add_validation(manifest, calibration["validation"])
     if (calibration.get("arm_model") or {}).get("per_pose"):

@@ -84,9 +84,14 @@ def matrix_text(pose: Transform) -> str:
 
 def write_point_outputs(result: PointCalibration, calibration, ros, matrix, warnings=()) -> list[Path]:
     """calibration.json, the ROS YAML and the 4x4 text of the sensor pose, at the paths given."""
-    best = result.recommended.sensor
+    document = point_calibration_document(result, warnings)
+    return write_document(document, result.recommended.sensor, calibration, ros, matrix)
+
+
+def write_document(document: dict, sensor: Transform, calibration, ros, matrix) -> list[Path]:
+    """calibration.json ``document`` and its ``sensor`` pose as ROS YAML and 4x4 text, at the paths given."""
     return [
-        write_json(calibration, point_calibration_document(result, warnings)),
-        write_yaml(ros, ros_document(best)),
-        write_text(matrix, matrix_text(best)),
+        write_json(calibration, document),
+        write_yaml(ros, ros_document(sensor)),
+        write_text(matrix, matrix_text(sensor)),
     ]

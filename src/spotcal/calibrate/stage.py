@@ -16,17 +16,18 @@ from ..core.errors import SessionError
 from ..core.io import read_json, write_json
 from ..core.lens_fit import views_of
 from ..core.tables import read_csv_checked
+from ..core.transforms import Transform
 from ..detect.checks import require_target_found
 from ..export.stage import export_answer
 from ..intrinsics.outputs import read_camera_json
 from ..problems import guard
 from ..session.load import load_session
 from ..session.truth import load_target_truth, load_truth
-from . import plausibility, point_pipeline
+from . import one_point, plausibility, point_pipeline
 from .checks import check_calibration_geometry, check_motion, require_detected_poses
 from .closed_forms import MIN_VIEWS
 from .observations import first_effector_per_pose
-from .outputs import write_point_outputs
+from .outputs import write_document, write_point_outputs
 from .points import POINT_COLUMNS, point_data, unseen_poses
 
 DEFAULT_BOOTSTRAP = 200
@@ -82,22 +83,25 @@ def calibrate(
         if motion:
             recorder.add(session.folder / "poses.csv", motion)
         intrinsics = read_camera_json(camera[0]) if camera else session.camera
-        result = point_pipeline.calibrate_points(
-            session.name,
-            data,
-            intrinsics,
-            mount=target.mount if target.mount_stated else None,
-            mount_known=target.mount_known,
-            dropped=unseen_poses(effector, data),
-            bootstrap_samples=bootstrap,
-            path=points,
-        )
-        lens = stated_lens_warnings(session, table, intrinsics, camera[0]) if camera else []
-        warnings = _warnings(session, data, intrinsics, result.views, result, result.rms_px[result.method], lens)
-        if motion:  # calibration.json's warnings are sentences
-            warnings = ["T" + motion.removeprefix("warning: t"), *warnings]
-        warnings += point_pipeline.arm_warnings(result)
-        written = write_point_outputs(result, calibration, ros, matrix, warnings)
+        if target.count == 1:
+            written = _one_point(session, data, intrinsics, effector, motion, points, (calibration, ros, matrix))
+        else:
+            result = point_pipeline.calibrate_points(
+                session.name,
+                data,
+                intrinsics,
+                mount=target.mount if target.mount_stated else None,
+                mount_known=target.mount_known,
+                dropped=unseen_poses(effector, data),
+                bootstrap_samples=bootstrap,
+                path=points,
+            )
+            lens = stated_lens_warnings(session, table, intrinsics, camera[0]) if camera else []
+            warnings = _warnings(session, data, intrinsics, result.views, result, result.rms_px[result.method], lens)
+            if motion:  # calibration.json's warnings are sentences
+                warnings = ["T" + motion.removeprefix("warning: t"), *warnings]
+            warnings += point_pipeline.arm_warnings(result)
+            written = write_point_outputs(result, calibration, ros, matrix, warnings)
         if truth:
             found = read_json(calibration)
             try:
@@ -116,6 +120,16 @@ def calibrate(
 
         drawn = write_point_figures(read_json(calibration), figures, effector, target.points_m, intrinsics)
         return [*written, *exported, drawn]
+
+
+def _one_point(session, data, intrinsics, effector, motion: str, points, paths) -> list[Path]:
+    """calibration.json, the ROS YAML and 4x4 text (``paths``) of a one-point target (`one_point`)."""
+    target = session.target
+    found = one_point.calibrate_one_point(
+        session.name, data, intrinsics, target.mount, target.mount_known, unseen_poses(effector, data), points
+    )
+    found["warnings"] = ["T" + motion.removeprefix("warning: t")] if motion else []
+    return write_document(found, Transform.from_matrix(found[SENSOR[session.setup]], *data.sensor_frames), *paths)
 
 
 def accuracy_of(session, calibration: dict, folder: Path, frames_csv, trials: int) -> dict:

@@ -27,7 +27,11 @@ def covariance(fit: Fit) -> np.ndarray:
     shrinkage of residuals at poses that pull the fit, which matters with ~17 poses. Unobserved
     rows are zero in both and drop out.
     """
-    jac, residuals = fit.weighted_jacobian, fit.weighted_residuals
+    return sandwich(fit.weighted_jacobian, fit.weighted_residuals)
+
+
+def sandwich(jac, residuals) -> np.ndarray:
+    """`covariance` of whitened residuals (N, D) and their Jacobian (N, D, p), grouped by pose."""
     flat = jac.reshape(-1, jac.shape[-1])
     bread = np.linalg.inv(flat.T @ flat)
     meat = np.zeros_like(bread)

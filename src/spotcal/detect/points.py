@@ -165,7 +165,8 @@ def from_observations(session: Session) -> tuple[pd.DataFrame, pd.DataFrame]:
     counts = points.groupby("frame").size()
     frames = session.frames[["frame", "pose", "file"]].reset_index(drop=True).copy()
     frames["points"] = frames["frame"].map(counts).fillna(0).astype(int)
-    few = (frames["points"] > 0) & (frames["points"] < MIN_POINTS)  # no pose of its own: OpenCV's PnP asserts
+    # no pose of its own (OpenCV's PnP asserts), unless the target is one point (`calibrate.one_point`)
+    few = (frames["points"] > 0) & (frames["points"] < min(MIN_POINTS, session.target.count))
     frames["status"] = np.select([frames["points"] == 0, few], ["no_points", "too_few_points"], "ok")
     frames["message"] = np.select(
         [frames["points"] == 0, few],

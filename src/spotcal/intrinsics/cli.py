@@ -19,5 +19,6 @@ def run(args) -> int:
     doc = estimate_intrinsics(**{**files, "figures": None if args.no_figures else files["figures"]})
     sigma = doc["sigma"]
     spread = f", 1 sigma fx {sigma['fx']:.3f} fy {sigma['fy']:.3f} px" if sigma else ""
-    print(f"{out / 'camera.json'}: {doc['source']}, {doc['views']} views, RMS {doc['rms_px']:.4f} px{spread}")
+    fit = "no fit measured (one point a view)" if doc["rms_px"] is None else f"RMS {doc['rms_px']:.4f} px"
+    print(f"{out / 'camera.json'}: {doc['source']}, {doc['views']} views, {fit}{spread}")
     return 0

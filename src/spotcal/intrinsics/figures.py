@@ -26,6 +26,8 @@ def residuals_px(fit: Fit, views: Views) -> tuple[np.ndarray, np.ndarray]:
 
 def write_figures(fit: Fit, views: Views, source: str, manifest_path) -> Path:
     manifest = Manifest(Path(manifest_path).parent)
+    if not len(fit.per_view_rms_px):  # a one-point target: no view measures the camera's fit
+        return manifest.write(manifest_path)
     estimated = source == "estimated"
     what = "estimated from these views" if estimated else "as session.yaml states it"
     spread = ""

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..core.camera import Camera
 from ..core.errors import SessionError
 from ..core.io import read_json
@@ -23,7 +25,7 @@ def camera_document(fit: Fit, source: str, views: Views, distortion) -> dict:
         "dist": list(camera.dist),
         "source": source,
         "distortion_estimated": list(distortion) if source == "estimated" else [],
-        "rms_px": fit.rms_px,
+        "rms_px": fit.rms_px if np.isfinite(fit.rms_px) else None,  # none measured: a one-point target's
         "sigma": fit.sigma,
         "views": len(views),
         "per_view": [

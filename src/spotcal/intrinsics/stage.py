@@ -6,6 +6,7 @@ import logging
 from pathlib import Path
 
 import cv2
+import numpy as np
 
 from ..core.errors import SessionError
 from ..core.io import write_json
@@ -42,6 +43,8 @@ def fit_session(session: Session, frames_csv, points_csv) -> tuple[Fit, Views, s
     points = read_csv_checked(points_csv, POINT_COLUMNS, "written by the detect stage")
     views = views_of(points, session.target.points_m)
     require_target_found(session, frames_csv, MIN_VIEWS)
+    if session.target.count == 1:
+        return one_point_camera(session), views, "session.yaml"
     if session.camera is not None:
         try:
             return fit_given(views, session.camera), views, "session.yaml"
@@ -59,6 +62,18 @@ def fit_session(session: Session, frames_csv, points_csv) -> tuple[Fit, Views, s
         raise SessionError(
             points_csv, f"OpenCV could not estimate the intrinsics from these views ({exc.err})"
         ) from None
+
+
+def one_point_camera(session: Session) -> Fit:
+    """The camera session.yaml states for a one-point target: a single point has no pose of its own
+    in a view, so no view can estimate the camera or measure how well it fits (no RMS, per view nan)."""
+    if session.camera is None:
+        raise SessionError(
+            session.folder / "session.yaml",
+            "camera: a one-point target cannot estimate the camera (a single point gives no view a pose); "
+            "give width, height, fx, fy, cx, cy and dist",
+        )
+    return Fit(session.camera, float("nan"), np.array([]), [])
 
 
 def _warnings(fit: Fit, recorder, points_csv) -> None:

@@ -264,12 +264,20 @@ def show_section(s: SessionResults, section: Section) -> None:
 
 # The arm's figure (calibrate_figures.json) has a section of its own.
 ARM_FIGURE = "plots/arm_correction.png"
+ONE_POINT_ARM = (
+    "No model of the arm's error is fitted for a one-point target: its readings are used as the arm reports "
+    'them (docs/calibration.md, "One-point targets").'
+)
 
 
 @_shows_problems
 def show_arm(s: SessionResults) -> None:
     """What the arm's error model means, every model tried with its held-out errors, and its figure."""
-    arm = (s.calibration or {}).get("arm_model")
+    calibration = s.calibration or {}
+    arm = calibration.get("arm_model")
+    if not arm and "target_mount_orientation_estimated" in calibration:
+        _display_html(f"<p>{escape(ONE_POINT_ARM)}</p>")
+        return
     if not arm:
         show_missing("the arm's error model (calibration.json arm_model)")
         return

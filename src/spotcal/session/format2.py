@@ -48,7 +48,7 @@ TARGET_KEYS = {
     "points": (("points",), ()),
 }
 COMMON_KEYS = ("type", "mount_known", "in_effector", "in_base")
-MIN_POINTS = 4  # a pose from one view needs at least four points
+MIN_POINTS = 4  # a pose from one view needs at least four points; one point alone is a one-point target
 
 
 def refuse_other_format_keys(doc: dict, path: Path) -> None:
@@ -134,8 +134,10 @@ def read_target_points(path: Path) -> np.ndarray:
             f"point {table['point'].iloc[wrong[0]]:g}: ids must be 0..{len(ids) - 1}, each once",
             int(wrong[0]) + 1,
         )
-    if len(ids) < MIN_POINTS:
-        raise SessionError(path, f"{len(ids)} points; a target needs at least {MIN_POINTS}")
+    if 1 < len(ids) < MIN_POINTS:
+        raise SessionError(
+            path, f"{len(ids)} points; a target needs one (seen by a 3-D camera) or at least {MIN_POINTS}"
+        )
     return table.sort_values("point")[["x", "y", "z"]].to_numpy(float)
 
 
