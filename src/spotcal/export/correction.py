@@ -80,7 +80,8 @@ def correction_document(calibration: dict) -> dict:
         **{name: value for name, value in arm["parameters"].items() if name in ("centre_m", "B", "C_rad_per_m")},
         "sigma_1": {k: v for k, v in (arm.get("sigma") or {}).items() if k in ("B", "C_rad_per_m")},
         "corrected_answer": {
-            "what": f"{key} ({SENSOR_KEYS[key]} frame, metres) for readings corrected by this model",
+            "what": f"{key} ({SENSOR_KEYS[key]} frame, metres) for readings corrected by this model"
+            + ("" if moves else ": it corrects none, so this is the answer for the readings as reported"),
             key: calibration[key],
             **({mount: calibration[mount]} if mount else {}),
         },
