@@ -107,6 +107,7 @@ def write_point_figures(
         f"({choice['rule']}{test}).",
     )
     add_validation(manifest, calibration["validation"])
-    if (calibration.get("arm_model") or {}).get("per_pose"):
-        add_arm(manifest, calibration["arm_model"])
+    arm = calibration.get("arm_model") or {}
+    if arm.get("per_pose") and arm["name"] != "plain":  # a plain model moves no reading: nothing to draw
+        add_arm(manifest, arm)
     return manifest.write(manifest_path)

@@ -284,7 +284,8 @@ def show_arm(s: SessionResults) -> None:
     if arm.get("meaning"):
         _display_html(f"<p><strong>{escape(arm['meaning'])}</strong></p>")
     show_table(arm_models_table(arm), "Every arm model tried, judged by the poses it did not see (calibration.json)")
-    show_figures(s, "calibrate", "the arm's error figure", files=(ARM_FIGURE,))
+    if arm["name"] != "plain":  # the readings as reported: no correction to draw (calibrate.figures)
+        show_figures(s, "calibrate", "the arm's error figure", files=(ARM_FIGURE,))
 
 
 def arm_models_table(arm: dict) -> pd.DataFrame:
