@@ -1,5 +1,6 @@
 """The Snakemake workflow: dry-run, lint, config validation, session discovery, one session end to end."""
 
+import os
 import re
 import subprocess
 import sys
@@ -34,18 +35,32 @@ def test_lint_reports_nothing():
     assert run.returncode == 0 and "Lints for" not in run.stdout + run.stderr, run.stdout + run.stderr
 
 
-def test_dry_run_of_the_demo_through_the_slurm_profile_plans_every_report(tmp_path):
+def planned_resources(out: str) -> dict[str, set[tuple[int, int]]]:
+    """rule -> the (mem_mb, runtime) of its jobs in a dry run's plan."""
+    jobs: dict[str, set] = {}
+    for block in re.split(r"^rule ", out, flags=re.M)[1:]:
+        resources = dict(re.findall(r"(\w+)=([^,\n]+)", re.search(r"^\s+resources: (.+)$", block, re.M).group(1)))
+        jobs.setdefault(block.split(":", 1)[0], set()).add((int(resources["mem_mb"]), int(resources["runtime"])))
+    return jobs
+
+
+def slurm_profile() -> dict:
+    return yaml.safe_load((ROOT / "profiles" / "slurm" / "config.yaml").read_text())
+
+
+def declared(profile: dict, rule: str) -> tuple[int, int, int]:
+    """The (threads, mem_mb, runtime) the SLURM profile gives ``rule``'s first attempt."""
+    resources = {**profile["default-resources"], **profile["set-resources"].get(rule, {})}
+    mem_mb, runtime = (eval(str(resources[key]), {"attempt": 1}) for key in ("mem_mb", "runtime"))  # as Snakemake
+    return profile["set-threads"].get(rule, 1), mem_mb, runtime
+
+
+SLURM = [SNAKEMAKE, "--workflow-profile", "none", "--profile", "profiles/slurm"]
+
+
+def test_dry_run_of_the_demo_through_the_slurm_profile_plans_every_report_with_its_resources(tmp_path):
     run = subprocess.run(
-        [
-            SNAKEMAKE,
-            "--profile",
-            "profiles/slurm",
-            "-n",
-            "--configfile",
-            "config/demo.yaml",
-            "--config",
-            *elsewhere(tmp_path),
-        ],
+        [*SLURM, "-n", "--configfile", "config/demo.yaml", "--config", *elsewhere(tmp_path)],
         cwd=ROOT,
         capture_output=True,
         text=True,
@@ -56,6 +71,31 @@ def test_dry_run_of_the_demo_through_the_slurm_profile_plans_every_report(tmp_pa
     assert f"{tmp_path}/results/index.html" in planned
     assert {f"{tmp_path}/results/{s}/report.html" for s in ("lab", "still_110", "dot_search")} <= planned
     assert f"{tmp_path}/results/plan_study/headline.json" in planned  # the study: sessions are simulated
+    profile = slurm_profile()
+    jobs = planned_resources(run.stdout)
+    assert {"simulate", "detect", "calibrate", "plan_study", "report_session", "index"} <= set(jobs)
+    for rule in set(jobs) - {"all"}:
+        assert jobs[rule] == {declared(profile, rule)[1:]}, rule
+
+
+def test_a_slurm_submission_asks_for_the_profiles_threads_memory_and_time(tmp_path):
+    """The plugin's own sbatch call (sbatch, sinfo and sacct stood in for by scripts: no cluster
+    here): the first job of a session, detect, asks for its threads as CPUs, its memory and time."""
+    stubs = tmp_path / "bin"
+    stubs.mkdir()
+    scripts = {"sbatch": f'echo "$@" >> {tmp_path}/sbatch.txt; exit 1', "sinfo": 'printf "PARTITION\\ncpu*\\n"'}
+    for name, body in {**scripts, "sacct": "echo lab", "sacctmgr": "echo lab"}.items():
+        (stubs / name).write_text(f"#!/bin/sh\n{body}\n")
+        (stubs / name).chmod(0o755)
+    (tmp_path / "raw" / "cell_1").mkdir(parents=True)
+    (tmp_path / "raw" / "cell_1" / "session.yaml").write_text(yaml.safe_dump({"format": "spotcal-session/1"}))
+    config = elsewhere(tmp_path, f"raw_dir={tmp_path / 'raw'}", "simulate=false")
+    env = {**os.environ, "PATH": f"{stubs}{os.pathsep}{os.environ['PATH']}"}
+    subprocess.run([*SLURM, "--retries", "0", "--config", *config], cwd=ROOT, env=env, capture_output=True, timeout=900)
+    call = (tmp_path / "sbatch.txt").read_text()
+    threads, mem_mb, runtime = declared(slurm_profile(), "detect")
+    assert "--comment rule_detect_wildcards_cell_1" in call
+    assert f" -t {runtime} --mem {mem_mb} " in call and f"--cpus-per-task={threads} " in call, call
 
 
 def test_a_labs_run_has_only_its_own_sessions_and_no_simulated_study(tmp_path):
