@@ -3,7 +3,8 @@
 
 * baseline: the frames decoded before the clock starts, then the target's detector called on each
   in turn with spotcal's flags (`spotcal.detect.boards`: ``findChessboardCornersSB`` with
-  `CHESSBOARD_FLAGS`, the ChArUco or circle-grid detector), on OpenCV's own ``threads`` threads;
+  `CHESSBOARD_SEARCHES`: the thorough search, the accuracy search only where it misses; the ChArUco
+  or circle-grid detector), on OpenCV's own ``threads`` threads;
 * spotcal: `spotcal.detect.stage.detect` as the workflow's detect job calls it (decoding, detection,
   numbering, its tables; ``threads`` threads), with the job's figures and without (``tables``).
 
@@ -60,13 +61,12 @@ def detect_ratio(folder: Path, threads: int = 2, repeats: int = 2) -> dict:
     import matplotlib
 
     matplotlib.use("Agg")
-    from spotcal.core.figures import warm_up
-    from spotcal.detect import figures  # noqa: F401  (imported before the clock, as the job server has it)
+    # imported before the clock: a job's start-up is benchmarks/pipeline.py's (--startup-only)
+    from spotcal.detect import figures  # noqa: F401
     from spotcal.detect.stage import detect
     from spotcal.paths import rule_files
     from spotcal.session.load import load_session
 
-    warm_up()  # fonts and the PNG writer, as the job server warms them up before it takes jobs
     session = load_session(folder)
     baseline = opencv_baseline(session, threads)
     best: dict[str, tuple[float, float]] = {}

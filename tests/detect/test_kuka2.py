@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from fixtures.real import kuka2_session, real_dataset
-from spotcal.detect.boards import find_board, read_grey
+from spotcal.detect.boards import CHESSBOARD_SEARCHES, find_board, read_grey
 from spotcal.detect.numbering import colour_agreement, fix_view
 from spotcal.detect.stage import detect
 from spotcal.intrinsics.stage import estimate_intrinsics
@@ -65,3 +65,16 @@ def test_a_view_turned_half_a_turn_numbers_the_same_physical_corners(kuka2, fram
     # the same corners to the detector's sub-pixel repeatability (without CALIB_CB_ACCURACY up to 0.4 px,
     # frame 0; 0.19 px with it); another numbering would be >= 25 px off
     assert status == "ok" and np.abs(pixels - expected).max() < 0.5
+
+
+@pytest.mark.parametrize("frame", [0, 10, 20])
+def test_a_small_blurred_view_the_thorough_search_misses_is_found_by_the_search_after_it(tmp_path, frame):
+    """docs/detection.md, "Chessboard flags": shrunk to a quarter and blurred (σ 2 px), these views
+    defeat CALIB_CB_EXHAUSTIVE alone; the search tried next, with CALIB_CB_ACCURACY, finds every corner."""
+    target = load_session(kuka2_session(SOURCE, tmp_path / "kuka2")).target
+    grey = read_grey(SOURCE / f"frame_{frame + 1:02d}.png")
+    small = cv2.GaussianBlur(cv2.resize(grey, None, fx=0.25, fy=0.25, interpolation=cv2.INTER_AREA), (0, 0), 2.0)
+    first, *_ = CHESSBOARD_SEARCHES
+    assert not cv2.findChessboardCornersSB(small, target.pattern, flags=first)[0]
+    view = find_board(small, target)
+    assert view.status == "ok" and view.count == 17 * 24

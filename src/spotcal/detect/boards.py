@@ -14,11 +14,11 @@ import numpy as np
 
 from ..session.targets import Target, charuco_board
 
-# The corner detector's most thorough search and its up-sampled sub-pixel refinement. Measured, the
-# refinement (4x the time) does not improve the answer or the leave-one-pose-out error, but without
-# it a later findCirclesGrid in the same process missed a grid it finds otherwise (OpenCV 4.x; seen
-# in tests/target/test_sheet.py): kept until that is understood (docs/detection.md).
-CHESSBOARD_FLAGS = cv2.CALIB_CB_EXHAUSTIVE | cv2.CALIB_CB_ACCURACY
+# The corner detector's searches, tried in turn until one finds the board: the thorough search, then,
+# only on a view it misses, the same with the up-sampled sub-pixel refinement (CALIB_CB_ACCURACY, 4x the
+# time), which finds some small or blurred boards the first misses; where both find the board the
+# refinement does not improve the answer or the leave-one-pose-out error (docs/detection.md).
+CHESSBOARD_SEARCHES = (cv2.CALIB_CB_EXHAUSTIVE, cv2.CALIB_CB_EXHAUSTIVE | cv2.CALIB_CB_ACCURACY)
 MIN_POINTS = 4  # a view gives a pose only from four points on
 # 16-bit frames: scaled so that these percentiles span 0..255 (a few hot pixels do not squash the board)
 STRETCH_PERCENTILES = (0.1, 99.9)
@@ -52,11 +52,12 @@ def read_grey(path) -> np.ndarray | None:
 
 
 def find_chessboard(grey: np.ndarray, target: Target) -> BoardView:
-    found, corners = cv2.findChessboardCornersSB(grey, target.pattern, flags=CHESSBOARD_FLAGS)
-    if not found:
-        cols, rows = target.pattern
-        return BoardView("not_found", f"no {cols}x{rows}-corner chessboard found")
-    return BoardView("ok", ids=np.arange(target.count), pixels_px=corners.reshape(-1, 2).astype(float))
+    for flags in CHESSBOARD_SEARCHES:
+        found, corners = cv2.findChessboardCornersSB(grey, target.pattern, flags=flags)
+        if found:
+            return BoardView("ok", ids=np.arange(target.count), pixels_px=corners.reshape(-1, 2).astype(float))
+    cols, rows = target.pattern
+    return BoardView("not_found", f"no {cols}x{rows}-corner chessboard found")
 
 
 @lru_cache(maxsize=8)
