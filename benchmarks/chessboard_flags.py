@@ -65,8 +65,8 @@ def render_twins(folder: Path) -> list[Path]:
     return [folder / name for name in TWINS]
 
 
-def detector_s_per_view(session, searches) -> float:
-    """CPU seconds a view of the detector alone with ``searches``, the frames decoded beforehand."""
+def detector_s_per_view(session) -> float:
+    """CPU seconds a view of the detector alone (the searches set), the frames decoded beforehand."""
     greys = [boards.read_grey(session.frame_path(i)) for i in range(len(session.frames))]
     cpu = time.process_time()
     for grey in greys:
@@ -96,7 +96,7 @@ def run_modes(folder: Path, work: Path, bootstrap: int) -> list[dict]:
         boards.CHESSBOARD_SEARCHES = searches
         out = work / folder.name / mode.replace(" ", "_").replace(",", "").replace("|", "+")
         out.mkdir(parents=True)
-        s_per_view = detector_s_per_view(session, searches)
+        s_per_view = detector_s_per_view(session)
         detect(**{**rule_files("detect", folder, out), "figures": None})
         points_csv = (out / "points.csv").read_bytes()
         if points_csv not in done:
