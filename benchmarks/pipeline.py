@@ -49,7 +49,8 @@ SNAKEMAKE = str(BIN / "snakemake")
 SESSIONS = {"cap17": (17, 101, None), "cap16": (16, 102, (1280, 720)), "cap14": (14, 103, None)}
 DETECTED = "cap17"
 DEMO = ROOT / "config" / "demo.yaml"  # the simulated sessions of `make demo`
-GOALS = {"fresh": 3.0, "detect": 1.3, "rerun_s": 5.0, "make_report_s": 60.0, "startup_s": 0.3}
+# issue 26: fresh <= 4x decoding and a no-op rerun <= 3 s, with no job server (issue 14 asked 3x and 5 s)
+GOALS = {"fresh": 4.0, "detect": 1.3, "rerun_s": 3.0, "make_report_s": 60.0, "startup_s": 0.3}
 SCRIPTS = ROOT / "workflow" / "scripts"
 STAGE = re.compile(r"""run\(\s*["'](spotcal\.[\w.]+):(\w+)["']""")  # a workflow script's (module, stage)
 FLOOR_IMPORTS = "import numpy, pandas, cv2, yaml, pinocchio"
