@@ -9,15 +9,22 @@ import pytest
 import yaml
 
 from spotcal.calibrate import closed_forms as cf
+from spotcal.calibrate.arm import ArmCorrection
 from spotcal.calibrate.outputs import write_point_outputs
-from spotcal.calibrate.point_pipeline import REPROJECTION, calibrate_points, to_target_scale
+from spotcal.calibrate.point_pipeline import (
+    HAND_EYE_LOO_POSES,
+    REPROJECTION,
+    calibrate_points,
+    to_target_scale,
+    unvalidated,
+)
 from spotcal.calibrate.points import MOUNT_PARENT, point_data, unseen_poses
-from spotcal.calibrate.refine import local_error, refine, rows
+from spotcal.calibrate.refine import Linearised, Model, local_error, refine, rows
 from spotcal.calibrate.robust import reject_bad_poses
 from spotcal.calibrate.synthetic import board_points, random_rig, synthetic_point_data
 from spotcal.calibrate.uncertainty import covariance
 from spotcal.calibrate.validation import leave_one_out, noise_fixed_refit
-from spotcal.calibrate.weighting import NoiseModel, Whitening, estimate_noise, robot_jacobians
+from spotcal.calibrate.weighting import NoiseModel, Whitening, estimate_noise, fit_with_noise, robot_jacobians
 from spotcal.core.errors import SessionError
 from spotcal.core.transforms import Transform
 
@@ -127,6 +134,53 @@ def test_low_rank_whitening_is_the_dense_one():
     np.testing.assert_allclose(dense.logdet, np.linalg.slogdet(covariance_[:, :8, :8])[1], rtol=1e-12)
 
 
+@pytest.mark.parametrize("setup", SETUPS)
+@pytest.mark.parametrize("arm", [None, "target_scale", "affine_rotation"])
+def test_the_models_jacobian_is_the_central_differences(setup, arm):
+    rng = np.random.default_rng(3)
+    rig = random_rig(setup, rng, poses=5)
+    data = synthetic_point_data(rig, ARM, rng, missing=0.2, depth_m=1e-3)
+    correction = None if arm is None else ArmCorrection.zero(arm, data.effector_in_base)
+    model = Model(data, rig.camera, rig.sensor, rig.mount, True, True, correction)
+    x = rng.normal(0, 0.05, model.size)  # away from the reference, where exp's left Jacobian is not I
+    step = 1e-6
+    central = [(model.values(x + step * e) - model.values(x - step * e)) / (2 * step) for e in np.eye(model.size)]
+    central = np.stack(central, axis=-1)
+    jacobian = model.jacobian(x)
+    poses = slice(0, model.poses_size)
+    np.testing.assert_allclose(jacobian[..., poses], central[..., poses], rtol=0, atol=1e-8 * np.abs(central).max())
+    # an arm model's columns are forward differences (JACOBIAN_STEP)
+    np.testing.assert_allclose(jacobian, central, rtol=0, atol=1e-6 * np.abs(central).max())
+    assert np.all(jacobian[~model.mask] == 0)
+
+
+@pytest.mark.parametrize("setup", SETUPS)
+def test_a_refit_on_fewer_poses_is_the_levenberg_marquardt_one(setup):
+    rng = np.random.default_rng(5)
+    rig = random_rig(setup, rng, poses=14, target_points_m=board_points(5, 6, 0.02))
+    data = synthetic_point_data(rig, ARM, rng, frames=3)
+    start = cf.closed_forms(data, rig.camera, names=["hand_eye_park"])["hand_eye_park"]
+    plain = refine(data, rig.camera, start.sensor, start.mount, True)
+    ml, noise = estimate_noise(data, rig.camera, plain, 0.1)
+    refits = [
+        (
+            Linearised.at(plain, data, rig.camera).refit,
+            lambda d: refine(d, rig.camera, plain.sensor, plain.mount, True),
+        ),
+        (
+            noise_fixed_refit(data, rig.camera, ml, noise),
+            lambda d: fit_with_noise(d, rig.camera, ml.sensor, ml.mount, True, noise),
+        ),
+    ]
+    for step, converged in refits:
+        for i in range(len(data)):
+            subset = data.subset(np.delete(np.arange(len(data)), i))
+            sensor, mount, _ = step(subset)
+            again = converged(subset)
+            for m, deg in (sensor.distance_to(again.sensor), mount.distance_to(again.mount)):
+                assert m < 1e-8 and np.radians(deg) < 1e-8
+
+
 def noisy_rig(setup, seed, poses=15, noise=ARM, missing=0.0):
     rng = np.random.default_rng(seed)
     rig = random_rig(setup, rng, poses=poses)
@@ -186,7 +240,7 @@ def test_the_ml_1sigma_covers_the_truth_in_both_setups():
 def test_leave_one_out_on_exact_observations_is_zero(setup):
     rig, data = exact_rig(setup, seed=7, poses=8)
     fit = refine(data, rig.camera, rig.sensor, rig.mount, True)
-    held = leave_one_out(data, rig.camera, noise_fixed_refit(rig.camera, fit, NoiseModel(0.1, 0.1, 1e-4, 1e-4)))
+    held = leave_one_out(data, rig.camera, noise_fixed_refit(data, rig.camera, fit, NoiseModel(0.1, 0.1, 1e-4, 1e-4)))
     assert len(held) == data.seen.sum() and held["pose"].nunique() == 8
     assert held["error_px"].max() < 1e-6 and held["error_mm"].max() < 1e-6
 
@@ -282,3 +336,9 @@ def test_a_solver_that_returns_nan_counts_as_failed_not_a_crash():
     """OpenCV's hand-eye solvers return NaN on readings that contradict the images (issue 15's
     w-first quaternions, seed 4): that method is left out, the others go on."""
     assert cf._solved(lambda: (cf._rigid(np.full((3, 3), np.nan), np.zeros(3)), np.eye(4))) is None
+
+
+def test_the_pairwise_closed_forms_are_validated_up_to_their_size():
+    assert unvalidated(HAND_EYE_LOO_POSES) == {}
+    skipped = unvalidated(HAND_EYE_LOO_POSES + 1)
+    assert set(skipped) == set(cf.HAND_EYE) and all(str(HAND_EYE_LOO_POSES) in why for why in skipped.values())

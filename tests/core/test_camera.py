@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from spotcal.core.camera import Camera, distort_px, pinhole_rays, project_px, rays, undistort_px
+from spotcal.core.camera import Camera, distort_px, pinhole_rays, project_px, project_px_jacobian, rays, undistort_px
 
 CAMERA = Camera()  # thesis Appendix C: strong k2, a principal point far from the centre
 
@@ -26,3 +26,14 @@ def test_without_distortion_the_model_is_the_pinhole():
     pixels = np.array([[5.0, 7.0], [600.0, 400.0]])
     np.testing.assert_allclose(undistort_px(pinhole, pixels), pixels, atol=1e-12)
     np.testing.assert_allclose(rays(pinhole, pixels), pinhole_rays(pinhole, pixels), atol=1e-15)
+
+
+def test_the_projections_derivative_is_the_central_differences():
+    points = np.random.default_rng(2).normal(size=(4, 5, 3)) * [0.2, 0.15, 0.1] + [0, 0, 0.9]
+    pixels, derivative = project_px_jacobian(CAMERA, points)
+    assert np.array_equal(pixels, project_px(CAMERA, points)) and derivative.shape == (4, 5, 2, 3)
+    step = 1e-6
+    central = [
+        (project_px(CAMERA, points + step * e) - project_px(CAMERA, points - step * e)) / (2 * step) for e in np.eye(3)
+    ]
+    np.testing.assert_allclose(derivative, np.stack(central, axis=-1), rtol=1e-6, atol=1e-4)

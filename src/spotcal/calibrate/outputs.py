@@ -46,6 +46,11 @@ def point_calibration_document(calibration: PointCalibration, warnings=()) -> di
                 calibration.rms_px[name],
                 **{sensor: e.sensor.matrix, mount: e.mount.matrix},
                 **({"validation": headline(calibration.held_out[name])} if name in calibration.held_out else {}),
+                **(
+                    {"validation_skipped": calibration.unvalidated[name]}
+                    if name in (calibration.unvalidated or {})
+                    else {}
+                ),
             )
             for name, e in calibration.estimates.items()
         },

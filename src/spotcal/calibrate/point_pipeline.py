@@ -45,9 +45,9 @@ from ..core.camera import Camera
 from ..core.errors import SessionError
 from ..core.transforms import Transform
 from .arm import ORDER, PLAIN, WHAT, ArmCorrection, sigmas
-from .closed_forms import MIN_VIEW_POINTS, MIN_VIEWS, closed_forms, view_poses
+from .closed_forms import HAND_EYE, MIN_VIEW_POINTS, MIN_VIEWS, closed_forms, view_poses
 from .points import Estimate, PointData
-from .refine import Fit, camera_points, centred_on_discs, perturbed, points_in_parent, project, refine
+from .refine import Fit, Linearised, camera_points, centred_on_discs, perturbed, points_in_parent, project, refine
 from .robust import reject_bad_poses
 from .uncertainty import (
     COVERAGE_RANGE,
@@ -69,6 +69,7 @@ REPROJECTION = "reprojection_ls"
 POINTS_3D = "points_3d_ls"
 
 
+HAND_EYE_LOO_POSES = 60  # calibrateHandEye's leave-one-pose-out up to this many poses (`unvalidated`)
 SIGNIFICANT = 2.0  # paired t of the held-out errors: one-sided ~2 % chance under the ML's model
 
 
@@ -93,6 +94,7 @@ class PointCalibration:
     arm: dict | None = None  # calibration.json's ``arm_model`` (`arm_document`)
     coverage: dict | None = None  # the share of held-out points in the predicted 68 % region (`uncertainty`)
     inflation: dict | None = None  # how the 1σ was grown: {factor, covering} (docs/calibration.md)
+    unvalidated: dict | None = None  # method -> why it has no leave-one-pose-out errors (`unvalidated`)
 
     @property
     def recommended(self) -> Estimate:
@@ -176,10 +178,23 @@ def points_3d_fit(
     )
 
 
+def unvalidated(poses: int) -> dict[str, str]:
+    """The closed forms left without leave-one-pose-out at ``poses`` poses, each with the reason."""
+    if poses <= HAND_EYE_LOO_POSES:
+        return {}
+    reason = (
+        f"not validated: OpenCV's calibrateHandEye pairs every two poses, so that its leave-one-pose-out costs "
+        f"poses cubed; done up to {HAND_EYE_LOO_POSES} poses, this session has {poses}"
+    )
+    return dict.fromkeys(HAND_EYE, reason)
+
+
 def _estimators(
-    used: PointData, camera: Camera, estimates: dict[str, Estimate], stated, views, fit, noise, estimate_mount
+    used: PointData, camera: Camera, estimates: dict[str, Estimate], stated, views, fits: tuple[Fit, Fit], noise
 ) -> dict[str, Estimator]:
-    """How each method refits on a subset of the used poses (for its leave-one-pose-out errors)."""
+    """How each method refits on a subset of the used poses (for its leave-one-pose-out errors);
+    ``fits``: the plain and the ML fit."""
+    plain, fit = fits
 
     def closed(name):
         def estimate(subset: PointData):
@@ -190,17 +205,14 @@ def _estimators(
 
         return estimate
 
-    def plain(subset: PointData):
-        start = estimates[REPROJECTION]
-        again = refine(subset, camera, start.sensor, start.mount, estimate_mount, jacobian=False)
-        return again.sensor, again.mount
-
     def three_d(subset: PointData):
         start = estimates[POINTS_3D]
-        return points_3d_fit(subset, start.sensor, start.mount, estimate_mount)
+        return points_3d_fit(subset, start.sensor, start.mount, fit.estimate_mount)
 
-    out = {name: closed(name) for name in estimates if name not in (REPROJECTION, POINTS_3D, RECOMMENDED)}
-    out[REPROJECTION], out[RECOMMENDED] = plain, noise_fixed_refit(camera, fit, noise)
+    skipped = {REPROJECTION, POINTS_3D, RECOMMENDED, *unvalidated(len(used))}
+    out = {name: closed(name) for name in estimates if name not in skipped}
+    out[REPROJECTION] = Linearised.at(plain, used, camera).refit
+    out[RECOMMENDED] = noise_fixed_refit(used, camera, fit, noise)
     if POINTS_3D in estimates:
         out[POINTS_3D] = three_d
     return out
@@ -217,16 +229,11 @@ def _held_out(used, camera, estimators: dict[str, Estimator]) -> dict[str, pd.Da
     return out
 
 
-def arm_refit(camera: Camera, fit: Fit, noise: NoiseModel) -> Estimator:
-    """``fit``'s estimator (plain or ML, with its arm model) redone on other poses, started at ``fit``."""
+def arm_refit(data: PointData, camera: Camera, fit: Fit, noise: NoiseModel) -> Estimator:
+    """``fit``'s estimator (plain or ML, with its arm model; on ``data``) redone on other poses from ``fit``."""
     if fit.weights is not None:
-        return noise_fixed_refit(camera, fit, noise)
-
-    def estimate(subset: PointData):
-        again = refine(subset, camera, fit.sensor, fit.mount, fit.estimate_mount, jacobian=False, arm=fit.arm)
-        return again.sensor, again.mount, again.arm
-
-    return estimate
+        return noise_fixed_refit(data, camera, fit, noise)
+    return Linearised.at(fit, data, camera).refit
 
 
 @dataclass(frozen=True)
@@ -259,7 +266,7 @@ def choose_arm(used: PointData, camera: Camera, fit: Fit, noise: NoiseModel, pla
                 found = fit_with_noise(
                     used, camera, fit.sensor, fit.mount, fit.estimate_mount, noise, fit.depth, arm=start
                 )
-            table = leave_one_out(used, camera, arm_refit(camera, found, noise))
+            table = leave_one_out(used, camera, arm_refit(used, camera, found, noise))
         except (np.linalg.LinAlgError, ValueError) as error:
             skipped[name] = str(error)
             continue
@@ -352,9 +359,7 @@ def calibrate_points(
     if used.located.any():
         found = points_3d_fit(used, ml.sensor, ml.mount, estimate_mount)
         estimates[POINTS_3D] = Estimate(POINTS_3D, *found, used.poses[used.located.any(axis=1)].tolist())
-    held_out = _held_out(
-        used, camera, _estimators(used, camera, estimates, stated, used_views, ml, noise, estimate_mount)
-    )
+    held_out = _held_out(used, camera, _estimators(used, camera, estimates, stated, used_views, (plain, ml), noise))
     method, choice = choose(held_out)
     arms = choose_arm(used, camera, plain if method == REPROJECTION else ml, noise, held_out[method])
     fit = arms.fit
@@ -398,6 +403,7 @@ def calibrate_points(
             "noise_model": predicting.to_dict(),
         },
         inflation={"factor": factor, "covering": grown},
+        unvalidated={name: why for name, why in unvalidated(len(used)).items() if name in estimates},
     )
 
 

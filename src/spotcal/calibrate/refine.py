@@ -22,15 +22,18 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.optimize import approx_fprime, least_squares
+import pinocchio as pin
+from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
-from ..core.camera import Camera, project_px
+from ..core.camera import Camera, project_px, project_px_jacobian
 from ..core.transforms import Transform, rotvec_to_matrix
 from .observations import PoseData
 from .points import PointData, chain_of
 
 JACOBIAN_STEP = 1e-7  # rad / m: well above rounding, far below any real correction
+CURVATURE_STEP = 1e-5  # rad / m: the Jacobian's change, over an arm model's forward-difference noise
+NEWTON_MOVE = 3e-5  # rad / m: a Newton step this long errs by ~1e-8 (`Linearised`)
 SMALL_RADIUS_M = 1e-3  # a disc this small images to an area ∝ radius² to ~1e-4
 PIXEL, DEPTH = 0, 1  # kinds of residual rows
 
@@ -262,24 +265,123 @@ class Model:
             values = np.concatenate([values, points_in_camera_m[..., 2]], axis=1)
         return np.where(self.mask, values, 0.0)
 
+    def placed(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """The chain (N, 4, 4) and the target points (M, 3, m) at ``x``: as read, or as the arm model corrects them."""
+        if self.arm is None:
+            return self.chain, self.data.target_points_m
+        arm = self.correction(x)
+        return chain_of(arm.effector_in_base(self.data.effector_in_base), self.data.setup), arm.target_points(
+            self.data.target_points_m
+        )
+
     def values(self, x) -> np.ndarray:
         sensor, mount = self.matrices(x)
         in_parent = self.fixed_in_parent
-        if self.arm is not None:
-            arm = self.correction(x)
-            chain = chain_of(arm.effector_in_base(self.data.effector_in_base), self.data.setup)
-            in_parent = points_in_parent(chain, mount, arm.target_points(self.data.target_points_m))
-        elif in_parent is None:
-            in_parent = points_in_parent(self.chain, mount, self.data.target_points_m)
+        if in_parent is None:
+            chain, target = self.placed(x)
+            in_parent = points_in_parent(chain, mount, target)
         return self.observables(camera_points(sensor, in_parent))
 
     def residuals(self, x) -> np.ndarray:
         return self.measured - self.values(x)
 
     def jacobian(self, x) -> np.ndarray:
-        """(N, D, p) of the observed values."""
-        flat = approx_fprime(np.asarray(x, float), lambda y: self.values(y).ravel(), JACOBIAN_STEP)
-        return flat.reshape(len(self.data), -1, self.size)
+        """(N, D, p) of the observed values: the sensor's and the mount's columns by the chain rule
+        through the lens (`core.camera.project_px_jacobian`), an arm model's by forward differences
+        (any model that corrects the readings or the target points, `placed`)."""
+        x = np.asarray(x, float)
+        poses = self._pose_jacobian(x)
+        if self.arm is None:
+            return poses
+        at = self.values(x)
+        steps = x + JACOBIAN_STEP * np.eye(self.size)[self.poses_size :]
+        arm = np.stack([(self.values(step) - at) / JACOBIAN_STEP for step in steps], axis=-1)
+        return np.concatenate([poses, arm], axis=-1)
+
+    def _pose_jacobian(self, x) -> np.ndarray:
+        """(N, D, poses_size) by the chain rule. A point at q in the sensor's parent frame is seen at
+        c = Rₛᵀ (q − tₛ); with Rₛ = exp(ω_s) Rₛ₀, tₛ = tₛ₀ + δ_s, and q = chain · (exp(ω_m) R_m₀ p + t_m),
+        an observation o(c) moves by (∂o/∂q)[q − tₛ]× J(ω_s) dω_s − (∂o/∂q) dδ_s and, through the chain's
+        rotation C, (∂o/∂q) C (−[R_m p]× J(ω_m) dω_m + dδ_m), ∂o/∂q = (∂o/∂c) Rₛᵀ, J the left Jacobian
+        of exp (pin.Jexp3ᵀ); a row vector a times [v]× being (a × v)ᵀ."""
+        sensor, mount = self.matrices(x)
+        chain, target = self.placed(x)
+        turned = target @ mount[:3, :3].T  # (M, 3) R_m p
+        in_parent = np.einsum("nij,kj->nki", chain[:, :3, :3], turned + mount[:3, 3]) + chain[:, None, :3, 3]
+        from_sensor = in_parent - sensor[:3, 3]
+        _, pixels = project_px_jacobian(self.camera, from_sensor @ sensor[:3, :3])  # (N, M, 2, 3) ∂o/∂c
+        if self.depth:  # the depth is c's z
+            pixels = np.concatenate([pixels, np.broadcast_to([[0.0, 0.0, 1.0]], (*pixels.shape[:2], 1, 3))], axis=2)
+        along = pixels @ sensor[:3, :3].T  # ∂o/∂q
+        blocks = [np.cross(along, from_sensor[:, :, None]) @ pin.Jexp3(x[:3]).T, -along]
+        if self.estimate_mount:
+            along = along @ chain[:, None, :3, :3]
+            blocks += [np.cross(turned[:, None], along) @ pin.Jexp3(x[6:9]).T, along]
+        every = np.concatenate(blocks, axis=-1)  # (N, M, 2 or 3, poses_size)
+        rows = [every[:, :, :2].reshape(len(every), -1, self.poses_size)]
+        if self.depth:
+            rows.append(every[:, :, 2])
+        return np.where(self.mask[..., None], np.concatenate(rows, axis=1), 0.0)
+
+
+@dataclass(frozen=True)
+class Linearised:
+    """A fit's (weighted) least squares expanded to second order at its solution, pose by pose: the
+    sensor's, the mount's and an arm model's parameters are shared and each pose adds its own
+    block, so the fit redone on some of the poses, or on poses counted several times (a bootstrap
+    resample), is one Newton step from the solution, x = (Σ c_i H_i)⁻¹ Σ c_i J_iᵀr_i: O(p³) instead
+    of Levenberg–Marquardt's evaluations of every pose. H_i = J_iᵀJ_i − Σ_k r_ik ∇²v_ik, the
+    residuals' curvature included (one Gauss–Newton step errs by ~1e-3 of the move). The step errs
+    by about the move squared (3x on a simulated rig: 1.4e-6 for a move of 7e-4 rad), so a refit
+    (`refit`) that moves by more than `NEWTON_MOVE` is finished by Levenberg–Marquardt from the step
+    (docs/calibration.md, "Leave-one-pose-out")."""
+
+    model: Model  # at the solution (x = 0 there)
+    weights: object  # `weighting.Whitening` of each pose, or None
+    hessians: np.ndarray  # (N, p, p) H_i of the whitened rows
+    scores: np.ndarray  # (N, p) J_iᵀ r_i
+
+    @classmethod
+    def at(cls, fit: "Fit", data: PointData, camera: Camera, weights=None) -> "Linearised":
+        """``fit`` (on ``data``) with each pose whitened by ``weights`` (None: unweighted); the
+        curvature by forward differences of the Jacobian (`CURVATURE_STEP`)."""
+        model = Model(data, camera, fit.sensor, fit.mount, fit.estimate_mount, fit.depth, fit.arm)
+        zero = np.zeros(model.size)
+        jacobian = _whiten(weights, model.jacobian(zero))
+        residuals = _whiten(weights, model.residuals(zero))
+        moved = [_whiten(weights, model.jacobian(step)) - jacobian for step in CURVATURE_STEP * np.eye(model.size)]
+        curvature = np.stack([np.einsum("ndp,nd->np", m, residuals) for m in moved], axis=-1) / CURVATURE_STEP
+        transposed = np.swapaxes(jacobian, 1, 2)
+        hessians = transposed @ jacobian - (curvature + np.swapaxes(curvature, 1, 2)) / 2
+        return cls(model, weights, hessians, (transposed @ residuals[..., None])[..., 0])
+
+    def step(self, counts) -> np.ndarray:
+        """The local parameters (p,) of the fit with pose i counted ``counts[i]`` times."""
+        counts = np.asarray(counts, float)
+        return np.linalg.solve(np.tensordot(counts, self.hessians, axes=1), counts @ self.scores)
+
+    def refit(self, subset: PointData) -> tuple:
+        """(sensor, mount, arm correction or None) of the fit redone on ``subset``'s poses (a
+        `validation.Estimator`): the Newton step, finished by `refine` where it moves by more than
+        `NEWTON_MOVE`."""
+        model, kept = self.model, np.searchsorted(self.model.data.poses, subset.poses)
+        x = self.step(np.bincount(kept, minlength=len(model.data)))
+        sensor, mount = model.transforms(x)
+        if np.abs(x[: model.poses_size]).max() <= NEWTON_MOVE:
+            return sensor, mount, model.correction(x)
+        weights = None if self.weights is None else self.weights.subset(kept)
+        again = refine(
+            subset,
+            model.camera,
+            sensor,
+            mount,
+            model.estimate_mount,
+            weights=weights,
+            jacobian=False,
+            depth=model.depth,
+            arm=model.correction(x),
+        )
+        return again.sensor, again.mount, again.arm
 
 
 def _whiten(weights, per_pose) -> np.ndarray:
@@ -315,6 +417,7 @@ def refine(
         solution = least_squares(
             lambda x, model=model: _whiten(weights, model.residuals(x)).ravel(),
             np.zeros(model.size),
+            jac=lambda x, model=model: -_whiten(weights, model.jacobian(x)).reshape(-1, model.size),
             method="lm" if loss == "linear" else "trf",
             loss=loss,
             f_scale=scale_px,

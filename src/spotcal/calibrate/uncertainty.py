@@ -13,7 +13,7 @@ import numpy as np
 from ..core.camera import Camera
 from ..core.transforms import Transform
 from .points import PointData
-from .refine import Fit, Model, local_error, refine
+from .refine import Fit, Linearised, Model, local_error
 from .weighting import NoiseModel, pose_whitening, robot_jacobians
 
 
@@ -27,15 +27,20 @@ def covariance(fit: Fit) -> np.ndarray:
     shrinkage of residuals at poses that pull the fit, which matters with ~17 poses. Unobserved
     rows are zero in both and drop out.
     """
+    information, scores = _corrected_scores(fit)
+    bread = np.linalg.inv(information.sum(axis=0))
+    return bread @ np.einsum("ni,nk->ik", scores, scores) @ bread
+
+
+def _corrected_scores(fit: Fit) -> tuple[np.ndarray, np.ndarray]:
+    """Each pose's information H_i = J_iᵀJ_i (N, p, p) and leverage-corrected score J_iᵀ(I − J_i A⁻¹ J_iᵀ)⁻¹ r_i
+    (N, p), A = Σ H_i: by Woodbury A (A − H_i)⁻¹ J_iᵀ r_i, p × p where the pose's rows are hundreds."""
     jac, residuals = fit.weighted_jacobian, fit.weighted_residuals
-    flat = jac.reshape(-1, jac.shape[-1])
-    bread = np.linalg.inv(flat.T @ flat)
-    meat = np.zeros_like(bread)
-    for j, r in zip(jac, residuals):
-        corrected = np.linalg.solve(np.eye(len(r)) - j @ bread @ j.T, r)
-        score = j.T @ corrected
-        meat += np.outer(score, score)
-    return bread @ meat @ bread
+    transposed = np.swapaxes(jac, 1, 2)
+    information = transposed @ jac
+    total = information.sum(axis=0)
+    scores = np.linalg.solve(total - information, (transposed @ residuals[..., None]))[..., 0] @ total.T
+    return information, scores
 
 
 def sigma_components(cov) -> dict:
@@ -45,25 +50,16 @@ def sigma_components(cov) -> dict:
 
 
 def bootstrap(data: PointData, camera: Camera, fit: Fit, samples: int = 200, seed: int = 0) -> dict:
-    """1σ from refitting on poses resampled with replacement (a check of the Jacobian's 1σ)."""
+    """1σ from refitting on poses resampled with replacement (a check of the Jacobian's 1σ), each
+    refit one Gauss–Newton step from ``fit`` with its own whitening (`refine.Linearised`)."""
     rng = np.random.default_rng(seed)
+    linearised = Linearised.at(fit, data, camera, fit.weights)
     errors = []
     for _ in range(samples):
-        pick = np.sort(rng.integers(0, len(data), len(data)))
+        pick = rng.integers(0, len(data), len(data))
         if len(np.unique(pick)) < 4:
             continue
-        again = refine(
-            data.subset(pick),
-            camera,
-            fit.sensor,
-            fit.mount,
-            fit.estimate_mount,
-            weights=None if fit.weights is None else fit.weights.subset(pick),
-            jacobian=False,
-            depth=fit.depth,
-            arm=fit.arm,
-        )
-        errors.append(local_error(again.sensor, fit.sensor))
+        errors.append(linearised.step(np.bincount(pick, minlength=len(data)))[:6])
     spread = np.std(np.array(errors), axis=0, ddof=1) if len(errors) > 1 else np.full(6, np.nan)
     return {"samples": len(errors), "rotation_deg": np.degrees(spread[:3]), "translation_mm": spread[3:] * 1e3}
 
@@ -135,10 +131,7 @@ COVERAGE_RANGE = (0.55, 0.80)  # a share outside says the 1σ is wrong (twenty p
 def without_each_pose(fit: Fit) -> np.ndarray:
     """(N, p, p) the cluster-robust sandwich (`covariance`) of the fit on all poses but one, each:
     the bread without pose i's information, the meat without its leverage-corrected score."""
-    jac, residuals = fit.weighted_jacobian, fit.weighted_residuals
-    information = np.einsum("ndi,ndk->nik", jac, jac)
-    bread = np.linalg.inv(information.sum(axis=0))
-    scores = np.stack([j.T @ np.linalg.solve(np.eye(len(r)) - j @ bread @ j.T, r) for j, r in zip(jac, residuals)])
+    information, scores = _corrected_scores(fit)
     meat = np.einsum("ni,nk->ik", scores, scores)
     breads = np.linalg.inv(information.sum(axis=0) - information)
     return breads @ (meat - np.einsum("ni,nk->nik", scores, scores)) @ breads

@@ -24,8 +24,8 @@ import pandas as pd
 from ..core.camera import Camera, project_px
 from ..core.transforms import Transform
 from .points import PER_POSE_COLUMNS, Estimate, PointData
-from .refine import Fit, camera_points, points_in_parent, project
-from .weighting import NoiseModel, fit_with_noise
+from .refine import Fit, Linearised, camera_points, points_in_parent, project
+from .weighting import NoiseModel, noise_whitening
 
 # poses -> (sensor, mount) or (sensor, mount, `arm.ArmCorrection` the held-out readings are corrected by)
 Estimator = Callable[[PointData], tuple]
@@ -80,22 +80,20 @@ def leave_one_out(data: PointData, camera: Camera, estimator: Estimator) -> pd.D
     return pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=COLUMNS)
 
 
-NOISE_FIXED = "the maximum-likelihood fit with the full fit's noise levels kept"
-UNWEIGHTED = "the unweighted least-squares fit"
+NOISE_FIXED = (
+    "the maximum-likelihood fit with the full fit's noise levels kept, redone without the pose as one Gauss-Newton "
+    "step from the full fit"
+)
+UNWEIGHTED = "the unweighted least-squares fit, redone without the pose as one Gauss-Newton step from the full fit"
 
 
-def noise_fixed_refit(camera: Camera, fit: Fit, noise: NoiseModel) -> Estimator:
-    """The recommended ML fit redone on other poses with the full fit's noise levels kept (not
-    re-estimated: the levels move little with one pose less, and this skips the profile
-    likelihood), started at the full fit's solution."""
-
-    def estimate(data: PointData) -> tuple:
-        again = fit_with_noise(
-            data, camera, fit.sensor, fit.mount, fit.estimate_mount, noise, fit.depth, False, fit.arm
-        )
-        return (again.sensor, again.mount) if fit.arm is None else (again.sensor, again.mount, again.arm)
-
-    return estimate
+def noise_fixed_refit(data: PointData, camera: Camera, fit: Fit, noise: NoiseModel) -> Estimator:
+    """The recommended ML fit (on ``data``) redone on some of its poses with the full fit's noise
+    levels kept (not re-estimated: the levels move little with one pose less, and this skips the
+    profile likelihood): each pose whitened at the full fit's solution, one Gauss–Newton step from
+    there (`refine.Linearised`)."""
+    weights = noise_whitening(data, camera, fit.sensor, fit.mount, noise, fit.depth, fit.arm)
+    return Linearised.at(fit, data, camera, weights).refit
 
 
 def per_pose(table: pd.DataFrame) -> pd.DataFrame:

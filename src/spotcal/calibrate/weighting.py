@@ -39,7 +39,7 @@ from scipy.optimize import approx_fprime, minimize
 from ..core.camera import Camera
 from ..core.transforms import Transform, rotvec_to_matrix
 from .points import PointData
-from .refine import DEPTH, JACOBIAN_STEP, PIXEL, Fit, Model, camera_points, points_in_parent, refine
+from .refine import DEPTH, JACOBIAN_STEP, PIXEL, Fit, Model, camera_points, points_in_parent, refine, rows
 
 LEVEL_BOUNDS = {"floor_px": (1e-4, 20.0), "robot_translation_m": (1e-7, 0.02), "robot_rotation_rad": (1e-7, 0.02)}
 DEPTH_BOUNDS = (1e-6, 0.05)  # m: a 3-D camera's per-point depth noise, from far better than to far worse than any
@@ -134,12 +134,13 @@ class Whitening:
     def whiten(self, per_pose) -> np.ndarray:
         """W_i applied to each pose's rows of ``per_pose`` (N, D) or (N, D, p)."""
         x = np.asarray(per_pose, float)
+        columns = x if x.ndim == 3 else x[..., None]  # batched matrix products, not einsum: BLAS does them
         if self.matrix is not None:
-            return np.einsum("nij,nj...->ni...", self.matrix, x)
-        extra = (slice(None), slice(None)) + (None,) * (x.ndim - 2)
-        y = self.scale[extra] * x
-        along = np.einsum("ndk,nd...->nk...", self.basis, y) * self.shrink[extra]
-        return y - np.einsum("ndk,nk...->nd...", self.basis, along)
+            out = self.matrix @ columns
+        else:
+            y = self.scale[..., None] * columns
+            out = y - self.basis @ ((np.swapaxes(self.basis, 1, 2) @ y) * self.shrink[..., None])
+        return out if x.ndim == 3 else out[..., 0]
 
     def subset(self, index) -> "Whitening":
         index = np.asarray(index)
@@ -201,10 +202,16 @@ def fit_with_noise(
 ) -> Fit:
     """The weighted (ML) fit for known noise levels, linearised at the given start (and with the
     arm error model ``arm``, `arm.ArmCorrection`, fitted jointly from its values)."""
-    robot = robot_jacobians(data if arm is None else arm.apply(data), camera, sensor, mount, depth)
-    model = Model(data, camera, sensor, mount, estimate_mount, depth)
-    weights = pose_whitening(robot, data.frames, noise, model.mask, model.kinds)
+    weights = noise_whitening(data, camera, sensor, mount, noise, depth, arm)
     return refine(data, camera, sensor, mount, estimate_mount, weights=weights, jacobian=jacobian, depth=depth, arm=arm)
+
+
+def noise_whitening(data: PointData, camera: Camera, sensor: Transform, mount: Transform, noise, depth=False, arm=None):
+    """`pose_whitening` of ``data``'s poses under ``noise``, its reading error linearised at (sensor,
+    mount) and the readings as the arm model ``arm`` corrects them."""
+    robot = robot_jacobians(data if arm is None else arm.apply(data), camera, sensor, mount, depth)
+    mask, kinds = rows(data, depth)
+    return pose_whitening(robot, data.frames, noise, mask, kinds)
 
 
 def profile_deviance(data: PointData, camera: Camera, start: Fit, pixel_px: float, depth: bool = False):

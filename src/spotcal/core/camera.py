@@ -43,12 +43,19 @@ class Camera:
 
 def project_px(camera: Camera, points_in_camera_m) -> np.ndarray:
     """Distorted pixels (..., 2) of points (..., 3) given in the camera frame, metres."""
+    return project_px_jacobian(camera, points_in_camera_m)[0]
+
+
+def project_px_jacobian(camera: Camera, points_in_camera_m) -> tuple[np.ndarray, np.ndarray]:
+    """`project_px` of points (..., 3) and its derivative (..., 2, 3), px per m: projectPoints' own
+    derivative with respect to its translation, which at the identity pose is the points'. (OpenCV's
+    Python binding computes the derivatives at every call, asked for or not.)"""
     points = np.asarray(points_in_camera_m, float)
     flat = np.ascontiguousarray(points.reshape(-1, 1, 3))
     if not len(flat):
-        return np.zeros((*points.shape[:-1], 2))
-    px, _ = cv2.projectPoints(flat, np.zeros(3), np.zeros(3), camera.matrix, camera.dist_coeffs)
-    return px.reshape(*points.shape[:-1], 2)
+        return np.zeros((*points.shape[:-1], 2)), np.zeros((*points.shape[:-1], 2, 3))
+    px, jacobian = cv2.projectPoints(flat, np.zeros(3), np.zeros(3), camera.matrix, camera.dist_coeffs)
+    return px.reshape(*points.shape[:-1], 2), jacobian[:, 3:6].reshape(*points.shape[:-1], 2, 3)
 
 
 def undistort_px(camera: Camera, pixels_px) -> np.ndarray:
