@@ -55,7 +55,7 @@ def local_error(estimate: Transform, reference: Transform) -> np.ndarray:
 def points_in_parent(chain, mount, points_m) -> np.ndarray:
     """(N, M, 3) target points in the sensor's parent frame: chain_i · mount · p (metres)."""
     placed = np.asarray(chain) @ np.asarray(mount)
-    return np.einsum("nij,kj->nki", placed[:, :3, :3], points_m) + placed[:, None, :3, 3]
+    return np.swapaxes(placed[:, :3, :3] @ np.asarray(points_m, float).T, 1, 2) + placed[:, None, :3, 3]
 
 
 def camera_points(sensor, points_in_parent_m) -> np.ndarray:
@@ -278,36 +278,30 @@ class Model:
         sensor, mount = self.matrices(x)
         in_parent = self.fixed_in_parent
         if in_parent is None:
-            chain, target = self.placed(x)
-            in_parent = points_in_parent(chain, mount, target)
+            in_parent = self.in_parent(x, mount)
         return self.observables(camera_points(sensor, in_parent))
+
+    def in_parent(self, x, mount) -> np.ndarray:
+        """(N, M, 3) the target points in the sensor's parent frame at ``x`` with the ``mount`` (4x4) given."""
+        chain, target = self.placed(x)
+        return points_in_parent(chain, mount, target)
 
     def residuals(self, x) -> np.ndarray:
         return self.measured - self.values(x)
 
     def jacobian(self, x) -> np.ndarray:
-        """(N, D, p) of the observed values: the sensor's and the mount's columns by the chain rule
-        through the lens (`core.camera.project_px_jacobian`), an arm model's by forward differences
-        (any model that corrects the readings or the target points, `placed`)."""
+        """(N, D, p) of the observed values by the chain rule. A point at q in the sensor's parent
+        frame is seen at c = Rₛᵀ (q − tₛ); with Rₛ = exp(ω_s) Rₛ₀, tₛ = tₛ₀ + δ_s, and q = chain ·
+        (exp(ω_m) R_m₀ p + t_m), an observation o(c) moves by (∂o/∂q)[q − tₛ]× J(ω_s) dω_s − (∂o/∂q) dδ_s
+        and, through the chain's rotation C, (∂o/∂q) C (−[R_m p]× J(ω_m) dω_m + dδ_m); ∂o/∂q = (∂o/∂c) Rₛᵀ,
+        ∂o/∂c the lens's (`core.camera.project_px_jacobian`), J the left Jacobian of exp (pin.Jexp3ᵀ),
+        a row vector a times [v]× being (a × v)ᵀ. An arm model's columns: (∂o/∂q) times q's forward
+        differences (any model that corrects the readings or the target points, `placed`)."""
         x = np.asarray(x, float)
-        poses = self._pose_jacobian(x)
-        if self.arm is None:
-            return poses
-        at = self.values(x)
-        steps = x + JACOBIAN_STEP * np.eye(self.size)[self.poses_size :]
-        arm = np.stack([(self.values(step) - at) / JACOBIAN_STEP for step in steps], axis=-1)
-        return np.concatenate([poses, arm], axis=-1)
-
-    def _pose_jacobian(self, x) -> np.ndarray:
-        """(N, D, poses_size) by the chain rule. A point at q in the sensor's parent frame is seen at
-        c = Rₛᵀ (q − tₛ); with Rₛ = exp(ω_s) Rₛ₀, tₛ = tₛ₀ + δ_s, and q = chain · (exp(ω_m) R_m₀ p + t_m),
-        an observation o(c) moves by (∂o/∂q)[q − tₛ]× J(ω_s) dω_s − (∂o/∂q) dδ_s and, through the chain's
-        rotation C, (∂o/∂q) C (−[R_m p]× J(ω_m) dω_m + dδ_m), ∂o/∂q = (∂o/∂c) Rₛᵀ, J the left Jacobian
-        of exp (pin.Jexp3ᵀ); a row vector a times [v]× being (a × v)ᵀ."""
         sensor, mount = self.matrices(x)
         chain, target = self.placed(x)
         turned = target @ mount[:3, :3].T  # (M, 3) R_m p
-        in_parent = np.einsum("nij,kj->nki", chain[:, :3, :3], turned + mount[:3, 3]) + chain[:, None, :3, 3]
+        in_parent = points_in_parent(chain, mount, target)
         from_sensor = in_parent - sensor[:3, 3]
         _, pixels = project_px_jacobian(self.camera, from_sensor @ sensor[:3, :3])  # (N, M, 2, 3) ∂o/∂c
         if self.depth:  # the depth is c's z
@@ -315,10 +309,14 @@ class Model:
         along = pixels @ sensor[:3, :3].T  # ∂o/∂q
         blocks = [np.cross(along, from_sensor[:, :, None]) @ pin.Jexp3(x[:3]).T, -along]
         if self.estimate_mount:
-            along = along @ chain[:, None, :3, :3]
-            blocks += [np.cross(turned[:, None], along) @ pin.Jexp3(x[6:9]).T, along]
-        every = np.concatenate(blocks, axis=-1)  # (N, M, 2 or 3, poses_size)
-        rows = [every[:, :, :2].reshape(len(every), -1, self.poses_size)]
+            through = along @ chain[:, None, :3, :3]
+            blocks += [np.cross(turned[:, None], through) @ pin.Jexp3(x[6:9]).T, through]
+        if self.arm is not None:
+            steps = x + JACOBIAN_STEP * np.eye(self.size)[self.poses_size :]
+            moved = np.stack([self.in_parent(step, mount) for step in steps], axis=-1)
+            blocks.append(along @ ((moved - in_parent[..., None]) / JACOBIAN_STEP))
+        every = np.concatenate(blocks, axis=-1)  # (N, M, 2 or 3, p)
+        rows = [every[:, :, :2].reshape(len(every), -1, self.size)]
         if self.depth:
             rows.append(every[:, :, 2])
         return np.where(self.mask[..., None], np.concatenate(rows, axis=1), 0.0)
