@@ -33,6 +33,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import yaml
+from detect_real import _shared_real
+from real_speed import speed_rows
 from scipy.spatial.transform import Rotation
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -208,7 +210,7 @@ def arm_table(results: Path) -> tuple[pd.DataFrame, str]:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--real", type=Path, default=ROOT.parent / "shared" / "real")
+    parser.add_argument("--real", type=Path, default=_shared_real(), help="default: ../shared/real above the checkout")
     parser.add_argument("--keep", type=Path, help="make the sessions and results here (kept)")
     args = parser.parse_args()
     missing = [name for name in BUILDERS if not (args.real / name).is_dir()]
@@ -231,18 +233,11 @@ def main() -> int:
             print(f"\n{name}: the arm error models (chosen by leave-one-pose-out, paired t > 2 over the one before)")
             print(arms.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
             print(words)
-        detect_met = detect_speed(work / "raw")
-    return 0 if (table["met"] == "yes").all() and detect_met else 1
-
-
-def detect_speed(raw: Path) -> bool:
-    """The detect stage against OpenCV's detector alone, in this process (benchmarks/detect_real.py),
-    for the sessions with images; whether it is within the goal."""
-    from detect_real import GOAL_RATIO, describe, detect_ratio
-
-    row = detect_ratio(raw / "kuka2_eyeinhand")
-    print("\n" + describe(row))
-    return row["job_ratio"] <= GOAL_RATIO
+        speed = speed_rows(work / "raw", work / "results", work / "logs")
+    print("\nspeed: each job as its benchmark file logged it in the run above, beside the bare OpenCV/scipy baseline")
+    print("run in this process after it (benchmarks/real_speed.py; wall goals, CPU the steadier under load)")
+    print(speed.to_string(index=False, float_format=lambda v: f"{v:.2f}"))
+    return 0 if (table["met"] == "yes").all() and not (speed["met"] == "NO").any() else 1
 
 
 if __name__ == "__main__":

@@ -34,6 +34,8 @@ from .points import PointData, chain_of
 JACOBIAN_STEP = 1e-7  # rad / m: well above rounding, far below any real correction
 CURVATURE_STEP = 1e-5  # rad / m: the Jacobian's change, over an arm model's forward-difference noise
 NEWTON_MOVE = 3e-5  # rad / m: a Newton step this long errs by ~1e-8 (`Linearised`)
+NEWTON_DONE = 1e-9  # rad / m: a continued Newton step this short ends the refit
+NEWTON_STEPS = 4  # continued Newton steps before Levenberg–Marquardt finishes a refit
 SMALL_RADIUS_M = 1e-3  # a disc this small images to an area ∝ radius² to ~1e-4
 PIXEL, DEPTH = 0, 1  # kinds of residual rows
 
@@ -331,13 +333,16 @@ class Linearised:
     of Levenberg–Marquardt's evaluations of every pose. H_i = J_iᵀJ_i − Σ_k r_ik ∇²v_ik, the
     residuals' curvature included (one Gauss–Newton step errs by ~1e-3 of the move). The step errs
     by about the move squared (3x on a simulated rig: 1.4e-6 for a move of 7e-4 rad), so a refit
-    (`refit`) that moves by more than `NEWTON_MOVE` is finished by Levenberg–Marquardt from the step
+    (`refit`) that moves by more than `NEWTON_MOVE` goes on with Newton steps on its own poses
+    (their Jacobian and residuals anew, the curvature kept) until a step is below `NEWTON_DONE`,
+    and is finished by Levenberg–Marquardt if `NEWTON_STEPS` do not get there
     (docs/calibration.md, "Leave-one-pose-out")."""
 
     model: Model  # at the solution (x = 0 there)
     weights: object  # `weighting.Whitening` of each pose, or None
     hessians: np.ndarray  # (N, p, p) H_i of the whitened rows
     scores: np.ndarray  # (N, p) J_iᵀ r_i
+    curvature: np.ndarray  # (N, p, p) Σ_k r_ik ∇²v_ik, symmetrised
 
     @classmethod
     def at(cls, fit: "Fit", data: PointData, camera: Camera, weights=None) -> "Linearised":
@@ -350,8 +355,10 @@ class Linearised:
         moved = [_whiten(weights, model.jacobian(step)) - jacobian for step in CURVATURE_STEP * np.eye(model.size)]
         curvature = np.stack([np.einsum("ndp,nd->np", m, residuals) for m in moved], axis=-1) / CURVATURE_STEP
         transposed = np.swapaxes(jacobian, 1, 2)
-        hessians = transposed @ jacobian - (curvature + np.swapaxes(curvature, 1, 2)) / 2
-        return cls(model, weights, hessians, (transposed @ residuals[..., None])[..., 0])
+        curvature = (curvature + np.swapaxes(curvature, 1, 2)) / 2
+        return cls(
+            model, weights, transposed @ jacobian - curvature, (transposed @ residuals[..., None])[..., 0], curvature
+        )
 
     def step(self, counts) -> np.ndarray:
         """The local parameters (p,) of the fit with pose i counted ``counts[i]`` times."""
@@ -360,24 +367,38 @@ class Linearised:
 
     def refit(self, subset: PointData) -> tuple:
         """(sensor, mount, arm correction or None) of the fit redone on ``subset``'s poses (a
-        `validation.Estimator`): the Newton step, finished by `refine` where it moves by more than
-        `NEWTON_MOVE`."""
+        `validation.Estimator`): the Newton step, continued where it moves by more than `NEWTON_MOVE`."""
         model, kept = self.model, np.searchsorted(self.model.data.poses, subset.poses)
         x = self.step(np.bincount(kept, minlength=len(model.data)))
-        sensor, mount = model.transforms(x)
-        if np.abs(x[: model.poses_size]).max() <= NEWTON_MOVE:
-            return sensor, mount, model.correction(x)
+        if np.abs(x[: model.poses_size]).max() > NEWTON_MOVE:
+            return self._continued(subset, kept, x)
+        return (*model.transforms(x), model.correction(x))
+
+    def _continued(self, subset: PointData, kept, x) -> tuple:
+        model = self.model
         weights = None if self.weights is None else self.weights.subset(kept)
+        own = Model(
+            subset, model.camera, model.sensor_ref, model.mount_ref, model.estimate_mount, model.depth, model.arm
+        )
+        curvature = self.curvature[kept].sum(axis=0)
+        for _ in range(NEWTON_STEPS):
+            jacobian = _whiten(weights, own.jacobian(x)).reshape(-1, own.size)
+            residuals = _whiten(weights, own.residuals(x)).ravel()
+            step = np.linalg.solve(jacobian.T @ jacobian - curvature, jacobian.T @ residuals)
+            x = x + step
+            if np.abs(step).max() <= NEWTON_DONE:
+                return (*own.transforms(x), own.correction(x))
+        sensor, mount = own.transforms(x)
         again = refine(
             subset,
-            model.camera,
+            own.camera,
             sensor,
             mount,
-            model.estimate_mount,
+            own.estimate_mount,
             weights=weights,
             jacobian=False,
-            depth=model.depth,
-            arm=model.correction(x),
+            depth=own.depth,
+            arm=own.correction(x),
         )
         return again.sensor, again.mount, again.arm
 
