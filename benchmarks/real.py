@@ -13,9 +13,12 @@ and issue 25's, with the arm error model the leave-one-pose-out test chose (cali
 ``arm_model``): kuka2 ≤ 0.80 px median, ≤ 1.70 px p95; jin2023 no worse than before (≤ 0.884 /
 2.260 px); on both the share of held-out points inside the predicted 68 % region in 0.55-0.80
 or a warning that names why not. Printed: each session's arm model with its LOO with and without,
-the paired t of every model tried, the target scale, the coverage and the warnings.
+the paired t of every model tried, the target scale, the coverage and the warnings; then issue
+26's speed table (`real_speed`): per session and stage the jobs' wall and CPU seconds from their
+benchmark files beside bare OpenCV/scipy baselines run in this process, the ratios and goals
+(detect <= 1.3x, calibrate <= 1.0x, kuka2's fresh run <= 1.3x the whole baseline).
 
-    .venv/bin/python benchmarks/real.py [--real ../shared/real] [--keep DIR]
+    .venv/bin/python benchmarks/real.py [--real ../shared/real] [--keep DIR]   # --real: default shared/real above
 
 The datasets are not copied into the repository; the session folders are made in a temporary (or
 the ``--keep``) folder. Exits 1 when a goal is missed, 2 when the data is absent.
