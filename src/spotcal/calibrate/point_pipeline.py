@@ -48,7 +48,17 @@ from .arm import ORDER, PLAIN, WHAT, ArmCorrection, meaning, pose_changes, sigma
 from .closed_forms import HAND_EYE, MIN_VIEW_POINTS, MIN_VIEWS, closed_forms, view_poses
 from .plausibility import scale_warning
 from .points import Estimate, PointData
-from .refine import Fit, Linearised, camera_points, centred_on_discs, perturbed, points_in_parent, project, refine
+from .refine import (
+    Fit,
+    Linearised,
+    camera_points,
+    centred_on_discs,
+    local_error,
+    perturbed,
+    points_in_parent,
+    project,
+    refine,
+)
 from .robust import reject_bad_poses
 from .uncertainty import (
     COVERAGE_RANGE,
@@ -281,7 +291,7 @@ def choose_arm(used: PointData, camera: Camera, fit: Fit, noise: NoiseModel, pla
     return ArmChoice(best, fits, held_out, tests, skipped)
 
 
-def arm_document(choice: ArmChoice, covariances: dict[str, np.ndarray], used: PointData) -> dict:
+def arm_document(choice: ArmChoice, covariances: dict[str, np.ndarray], used: PointData, plain_factor=1.0) -> dict:
     """calibration.json's ``arm_model``: the chosen model, its parameters and their 1σ, the
     leave-one-pose-out errors with it and without (plain), every model tried, the target's
     scale with its 1σ, what the correction does at each of the ``used`` poses beside their held-out
@@ -317,9 +327,11 @@ def arm_document(choice: ArmChoice, covariances: dict[str, np.ndarray], used: Po
         "plain": {
             plain.sensor.name: plain.sensor.matrix,
             plain.mount.name: plain.mount.matrix,
-            "uncertainty": sigma_components(covariances[PLAIN]),
+            "uncertainty": sigma_components(covariances[PLAIN] * plain_factor**2),
+            "inflation": {"factor": plain_factor},
             "what": "the answer for the readings as the arm reports them (export/camera_pose.yaml and the other "
-            "export files), its 1σ the fit's own sandwich (not grown); the recommended answer holds for readings "
+            "export files), its 1σ the fit's own sandwich times the factor its held-out errors exceed what it "
+            "predicts by (as the recommended answer's, docs/calibration.md); the recommended answer holds for readings "
             "corrected by this model",
         },
     }
@@ -414,7 +426,7 @@ def calibrate_points(
         depth_scale=depth_scale,
         views=detected_views,
         disc_radius_m=radius_m,
-        arm=arm_document(arms, covariances, used),
+        arm=arm_document(arms, covariances, used, _plain_factor(used, camera, arms, noise)),
         coverage={
             "region": REGION,
             "share": coverage(distances),
@@ -441,6 +453,29 @@ def scale_warnings(calibration: PointCalibration, target_type: str) -> list[str]
     return []
 
 
+def plain_warnings(calibration: PointCalibration) -> list[str]:
+    """The sentence saying how far the answer for the readings as reported (the export's) lies
+    from the recommended one, for corrected readings, where that is beyond the plain answer's 1σ
+    in any axis: the arm's own error a user of the raw readings carries."""
+    plain = (calibration.arm or {}).get("plain")
+    if calibration.arm is None or calibration.arm["name"] == PLAIN or not plain:
+        return []
+    sensor = calibration.recommended.sensor
+    found = Transform.from_matrix(np.asarray(plain[sensor.name]), sensor.child, sensor.parent)
+    apart_mm = 1e3 * np.abs(found.translation_m - sensor.translation_m)
+    sigma_mm = np.asarray(plain["uncertainty"]["translation_mm"])
+    if np.all(apart_mm <= sigma_mm):
+        return []
+    turn_deg = float(np.degrees(np.linalg.norm(local_error(found, sensor)[:3])))
+    return [
+        f"The answer for the arm's readings as reported (export/camera_pose.yaml) lies "
+        f"{np.linalg.norm(apart_mm):.1f} mm and {turn_deg:.2f}° from the answer for readings corrected by the "
+        f"{calibration.arm['name']} arm model, beyond its 1σ ({', '.join(f'{v:.2f}' for v in sigma_mm)} mm): that "
+        "is the arm's own error at these poses; with raw readings expect errors of that size away from them, or "
+        "correct each reading (export/arm_correction.yaml, spotcal correct-pose) and use the corrected answer"
+    ]
+
+
 def coverage_warnings(calibration: PointCalibration) -> list[str]:
     """Plain sentences for calibration.json's ``warnings``: a 1σ that the held-out poses do not
     bear out (the share of their points in the predicted 68 % region)."""
@@ -464,6 +499,17 @@ def coverage_warnings(calibration: PointCalibration) -> list[str]:
             "poses err by"
         ]
     return []
+
+
+def _plain_factor(used: PointData, camera: Camera, arms: ArmChoice, noise: NoiseModel) -> float:
+    """The factor the plain answer's 1σ grows by (`coverage_factor`) where its own held-out
+    errors exceed what it predicts: the answer exported for the readings as reported must not
+    claim the precision of the corrected one (1.0 where the plain model is the chosen one: its
+    factor is the recommended answer's own)."""
+    if arms.name == PLAIN:
+        return 1.0
+    distances = held_out_mahalanobis(used, camera, arms.fits[PLAIN], noise, arms.held_out[PLAIN])
+    return max(1.0, coverage_factor(distances)) if coverage(distances) < COVERAGE_RANGE[0] else 1.0
 
 
 def _equally_good(arms: ArmChoice, covariances: dict) -> list[tuple]:

@@ -105,7 +105,7 @@ def calibrate(
             scale = point_pipeline.scale_warnings(result, target.type)
             for sentence in scale:  # session.yaml's size is what to correct
                 recorder.add(session.folder / "session.yaml", f"warning: {sentence[0].lower()}{sentence[1:]}")
-            warnings += [*scale, *point_pipeline.coverage_warnings(result)]
+            warnings += [*scale, *point_pipeline.coverage_warnings(result), *point_pipeline.plain_warnings(result)]
             written = write_point_outputs(result, calibration, ros, matrix, warnings)
         if truth:
             found = read_json(calibration)
