@@ -55,35 +55,58 @@ def _random_pose(rng, scale_m: float) -> np.ndarray:
     return out
 
 
-def target_views(camera: Camera, target_points_m, poses: int, distance_m: float, rng) -> np.ndarray:
-    """(N, 4, 4) target_in_camera poses that show the whole target (module docstring)."""
-    centre = np.asarray(target_points_m, float).mean(axis=0)
-    views = []
-    while len(views) < poses:
-        spot = (0.5 + IMAGE_SPREAD * (rng.uniform(size=2) - 0.5)) * [camera.width, camera.height]
-        depth = distance_m * rng.uniform(0.85, 1.15)
+@dataclass(frozen=True)
+class Views:
+    """Where `target_views` puts the target: its centre over ``spread`` of the image width and
+    height, at the distance times a factor within ``depth_range``, tilted by up to ``max_tilt_deg``;
+    a view is kept with at least ``needed`` of the points inside the image (None: all of them)."""
+
+    spread: float = IMAGE_SPREAD
+    depth_range: tuple[float, float] = (0.85, 1.15)
+    max_tilt_deg: float = MAX_TILT_DEG
+    needed: int | None = None
+
+
+def target_views(camera: Camera, target_points_m, poses: int, distance_m: float, rng, views: Views | None = None):
+    """(N, 4, 4) target_in_camera poses that show the target at about ``distance_m`` (module
+    docstring; ``views``: where)."""
+    where = Views() if views is None else views
+    points = np.asarray(target_points_m, float)
+    centre = points.mean(axis=0)
+    needed = len(points) if where.needed is None else where.needed
+    found = []
+    while len(found) < poses:
+        spot = (0.5 + where.spread * (rng.uniform(size=2) - 0.5)) * [camera.width, camera.height]
+        depth = distance_m * rng.uniform(*where.depth_range)
         position = depth * np.r_[(spot - [camera.cx, camera.cy]) / [camera.fx, camera.fy], 1.0]
-        azimuth, tilt = rng.uniform(0, 2 * np.pi), np.radians(MAX_TILT_DEG) * np.sqrt(rng.uniform())
+        azimuth, tilt = rng.uniform(0, 2 * np.pi), np.radians(where.max_tilt_deg) * np.sqrt(rng.uniform())
         turn = Rotation.from_rotvec(tilt * np.r_[np.cos(azimuth), np.sin(azimuth), 0])
         rotation = turn * Rotation.from_rotvec([0, 0, rng.uniform(-np.pi, np.pi)])
         view = np.eye(4)
         view[:3, :3] = rotation.as_matrix()
         view[:3, 3] = position - view[:3, :3] @ centre
-        pixels = project_px(camera, points_in_parent(view[None], np.eye(4), target_points_m)[0])
-        inside = (pixels >= 0).all() and (pixels < [camera.width, camera.height]).all()
-        if inside:
-            views.append(view)
-    return np.stack(views)
+        pixels = project_px(camera, points_in_parent(view[None], np.eye(4), points)[0])
+        inside = ((pixels >= 0) & (pixels < [camera.width, camera.height])).all(axis=1)
+        if inside.sum() >= needed:
+            found.append(view)
+    return np.stack(found)
 
 
 def random_rig(
-    setup: str, rng, poses: int = 20, camera: Camera | None = None, target_points_m=None, distance_m: float = 0.8
+    setup: str,
+    rng,
+    poses: int = 20,
+    camera: Camera | None = None,
+    target_points_m=None,
+    distance_m: float = 0.8,
+    views: Views | None = None,
 ) -> Rig:
-    """A rig of ``setup`` with a random sensor and mount and ``poses`` arm poses that see the target."""
+    """A rig of ``setup`` with a random sensor and mount and ``poses`` arm poses that see the target
+    (placed as ``views`` says, `target_views`)."""
     camera = camera or CAMERA
     target = board_points(6, 4, 0.03) if target_points_m is None else np.asarray(target_points_m, float)
     sensor, mount = _random_pose(rng, 1.0 if setup == "eye_to_hand" else 0.1), _random_pose(rng, 0.1)
-    chains = sensor @ target_views(camera, target, poses, distance_m, rng) @ np.linalg.inv(mount)
+    chains = sensor @ target_views(camera, target, poses, distance_m, rng, views) @ np.linalg.inv(mount)
     return Rig(
         setup,
         Transform.from_matrix(sensor, "camera", SENSOR_PARENT[setup]),

@@ -36,6 +36,8 @@ from ..calibrate.weighting import NoiseModel
 from ..core.camera import Camera, project_px
 from ..core.transforms import Transform
 from ..detect.boards import MIN_POINTS
+from .information import prior_information
+from .planner import Target, greedy
 
 MARGIN_PX = 10.0  # the target's points this far inside the image
 DEPTH_MARGIN = 0.10  # the depth range seen, widened by this fraction each way
@@ -257,3 +259,13 @@ def information(scene: Scene, effector_in_base, frames: int, noise: NoiseModel, 
     sensor = Transform.from_matrix(scene.sensor, "camera", SENSOR_PARENT[scene.setup])
     mount = Transform.from_matrix(scene.mount, "target", MOUNT_PARENT[scene.setup])
     return data_information(data, sensor, mount, scene.camera, noise, estimate_mount)
+
+
+def choose_recorded(
+    scene: Scene, effector_in_base, count: int, frames, noise: NoiseModel, estimate_mount: bool, criterion: str = "a"
+) -> list[int]:
+    """Indices of ``count`` of the arm poses (N, 4, 4), in the order the planner picks them starting
+    from nothing but the prior: the planner with recorded poses as its candidates
+    (benchmarks/plan_real.py's retrospective check)."""
+    offer = information(scene, effector_in_base, frames, noise, estimate_mount)
+    return greedy(prior_information(offer.shape[-1]), offer, count, criterion, Target())
