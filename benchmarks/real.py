@@ -126,6 +126,27 @@ def jin2023_session(source: Path, folder: Path) -> Path:
 BUILDERS = {"jin2023_eyetobase": jin2023_session, "kuka2_eyeinhand": kuka2_session}
 
 
+def real_folder() -> Path:
+    """shared/real beside the checkout or beside any folder above it (a worktree sits deeper)."""
+    found = [parent / "shared" / "real" for parent in ROOT.parents if (parent / "shared" / "real").is_dir()]
+    return found[0] if found else ROOT.parent / "shared" / "real"
+
+
+def absent(real: Path) -> bool:
+    """Whether a dataset is missing from ``real`` (said so on stdout)."""
+    missing = [name for name in BUILDERS if not (real / name).is_dir()]
+    if missing:
+        print(f"skipped: {', '.join(missing)} not in {real} (the real datasets are not part of the project)")
+    return bool(missing)
+
+
+def make_sessions(real: Path, work: Path) -> None:
+    """Each dataset as a session under ``work``/raw, unless already there."""
+    for name, build in BUILDERS.items():
+        if not (work / "raw" / name).exists():
+            build(real / name, work / "raw" / name)
+
+
 def run_workflow(work: Path) -> None:
     config = [
         f"raw_dir={work / 'raw'}",
@@ -208,18 +229,14 @@ def arm_table(results: Path) -> tuple[pd.DataFrame, str]:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--real", type=Path, default=ROOT.parent / "shared" / "real")
+    parser.add_argument("--real", type=Path, default=real_folder())
     parser.add_argument("--keep", type=Path, help="make the sessions and results here (kept)")
     args = parser.parse_args()
-    missing = [name for name in BUILDERS if not (args.real / name).is_dir()]
-    if missing:
-        print(f"skipped: {', '.join(missing)} not in {args.real} (the real datasets are not part of the project)")
+    if absent(args.real):
         return 2
     with tempfile.TemporaryDirectory(prefix="spotcal-real-") as tmp:
         work = args.keep or Path(tmp)
-        for name, build in BUILDERS.items():
-            if not (work / "raw" / name).exists():
-                build(args.real / name, work / "raw" / name)
+        make_sessions(args.real, work)
         run_workflow(work)
         pd.set_option("display.width", 220)
         table = pd.DataFrame([summary(work / "results" / name, name) for name in BUILDERS])
