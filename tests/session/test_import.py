@@ -9,7 +9,7 @@ import pytest
 import yaml
 from scipy.spatial.transform import Rotation
 
-from fixtures.real import kuka2_session, real_dataset
+from fixtures.real import kuka2_import_arguments, kuka2_session, real_dataset
 from fixtures.small import SMALL_CAMERA
 from fixtures.stages import calibrate_session
 from spotcal.cli import main
@@ -17,7 +17,7 @@ from spotcal.core.errors import SessionError
 from spotcal.core.rotations import CONVENTIONS, from_matrices
 from spotcal.core.transforms import Transform
 from spotcal.problems import EXIT_BAD_INPUT
-from spotcal.session.controller import PoseFormat, read_poses, rotation_names
+from spotcal.session.controller import MATRIX, PoseFormat, read_poses, recorded_format, rotation_names, written
 from spotcal.session.importer import REPORT, new_session
 from spotcal.session.load import load_session
 
@@ -93,6 +93,30 @@ def test_every_convention_unit_and_direction_reads_back_the_poses(tmp_path, pose
     (tmp_path / "p.csv").write_text(pose_text(poses, convention, units, pose_is))
     got = read_poses(tmp_path / "p.csv", PoseFormat(units, convention, pose_is)).effector_in_base
     for a, b in zip(got, poses):
+        dt_m, da_deg = a.distance_to(b)
+        assert dt_m < 1e-9 and da_deg < 1e-8
+
+
+@pytest.mark.parametrize("convention", [*CONVENTIONS, *MATRIX])
+@pytest.mark.parametrize("units, pose_is", [("m", "effector_in_base"), ("mm", "base_in_effector")])
+def test_a_pose_written_as_the_controller_writes_it_reads_back(tmp_path, poses, convention, units, pose_is):
+    """plan.csv's controller columns (`controller.written`) are a line the importer reads as the pose."""
+    fmt = PoseFormat(units, convention, pose_is)
+    lines = []
+    for pose in poses:
+        got = written(pose, fmt)
+        xyz = [got[f"controller_{a}_{units}"] for a in "xyz"]
+        if convention in MATRIX:
+            block = np.array([[got[f"controller_m{r}{c}"] for c in range(3)] for r in range(3)])
+            matrix = np.c_[block, xyz]
+            lines.append(" ".join(f"{v:.15g}" for v in (matrix if convention == "matrix" else matrix.T).ravel()))
+        else:
+            lines.append(
+                " ".join(f"{v:.15g}" for v in [*xyz, *(got[f"controller_{n}"] for _, n in rotation_names(convention))])
+            )
+    header = [] if convention in MATRIX else ["x y z " + " ".join(n for _, n in rotation_names(convention))]
+    (tmp_path / "p.txt").write_text("\n".join(header + lines) + "\n")
+    for a, b in zip(read_poses(tmp_path / "p.txt", fmt).effector_in_base, poses):
         dt_m, da_deg = a.distance_to(b)
         assert dt_m < 1e-9 and da_deg < 1e-8
 
@@ -319,22 +343,13 @@ def test_a_matrix_line_that_is_not_a_pose_is_refused_naming_the_line(tmp_path, c
 
 
 KUKA2 = real_dataset("kuka2_eyeinhand")
-# docs/first-session.md §6: the session.yaml template of the RWHE-Calib kuka_2 import (as benchmarks/real.py)
-KUKA2_SETTINGS = {
-    "format": "spotcal-session/2",
-    "kind": "calibration",
-    "setup": "eye_in_hand",
-    "target": {"type": "chessboard", "pattern": [17, 24], "square": 0.015},
-}
 
 
 @pytest.mark.skipif(KUKA2 is None, reason="../shared/real/kuka2_eyeinhand is absent (real data, not in the repo)")
 def test_the_rwhe_calib_kuka_2_pose_file_imports_as_the_benchmark_session_to_1e_9_m(tmp_path):
     """RobotPosesVec.txt (16 row-major numbers a line, metres, effector_in_base) with --rotation matrix
     gives the poses of benchmarks/real.py's own conversion; both sessions then calibrate alike."""
-    (tmp_path / "kuka2.yaml").write_text(yaml.safe_dump(KUKA2_SETTINGS, sort_keys=False))
-    args = ["--poses", str(KUKA2 / "RobotPosesVec.txt"), "--images", str(KUKA2), "--units", "m", "--rotation", "matrix"]
-    assert main(["import", str(tmp_path / "raw" / "kuka2"), *args, "--settings", str(tmp_path / "kuka2.yaml")]) == 0
+    assert main(["import", str(tmp_path / "raw" / "kuka2"), *kuka2_import_arguments(KUKA2, tmp_path)]) == 0
 
     imported = load_session(tmp_path / "raw" / "kuka2")
     benchmark = load_session(kuka2_session(KUKA2, tmp_path / "benchmark" / "kuka2"))
@@ -347,3 +362,5 @@ def test_the_rwhe_calib_kuka_2_pose_file_imports_as_the_benchmark_session_to_1e_
         distance_m, angle_deg = ours.distance_to(theirs)
         assert distance_m <= 1e-9 and np.radians(angle_deg) <= 1e-9
     assert "ignored in" in (tmp_path / "raw" / "kuka2" / REPORT).read_text()  # SOURCE.md and the pose file itself
+    assert recorded_format(tmp_path / "raw" / "kuka2") == PoseFormat("m", "matrix", "effector_in_base")
+    assert recorded_format(tmp_path / "benchmark" / "kuka2") is None

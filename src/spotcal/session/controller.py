@@ -27,6 +27,7 @@ import numpy as np
 
 from ..core import rotations
 from ..core.errors import SessionError
+from ..core.io import read_yaml
 from ..core.transforms import Transform
 
 UNITS_M = {"mm": 1e-3, "m": 1.0}
@@ -44,6 +45,7 @@ MATRIX = {
 MATRIX_SIZES = (12, 16)  # 3 rows of 4 (the last row implied), or the whole 4x4
 ORTHONORMAL = 1e-6  # |R^T R - I|, or the last row off 0 0 0 1, beyond this: not a pose, whatever the rounding
 ROTATIONS = (*rotations.CONVENTIONS, *MATRIX)  # every --rotation a pose file may use
+POSE_FORMAT = "pose_format.yaml"  # an imported session's: how its controller writes poses (plan.csv writes so too)
 
 
 @dataclass(frozen=True)
@@ -150,6 +152,36 @@ def _placed(rotation: np.ndarray, position: np.ndarray, fmt: PoseFormat) -> Tran
     child, parent = fmt.pose_is.split("_in_")
     pose = Transform.from_rotation_translation(rotation, position * UNITS_M[fmt.units], child, parent)
     return pose if fmt.pose_is == "effector_in_base" else pose.inverse()
+
+
+def written(effector_in_base: Transform, fmt: PoseFormat) -> dict:
+    """The pose as a line of ``fmt`` would write it (`_placed` undone), as ``controller_<name>``
+    columns: the position in its unit (``x_mm`` or ``x_m``), then the rotation's numbers by the
+    convention's names, or the rotation block of the 4x4 (``m<row><column>``) for a `MATRIX` format."""
+    pose = effector_in_base if fmt.pose_is == "effector_in_base" else effector_in_base.inverse()
+    position = {f"{a}_{fmt.units}": v / UNITS_M[fmt.units] for a, v in zip(POSITION, pose.translation_m)}
+    if fmt.rotation in MATRIX:
+        rotation = {f"m{r}{c}": pose.matrix[r, c] for r in range(3) for c in range(3)}
+    else:
+        numbers = rotations.from_matrices(pose.rotation, fmt.rotation)[0]
+        rotation = dict(zip(rotations.columns(fmt.rotation), numbers))
+    return {f"controller_{name}": value for name, value in {**position, **rotation}.items()}
+
+
+def recorded_format(folder) -> PoseFormat | None:
+    """How the controller whose pose file this session was imported from writes a pose
+    (`POSE_FORMAT`), None for a session not so imported."""
+    path = Path(folder) / POSE_FORMAT
+    if not path.is_file():
+        return None
+    doc = read_yaml(path)
+    try:
+        fmt = PoseFormat(str(doc["units"]), str(doc["rotation"]), str(doc["pose_is"]))
+    except (KeyError, TypeError):
+        raise SessionError(path, "expected units, rotation and pose_is (written by spotcal import)") from None
+    if fmt.units not in UNITS_M or fmt.rotation not in ROTATIONS or fmt.pose_is not in POSE_IS:
+        raise SessionError(path, f"units {fmt.units!r}, rotation {fmt.rotation!r} or pose_is {fmt.pose_is!r} unknown")
+    return fmt
 
 
 def _matrix_problem(values: np.ndarray, rotation: str) -> str | None:

@@ -28,7 +28,7 @@ from ..core.io import read_yaml
 from ..core.tftree import TfGap
 from ..core.transforms import Transform
 from . import bag as rosbag
-from .controller import IMAGE_SUFFIXES, PoseFormat, Readings, list_images, read_poses
+from .controller import IMAGE_SUFFIXES, POSE_FORMAT, PoseFormat, Readings, list_images, read_poses
 from .frames import check_frames
 from .load import check_session_name, load_session, validate_session_yaml
 from .model import BASE_COLUMNS, FORMAT, POSE_COLUMNS, Capture, Detection, Plate, Session
@@ -126,8 +126,10 @@ def finish(staged: Path, folder: Path, document: dict, table: pd.DataFrame, sett
         raise SessionError(where, exc.message, exc.row) from None
 
 
-def write_report(staged: Path, report: list[str]) -> None:
-    write_session_files(staged, extra={REPORT: "\n".join(report) + "\n"})
+def write_report(staged: Path, report: list[str], fmt: PoseFormat | None = None) -> None:
+    """import_report.txt and, for a pose file, how it wrote its poses (`POSE_FORMAT`)."""
+    described = None if fmt is None else {"units": fmt.units, "rotation": fmt.rotation, "pose_is": fmt.pose_is}
+    write_session_files(staged, extra={REPORT: "\n".join(report) + "\n", POSE_FORMAT: described})
 
 
 def _frames_of(readings: Readings, images, frames_per_pose: int, path: Path) -> list[tuple[int, str]]:
@@ -211,7 +213,7 @@ def import_poses(
             report += [
                 f"frame {r.frame} ({r.file}): {r.status}: {r.message}" for r in check_frames(session).itertuples()
             ]
-        write_report(staged, report)
+        write_report(staged, report, fmt)
     return report
 
 
