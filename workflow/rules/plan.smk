@@ -20,6 +20,8 @@ rule plan_poses:
         target_deg=PLAN.get("target_deg", 0.1),
         seed=PLAN.get("seed", 0),
         candidates=PLAN.get("candidates", 150),
+        hull_margin_m=PLAN.get("hull_margin_m"),
+        depth_margin=PLAN.get("depth_margin"),
     priority: calibration_first
     log:
         log_file("plan_poses"),

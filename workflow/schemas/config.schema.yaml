@@ -40,6 +40,8 @@ properties:
       target_deg: {type: number, exclusiveMinimum: 0, description: "stopping rule: predicted 1 sigma of each rotation component"}
       seed: {type: integer}
       candidates: {type: integer, minimum: 1}
+      hull_margin_m: {type: number, minimum: 0, description: "a board session with Cartesian readings: candidates at most this far outside the recorded positions' hull (m)"}
+      depth_margin: {type: number, minimum: 0, description: "a board session: the range of target distances seen, widened by this fraction each way"}
       study_seeds: {type: integer, minimum: 1}
       study:  # `--config plan="{study: false}"` arrives as the string "false"
         enum: [true, false, "true", "false", auto]

@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..paths import rule_files
+from .general import DEPTH_MARGIN, HULL_MARGIN_M
 from .planner import CRITERIA
 from .stage import plan_poses
 
@@ -29,6 +30,20 @@ def add_arguments(parser) -> None:
         help="YAML with the camera block (width, height, fx, fy, cx, cy, dist) where session.yaml has none, "
         "and optionally in_base: a rough camera_in_base (4x4, m) to plan before the first calibration",
     )
+    parser.add_argument(
+        "--hull-margin-m",
+        type=float,
+        default=HULL_MARGIN_M,
+        help="a board session with Cartesian readings: candidates at most this far outside the recorded positions' "
+        f"hull (default {HULL_MARGIN_M:g} m)",
+    )
+    parser.add_argument(
+        "--depth-margin",
+        type=float,
+        default=DEPTH_MARGIN,
+        help=f"a board session: the range of target distances seen, widened by this fraction each way "
+        f"(default {DEPTH_MARGIN:g})",
+    )
     parser.add_argument("--out", type=Path, help="plan table (default <results-dir>/<name>/plan.csv)")
 
 
@@ -47,6 +62,8 @@ def run(args) -> int:
         robot=args.robot,
         robot_frame=args.robot_frame,
         camera=args.camera,
+        hull_margin_m=args.hull_margin_m,
+        depth_margin=args.depth_margin,
     )
     for line in lines:
         print(line)

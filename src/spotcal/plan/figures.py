@@ -20,8 +20,8 @@ STUDY_PLOT = "plots/plan_study.png"
 def write_plan_figures(plan, target: Target, manifest_path) -> Path:
     """The predicted-1σ curve of the session's poses then the planned ones, and plan_figures.json."""
     manifest = Manifest(Path(manifest_path).parent)
-    figure = plot_convergence(plan.curve, target, len(plan.session_effector_in_base), plan.enough_at)
     sensor = plan.sources.get("sensor", "camera_in_base")
+    figure = plot_convergence(plan.curve, target, len(plan.session_effector_in_base), plan.enough_at, sensor)
     manifest.add(
         figure,
         CONVERGENCE_PLOT,

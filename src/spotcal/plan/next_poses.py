@@ -33,6 +33,7 @@ from ..core.io import read_yaml
 from ..core.lab import LAB_CAMERA_IN_BASE, REPEATABILITY_DEG, REPEATABILITY_M
 from ..core.robot import BUILTIN_URDFS, load_robot, urdf_path
 from ..core.transforms import Transform
+from ..session.controller import PoseFormat, recorded_format, written
 from ..session.format2 import CAMERA_KEYS
 from ..session.legacy import read_legacy_config
 from ..session.limits import optional_session_file
@@ -81,11 +82,16 @@ def read_calibration(path: Path) -> dict | None:
 class Rig:
     """What the command line gives where the session does not say: ``robot`` (a URDF path or a
     built-in name) and its ``frame``; ``camera``: a YAML file with the camera block (and optionally
-    ``in_base``, a rough camera_in_base, 4x4 in metres)."""
+    ``in_base``, a rough camera_in_base, 4x4 in metres); for a target other than the plate, how far
+    candidates may go beyond what the session shows (`general.scene_of`): ``hull_margin_m`` outside
+    the recorded positions' hull (Cartesian readings), ``depth_margin`` (a fraction) beyond the
+    depths seen."""
 
     robot: str | None = None
     frame: str | None = None
     camera: Path | None = None
+    hull_margin_m: float = G.HULL_MARGIN_M
+    depth_margin: float = G.DEPTH_MARGIN
 
 
 def _session_doc(session: Session) -> dict:
@@ -290,7 +296,7 @@ def _chosen(prior, have, offer, count, criterion: str, target: Target) -> tuple[
 def _plan(place, existing, pool, have, offer, estimate_mount: bool, count, criterion, target, noise, sources) -> Plan:
     """The plan of ``pool``'s candidates (their information ``offer``) after the session's poses
     (``have``), from the prior of the sensor (and the mount where it is estimated)."""
-    chosen, curve = _chosen(prior_information(12 if estimate_mount else 6), have, offer, count, criterion, target)
+    chosen, curve = _chosen(prior_information(offer.shape[-1]), have, offer, count, criterion, target)
     enough = first_enough(curve, target, MIN_CALIBRATION_POSES)
     return Plan(place, existing, [pool[i] for i in chosen], curve, enough, noise, sources)
 
@@ -333,6 +339,8 @@ def _plan_points(session, calibration_json: Path, count, target: Target, seed, c
         session.target.type,
         accepted,
         cartesian=recorded_q is None,
+        depth_margin=rig.depth_margin,
+        hull_margin_m=rig.hull_margin_m,
     )
     noise, noise_source = _noise(session, calibration, calibration_json, None)
     estimate_mount = bool(calibration.get("target_mount_estimated", not session.target.mount_known))
@@ -382,16 +390,22 @@ def read_calibration_points(path: Path, setup: str) -> dict:
     return doc
 
 
-def _pose_columns(effector_in_base: Transform) -> dict:
+def _pose_columns(effector_in_base: Transform, fmt: PoseFormat | None) -> dict:
+    """effector_in_base in metres and a quaternion (xyzw), and as the session's controller writes it
+    where its import said how (`session.controller.written`)."""
     x, y, z = effector_in_base.translation_m
     qx, qy, qz, qw = effector_in_base.quat_xyzw
-    return {"x": x, "y": y, "z": z, "qx": qx, "qy": qy, "qz": qz, "qw": qw}
+    controller = {} if fmt is None else written(effector_in_base, fmt)
+    return {"x": x, "y": y, "z": z, "qx": qx, "qy": qy, "qz": qz, "qw": qw, **controller}
 
 
 def plan_table(plan: Plan, session: Session) -> pd.DataFrame:
     """plan.csv: one row per pose, the session's first (``source`` session), then the planned ones;
     joint angles (rad), effector_in_base (m, quaternion xyzw), the plate centre pixel predicted
-    under the camera estimate, and the predicted 1σ of camera_in_base after that pose."""
+    under the camera estimate, and the predicted 1σ of camera_in_base after that pose; for a session
+    imported from a controller's pose file, the poses also in its units and rotation convention
+    (``controller_*``, `session.controller.POSE_FORMAT`)."""
+    fmt = recorded_format(session.folder)
     first = session.frames.groupby("pose", sort=True).head(1)
     joints = joint_columns(session.frames.columns)
     rows = []
@@ -401,7 +415,7 @@ def plan_table(plan: Plan, session: Session) -> pd.DataFrame:
                 "source": "session",
                 "pose": int(frame["pose"]),
                 **{j: frame[j] for j in joints},
-                **_pose_columns(Transform.from_matrix(matrix, "effector", "base")),
+                **_pose_columns(Transform.from_matrix(matrix, "effector", "base"), fmt),
             }
         )
     next_pose = int(first["pose"].max()) + 1
@@ -411,7 +425,7 @@ def plan_table(plan: Plan, session: Session) -> pd.DataFrame:
                 "source": "plan",
                 "pose": next_pose + k,
                 **{f"q{j + 1}": q for j, q in enumerate(() if c.q_rad is None else c.q_rad)},
-                **_pose_columns(c.effector_in_base),
+                **_pose_columns(c.effector_in_base, fmt),
                 "u_px": c.centre_px[0],
                 "v_px": c.centre_px[1],
                 "depth_m": c.depth_m,

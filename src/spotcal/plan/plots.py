@@ -12,8 +12,11 @@ STRATEGY_STYLE = {
 PANELS = (("tx_mm", "ty_mm", "tz_mm"), ("rx_deg", "ry_deg", "rz_deg"))
 
 
-def plot_convergence(curve, target, session_poses: int, enough_at: int | None) -> plt.Figure:
-    """Predicted 1σ of camera_in_base per component after each pose (plan.csv), log scale.
+def plot_convergence(
+    curve, target, session_poses: int, enough_at: int | None, sensor: str = "camera_in_base"
+) -> plt.Figure:
+    """Predicted 1σ of the ``sensor`` pose (camera_in_base, or camera_in_effector eye-in-hand) per
+    component after each pose (plan.csv), log scale.
 
     Poses up to ``session_poses`` are the session's own; later ones are the planned ones.
     """
@@ -31,8 +34,9 @@ def plot_convergence(curve, target, session_poses: int, enough_at: int | None) -
         ax.set_xlabel("poses")
         ax.set_ylabel(f"predicted 1σ [{unit}]")
         ax.legend(fontsize=7)
-    axes[0].set_title("translation of camera_in_base (base axes)", fontsize=9)
-    axes[1].set_title("rotation of camera_in_base (about base axes)", fontsize=9)
+    parent = sensor.split("_in_")[-1]
+    axes[0].set_title(f"translation of {sensor} ({parent} axes)", fontsize=9)
+    axes[1].set_title(f"rotation of {sensor} (about {parent} axes)", fontsize=9)
     return fig
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 
@@ -34,19 +35,25 @@ def plan_poses(
     robot: str | None = None,
     robot_frame: str | None = None,
     camera=None,
+    hull_margin_m: float | None = None,
+    depth_margin: float | None = None,
 ) -> list[str]:
     """plan.csv (the next poses and the predicted 1σ after each), the convergence plot and
     plan_figures.json; returns the summary lines `spotcal plan` prints. ``planned``: how many poses
     to propose (None: until the predicted 1σ meets the target).
 
     ``frames``, ``calibration``: the session's frames.csv and calibration.json, used where they exist.
-    ``robot``, ``robot_frame``, ``camera``: what the session does not state (`next_poses.Rig`).
+    ``robot``, ``robot_frame``, ``camera``: what the session does not state; ``hull_margin_m``,
+    ``depth_margin``: how far a board's candidates may go beyond the session's poses (`next_poses.Rig`;
+    None: its defaults).
     """
     folder = Path(session_yaml).parent
     target = Target(target_mm, target_deg)
     with guard("plan", Path(plan).parent / "problems.csv", folder.name):
         session = load_session(folder)
+        margins = {"hull_margin_m": hull_margin_m, "depth_margin": depth_margin}
         rig = Rig(robot, robot_frame, None if camera is None else Path(camera))
+        rig = replace(rig, **{k: float(v) for k, v in margins.items() if v is not None})
         proposal = plan_session(session, calibration, frames, planned, target, seed, candidates, criterion, rig)
         write_csv(plan, plan_table(proposal, session))
         write_plan_figures(proposal, target, figures)
