@@ -18,6 +18,7 @@ geometry of the views.
 
     .venv/bin/python benchmarks/plan_real.py [--real ../shared/real] [--work DIR] [--subsets 200]
                                              [--k 6 8 10 15] [--seed 0] [--bootstrap 2000]
+                                             [--arm] [--sessions NAME ...]
 
 ``--work``: the sessions and their results are made (and reused) there; default a temporary folder.
 Exits 2 when the data is absent.
@@ -36,6 +37,7 @@ import numpy as np
 import pandas as pd
 from real import BUILDERS, absent, make_sessions, real_folder, run_workflow
 
+from spotcal.calibrate.arm import ArmCorrection, from_parameters
 from spotcal.calibrate.observations import first_effector_per_pose
 from spotcal.calibrate.points import POINT_COLUMNS, PointData, point_data
 from spotcal.calibrate.refine import refine
@@ -65,9 +67,11 @@ class Recorded:
     estimate_mount: bool
     noise: NoiseModel
     scene: Scene
+    arm: ArmCorrection | None = None  # the calibration's arm error model, where planned and fitted with it
 
 
-def recorded(raw: Path, results: Path) -> Recorded:
+def recorded(raw: Path, results: Path, with_arm: bool = False) -> Recorded:
+    """The session's kept poses and its calibration; ``with_arm``: its arm error model too."""
     session = load_session(raw)
     calibration = json.loads((results / "calibration.json").read_text())
     table = read_csv_checked(results / "points.csv", POINT_COLUMNS, "run the detect stage first")
@@ -89,15 +93,21 @@ def recorded(raw: Path, results: Path) -> Recorded:
         data.effector_in_base,
         cartesian=True,
     )
-    return Recorded(raw.name, data, camera, sensor, mount, bool(calibration["target_mount_estimated"]), noise, scene)
+    model = calibration["arm_model"]
+    arm = from_parameters(model["name"], model["parameters"]) if with_arm else None
+    estimate_mount = bool(calibration["target_mount_estimated"])
+    return Recorded(raw.name, data, camera, sensor, mount, estimate_mount, noise, scene, arm)
 
 
 def held_out(rec: Recorded, chosen) -> pd.DataFrame:
-    """The held-out points' errors (`validation.prediction_errors`) of the plain fit on ``chosen``."""
+    """The held-out points' errors (`validation.prediction_errors`) of the least-squares fit on
+    ``chosen`` (with the arm error model, where ``rec`` has one, fitted too and correcting the
+    held-out readings, as `validation.leave_one_out` does)."""
     taken = rec.data.subset(np.sort(chosen))
-    fit = refine(taken, rec.camera, rec.sensor, rec.mount, rec.estimate_mount, jacobian=False)
-    others = np.setdiff1d(np.arange(len(rec.data)), chosen)
-    return prediction_errors(rec.data.subset(others), rec.camera, fit.sensor, fit.mount)
+    fit = refine(taken, rec.camera, rec.sensor, rec.mount, rec.estimate_mount, jacobian=False, arm=rec.arm)
+    others = rec.data.subset(np.setdiff1d(np.arange(len(rec.data)), chosen))
+    others = others if fit.arm is None else fit.arm.apply(others)
+    return prediction_errors(others, rec.camera, fit.sensor, fit.mount)
 
 
 def _median_by_pose(table: pd.DataFrame, poses) -> tuple[float, float]:
@@ -109,7 +119,8 @@ def _median_by_pose(table: pd.DataFrame, poses) -> tuple[float, float]:
 
 def compare(rec: Recorded, k: int, subsets: int, rng, boots: int) -> dict:
     """The planner's k poses against ``subsets`` random k-subsets (module docstring)."""
-    order = choose_recorded(rec.scene, rec.data.effector_in_base, k, rec.data.frames, rec.noise, rec.estimate_mount)
+    data, noise = rec.data, rec.noise
+    order = choose_recorded(rec.scene, data.effector_in_base, k, data.frames, noise, rec.estimate_mount, "a", rec.arm)
     planned = held_out(rec, order)
     random_px, random_mm = np.array(
         [
@@ -126,6 +137,7 @@ def compare(rec: Recorded, k: int, subsets: int, rng, boots: int) -> dict:
     low, high = np.percentile(ratios, [2.5, 97.5])
     return {
         "session": rec.name,
+        "arm model": "plain" if rec.arm is None else rec.arm.name,
         "poses": len(rec.data),
         "k": k,
         "planner px": plan_px,
@@ -158,6 +170,12 @@ def main() -> int:
     parser.add_argument("--k", type=int, nargs="+", default=[6, 8, 10, 15])
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--bootstrap", type=int, default=2000)
+    parser.add_argument(
+        "--arm",
+        action="store_true",
+        help="plan and fit with the arm error model each calibration chose (plain where it chose none)",
+    )
+    parser.add_argument("--sessions", nargs="+", default=list(BUILDERS), choices=list(BUILDERS))
     args = parser.parse_args()
     if absent(args.real):
         return 2
@@ -165,8 +183,8 @@ def main() -> int:
         work = args.work or Path(tmp)
         prepared(args.real, work)
         rows = []
-        for name in BUILDERS:
-            rec = recorded(work / "raw" / name, work / "results" / name)
+        for name in args.sessions:
+            rec = recorded(work / "raw" / name, work / "results" / name, args.arm)
             rng = np.random.default_rng(args.seed)
             rows += [compare(rec, k, args.subsets, rng, args.bootstrap) for k in args.k]
     table = pd.DataFrame(rows)

@@ -6,7 +6,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from spotcal.calibrate.arm import ArmCorrection
+from spotcal.calibrate.arm import ArmCorrection, from_parameters
 from spotcal.calibrate.outputs import point_calibration_document
 from spotcal.calibrate.point_pipeline import calibrate_points
 from spotcal.calibrate.synthetic import random_rig, synthetic_point_data
@@ -63,3 +63,18 @@ def test_without_an_arm_error_the_plain_model_is_kept_and_the_answer_unchanged(s
     assert found.arm["name"] == "plain" and found.fit.arm is None, found.arm["models"]
     assert found.arm["loo_with"] == found.arm["loo_without"]
     assert 0.55 <= found.coverage["share_reported"] <= 0.80, found.coverage
+
+
+def test_the_arm_model_is_read_back_from_its_parameters():
+    centre = np.array([0.1, -0.2, 0.3])
+    for name, values in (
+        ("target_scale", [0.003]),
+        ("affine", np.arange(9) * 1e-3),
+        ("affine_rotation", np.arange(18) * 1e-3),
+    ):
+        arm = ArmCorrection(name, np.asarray(values, float), centre)
+        back = from_parameters(name, arm.parameters())
+        assert back.name == name and np.allclose(back.values, arm.values) and np.allclose(back.centre_m, centre)
+    assert from_parameters("plain", {}) is None
+    with pytest.raises(ValueError, match="affine"):
+        from_parameters("affine", {"centre_m": centre})

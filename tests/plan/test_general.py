@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from spotcal.calibrate.arm import ArmCorrection
 from spotcal.calibrate.synthetic import board_points, random_rig
-from spotcal.calibrate.uncertainty import pose_information
+from spotcal.calibrate.uncertainty import camera_covariance, pose_information
 from spotcal.calibrate.weighting import NoiseModel
 from spotcal.plan import general as G
 from spotcal.plan.information import prior_information
@@ -116,3 +117,18 @@ def test_the_planner_picks_usable_candidates_that_lower_the_predicted_sigma(setu
     chosen = greedy(prior_information(6) + have.sum(axis=0), offer, 5)
     curve = sigma_curve(prior_information(6), np.concatenate([have, offer[chosen]]))
     assert (np.diff(curve["tx_mm"].to_numpy()) <= 1e-12).all() and curve["tx_mm"].iloc[-1] < curve["tx_mm"].iloc[3]
+
+
+@pytest.mark.parametrize("setup", SETUPS)
+def test_with_the_calibrations_arm_model_the_sensor_is_predicted_less_sure(setup):
+    """The arm's parameters estimated beside the sensor and the mount (as the fit does) can only widen
+    the sensor's predicted covariance: its block of the inverse of a larger information matrix."""
+    rig, scene = rig_and_scene(setup)
+    arm = ArmCorrection.zero("affine", rig.effector_in_base)  # at zero: the same readings, only more unknowns
+    plain = camera_covariance(
+        G.information(scene, rig.effector_in_base, 1, NOISE, True).sum(axis=0) + prior_information(12)
+    )
+    with_arm = G.information(scene, rig.effector_in_base, 1, NOISE, True, arm)
+    assert with_arm.shape[-1] == 12 + 9
+    wider = camera_covariance(with_arm.sum(axis=0) + prior_information(21)) - plain
+    assert np.linalg.eigvalsh(wider).min() > -1e-9 * np.abs(plain).max() and np.trace(wider) > 0

@@ -106,6 +106,28 @@ class ArmCorrection:
         return out
 
 
+def from_parameters(name: str, parameters: dict) -> ArmCorrection | None:
+    """The correction calibration.json's ``arm_model`` names (`ArmCorrection.parameters` read
+    back), None for ``plain``; a ValueError names what is missing or malformed."""
+    if name not in SIZES:
+        raise ValueError(f"unknown arm model {name!r}; known: {', '.join(ORDER)}")
+    if name == PLAIN:
+        return None
+    try:
+        values = {
+            "target_scale": lambda: [float(parameters["target_scale"]) - 1.0],
+            "affine": lambda: np.ravel(np.asarray(parameters["B"], float).reshape(3, 3)),
+            "affine_rotation": lambda: np.r_[
+                np.ravel(np.asarray(parameters["B"], float).reshape(3, 3)),
+                np.ravel(np.asarray(parameters["C_rad_per_m"], float).reshape(3, 3)),
+            ],
+        }[name]()
+        centre = np.asarray(parameters["centre_m"], float).reshape(3)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ValueError(f"arm model {name!r}: parameters {exc}") from None
+    return ArmCorrection(name, np.asarray(values, float), centre)
+
+
 def sigmas(name: str, sigma) -> dict:
     """The 1σ of a model's parameters (``sigma``: (SIZES[name],), `ArmCorrection.values`' order), named as
     `ArmCorrection.parameters` names them."""

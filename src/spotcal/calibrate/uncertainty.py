@@ -107,15 +107,24 @@ def pose_information(
 
 
 def data_information(
-    data: PointData, sensor: Transform, mount: Transform, camera: Camera, noise: NoiseModel, estimate_mount: bool
+    data: PointData,
+    sensor: Transform,
+    mount: Transform,
+    camera: Camera,
+    noise: NoiseModel,
+    estimate_mount: bool,
+    arm=None,
 ) -> np.ndarray:
     """`pose_information` of the poses of ``data`` with only the points it has seen (finite pixels;
-    their values are not used): a pose showing part of a board adds the information of that part."""
+    their values are not used): a pose showing part of a board adds the information of that part.
+    With ``arm`` (`arm.ArmCorrection`, the calibration's arm error model) its parameters follow the
+    sensor's and the mount's, as in the fit (`refine.Model`), so the sensor's block of the inverse
+    is the sensor's uncertainty with the arm's error estimated too."""
     if not len(data):
-        size = 12 if estimate_mount else 6
+        size = (12 if estimate_mount else 6) + (0 if arm is None else arm.size)
         return np.zeros((0, size, size))
-    model = Model(data, camera, sensor, mount, estimate_mount)
-    robot = robot_jacobians(data, camera, sensor, mount)
+    model = Model(data, camera, sensor, mount, estimate_mount, arm=arm)
+    robot = robot_jacobians(data if arm is None else arm.apply(data), camera, sensor, mount)
     whitened = pose_whitening(robot, data.frames, noise, model.mask, model.kinds).whiten(
         model.jacobian(model.size * [0.0])
     )

@@ -250,22 +250,32 @@ def sample(scene: Scene, recorded: np.ndarray, count: int, rng, robot=None, reco
     return found
 
 
-def information(scene: Scene, effector_in_base, frames: int, noise: NoiseModel, estimate_mount: bool) -> np.ndarray:
-    """(N, p, p) the information each arm pose adds, from the points it shows (the engine's model)."""
+def information(
+    scene: Scene, effector_in_base, frames: int, noise: NoiseModel, estimate_mount: bool, arm=None
+) -> np.ndarray:
+    """(N, p, p) the information each arm pose adds, from the points it shows (the engine's model;
+    with the calibration's ``arm`` error model, `arm.ArmCorrection`, its parameters too)."""
     e = np.asarray(effector_in_base, float).reshape(-1, 4, 4)
     seen = in_view(scene, e)
     pixels = np.where(seen[..., None], np.zeros(2), np.nan)
     data = PointData(np.arange(len(e)), e, pixels, np.full(len(e), frames), scene.points_m, scene.setup)
     sensor = Transform.from_matrix(scene.sensor, "camera", SENSOR_PARENT[scene.setup])
     mount = Transform.from_matrix(scene.mount, "target", MOUNT_PARENT[scene.setup])
-    return data_information(data, sensor, mount, scene.camera, noise, estimate_mount)
+    return data_information(data, sensor, mount, scene.camera, noise, estimate_mount, arm)
 
 
 def choose_recorded(
-    scene: Scene, effector_in_base, count: int, frames, noise: NoiseModel, estimate_mount: bool, criterion: str = "a"
+    scene: Scene,
+    effector_in_base,
+    count: int,
+    frames,
+    noise: NoiseModel,
+    estimate_mount: bool,
+    criterion: str = "a",
+    arm=None,
 ) -> list[int]:
     """Indices of ``count`` of the arm poses (N, 4, 4), in the order the planner picks them starting
     from nothing but the prior: the planner with recorded poses as its candidates
-    (benchmarks/plan_real.py's retrospective check)."""
-    offer = information(scene, effector_in_base, frames, noise, estimate_mount)
+    (benchmarks/plan_real.py's retrospective check); ``arm``: as `information`."""
+    offer = information(scene, effector_in_base, frames, noise, estimate_mount, arm)
     return greedy(prior_information(offer.shape[-1]), offer, count, criterion, Target())
