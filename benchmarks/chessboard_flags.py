@@ -168,10 +168,10 @@ def main() -> int:
     parser.add_argument("--bootstrap", type=int, default=10, help="bootstrap resamples of each calibration")
     args = parser.parse_args()
     sys.path.insert(0, str(ROOT / "benchmarks"))
-    from detect_real import _shared_real
+    from detect_real import real_folder
     from real import kuka2_session
 
-    source = (args.real or _shared_real()) / "kuka2_eyeinhand"
+    source = (args.real or real_folder()) / "kuka2_eyeinhand"
     pd.set_option("display.width", 200)
     with tempfile.TemporaryDirectory(prefix="spotcal-flags-") as tmp:
         work = Path(tmp)

@@ -101,7 +101,7 @@ def describe(row: dict) -> str:
     )
 
 
-def _shared_real() -> Path:
+def real_folder() -> Path:
     """``shared/real`` beside the checkout or a folder above it (worktrees sit deeper)."""
     found = [parent / "shared" / "real" for parent in ROOT.parents if (parent / "shared" / "real").is_dir()]
     return found[0] if found else ROOT.parent / "shared" / "real"
@@ -109,7 +109,7 @@ def _shared_real() -> Path:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--real", type=Path, default=_shared_real(), help="default: ../shared/real above the checkout")
+    parser.add_argument("--real", type=Path, default=real_folder(), help="default: ../shared/real above the checkout")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--repeats", type=int, default=2)
     args = parser.parse_args()

@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import yaml
-from detect_real import _shared_real
+from detect_real import real_folder
 from real_speed import speed_rows
 from scipy.spatial.transform import Rotation
 
@@ -131,6 +131,21 @@ def jin2023_session(source: Path, folder: Path) -> Path:
 BUILDERS = {"jin2023_eyetobase": jin2023_session, "kuka2_eyeinhand": kuka2_session}
 
 
+def absent(real: Path) -> bool:
+    """Whether a dataset is missing from ``real`` (said so on stdout)."""
+    missing = [name for name in BUILDERS if not (real / name).is_dir()]
+    if missing:
+        print(f"skipped: {', '.join(missing)} not in {real} (the real datasets are not part of the project)")
+    return bool(missing)
+
+
+def make_sessions(real: Path, work: Path) -> None:
+    """Each dataset as a session under ``work``/raw, unless already there."""
+    for name, build in BUILDERS.items():
+        if not (work / "raw" / name).exists():
+            build(real / name, work / "raw" / name)
+
+
 def run_workflow(work: Path) -> None:
     config = [
         f"raw_dir={work / 'raw'}",
@@ -213,18 +228,14 @@ def arm_table(results: Path) -> tuple[pd.DataFrame, str]:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--real", type=Path, default=_shared_real(), help="default: ../shared/real above the checkout")
+    parser.add_argument("--real", type=Path, default=real_folder(), help="default: ../shared/real above the checkout")
     parser.add_argument("--keep", type=Path, help="make the sessions and results here (kept)")
     args = parser.parse_args()
-    missing = [name for name in BUILDERS if not (args.real / name).is_dir()]
-    if missing:
-        print(f"skipped: {', '.join(missing)} not in {args.real} (the real datasets are not part of the project)")
+    if absent(args.real):
         return 2
     with tempfile.TemporaryDirectory(prefix="spotcal-real-") as tmp:
         work = args.keep or Path(tmp)
-        for name, build in BUILDERS.items():
-            if not (work / "raw" / name).exists():
-                build(args.real / name, work / "raw" / name)
+        make_sessions(args.real, work)
         run_workflow(work)
         pd.set_option("display.width", 220)
         table = pd.DataFrame([summary(work / "results" / name, name) for name in BUILDERS])
