@@ -55,6 +55,21 @@ def test_joint_offsets_are_added_to_the_reported_joints(make_session):
         np.testing.assert_allclose(np.degrees(q.to_numpy() - q_true[pose]["q_true"]), offsets, atol=1e-6)
 
 
+def test_a_position_error_is_affine_about_the_poses_mean_and_recorded(make_session):
+    """The reported positions t give the true ones as t + B (t - mean t), the `affine` arm model's form."""
+    b = np.array([[0.005, -0.002, 0.0], [0.001, 0.004, 0.0], [0.0, 0.003, -0.005]])
+    clean = {"poses": 4, "frames": 1, "repeatability_m": 0.0, "repeatability_deg": 0.0}
+    folder = make_session("charuco", 3, position_error=b.ravel().tolist(), **clean)
+    session, truth = load_session(folder), yaml.safe_load((folder / "truth.yaml").read_text())
+    reported = np.stack([e.translation_m for e in session.effector_in_base])
+    true = np.stack([np.asarray(truth["poses"][p]["effector_in_base"])[:3, 3] for p in session.frames["pose"]])
+    np.testing.assert_allclose(reported + (reported - reported.mean(axis=0)) @ b.T, true, atol=1e-9)
+    assert not np.allclose(reported, true, atol=1e-4)
+    assert truth["noise"]["position_error"] == b.ravel().tolist()
+    with pytest.raises(ValueError, match="board scenarios"):
+        simulate_session(folder.parent / "lab", "lab", 1, position_error=b.ravel().tolist(), **SMALL)
+
+
 def test_plate_offset_makes_session_yaml_state_the_nominal_mounting(make_session):
     folder = make_session("lab", 8, plate_offset_m=0.01, plate_offset_deg=2.0, **SMALL)
     session, truth = load_session(folder), load_truth(folder)

@@ -37,7 +37,7 @@ from ..session.targets import (
 )
 from . import arm
 from .options import Options
-from .scenarios import held_candidate, reported_joints, stream
+from .scenarios import held_candidate, report_joints, stream
 
 # The boards as session.yaml's target blocks: one count of corners even and one odd, so that a
 # chessboard's colours tell its ends apart; squares big enough for 5 px marker cells at 1 m. The
@@ -247,8 +247,6 @@ def board_scenario(name: str, camera: Camera, seed: int, opts: Options) -> Board
             poses.append(pose)
     if len(poses) < n_poses:
         raise RuntimeError(f"{name}: found only {len(poses)} of {n_poses} reachable poses with the board in view")
-    report_rng = stream(seed, "reported poses")
-    for pose in poses:
-        pose.q_reported_rad = reported_joints(robot, pose, report_rng, opts)
+    report_joints(robot, poses, stream(seed, "reported poses"), opts)
     rig = LAB_CAMERA_IN_BASE if setup == "eye_to_hand" else CAMERA_IN_EFFECTOR
     return BoardScenario(name, setup, camera, target, stated, rig, poses, frames)

@@ -35,7 +35,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
             kind = _TYPES[str(f.type)]
             nargs = f.metadata.get("nargs")
             parser.add_argument(
-                flag, type=kind, default=f.default, nargs=nargs, metavar="DEG" if nargs else None, help=help_text
+                flag,
+                type=kind,
+                default=f.default,
+                nargs=nargs,
+                metavar=f.metadata.get("metavar", "DEG") if nargs else None,
+                help=help_text,
             )
 
 

@@ -14,10 +14,10 @@ def _opt(default, help_text: str, **extra):
     return field(default=default, metadata={"help": help_text, **extra})
 
 
-def _board_opt(default, help_text: str):
+def _board_opt(default, help_text: str, **extra):
     """An option of the board scenarios only: recorded only in their sessions, so the four-dot
     scenarios' files stay as they were."""
-    return _opt(default, f"board scenarios: {help_text}", scenarios=BOARD_SCENARIOS)
+    return _opt(default, f"board scenarios: {help_text}", scenarios=BOARD_SCENARIOS, **extra)
 
 
 @dataclass(frozen=True)
@@ -50,6 +50,13 @@ class Options:
     joint_offsets_deg: tuple[float, ...] | None = _opt(
         None, "encoder zero offsets q1..q6 added to the reported joints, degrees (uncalibrated kinematics)", nargs=6
     )
+    position_error: tuple[float, ...] | None = _board_opt(
+        None,
+        "an affine error of the reported effector positions: the true position is t + B (t - t_mean) of the reported"
+        " t, t_mean the poses' mean; B row-major, 9 values, metres per metre",
+        nargs=9,
+        metavar="B",
+    )
     corrupt_pose: int | None = _opt(None, "pose whose reported reading is wrong by 5 cm and 5 degrees")
     upside_down_poses: int = _opt(
         0,
@@ -77,6 +84,8 @@ class Options:
             raise ValueError(f"occluded_frames must be a fraction 0..1, got {self.occluded_frames}")
         if self.joint_offsets_deg is not None and len(self.joint_offsets_deg) != 6:
             raise ValueError(f"joint_offsets_deg needs 6 values, got {len(self.joint_offsets_deg)}")
+        if self.position_error is not None and len(self.position_error) != 9:
+            raise ValueError(f"position_error needs 9 values (B row-major), got {len(self.position_error)}")
         if self.upside_down_poses < 0:
             raise ValueError(f"upside_down_poses must be >= 0, got {self.upside_down_poses}")
         if self.supersample < 1:
@@ -92,8 +101,9 @@ class Options:
         unknown = sorted(set(keywords) - known)
         if unknown:
             raise ValueError(f"unknown simulator option(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
-        if keywords.get("joint_offsets_deg") is not None:
-            keywords["joint_offsets_deg"] = tuple(float(x) for x in keywords["joint_offsets_deg"])
+        for name in ("joint_offsets_deg", "position_error"):
+            if keywords.get(name) is not None:
+                keywords[name] = tuple(float(x) for x in keywords[name])
         return cls(**keywords)
 
     def record(self, scenario: str) -> dict:
@@ -103,8 +113,9 @@ class Options:
             for f in dataclasses.fields(self)
             if scenario in f.metadata.get("scenarios", (scenario,))
         }
-        if out["joint_offsets_deg"] is not None:
-            out["joint_offsets_deg"] = list(out["joint_offsets_deg"])
+        for name in ("joint_offsets_deg", "position_error"):
+            if out.get(name) is not None:
+                out[name] = list(out[name])
         return out
 
     @property

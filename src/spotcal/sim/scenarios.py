@@ -135,16 +135,36 @@ def _lab_pose(index: int, robot, mounting: Transform, camera: Camera, rng) -> Si
     return SimPose(index, plate_in_camera, plate_in_base, effector_in_base, q_true_rad=q, arm_points_in_camera_m=points)
 
 
-def reported_joints(robot, pose, rng, opts: Options) -> np.ndarray:
-    """Joint angles as the controller reports them (repeatability, a corrupted reading, offsets);
-    ``pose`` has ``pose`` (its id), ``effector_in_base`` and ``q_true_rad``."""
+def report_joints(robot, poses, rng, opts: Options) -> None:
+    """Set every pose's ``q_reported_rad`` (`reported_joints`), the affine position error about the
+    poses' mean position."""
+    centre_m = np.mean([pose.effector_in_base.translation_m for pose in poses], axis=0)
+    for pose in poses:
+        pose.q_reported_rad = reported_joints(robot, pose, rng, opts, centre_m)
+
+
+def misplaced(effector_in_base: Transform, position_error, centre_m) -> Transform:
+    """The reading whose position t gives the true one as t + B (t - centre_m) (B: ``position_error``,
+    row-major; None: the true pose). Its mean over poses is the true poses' mean, as the model has it."""
+    if position_error is None:
+        return effector_in_base
+    b = np.reshape(position_error, (3, 3))
+    position = np.linalg.solve(np.eye(3) + b, effector_in_base.translation_m + b @ centre_m)
+    return Transform.from_rotation_translation(effector_in_base.rotation, position, "effector", "base")
+
+
+def reported_joints(robot, pose, rng, opts: Options, centre_m) -> np.ndarray:
+    """Joint angles as the controller reports them (the affine position error about ``centre_m``,
+    repeatability, a corrupted reading, offsets); ``pose`` has ``pose`` (its id),
+    ``effector_in_base`` and ``q_true_rad``."""
     q_true = pose.q_true_rad
     offsets = np.radians(opts.joint_offsets_deg or np.zeros(6))
+    reading = misplaced(pose.effector_in_base, opts.position_error, centre_m)
     for _ in range(50):
         if pose.pose == opts.corrupt_pose:
-            reported = arm.offset_by(pose.effector_in_base, rng, *CORRUPTION)
+            reported = arm.offset_by(reading, rng, *CORRUPTION)
         else:
-            reported = arm.perturb(pose.effector_in_base, rng, opts.repeatability_m, opts.repeatability_deg)
+            reported = arm.perturb(reading, rng, opts.repeatability_m, opts.repeatability_deg)
         q = solve_ik(robot, reported, [q_true])
         if q is not None:
             return q + offsets
@@ -153,6 +173,8 @@ def reported_joints(robot, pose, rng, opts: Options) -> np.ndarray:
 
 def lab(camera: Camera, seed: int, opts: Options) -> Scenario:
     """Thesis §5: 17 arm poses x 10 frames, plate 1.0-1.2 m below the camera, spread over the view."""
+    if opts.position_error is not None:  # session.yaml records it only for the boards (`options._board_opt`)
+        raise ValueError("position_error is an option of the board scenarios")
     n_poses, frames = _shape("lab", opts)
     robot = arm.lab_robot()
     mounting = _mounting(opts, stream(seed, "mounting"))
@@ -169,9 +191,7 @@ def lab(camera: Camera, seed: int, opts: Options) -> Scenario:
             poses.append(pose)
     if len(poses) < n_poses:
         raise RuntimeError(f"lab: found only {len(poses)} of {n_poses} reachable poses with the plate in view")
-    report_rng = stream(seed, "reported poses")
-    for pose in poses:
-        pose.q_reported_rad = reported_joints(robot, pose, report_rng, opts)
+    report_joints(robot, poses, stream(seed, "reported poses"), opts)
     plate = replace(Plate(), in_effector_known=opts.in_effector_known)
     _turn_upside_down(poses, seed, opts)
     return Scenario("lab", "calibration", camera, plate, LAB_CAMERA_IN_BASE, mounting, poses, frames)
