@@ -97,6 +97,18 @@ def test_points_csv_is_averaged_per_pose_and_point_with_its_frame_scatter():
     assert data.pixel_px == pytest.approx(0.2 / np.sqrt(2)) and data.points_in_camera_m is None  # sample 1σ of 2 frames
 
 
+def test_joint_angles_go_with_their_pose_through_averaging_and_subsets():
+    """The joint model (`calibrate.joints`) corrects the angles of the pose whose pixels it predicts."""
+    table = pd.DataFrame(
+        [[0, 9, 0, 1.0, 2.0], [1, 7, 0, 3.0, 4.0], [2, 7, 1, 5.0, 6.0]], columns=["frame", "pose", "point", "u", "v"]
+    )
+    joints = ("robot", {7: np.full(6, 0.7), 9: np.full(6, 0.9)})
+    data = point_data(table, {7: np.eye(4), 9: np.eye(4)}, board_points(2, 1, 0.03), "eye_to_hand", joints=joints)
+    assert data.robot == "robot" and np.allclose(data.joints_rad[:, 0], [0.7, 0.9])
+    assert np.allclose(data.subset([1]).joints_rad, 0.9)
+    assert point_data(table, {7: np.eye(4), 9: np.eye(4)}, board_points(2, 1, 0.03), "eye_to_hand").joints_rad is None
+
+
 @pytest.mark.parametrize(
     "change, column, message",
     [(("point", 5), "point", "point id"), (("pose", 8), "pose", "not in poses.csv"), (("u", "n/a"), "u", "'u'")],

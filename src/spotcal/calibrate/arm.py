@@ -6,6 +6,8 @@ every reading ``effector_in_base`` = (R, t) before the chain (`points.chain_of`)
 jointly with the sensor and the mount, and carried into every leave-one-pose-out prediction:
 
 * ``plain``: none (today's model);
+* ``joint_offsets``: where the readings are a URDF's kinematics of reported joint angles, an offset
+  per joint the data can tell apart (`joints`): the physical model of such an arm, tried first;
 * ``target_scale``: the target's points scaled by ``s`` (a print not at 100 %). Against a
   camera that measures no depth this is the same as scaling the arm's translations by ``1 / s``:
   a monocular camera sees only their ratio;
@@ -27,13 +29,16 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from . import joints
 from .points import PointData
 
 PLAIN = "plain"
-SIZES = {PLAIN: 0, "target_scale": 1, "affine": 9, "affine_rotation": 18}
-ORDER = tuple(SIZES)  # simplest first: a richer model is taken only where it predicts better
+SIZES = {PLAIN: 0, "target_scale": 1, "affine": 9, "affine_rotation": 18}  # the Cartesian models'
+# simplest first: a richer model is taken only where it predicts better
+ORDER = (PLAIN, joints.NAME, "target_scale", "affine", "affine_rotation")
 WHAT = {
     PLAIN: "the readings as reported",
+    joints.NAME: joints.WHAT,
     "target_scale": "the target's points scaled by s (a print not at 100 %, or the arm's lengths off by 1/s)",
     "affine": "effector positions t' = t + B (t - t_mean), B 3x3",
     "affine_rotation": "t' = t + B (t - t_mean), orientations turned by the rotation vector C (t - t_mean); B, C 3x3",
@@ -72,6 +77,10 @@ class ArmCorrection:
         """C (3, 3, rad per m): zero where the model has none."""
         return self.values[9:18].reshape(3, 3) if self.name == "affine_rotation" else np.zeros((3, 3))
 
+    def readings(self, data: PointData) -> np.ndarray:
+        """(N, 4, 4) ``data``'s readings corrected."""
+        return self.effector_in_base(data.effector_in_base)
+
     def effector_in_base(self, readings) -> np.ndarray:
         """(N, 4, 4) the corrected readings."""
         out = np.array(readings, dtype=float)
@@ -90,9 +99,21 @@ class ArmCorrection:
         """``data`` with its readings corrected and its target scaled."""
         return replace(
             data,
-            effector_in_base=self.effector_in_base(data.effector_in_base),
+            effector_in_base=self.readings(data),
             target_points_m=self.target_points(data.target_points_m),
         )
+
+    def sigmas(self, sigma) -> dict:
+        """The 1σ of the parameters (``sigma``: (size,), ``values``' order), named as `parameters` names them."""
+        sigma = np.asarray(sigma, float)
+        out: dict = {}
+        if self.name == "target_scale":
+            out["target_scale"] = float(sigma[0])
+        if self.name.startswith("affine"):
+            out["B"] = sigma[:9].reshape(3, 3)
+        if self.name == "affine_rotation":
+            out["C_rad_per_m"] = sigma[9:18].reshape(3, 3)
+        return out
 
     def parameters(self) -> dict:
         """calibration.json's parameters (rounded nowhere)."""
@@ -106,15 +127,9 @@ class ArmCorrection:
         return out
 
 
-def sigmas(name: str, sigma) -> dict:
-    """The 1σ of a model's parameters (``sigma``: (SIZES[name],), `ArmCorrection.values`' order), named as
-    `ArmCorrection.parameters` names them."""
-    sigma = np.asarray(sigma, float)
-    out: dict = {}
-    if name == "target_scale":
-        out["target_scale"] = float(sigma[0])
-    if name.startswith("affine"):
-        out["B"] = sigma[:9].reshape(3, 3)
-    if name == "affine_rotation":
-        out["C_rad_per_m"] = sigma[9:18].reshape(3, 3)
-    return out
+def start(name: str, data: PointData, estimate_mount: bool):
+    """The model ``name`` (`ORDER`, not plain) at no correction: an `ArmCorrection`, or the
+    `joints.JointOffsets` of ``data``'s robot (a ValueError where its readings are not joint angles)."""
+    if name == joints.NAME:
+        return joints.JointOffsets.zero(data, estimate_mount)
+    return ArmCorrection.zero(name, data.effector_in_base)

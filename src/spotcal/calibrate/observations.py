@@ -13,9 +13,10 @@ import numpy as np
 import pandas as pd
 
 from ..core.errors import SessionError
+from ..core.robot import Robot, load_robot, urdf_path
 from ..core.tables import read_csv_checked
 from ..core.transforms import Transform
-from ..session.model import Session
+from ..session.model import POSE_COLUMNS, Session, joint_columns
 from .points import PointData, pooled_scatter_px
 
 DOT_PX = [f"{a}{k}" for k in range(1, 5) for a in ("u", "v")]
@@ -105,6 +106,18 @@ def first_effector_per_pose(session: Session) -> dict[int, np.ndarray]:
     """effector_in_base (4x4) of each pose, from its first row in poses.csv."""
     first = session.frames.reset_index(drop=True).groupby("pose", sort=True).head(1)
     return {int(p): session.effector_in_base[i].matrix for i, p in zip(first.index, first["pose"])}
+
+
+def first_joints_per_pose(session: Session) -> tuple[Robot, dict[int, np.ndarray]] | None:
+    """The robot and each pose's joint angles (rad, its first row in poses.csv) where the readings
+    are that robot's forward kinematics of them (poses.csv gives q1..qN and no x..qw); else None."""
+    table = session.frames.reset_index(drop=True)
+    joints = joint_columns(table.columns)
+    if session.robot is None or not joints or any(c in table.columns for c in POSE_COLUMNS):
+        return None
+    robot = load_robot(str(urdf_path(session.robot.urdf, session.folder)), session.robot.frame)
+    first = table.groupby("pose", sort=True).head(1)
+    return robot, {int(p): q for p, q in zip(first["pose"], first[joints].to_numpy(float))}
 
 
 def pose_data(

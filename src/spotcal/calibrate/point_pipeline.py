@@ -44,7 +44,7 @@ from scipy.optimize import least_squares
 from ..core.camera import Camera
 from ..core.errors import SessionError
 from ..core.transforms import Transform
-from .arm import ORDER, PLAIN, WHAT, ArmCorrection, sigmas
+from .arm import ORDER, PLAIN, WHAT, start
 from .closed_forms import MIN_VIEW_POINTS, MIN_VIEWS, closed_forms, view_poses
 from .points import Estimate, PointData
 from .refine import Fit, camera_points, centred_on_discs, perturbed, points_in_parent, project, refine
@@ -251,13 +251,13 @@ def choose_arm(used: PointData, camera: Camera, fit: Fit, noise: NoiseModel, pla
     the held-out poses better than the one chosen so far by paired t > `SIGNIFICANT`."""
     fits, held_out, tests, skipped, best = {PLAIN: fit}, {PLAIN: plain_held_out}, {}, {}, PLAIN
     for name in ORDER[1:]:
-        start = ArmCorrection.zero(name, used.effector_in_base)
         try:
+            zero = start(name, used, fit.estimate_mount)
             if fit.weights is None:
-                found = refine(used, camera, fit.sensor, fit.mount, fit.estimate_mount, arm=start)
+                found = refine(used, camera, fit.sensor, fit.mount, fit.estimate_mount, arm=zero)
             else:
                 found = fit_with_noise(
-                    used, camera, fit.sensor, fit.mount, fit.estimate_mount, noise, fit.depth, arm=start
+                    used, camera, fit.sensor, fit.mount, fit.estimate_mount, noise, fit.depth, arm=zero
                 )
             table = leave_one_out(used, camera, arm_refit(camera, found, noise))
         except (np.linalg.LinAlgError, ValueError) as error:
@@ -272,24 +272,37 @@ def choose_arm(used: PointData, camera: Camera, fit: Fit, noise: NoiseModel, pla
     return ArmChoice(best, fits, held_out, tests, skipped)
 
 
+def fitted_model(fit: Fit, covariance: np.ndarray) -> dict:
+    """One arm model's fit: its parameters with their 1σ (none for plain) and the sensor pose it gives."""
+    sensor = {fit.sensor.name: fit.sensor.matrix}
+    if fit.arm is None:
+        return {"parameters": {}, "sigma": {}, **sensor}
+    sigma = np.sqrt(np.diag(covariance)[-fit.arm.size :])
+    return {"parameters": fit.arm.parameters(), "sigma": fit.arm.sigmas(sigma), **sensor}
+
+
 def arm_document(choice: ArmChoice, covariances: dict[str, np.ndarray]) -> dict:
-    """calibration.json's ``arm_model``: the chosen model, its parameters and their 1σ, the
-    leave-one-pose-out errors with it and without (plain), every model tried, and the target's
-    scale with its 1σ."""
-    fit = choice.fit
-    offset = 12 if fit.estimate_mount else 6
-    sigma = np.sqrt(np.diag(covariances[choice.name])[offset:])
+    """calibration.json's ``arm_model``: the chosen model, its parameters and their 1σ, why it was
+    chosen, the leave-one-pose-out errors with it and without (plain), every model tried (its
+    held-out errors, test, parameters with their 1σ and sensor pose), and the target's scale with its 1σ."""
+    chosen = fitted_model(choice.fit, covariances[choice.name])
     out = {
         "name": choice.name,
         "what": WHAT[choice.name],
         "rule": f"the simplest of {', '.join(ORDER)} unless a richer one predicts the held-out poses better "
         f"than the one chosen so far with paired t > {SIGNIFICANT}",
-        "parameters": {} if fit.arm is None else fit.arm.parameters(),
-        "sigma": sigmas(choice.name, sigma),
+        "parameters": chosen["parameters"],
+        "sigma": chosen["sigma"],
+        "why": why_chosen(choice),
         "loo_with": headline(choice.held_out[choice.name]),
         "loo_without": headline(choice.held_out[PLAIN]),
         "models": {
-            name: {"what": WHAT[name], **headline(table), **choice.tests.get(name, {})}
+            name: {
+                "what": WHAT[name],
+                **headline(table),
+                **choice.tests.get(name, {}),
+                **fitted_model(choice.fits[name], covariances[name]),
+            }
             for name, table in choice.held_out.items()
         },
         "skipped": choice.skipped,
@@ -302,6 +315,21 @@ def arm_document(choice: ArmChoice, covariances: dict[str, np.ndarray]) -> dict:
             "what": "fitted with the target_scale model, whether chosen or not",
         }
     return out
+
+
+def why_chosen(choice: ArmChoice) -> str:
+    """One sentence: the test that chose the model, or that no richer one passed."""
+    tried = ", ".join(f"{name} t = {test['paired_t']:.2f}" for name, test in choice.tests.items())
+    skipped = "".join(f"; {name} not fitted: {why}" for name, why in choice.skipped.items())
+    if choice.name != PLAIN:
+        against = choice.tests[choice.name]["against"]
+        return (
+            f"{choice.name} predicts the held-out poses better than {against} (paired t over poses: {tried}{skipped})"
+        )
+    return (
+        f"no model predicts the held-out poses better than the readings as reported by paired t > {SIGNIFICANT} "
+        f"({tried}{skipped})"
+    )
 
 
 def calibrate_points(

@@ -74,6 +74,8 @@ class PointData:
     target_frame: str = "target"  # the four-dot plate keeps its own name, "plate"
     pixel_px: float = float("nan")  # per-frame detection noise from the frames' scatter (NaN: no repeats)
     areas_px: np.ndarray | None = None  # (N, M) mean region area of each point (px², NaN where unseen): disc centroids
+    joints_rad: np.ndarray | None = None  # (N, dof) the joint angles the readings are ``robot``'s kinematics of
+    robot: object = None  # `core.robot.Robot` whose forward kinematics gave the readings (None: Cartesian readings)
 
     def __post_init__(self):
         if self.setup not in SETUPS:
@@ -88,7 +90,7 @@ class PointData:
 
     def subset(self, index) -> "PointData":
         index = np.asarray(index)
-        per_pose = {"poses", "effector_in_base", "pixels_px", "frames", "points_in_camera_m", "areas_px"}
+        per_pose = {"poses", "effector_in_base", "pixels_px", "frames", "points_in_camera_m", "areas_px", "joints_rad"}
         values = {f.name: getattr(self, f.name) for f in fields(self) if f.name in per_pose}
         return replace(self, **{k: None if v is None else v[index] for k, v in values.items()})
 
@@ -148,13 +150,16 @@ def point_data(
     setup: str,
     path="points.csv",
     target_frame: str = "target",
+    joints=None,
 ) -> PointData:
     """Per-pose observations from the points.csv table (index = 0-based file row, for messages).
 
-    ``effector_in_base_by_pose``: pose id -> 4x4 robot reading. Poses without a detected point are
-    not in the result (`unseen_poses` names them). ``x, y, z`` are averaged like the pixels where
-    the table has them; an empty x, y, z field means that point had no 3-D measurement. So is
-    ``area_px`` (the point's region area, px²), which must be a number in every row it is in.
+    ``effector_in_base_by_pose``: pose id -> 4x4 robot reading; ``joints``: (robot, pose id -> joint
+    angles, rad) where the readings are that robot's forward kinematics of them, else None. Poses
+    without a detected point are not in the result (`unseen_poses` names them). ``x, y, z`` are
+    averaged like the pixels where the table has them; an empty x, y, z field means that point had
+    no 3-D measurement. So is ``area_px`` (the point's region area, px²), which must be a number in
+    every row it is in.
     """
     path = Path(path)
     missing = [c for c in POINT_COLUMNS if c not in points_table.columns]
@@ -182,6 +187,8 @@ def point_data(
         target_frame=target_frame,
         pixel_px=pooled_scatter_px(pixels, key),
         areas_px=None if areas is None else _per_point_mean(areas, key, len(poses), len(target))[..., 0],
+        joints_rad=None if joints is None else np.stack([np.asarray(joints[1][p], float) for p in poses]),
+        robot=None if joints is None else joints[0],
     )
 
 

@@ -267,7 +267,7 @@ class Model:
         in_parent = self.fixed_in_parent
         if self.arm is not None:
             arm = self.correction(x)
-            chain = chain_of(arm.effector_in_base(self.data.effector_in_base), self.data.setup)
+            chain = chain_of(arm.readings(self.data), self.data.setup)
             in_parent = points_in_parent(chain, mount, arm.target_points(self.data.target_points_m))
         elif in_parent is None:
             in_parent = points_in_parent(self.chain, mount, self.data.target_points_m)

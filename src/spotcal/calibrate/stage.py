@@ -25,7 +25,7 @@ from ..session.truth import load_target_truth, load_truth
 from . import plausibility, point_pipeline
 from .checks import check_calibration_geometry, check_motion, require_detected_poses
 from .closed_forms import MIN_VIEWS
-from .observations import first_effector_per_pose
+from .observations import first_effector_per_pose, first_joints_per_pose
 from .outputs import write_point_outputs
 from .points import POINT_COLUMNS, point_data, unseen_poses
 
@@ -73,7 +73,10 @@ def calibrate(
             require_target_found(session, frames, MIN_VIEWS)
         effector = first_effector_per_pose(session)
         table = read_csv_checked(points, POINT_COLUMNS, "run the detect stage first")
-        data = point_data(table, effector, target.points_m, session.setup, points, "plate" if dots else "target")
+        frame = "plate" if dots else "target"
+        data = point_data(
+            table, effector, target.points_m, session.setup, points, frame, first_joints_per_pose(session)
+        )
         if dots:
             centres = (data.chain @ target.mount.matrix)[:, :3, 3]
             check_calibration_geometry(session, centres, frames, recorder)

@@ -60,6 +60,15 @@ class Robot:
         pin.framesForwardKinematics(self.model, self.data, q)
         return Transform("effector", "base", pin.SE3(self.data.oMf[self.frame_id]))
 
+    def effector_in_base_m(self, q_rad) -> np.ndarray:
+        """(N, 4, 4) effector_in_base of each row of ``q_rad`` (N, dof): plain matrices, metres, for
+        numeric kernels that evaluate many poses at every step."""
+        out = np.empty((len(q_rad), 4, 4))
+        for i, q in enumerate(np.asarray(q_rad, dtype=float)):
+            pin.framesForwardKinematics(self.model, self.data, q)
+            out[i] = self.data.oMf[self.frame_id].homogeneous
+        return out
+
     def jacobian(self, q_rad) -> np.ndarray:
         """6 x dof Jacobian of the effector frame in its own (LOCAL) frame: a joint step dq moves the
         effector to ``effector_in_base(q) * exp6(J dq)`` (rows: linear, then angular)."""
