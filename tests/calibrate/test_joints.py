@@ -30,8 +30,16 @@ OFFSETS_DEG = (0.04, -0.08, 0.06, 0.09, -0.05, 0.07)
 def test_the_first_and_last_offsets_are_fitted_only_where_the_unknown_that_absorbs_them_is_stated(
     setup, estimate_mount, fitted
 ):
-    joints, held = identifiable(6, setup, estimate_mount)
+    joints, held = identifiable([True] * 6, setup, estimate_mount)
     assert joints == fitted and sorted(held) == sorted(set(range(6)) - set(fitted))
+
+
+def test_a_sliding_joints_offset_is_not_fitted():
+    """irp6ot's q1 is its track, in metres: an offset there is a length, not an angle."""
+    track = lab_robot().revolute.tolist()
+    assert track == [True] * 6
+    joints, held = identifiable([False, *track], "eye_in_hand", estimate_mount=False)
+    assert joints == (1, 2, 3, 4, 5) and "sliding" in held[0]
 
 
 def test_the_first_offset_is_a_fixed_turn_of_the_base_and_the_last_one_of_the_flange():

@@ -9,7 +9,8 @@ eye-in-hand: the target, ``target_in_base``); the last joint turns what the flan
 axis fixed in the flange (eye-to-hand: the target's mount, ``target_in_effector``; eye-in-hand: the
 camera, ``camera_in_effector``). Each is therefore the same as a change of that unknown, and is
 fitted only where that unknown is held as stated (the mount, ``mount_known``; the sensor pose is
-always estimated). Link-length errors are not modelled.
+always estimated). A sliding joint's offset (a length: irp6ot's track) and link-length errors are
+not modelled.
 """
 
 from __future__ import annotations
@@ -22,21 +23,24 @@ from .points import PointData
 
 NAME = "joint_offsets"
 WHAT = "joint angles q' = q - d, the readings the URDF's forward kinematics of q' (d: one offset per fitted joint)"
-HELD = {
-    ("eye_to_hand", 0): "the camera's turn about the base's first-joint axis (camera_in_base absorbs it)",
-    ("eye_to_hand", -1): "the mount's turn about the flange's last-joint axis (target_in_effector absorbs it)",
-    ("eye_in_hand", 0): "the target's turn about the base's first-joint axis (target_in_base absorbs it)",
-    ("eye_in_hand", -1): "the camera's turn about the flange's last-joint axis (camera_in_effector absorbs it)",
+FIRST = "turn about (or shift along) the base's first-joint axis"
+LAST = "turn about the flange's last-joint axis"
+HELD = {  # what takes up a first and a last joint's offset: it moves the same at every pose
+    "eye_to_hand": (f"the camera's {FIRST} (camera_in_base absorbs it)", f"the mount's {LAST} (target_in_effector)"),
+    "eye_in_hand": (f"the target's {FIRST} (target_in_base absorbs it)", f"the camera's {LAST} (camera_in_effector)"),
 }
+SLIDING = "a sliding joint (its offset a length: not modelled)"
 
 
-def identifiable(dof: int, setup: str, estimate_mount: bool) -> tuple[tuple[int, ...], dict[int, str]]:
-    """The 0-based joints whose offsets are fitted, and why each other one is not (module docstring)."""
-    held = {0: HELD[(setup, 0)]}
+def identifiable(revolute, setup: str, estimate_mount: bool) -> tuple[tuple[int, ...], dict[int, str]]:
+    """The 0-based joints whose offsets are fitted, and why each other one is not (module docstring);
+    ``revolute``: (dof,) whether each joint turns (`core.robot.Robot.revolute`)."""
+    dof = len(revolute)
+    held = {j: SLIDING for j in range(dof) if not revolute[j]}
+    if setup == "eye_to_hand" or estimate_mount:
+        held[0] = HELD[setup][0]
     if setup == "eye_in_hand" or estimate_mount:
-        held[dof - 1] = HELD[(setup, -1)]
-    if setup == "eye_in_hand" and not estimate_mount:
-        del held[0]
+        held[dof - 1] = HELD[setup][1]
     return tuple(j for j in range(dof) if j not in held), held
 
 
@@ -57,7 +61,7 @@ class JointOffsets:
     def zero(cls, data: PointData, estimate_mount: bool) -> "JointOffsets":
         if data.joints_rad is None:
             raise ValueError("the readings are Cartesian poses, not joint angles with a URDF (poses.csv q1..qN)")
-        joints, held = identifiable(data.robot.dof, data.setup, estimate_mount)
+        joints, held = identifiable(data.robot.revolute, data.setup, estimate_mount)
         return cls(joints, np.zeros(len(joints)), held)
 
     @property

@@ -42,6 +42,11 @@ class Robot:
         return self.model.nq
 
     @property
+    def revolute(self) -> np.ndarray:
+        """(dof,) whether each joint turns (its q in radians) rather than slides (metres: irp6ot's track)."""
+        return np.array([joint.shortname().startswith("JointModelR") for joint in self.model.joints[1:]])
+
+    @property
     def lower_limits(self) -> np.ndarray:
         return np.array(self.model.lowerPositionLimit)
 
