@@ -1,9 +1,24 @@
-"""Issue 25: on twin board sessions, whose arm has no systematic error, is the plain arm model kept
-(goal: on ≥ 90 % of seeds), and does the 1σ bear out (the share of held-out points inside the
-predicted 68 % region between 0.55 and 0.80)? Each seed: ``spotcal simulate FOLDER --scenario
-charuco --seed N``, then the chain of tests/fixtures/stages.py::calibrate_session.
+"""Issue 25's twin must-shows for the arm error models (`spotcal.calibrate.arm`), ≥ 10 seeds each.
+Each session is rendered by ``spotcal simulate`` and calibrated by the chain of
+tests/fixtures/stages.py::calibrate_session (bootstrap 0); its truth.yaml gives the true camera.
 
-    PYTHONPATH=src .venv/bin/python benchmarks/arm_twin.py [--seeds 10] [--first-seed 1]
+* ``plain``: twin board sessions whose arm has no systematic error: the plain model kept on ≥ 90 %
+  of seeds;
+* ``joints``: IRp-6 four-dot sessions (``--scenario lab``) whose reported joints carry offsets of
+  0.02-0.1° each (random signs, ``joint_offsets_deg``): the fitted offsets (``joint_offsets``,
+  the joints `calibrate.joints.identifiable` allows) within 2σ of the truth on ≥ 90 % of
+  components, and the true camera error of that model's fit ≤ 1.2x the error of the answer on the
+  same sessions rendered without offsets (RMS over seeds; the true camera taken in the base frame
+  the readings define, `reported_base_camera`, since the first joint's offset is not fitted);
+* ``affine``: board sessions whose readings carry an affine position error of 0.5 % (B's entries
+  uniform in ±0.005, ``position_error``): the same two checks for B (``affine``);
+
+and in every study the share of held-out points inside the predicted 68 % region (goal 0.55-0.80,
+or a warning naming why not). The sessions are small (few poses and frames, coarse anti-aliasing)
+so that a study runs in minutes.
+
+    PYTHONPATH=src .venv/bin/python benchmarks/arm_twin.py [--study plain|joints|affine] [--seeds 10]
+        [--first-seed 1] [--poses N]
 """
 
 from __future__ import annotations
@@ -14,54 +29,174 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
 from fixtures.stages import calibrate_session  # noqa: E402
+from spotcal.core.transforms import Transform  # noqa: E402
+from spotcal.sim.arm import lab_robot  # noqa: E402
+
+# scenario, simulator options (small sessions), the arm model whose parameters are checked
+STUDIES = {
+    "plain": ("charuco", {}, None),
+    "joints": ("lab", {"poses": 30, "frames": 2, "supersample": 2}, "joint_offsets"),
+    "affine": ("charuco", {"poses": 16, "frames": 1, "supersample": 2}, "affine"),
+}
+OFFSETS_DEG = (0.02, 0.1)  # each joint's offset magnitude, uniform
+AFFINE = 0.005  # B's entries uniform in ±this (0.5 %)
+COVERAGE = (0.55, 0.80)
+WITHIN_SIGMA, SHARE_GOAL, ERROR_RATIO_GOAL, PLAIN_GOAL = 2.0, 0.9, 1.2, 0.9
 
 
-def one(seed: int, work: Path, scenario: str) -> dict:
-    folder = work / f"{scenario}_{seed}"
-    spotcal = str(Path(sys.executable).with_name("spotcal"))
-    subprocess.run([spotcal, "simulate", str(folder), "--scenario", scenario, "--seed", str(seed)], check=True)
+def planted(study: str, seed: int) -> dict:
+    """The arm error of ``study``'s session ``seed`` as simulator options (none for ``plain``)."""
+    rng = np.random.default_rng([25, seed])
+    if study == "joints":
+        return {"joint_offsets_deg": (rng.uniform(*OFFSETS_DEG, 6) * rng.choice([-1, 1], 6)).round(4).tolist()}
+    if study == "affine":
+        return {"position_error": rng.uniform(-AFFINE, AFFINE, 9).round(5).tolist()}
+    return {}
+
+
+def simulate(folder: Path, scenario: str, seed: int, options: dict) -> Path:
+    command = [str(Path(sys.executable).with_name("spotcal")), "simulate", str(folder), "--scenario", scenario]
+    command += ["--seed", str(seed)]
+    for name, value in options.items():
+        command += [f"--{name.replace('_', '-')}", *map(str, np.atleast_1d(value))]
+    subprocess.run(command, check=True, capture_output=True)
+    return folder
+
+
+def camera_error(found: dict, truth: dict) -> tuple[float, float]:
+    """(mm, deg) of ``found`` (a {camera_in_base: 4x4} entry) from the true camera_in_base."""
+    estimate = Transform.from_matrix(np.asarray(found["camera_in_base"]), "camera", "base")
+    distance_m, angle_deg = estimate.distance_to(Transform.from_matrix(np.asarray(truth), "camera", "base"))
+    return distance_m * 1e3, angle_deg
+
+
+def reported_base_camera(truth: dict, options: dict) -> np.ndarray:
+    """The true camera_in_base in the base frame the readings define: a first-joint offset d1 turns
+    every reading by L = FK(q + d1 e1) FK(q)⁻¹, the same at every q, which no fit can tell from the
+    camera's own turn (`calibrate.joints`), so the camera the readings imply is L · camera_in_base."""
+    camera = np.asarray(truth["camera_in_base"], float)
+    if "joint_offsets_deg" not in options:
+        return camera
+    robot, q = lab_robot(), np.zeros((1, 6))
+    turned = q.copy()
+    turned[0, 0] = np.radians(options["joint_offsets_deg"][0])
+    return robot.effector_in_base_m(turned)[0] @ np.linalg.inv(robot.effector_in_base_m(q)[0]) @ camera
+
+
+def recovered(arm: dict, model: str, options: dict) -> np.ndarray:
+    """Each fitted component's error in units of its 1σ (NaN where the model was not fitted)."""
+    entry = arm["models"].get(model)
+    if entry is None:
+        return np.full(1, np.nan)
+    if model == "joint_offsets":
+        true = np.asarray(options["joint_offsets_deg"])[[int(q[1:]) - 1 for q in entry["parameters"]["joints"]]]
+        found, sigma = entry["parameters"]["offsets_deg"], entry["sigma"]["offsets_deg"]
+    else:
+        true, found, sigma = options["position_error"], entry["parameters"]["B"], entry["sigma"]["B"]
+    return (np.ravel(found) - np.ravel(true)) / np.ravel(sigma)
+
+
+def calibrated(folder: Path, work: Path) -> tuple[dict, dict]:
     found = calibrate_session(folder, work / "results" / folder.name, bootstrap=0)
+    return found, yaml.safe_load((folder / "truth.yaml").read_text())
+
+
+def one(study: str, seed: int, work: Path, poses: int | None = None) -> dict:
+    scenario, shape, model = STUDIES[study]
+    shape = shape if poses is None else {**shape, "poses": poses}
+    options = planted(study, seed)
+    found, truth = calibrated(simulate(work / f"{study}_{seed}", scenario, seed, {**shape, **options}), work)
     arm, cover = found["arm_model"], found["validation"]["coverage_68"]
-    return {
+    answer = {"camera_in_base": found["methods"][found["method"]]["camera_in_base"]}
+    true_camera = reported_base_camera(truth, options)
+    row = {
         "seed": seed,
-        "method": found["method"],
         "arm model": arm["name"],
-        "LOO px median": found["validation"]["loo_px_median"],
-        "t target_scale": arm["models"].get("target_scale", {}).get("paired_t"),
-        "t affine": arm["models"].get("affine", {}).get("paired_t"),
-        "target scale": arm["target_scale"]["value"],
-        "coverage 68": cover["share"],
-        "after inflation": cover["share_reported"],
-        "1σ factor": found["uncertainty"]["inflation"]["factor"],
-        "coverage 95": cover["share_95"],
-        "warnings": len(found["warnings"]),
+        **{f"t {name}": m.get("paired_t") for name, m in arm["models"].items() if name != "plain"},
+        "LOO px": arm["loo_with"]["loo_px_median"],
+        "plain LOO px": arm["loo_without"]["loo_px_median"],
+        "answer mm": camera_error(answer, true_camera)[0],
+        "its 1σ mm": float(np.linalg.norm(found["uncertainty"]["translation_mm"])),
+        "in 68 %": cover["share"],
+        "reported": cover["share_reported"],
+        "1σ warned": any("1σ" in w or "held-out poses do not" in w for w in found["warnings"]),
     }
+    if model is None:
+        return row
+    z = recovered(arm, model, options)
+    row |= {f"|z| {model}": np.round(np.abs(z), 2).tolist(), "within 2σ": int((np.abs(z) <= WITHIN_SIGMA).sum())}
+    row |= {
+        "components": len(z),
+        "model mm": camera_error(arm["models"].get(model, answer), true_camera)[0],
+    }
+    clean, clean_truth = calibrated(simulate(work / f"{study}_{seed}_clean", scenario, seed, shape), work)
+    clean_answer = {"camera_in_base": clean["methods"][clean["method"]]["camera_in_base"]}
+    row |= {
+        "clean mm": camera_error(clean_answer, clean_truth["camera_in_base"])[0],
+        "clean model": clean["arm_model"]["name"],
+        f"clean {model} mm": camera_error(clean["arm_model"]["models"][model], clean_truth["camera_in_base"])[0],
+    }
+    return row
+
+
+def rms(values) -> float:
+    return float(np.sqrt(np.mean(np.square(values))))
+
+
+def verdict(study: str, table: pd.DataFrame) -> bool:
+    model = STUDIES[study][2]
+    share = table["reported"].between(*COVERAGE) | table["1σ warned"]
+    print(f"held-out points in the predicted 68 % region within {COVERAGE} (or a 1σ warning) on {share.mean():.0%}")
+    if model is None:
+        plain = float((table["arm model"] == "plain").mean())
+        print(f"plain kept on {plain:.0%} of seeds (goal >= {PLAIN_GOAL:.0%})")
+        return plain >= PLAIN_GOAL
+    within = table["within 2σ"].sum() / table["components"].sum()
+    ratio = rms(table["model mm"]) / rms(table["clean mm"])
+    chosen = float((table["arm model"] == model).mean())
+    print(
+        f"{model} chosen on {chosen:.0%} of seeds; plain kept on the clean sessions on "
+        f"{(table['clean model'] == 'plain').mean():.0%}"
+    )
+    print(f"components within 2σ: {within:.0%} (goal >= {SHARE_GOAL:.0%})")
+    own = rms(table[f"clean {model} mm"])
+    print(
+        f"{model} fitted to the clean sessions too: camera error RMS {own:.3f} mm (its own variance: the offset "
+        f"sessions' {model} fit is {rms(table['model mm']) / own:.2f}x that)"
+    )
+    print(
+        f"camera error RMS over seeds: {model} fit {rms(table['model mm']):.3f} mm, chosen answer "
+        f"{rms(table['answer mm']):.3f} mm, clean sessions {rms(table['clean mm']):.3f} mm; "
+        f"ratio {ratio:.2f} (goal <= {ERROR_RATIO_GOAL})"
+    )
+    return within >= SHARE_GOAL and ratio <= ERROR_RATIO_GOAL
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--study", choices=sorted(STUDIES), default="plain")
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--first-seed", type=int, default=1)
-    parser.add_argument("--scenario", default="charuco")
+    parser.add_argument("--poses", type=int, help="arm poses per session instead of the study's own")
     args = parser.parse_args()
+    pd.set_option("display.width", 250)
     with tempfile.TemporaryDirectory(prefix="spotcal-arm-") as tmp:
         rows = []
         for seed in range(args.first_seed, args.first_seed + args.seeds):
-            rows.append(one(seed, Path(tmp), args.scenario))
-            print(pd.DataFrame(rows[-1:]).to_string(index=False, header=len(rows) == 1), flush=True)
+            rows.append(one(args.study, seed, Path(tmp), args.poses))
+            line = pd.DataFrame(rows[-1:]).to_string(index=False, header=len(rows) == 1, float_format="{:.3f}".format)
+            print(line, flush=True)
     table = pd.DataFrame(rows)
-    plain = float((table["arm model"] == "plain").mean())
-    inside = float(table["coverage 68"].between(0.55, 0.80).mean())
-    after = float(table["after inflation"].between(0.55, 0.80).mean())
-    print(f"plain kept on {plain:.0%} of seeds (goal >= 90 %); coverage in 0.55-0.80 on {inside:.0%}")
-    print(f"after the 1σ's inflation on {after:.0%}")
-    return 0 if plain >= 0.9 else 1
+    print(table.to_string(index=False, float_format="{:.3f}".format))
+    return 0 if verdict(args.study, table) else 1
 
 
 if __name__ == "__main__":

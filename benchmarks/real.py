@@ -53,6 +53,7 @@ JIN_CAMERA = {
     "dist": [0.0, 0.0, 0.0, 0.0, 0.0],
 }
 JIN_PITCH_M = 0.030  # corner k at (30 (k mod 6), 30 (k div 6), 0) mm (SOURCE.md)
+JIN_URDF = "jaka_zu7.urdf"  # the Zu7's nominal kinematics; joint.txt's readings through it are tcpEx.txt to 0.14 mm
 
 
 def _pose_columns(effector_in_base) -> dict:
@@ -83,19 +84,28 @@ def kuka2_session(source: Path, folder: Path) -> Path:
     return _write_session(folder, {"kind": "calibration", "setup": "eye_in_hand", "target": target}, poses)
 
 
-def jin2023_session(source: Path, folder: Path) -> Path:
+def _jin2023_reading(tcp_row) -> dict:
+    """poses.csv's x..qw of a tcpEx.txt row (mm, roll-pitch-yaw rad = scipy "xyz", effector_in_base)."""
+    x, y, z, roll, pitch, yaw = tcp_row
+    pose = np.eye(4)
+    pose[:3, :3] = Rotation.from_euler("xyz", [roll, pitch, yaw]).as_matrix()
+    pose[:3, 3] = np.array([x, y, z]) / 1e3
+    return _pose_columns(pose)
+
+
+def jin2023_session(source: Path, folder: Path, joints: bool = False) -> Path:
     """jin2023_eyetobase as a spotcal-session/2 folder of observations (no images): row i of
-    tcpEx.txt (mm, roll-pitch-yaw rad = scipy "xyz", effector_in_base) with pointUndistort/<i>,
-    its 24 corners' undistorted pixels and camera-frame 3-D points (mm); the board's 24 corners
-    as target points on its stated 30 mm grid, its mount on the effector unknown."""
+    tcpEx.txt (`_jin2023_reading`), or with ``joints`` row i of joint.txt (rad) and the Jaka Zu7's
+    nominal URDF (copied into the session: its link ``tcp``), with pointUndistort/<i>, its 24
+    corners' undistorted pixels and camera-frame 3-D points (mm); the board's 24 corners as target
+    points on its stated 30 mm grid, its mount on the effector unknown."""
     folder.mkdir(parents=True)
     tcp = np.loadtxt(source / "robot" / "tcpEx.txt")
+    angles = np.loadtxt(source / "robot" / "joint.txt")
     poses, observations = [], []
-    for i, (x, y, z, roll, pitch, yaw) in enumerate(tcp):
-        pose = np.eye(4)
-        pose[:3, :3] = Rotation.from_euler("xyz", [roll, pitch, yaw]).as_matrix()
-        pose[:3, 3] = np.array([x, y, z]) / 1e3
-        poses.append({"frame": i, "pose": i, "file": "", **_pose_columns(pose)})
+    for i, row in enumerate(tcp):
+        reading = {f"q{j + 1}": q for j, q in enumerate(angles[i])} if joints else _jin2023_reading(row)
+        poses.append({"frame": i, "pose": i, "file": "", **reading})
         lines = (source / "pointUndistort" / f"{i + 1}_undistort.txt").read_text().split("\n")
         rows = [line.split() for line in lines if line.strip()]
         for xyz, uv in zip(rows[0::2], rows[1::2]):
@@ -120,6 +130,9 @@ def jin2023_session(source: Path, folder: Path) -> Path:
         "target": target,
         "observations": "observations.csv",
     }
+    if joints:
+        (folder / JIN_URDF).write_bytes((source / "robot" / JIN_URDF).read_bytes())
+        doc["robot"] = {"urdf": JIN_URDF, "frame": "tcp"}
     return _write_session(folder, doc, poses)
 
 

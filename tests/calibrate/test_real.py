@@ -34,3 +34,22 @@ def test_jin2023_predicts_held_out_poses_as_well_as_the_best_of_nine_estimators(
     assert max(found["uncertainty"]["translation_mm"]) < 6.0
     share = found["validation"]["coverage_68"]["share_reported"]
     assert 0.55 <= share <= 0.80 or any("1σ" in w for w in found["warnings"]), (share, found["warnings"])
+
+
+@pytest.mark.skipif(JIN is None, reason="../shared/real/jin2023_eyetobase is absent (real data, not in the repo)")
+@pytest.mark.slow
+def test_jin2023_joint_offsets_through_its_nominal_urdf_do_not_predict_better_so_the_plain_model_is_kept(tmp_path):
+    """Issue 25: the readings as joint.txt's angles through the Zu7's nominal URDF (SOURCE.md: the
+    controller's readings are that model's kinematics to 0.14 mm); the offsets of q2-q5 are fitted
+    (q1 is the camera's turn about the base axis, q6 the mount's about the flange: the mount is
+    estimated) and predict the held-out poses no better, so plain is kept, and arm_model says so."""
+    folder = jin2023_session(JIN, tmp_path / "raw" / "jin2023", joints=True)
+    found = calibrate_session(folder, tmp_path / "results", bootstrap=0)
+    arm = found["arm_model"]
+    joints = arm["models"]["joint_offsets"]
+    assert arm["name"] == "plain" and joints["paired_t"] <= 2.0, arm["why"]
+    assert "joint_offsets t = " in arm["why"]
+    assert joints["parameters"]["joints"] == ["q2", "q3", "q4", "q5"]
+    assert set(joints["parameters"]["not_fitted"]) == {"q1", "q6"}
+    assert len(joints["sigma"]["offsets_deg"]) == 4
+    assert arm["loo_with"] == arm["loo_without"] and found["validation"]["loo_px_median"] <= 0.884
