@@ -14,8 +14,10 @@ tests/fixtures/stages.py::calibrate_session (bootstrap 0); its truth.yaml gives 
   uniform in ±0.005, ``position_error``): the same two checks for B (``affine``);
 
 and in every study the share of held-out points inside the predicted 68 % region (goal 0.55-0.80,
-or a warning naming why not). The sessions are small (few poses and frames, coarse anti-aliasing)
-so that a study runs in minutes.
+or a warning naming why not). The sessions are small (few poses and frames) so that a study runs
+in minutes; the simulator's own anti-aliasing is kept: at ``supersample`` 2 its per-pose dot
+bias, which the joint model's weakly determined directions turn into millimetres of camera error,
+made the joint study measure the renderer (docs/history/calibration.md).
 
     PYTHONPATH=src .venv/bin/python benchmarks/arm_twin.py [--study plain|joints|affine] [--seeds 10]
         [--first-seed 1] [--poses N]
@@ -43,8 +45,8 @@ from spotcal.sim.arm import lab_robot  # noqa: E402
 # scenario, simulator options (small sessions), the arm model whose parameters are checked
 STUDIES = {
     "plain": ("charuco", {}, None),
-    "joints": ("lab", {"poses": 30, "frames": 2, "supersample": 2}, "joint_offsets"),
-    "affine": ("charuco", {"poses": 16, "frames": 1, "supersample": 2}, "affine"),
+    "joints": ("lab", {"poses": 30, "frames": 2}, "joint_offsets"),
+    "affine": ("charuco", {"poses": 16, "frames": 1}, "affine"),
 }
 OFFSETS_DEG = (0.02, 0.1)  # each joint's offset magnitude, uniform
 AFFINE = 0.005  # B's entries uniform in ±this (0.5 %)
