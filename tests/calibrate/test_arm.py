@@ -73,7 +73,7 @@ def test_a_correction_read_back_from_its_parameters_is_the_same_and_says_what_it
     correction = ArmCorrection.zero("affine_rotation", readings).moved(np.r_[np.eye(3).ravel() * 0.01, turn.ravel()])
     again = ArmCorrection.from_parameters(correction.name, correction.parameters())
     np.testing.assert_array_equal(again.effector_in_base(readings), correction.effector_in_base(readings))
-    changes = pose_changes(correction, [4, 5, 6], readings)
+    changes = pose_changes([4, 5, 6], readings, correction.effector_in_base(readings))
     # about the mean position (1, 0, 0): 1 % of ±1 m is ±10 mm along x; C turns about z by 0.1 rad per m along x
     assert [c["dx_mm"] for c in changes] == pytest.approx([-10.0, 0.0, 10.0])
     assert [c["turn_deg"] for c in changes] == pytest.approx([np.degrees(0.1), 0.0, np.degrees(0.1)])

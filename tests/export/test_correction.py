@@ -124,3 +124,29 @@ def test_where_no_arm_model_was_chosen_the_export_is_the_recommended_answer(tmp_
     assert pose["sigma_1"]["translation_mm"] == {"x": 0.1, "y": 0.1, "z": 0.1}  # the grown 1σ, not the plain fit's
     correction = yaml.safe_load((tmp_path / "export" / "arm_correction.yaml").read_text())
     assert correction["model"] == "plain" and correction["formula"].startswith("none")
+
+
+def test_a_joint_offset_model_is_exported_as_offsets_to_subtract_and_refused_for_a_cartesian_reading(tmp_path, capsys):
+    """Issue 25: joint offsets correct the controller's joint angles, not a pose: the file says how
+    (the offsets with their 1σ, the joints not fitted and why) and `correct-pose` names that."""
+    offsets = {"joints": ["q2", "q3"], "offsets_deg": [0.05, -0.02], "not_fitted": {"q1": "the camera's turn"}}
+    write_json(
+        tmp_path / "calibration.json",
+        {
+            "session": "joints",
+            "camera_in_base": CORRECTED,
+            "uncertainty": {"rotation_deg": [0.01] * 3, "translation_mm": [0.1] * 3},
+            "arm_model": {
+                "name": "joint_offsets",
+                "parameters": offsets,
+                "sigma": {"offsets_deg": [0.01, 0.01]},
+                "plain": {"camera_in_base": PLAIN, "uncertainty": {"rotation_deg": [1] * 3, "translation_mm": [9] * 3}},
+            },
+        },
+    )
+    export_answer(tmp_path / "calibration.json", **{k: tmp_path / name for k, (_, name) in EXPORT.items()})
+    document = yaml.safe_load((tmp_path / "export" / "arm_correction.yaml").read_text())
+    assert document["formula"].startswith("q' = q - offsets_deg") and document["offsets_deg"] == [0.05, -0.02]
+    assert document["sigma_1"] == {"offsets_deg": [0.01, 0.01]} and document["not_fitted"] == offsets["not_fitted"]
+    code = main(["correct-pose", str(tmp_path / "export" / "arm_correction.yaml"), "--pose", *"0 0 0 0 0 0 1".split()])
+    assert code == EXIT_BAD_INPUT and "joint angles" in capsys.readouterr().err

@@ -6,6 +6,8 @@ every reading ``effector_in_base`` = (R, t) before the chain (`points.chain_of`)
 jointly with the sensor and the mount, and carried into every leave-one-pose-out prediction:
 
 * ``plain``: none (today's model);
+* ``joint_offsets``: where the readings are a URDF's kinematics of reported joint angles, an offset
+  per joint the data can tell apart (`joints`): the physical model of such an arm, tried first;
 * ``target_scale``: the target's points scaled by ``s`` (a print not at 100 %). Against a
   camera that measures no depth this is the same as scaling the arm's translations by ``1 / s``:
   a monocular camera sees only their ratio;
@@ -28,13 +30,16 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..export.correction import corrected_readings
+from . import joints
 from .points import PointData
 
 PLAIN = "plain"
-SIZES = {PLAIN: 0, "target_scale": 1, "affine": 9, "affine_rotation": 18}
-ORDER = tuple(SIZES)  # simplest first: a richer model is taken only where it predicts better
+SIZES = {PLAIN: 0, "target_scale": 1, "affine": 9, "affine_rotation": 18}  # the Cartesian models'
+# simplest first: a richer model is taken only where it predicts better
+ORDER = (PLAIN, joints.NAME, "target_scale", "affine", "affine_rotation")
 WHAT = {
     PLAIN: "the readings as reported",
+    joints.NAME: joints.WHAT,
     "target_scale": "the target's points scaled by s (a print not at 100 %, or the arm's lengths off by 1/s)",
     "affine": "effector positions t' = t + B (t - t_mean), B 3x3",
     "affine_rotation": "t' = t + B (t - t_mean), orientations turned by the rotation vector C (t - t_mean); B, C 3x3",
@@ -86,17 +91,13 @@ class ArmCorrection:
         """C (3, 3, rad per m): zero where the model has none."""
         return self.values[9:18].reshape(3, 3) if self.name == "affine_rotation" else np.zeros((3, 3))
 
+    def readings(self, data: PointData) -> np.ndarray:
+        """(N, 4, 4) ``data``'s readings corrected."""
+        return self.effector_in_base(data.effector_in_base)
+
     def effector_in_base(self, readings) -> np.ndarray:
         """(N, 4, 4) the corrected readings (`spotcal.export.correction`, as robot software corrects them)."""
         return corrected_readings(readings, self.centre_m, self.position_matrix, self.rotation_matrix)
-
-    def change(self, readings) -> tuple[np.ndarray, np.ndarray]:
-        """What the correction does to each reading ``effector_in_base`` (N, 4, 4), both in the base
-        frame: (N, 3) the effector's shift (m) and (N, 3) the rotation vector (rad) it is turned by."""
-        readings = np.asarray(readings, float)
-        corrected = self.effector_in_base(readings)
-        turn = Rotation.from_matrix(corrected[:, :3, :3] @ np.transpose(readings[:, :3, :3], (0, 2, 1)))
-        return corrected[:, :3, 3] - readings[:, :3, 3], turn.as_rotvec()
 
     def target_points(self, points_m) -> np.ndarray:
         return np.asarray(points_m, float) * self.scale
@@ -105,9 +106,21 @@ class ArmCorrection:
         """``data`` with its readings corrected and its target scaled."""
         return replace(
             data,
-            effector_in_base=self.effector_in_base(data.effector_in_base),
+            effector_in_base=self.readings(data),
             target_points_m=self.target_points(data.target_points_m),
         )
+
+    def sigmas(self, sigma) -> dict:
+        """The 1σ of the parameters (``sigma``: (size,), ``values``' order), named as `parameters` names them."""
+        sigma = np.asarray(sigma, float)
+        out: dict = {}
+        if self.name == "target_scale":
+            out["target_scale"] = float(sigma[0])
+        if self.name.startswith("affine"):
+            out["B"] = sigma[:9].reshape(3, 3)
+        if self.name == "affine_rotation":
+            out["C_rad_per_m"] = sigma[9:18].reshape(3, 3)
+        return out
 
     def parameters(self) -> dict:
         """calibration.json's parameters (rounded nowhere)."""
@@ -121,24 +134,13 @@ class ArmCorrection:
         return out
 
 
-def sigmas(name: str, sigma) -> dict:
-    """The 1σ of a model's parameters (``sigma``: (SIZES[name],), `ArmCorrection.values`' order), named as
-    `ArmCorrection.parameters` names them."""
-    sigma = np.asarray(sigma, float)
-    out: dict = {}
-    if name == "target_scale":
-        out["target_scale"] = float(sigma[0])
-    if name.startswith("affine"):
-        out["B"] = sigma[:9].reshape(3, 3)
-    if name == "affine_rotation":
-        out["C_rad_per_m"] = sigma[9:18].reshape(3, 3)
-    return out
-
-
-def pose_changes(correction: ArmCorrection, poses, readings) -> list[dict]:
-    """Per pose (``poses`` ids of ``readings`` effector_in_base (N, 4, 4)): what ``correction`` does to
-    its reading in the base frame, the shift in mm (x, y, z and its length) and the turn in degrees."""
-    shift_m, turn_rad = correction.change(readings)
+def pose_changes(poses, readings, corrected) -> list[dict]:
+    """Per pose (``poses`` ids): what a correction does to its reading (``readings`` effector_in_base
+    (N, 4, 4) as reported, ``corrected`` as the model corrects them), in the base frame: the shift
+    in mm (x, y, z and its length) and the turn in degrees."""
+    readings, corrected = np.asarray(readings, float), np.asarray(corrected, float)
+    shift_m = corrected[:, :3, 3] - readings[:, :3, 3]
+    turn_rad = Rotation.from_matrix(corrected[:, :3, :3] @ np.transpose(readings[:, :3, :3], (0, 2, 1))).as_rotvec()
     return [
         {
             "pose": int(pose),
@@ -170,9 +172,21 @@ def meaning(name: str, changes: list[dict], loo_with: dict, loo_without: dict, s
         )
     shift = [c["shift_mm"] for c in changes]
     turn = max((c["turn_deg"] for c in changes), default=0.0)
-    turned = f" and turned by up to {turn:.2g}°" if name == "affine_rotation" else ""
+    turned = f" and turned by up to {turn:.2g}°" if name in ("affine_rotation", joints.NAME) else ""
+    how = (
+        "each reading's joint angles corrected (export/arm_correction.yaml: subtract its offsets_deg)"
+        if name == joints.NAME
+        else "each reading corrected (export/arm_correction.yaml, spotcal correct-pose)"
+    )
     return (
         f"Your arm's positions are off by up to {max(shift):.2g} mm (median {np.median(shift):.2g} mm){turned} across "
-        f"these {len(changes)} poses, in a pattern the {name} model learns from them: with each reading corrected "
-        f"(export/arm_correction.yaml, spotcal correct-pose) {predicted}."
+        f"these {len(changes)} poses, in a pattern the {name} model learns from them: with {how} {predicted}."
     )
+
+
+def start(name: str, data: PointData, estimate_mount: bool):
+    """The model ``name`` (`ORDER`, not plain) at no correction: an `ArmCorrection`, or the
+    `joints.JointOffsets` of ``data``'s robot (a ValueError where its readings are not joint angles)."""
+    if name == joints.NAME:
+        return joints.JointOffsets.zero(data, estimate_mount)
+    return ArmCorrection.zero(name, data.effector_in_base)

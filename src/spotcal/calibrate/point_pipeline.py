@@ -44,7 +44,7 @@ from scipy.optimize import least_squares
 from ..core.camera import Camera
 from ..core.errors import SessionError
 from ..core.transforms import Transform
-from .arm import ORDER, PLAIN, WHAT, ArmCorrection, meaning, pose_changes, sigmas
+from .arm import ORDER, PLAIN, WHAT, meaning, pose_changes, start
 from .closed_forms import HAND_EYE, MIN_VIEW_POINTS, MIN_VIEWS, closed_forms, view_poses
 from .plausibility import scale_warning
 from .points import Estimate, PointData
@@ -270,13 +270,13 @@ def choose_arm(used: PointData, camera: Camera, fit: Fit, noise: NoiseModel, pla
     the held-out poses better than the one chosen so far by paired t > `SIGNIFICANT`."""
     fits, held_out, tests, skipped, best = {PLAIN: fit}, {PLAIN: plain_held_out}, {}, {}, PLAIN
     for name in ORDER[1:]:
-        start = ArmCorrection.zero(name, used.effector_in_base)
         try:
+            zero = start(name, used, fit.estimate_mount)
             if fit.weights is None:
-                found = refine(used, camera, fit.sensor, fit.mount, fit.estimate_mount, arm=start)
+                found = refine(used, camera, fit.sensor, fit.mount, fit.estimate_mount, arm=zero)
             else:
                 found = fit_with_noise(
-                    used, camera, fit.sensor, fit.mount, fit.estimate_mount, noise, fit.depth, arm=start
+                    used, camera, fit.sensor, fit.mount, fit.estimate_mount, noise, fit.depth, arm=zero
                 )
             table = leave_one_out(used, camera, arm_refit(used, camera, found, noise))
         except (np.linalg.LinAlgError, ValueError) as error:
@@ -291,16 +291,26 @@ def choose_arm(used: PointData, camera: Camera, fit: Fit, noise: NoiseModel, pla
     return ArmChoice(best, fits, held_out, tests, skipped)
 
 
+def fitted_model(fit: Fit, covariance: np.ndarray) -> dict:
+    """One arm model's fit: its parameters with their 1σ (none for plain) and the sensor pose it gives."""
+    sensor = {fit.sensor.name: fit.sensor.matrix}
+    if fit.arm is None:
+        return {"parameters": {}, "sigma": {}, **sensor}
+    sigma = np.sqrt(np.diag(covariance)[-fit.arm.size :])
+    return {"parameters": fit.arm.parameters(), "sigma": fit.arm.sigmas(sigma), **sensor}
+
+
 def arm_document(choice: ArmChoice, covariances: dict[str, np.ndarray], used: PointData, plain_factor=1.0) -> dict:
-    """calibration.json's ``arm_model``: the chosen model, its parameters and their 1σ, the
-    leave-one-pose-out errors with it and without (plain), every model tried, the target's
-    scale with its 1σ, what the correction does at each of the ``used`` poses beside their held-out
-    errors with and without it, the plain answer (for the readings as reported) and what it means."""
+    """calibration.json's ``arm_model``: the chosen model, its parameters and their 1σ, why it was
+    chosen, the leave-one-pose-out errors with it and without (plain), every model tried (its
+    held-out errors, test, parameters with their 1σ and sensor pose), the target's scale with its
+    1σ, what the correction does at each of the ``used`` poses beside their held-out errors with
+    and without it, the plain answer (for the readings as reported, its 1σ grown by
+    ``plain_factor``) and what it means."""
     fit = choice.fit
-    offset = 12 if fit.estimate_mount else 6
-    sigma = np.sqrt(np.diag(covariances[choice.name])[offset:])
-    correction = fit.arm or ArmCorrection.zero(PLAIN, used.effector_in_base)
-    changes = pose_changes(correction, used.poses, used.effector_in_base)
+    chosen = fitted_model(fit, covariances[choice.name])
+    corrected = used.effector_in_base if fit.arm is None else fit.arm.readings(used)
+    changes = pose_changes(used.poses, used.effector_in_base, corrected)
     with_, without = (pose_rms(choice.held_out[name]) for name in (choice.name, PLAIN))
     for row in changes:
         row["loo_px_with"], row["loo_px_without"] = float(with_[row["pose"]]), float(without[row["pose"]])
@@ -311,19 +321,27 @@ def arm_document(choice: ArmChoice, covariances: dict[str, np.ndarray], used: Po
         "what": WHAT[choice.name],
         "rule": f"the simplest of {', '.join(ORDER)} unless a richer one predicts the held-out poses better "
         f"than the one chosen so far with paired t > {SIGNIFICANT}",
-        "parameters": {} if fit.arm is None else fit.arm.parameters(),
-        "sigma": sigmas(choice.name, sigma),
+        "parameters": chosen["parameters"],
+        "sigma": chosen["sigma"],
+        "why": why_chosen(choice),
         "loo_with": loo_with,
         "loo_without": loo_without,
         "models": {
-            name: {"what": WHAT[name], **headline(table), **choice.tests.get(name, {})}
+            name: {
+                "what": WHAT[name],
+                **headline(table),
+                **choice.tests.get(name, {}),
+                **fitted_model(choice.fits[name], covariances[name]),
+            }
             for name, table in choice.held_out.items()
         },
         "skipped": choice.skipped,
         "per_pose": changes,
         "largest_shift_mm": max(row["shift_mm"] for row in changes),
         "largest_turn_deg": max(row["turn_deg"] for row in changes),
-        "meaning": meaning(choice.name, changes, loo_with, loo_without, correction.scale),
+        "meaning": meaning(
+            choice.name, changes, loo_with, loo_without, fit.arm.scale if choice.name == "target_scale" else 1.0
+        ),
         "plain": {
             plain.sensor.name: plain.sensor.matrix,
             plain.mount.name: plain.mount.matrix,
@@ -343,6 +361,21 @@ def arm_document(choice: ArmChoice, covariances: dict[str, np.ndarray], used: Po
             "what": "fitted with the target_scale model, whether chosen or not",
         }
     return out
+
+
+def why_chosen(choice: ArmChoice) -> str:
+    """One sentence: the test that chose the model, or that no richer one passed."""
+    tried = ", ".join(f"{name} t = {test['paired_t']:.2f}" for name, test in choice.tests.items())
+    skipped = "".join(f"; {name} not fitted: {why}" for name, why in choice.skipped.items())
+    if choice.name != PLAIN:
+        against = choice.tests[choice.name]["against"]
+        return (
+            f"{choice.name} predicts the held-out poses better than {against} (paired t over poses: {tried}{skipped})"
+        )
+    return (
+        f"no model predicts the held-out poses better than the readings as reported by paired t > {SIGNIFICANT} "
+        f"({tried}{skipped})"
+    )
 
 
 def calibrate_points(

@@ -272,9 +272,7 @@ class Model:
         if self.arm is None:
             return self.chain, self.data.target_points_m
         arm = self.correction(x)
-        return chain_of(arm.effector_in_base(self.data.effector_in_base), self.data.setup), arm.target_points(
-            self.data.target_points_m
-        )
+        return chain_of(arm.readings(self.data), self.data.setup), arm.target_points(self.data.target_points_m)
 
     def values(self, x) -> np.ndarray:
         sensor, mount = self.matrices(x)

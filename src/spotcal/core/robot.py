@@ -42,6 +42,11 @@ class Robot:
         return self.model.nq
 
     @property
+    def revolute(self) -> np.ndarray:
+        """(dof,) whether each joint turns (its q in radians) rather than slides (metres: irp6ot's track)."""
+        return np.array([joint.shortname().startswith("JointModelR") for joint in self.model.joints[1:]])
+
+    @property
     def lower_limits(self) -> np.ndarray:
         return np.array(self.model.lowerPositionLimit)
 
@@ -59,6 +64,15 @@ class Robot:
             raise ValueError(f"{self.urdf.name}: expected {self.dof} joint angles, got {q.size}")
         pin.framesForwardKinematics(self.model, self.data, q)
         return Transform("effector", "base", pin.SE3(self.data.oMf[self.frame_id]))
+
+    def effector_in_base_m(self, q_rad) -> np.ndarray:
+        """(N, 4, 4) effector_in_base of each row of ``q_rad`` (N, dof): plain matrices, metres, for
+        numeric kernels that evaluate many poses at every step."""
+        out = np.empty((len(q_rad), 4, 4))
+        for i, q in enumerate(np.asarray(q_rad, dtype=float)):
+            pin.framesForwardKinematics(self.model, self.data, q)
+            out[i] = self.data.oMf[self.frame_id].homogeneous
+        return out
 
     def jacobian(self, q_rad) -> np.ndarray:
         """6 x dof Jacobian of the effector frame in its own (LOCAL) frame: a joint step dq moves the

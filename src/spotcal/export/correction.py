@@ -18,6 +18,12 @@ from scipy.spatial.transform import Rotation
 
 from .answer import SENSOR_KEYS, sensor_key
 
+NO_FORMULA = "none: readings are used as the arm reports them"
+JOINT_OFFSETS = "joint_offsets"  # `spotcal.calibrate.joints`: corrects the joint angles, not the pose
+JOINT_FORMULA = (
+    "q' = q - offsets_deg for each joint in joints (degrees; the others unchanged), q the joint angles as the "
+    "controller reports them; the corrected reading is the URDF's forward kinematics of q'"
+)
 FORMULA = (
     "t' = t + B (t - centre_m); R' = exp([C_rad_per_m (t - centre_m)]x) R; (R, t) = effector_in_base "
     "as the arm reports it (t in metres, base frame), (R', t') the corrected reading"
@@ -39,6 +45,11 @@ def corrected_readings(effector_in_base, centre_m, position_matrix, rotation_mat
 def correct_reading(correction: dict, effector_in_base) -> np.ndarray:
     """One reading ``effector_in_base`` (4x4, metres, base frame) corrected as arm_correction.yaml
     (``correction``, as read) says; unchanged where its model moves no reading (plain, target_scale)."""
+    if correction.get("model") == JOINT_OFFSETS:
+        raise ValueError(
+            "this correction is of the joint angles (joint_offsets): subtract offsets_deg from the joints it names "
+            "and take the URDF's forward kinematics; a Cartesian reading cannot be corrected with it"
+        )
     zero = np.zeros((3, 3))
     return corrected_readings(
         np.asarray(effector_in_base, float)[None],
@@ -48,6 +59,7 @@ def correct_reading(correction: dict, effector_in_base) -> np.ndarray:
     )[0]
 
 
+PARAMETERS = ("joints", "offsets_deg", "not_fitted")  # a joint_offsets model's
 MOUNT_KEYS = ("target_in_effector", "target_in_base", "plate_in_effector")
 
 
@@ -69,16 +81,17 @@ def correction_document(calibration: dict) -> dict:
     arm = calibration.get("arm_model") or {"name": "plain", "parameters": {}}
     key = sensor_key(calibration)
     mount = next((k for k in MOUNT_KEYS if k in calibration), None)
-    moves = arm["name"].startswith("affine")
+    joints = arm["name"] == JOINT_OFFSETS
+    moves = arm["name"].startswith("affine") or joints
     document = {
         "session": calibration.get("session"),
         "model": arm["name"],
         "what": arm.get("what", "the readings as reported"),
         "readings": "effector_in_base as the arm reports it: the effector's pose in the robot's base frame, "
         "translation in metres",
-        "formula": FORMULA if moves else "none: readings are used as the arm reports them",
-        **{name: value for name, value in arm["parameters"].items() if name in ("centre_m", "B", "C_rad_per_m")},
-        "sigma_1": {k: v for k, v in (arm.get("sigma") or {}).items() if k in ("B", "C_rad_per_m")},
+        "formula": (JOINT_FORMULA if joints else FORMULA) if moves else NO_FORMULA,
+        **{k: v for k, v in arm["parameters"].items() if k in ("centre_m", "B", "C_rad_per_m", *PARAMETERS)},
+        "sigma_1": {k: v for k, v in (arm.get("sigma") or {}).items() if k in ("B", "C_rad_per_m", "offsets_deg")},
         "corrected_answer": {
             "what": f"{key} ({SENSOR_KEYS[key]} frame, metres) for readings corrected by this model"
             + ("" if moves else ": it corrects none, so this is the answer for the readings as reported"),
