@@ -9,6 +9,7 @@ from spotcal.session.outline import Outline
 
 DOTS_CALIBRATION = ["answer", "frames", "detect", "calibrate", "arm", "methods", "thesis", "plan", "exports", "tables"]
 POINTS_CALIBRATION = ["answer", "frames", "detect", "camera", "calibrate", "arm", "methods", "exports", "tables"]
+POINTS_PLANNED = [*POINTS_CALIBRATION[:7], "plan", *POINTS_CALIBRATION[7:]]
 
 
 @pytest.mark.parametrize(
@@ -28,8 +29,9 @@ POINTS_CALIBRATION = ["answer", "frames", "detect", "camera", "calibrate", "arm"
         (
             Outline(kind="calibration", target="charuco", cartesian=True),
             True,
-            POINTS_CALIBRATION,  # planned by hand (spotcal plan): a fifth job for a board
+            POINTS_PLANNED,  # the planner stays near the recorded readings (plan.general)
         ),
+        (Outline(kind="calibration", target="charuco", robot=True), False, POINTS_PLANNED),
     ],
     ids=[
         "static",
@@ -40,6 +42,7 @@ POINTS_CALIBRATION = ["answer", "frames", "detect", "camera", "calibrate", "arm"
         "with study",
         "board",
         "board with readings",
+        "board with a URDF",
     ],
 )
 def test_each_kind_has_the_sections_of_its_stages(found, study, ids):

@@ -197,8 +197,9 @@ def test_one_small_simulated_session_end_to_end(tmp_path):
 def test_the_demo_runs_one_lane_every_target_through_the_same_rules(tmp_path):
     """Issue "One lane": one detect, one calibrate and one simulate rule serve every target (no
     rule of its own for the accuracy against truth), and a calibration session costs at most five
-    jobs with the four-dot plate (detect, calibrate, the thesis's analysis, plan, report) and four
-    with a board (detect, intrinsics, calibrate, report), rendering aside."""
+    jobs: with the four-dot plate detect, calibrate, the thesis's analysis, plan, report; with a
+    board detect, intrinsics, calibrate, plan (issue 27: the next poses for every target), report;
+    rendering aside."""
     config = elsewhere(tmp_path, f"raw_dir={tmp_path / 'raw'}", "plan={study: false}")
     run = snakemake("-n", "--configfile", "config/demo.yaml", config=config)
     assert run.returncode == 0, run.stderr
@@ -213,7 +214,7 @@ def test_the_demo_runs_one_lane_every_target_through_the_same_rules(tmp_path):
             per_session.setdefault(session, []).append(rule)
     assert sorted(per_session["lab"]) == ["calibrate", "detect", "plan_poses", "report_session", "thesis_calibration"]
     for board in ("charuco", "chessboard_in_hand"):
-        assert sorted(per_session[board]) == ["calibrate", "detect", "intrinsics", "report_session"]
+        assert sorted(per_session[board]) == ["calibrate", "detect", "intrinsics", "plan_poses", "report_session"]
     assert max(len(rules) for rules in per_session.values()) <= 5
 
 

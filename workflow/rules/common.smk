@@ -127,24 +127,16 @@ def sessions_of(kind=None, dots=None):
     return "|".join(re.escape(name) for name in names) or "(?!)"
 
 
-def plans(found, simulated):
-    """Whether the workflow plans the session's next poses: a four-dot session with an arm to plan
-    for (a URDF, or the simulated lab's); as spotcal.report.sections's ``plan``. A board session's
-    plan would be its fifth job (detect, intrinsics, calibrate, report are four): `spotcal plan`
-    plans it by hand (docs/planning.md) until its intrinsics share the calibrate job."""
-    return not found.points and (found.robot or simulated)
-
-
 def session_stages(session):
     """The stages a session runs: detect; a board's intrinsics; a calibration session's calibrate
-    (with its export) and, where it has an arm to plan for (`plans`), plan; a four-dot session's
+    (with its export) and, where it has an arm to plan for (`Outline.plans`), plan; a four-dot session's
     thesis analysis."""
     found = session_outline(session)
     calibration = found.kind == "calibration"
     stages = ["detect"] + ["intrinsics"] * found.points + ["calibrate"] * calibration
     if not found.points:
         stages += ["thesis"] + ["thesis_calibration"] * calibration
-    if calibration and plans(found, session in SIMULATED):
+    if found.plans(session in SIMULATED):
         stages.append("plan")
     return stages
 

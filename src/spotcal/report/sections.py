@@ -42,8 +42,7 @@ def sections(found: Outline, study: bool = False) -> list[Section]:
     """The report's sections in page order for a session of ``found``'s kind and target; ``study``:
     whether the run made the simulated planning study (results/plan_study/) for it."""
     calibration, dots = found.kind == "calibration", not found.points
-    # as the workflow plans (rules/common.smk plans): a four-dot session naming its robot
-    plan = calibration and dots and found.robot
+    plan = found.plans()  # as the workflow plans (rules/common.smk session_stages)
     chosen = [
         Section("answer", "The answer") if calibration else None,
         Section("frames", "Frames and poses used and rejected", _frames_intro(dots, calibration)),
