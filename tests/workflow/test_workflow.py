@@ -60,7 +60,14 @@ SLURM = [SNAKEMAKE, "--workflow-profile", "none", "--profile", "profiles/slurm"]
 
 def test_dry_run_of_the_demo_through_the_slurm_profile_plans_every_report_with_its_resources(tmp_path):
     run = subprocess.run(
-        [*SLURM, "-n", "--configfile", "config/demo.yaml", "--config", *elsewhere(tmp_path)],
+        [
+            *SLURM,
+            "-n",
+            "--configfile",
+            "config/demo.yaml",
+            "--config",
+            *elsewhere(tmp_path, f"raw_dir={tmp_path / 'raw'}"),
+        ],
         cwd=ROOT,
         capture_output=True,
         text=True,
