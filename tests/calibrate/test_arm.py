@@ -9,7 +9,7 @@ import pytest
 from spotcal.calibrate.arm import ArmCorrection, pose_changes
 from spotcal.calibrate.outputs import point_calibration_document
 from spotcal.calibrate.point_pipeline import calibrate_points
-from spotcal.calibrate.synthetic import random_rig, synthetic_point_data
+from spotcal.calibrate.synthetic import affine_error_readings, random_rig, synthetic_point_data
 from spotcal.calibrate.weighting import NoiseModel
 
 ARM = NoiseModel(0.0, 0.1, 2e-4, np.radians(0.02))
@@ -21,11 +21,7 @@ def session(setup, planted, seed=3, poses=16):
     rig = random_rig(setup, np.random.default_rng(seed), poses=poses)
     data = synthetic_point_data(rig, ARM, np.random.default_rng(seed + 1))
     if planted is not None:
-        true = data.effector_in_base
-        centre = true[:, :3, 3].mean(axis=0)
-        reported = true.copy()  # the reading whose correction t + B (t − centre) is the true position
-        reported[:, :3, 3] = np.linalg.solve(np.eye(3) + planted, (true[:, :3, 3] + planted @ centre).T).T
-        data = replace(data, effector_in_base=reported)
+        data = replace(data, effector_in_base=affine_error_readings(data.effector_in_base, planted))
     return rig, data
 
 

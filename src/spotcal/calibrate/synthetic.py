@@ -144,6 +144,16 @@ def synthetic_point_data(
     )
 
 
+def affine_error_readings(effector_in_base, planted) -> np.ndarray:
+    """(N, 4, 4) the readings of an arm whose positions err by the affine error ``planted`` (B, 3×3):
+    those whose correction t + B (t − t̄) (`arm.ArmCorrection`, t̄ their mean) is the true position."""
+    true = np.asarray(effector_in_base, float)
+    centre = true[:, :3, 3].mean(axis=0)
+    reported = true.copy()
+    reported[:, :3, 3] = np.linalg.solve(np.eye(3) + planted, (true[:, :3, 3] + planted @ centre).T).T
+    return reported
+
+
 MOTIONS = ("translations", "one_axis", "little_rotation")
 
 

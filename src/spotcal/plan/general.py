@@ -30,6 +30,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 from scipy.spatial.transform import Rotation, Slerp
 
+from ..calibrate.arm import ArmCorrection
 from ..calibrate.points import MOUNT_PARENT, SENSOR_PARENT, PointData, chain_of
 from ..calibrate.uncertainty import data_information
 from ..calibrate.weighting import NoiseModel
@@ -37,7 +38,7 @@ from ..core.camera import Camera, project_px
 from ..core.transforms import Transform
 from ..detect.boards import MIN_POINTS
 from .information import prior_information
-from .planner import Target, greedy
+from .planner import Target, exchange, greedy
 
 MARGIN_PX = 10.0  # the target's points this far inside the image
 DEPTH_MARGIN = 0.10  # the depth range seen, widened by this fraction each way
@@ -264,6 +265,24 @@ def information(
     return data_information(data, sensor, mount, scene.camera, noise, estimate_mount, arm)
 
 
+def arm_weights(arm, effector_in_base, target: Target = Target()) -> np.ndarray:
+    """(arm.size,) 1 / target² of what each of the ``arm`` model's parameters moves across the arm
+    poses (N, 4, 4): B's entry (i, j) shifts position i by B_ij (t_j − t̄_j), so its unit is the
+    RMS of t_j − t̄_j over the poses against the translation target; C's turns likewise against the
+    rotation target; the target's scale s shifts by (s − 1) |t − t̄|; a joint offset (rad) counts as
+    a rotation."""
+    to_target_m, to_target_rad = target.translation_mm * 1e-3, np.radians(target.rotation_deg)
+    if not isinstance(arm, ArmCorrection):
+        return np.full(arm.size, 1 / to_target_rad**2)
+    offset = np.asarray(effector_in_base, float)[:, :3, 3] - arm.centre_m
+    spread_sq = np.mean(offset**2, axis=0)  # (3,) m², per axis j
+    if arm.name == "target_scale":
+        return np.array([spread_sq.sum() / to_target_m**2])
+    position = np.tile(spread_sq, 3) / to_target_m**2
+    turn = np.tile(spread_sq, 3) / to_target_rad**2
+    return position if arm.name == "affine" else np.concatenate([position, turn])
+
+
 def choose_recorded(
     scene: Scene,
     effector_in_base,
@@ -276,6 +295,10 @@ def choose_recorded(
 ) -> list[int]:
     """Indices of ``count`` of the arm poses (N, 4, 4), in the order the planner picks them starting
     from nothing but the prior: the planner with recorded poses as its candidates
-    (benchmarks/plan_real.py's retrospective check); ``arm``: as `information`."""
+    (benchmarks/plan_real.py's retrospective check); ``arm``: as `information`, its parameters
+    weighed beside the sensor's (`arm_weights`)."""
     offer = information(scene, effector_in_base, frames, noise, estimate_mount, arm)
-    return greedy(prior_information(offer.shape[-1]), offer, count, criterion, Target())
+    weights = None if arm is None else arm_weights(arm, effector_in_base)
+    prior = prior_information(offer.shape[-1])
+    picked = greedy(prior, offer, count, criterion, Target(), weights)
+    return exchange(prior, offer, picked, criterion, Target(), weights)

@@ -19,7 +19,6 @@ import numpy as np
 import pandas as pd
 
 from ..calibrate.robust import MIN_KEPT
-from ..calibrate.uncertainty import camera_covariance
 from .information import predicted_sigma
 
 CRITERIA = ("a", "d")
@@ -46,28 +45,63 @@ class Target:
         )
 
 
-def criterion(information, kind: str, target: Target) -> np.ndarray:
-    """The criterion (smaller is better) of total information (..., p, p)."""
-    cov = camera_covariance(information)
+def criterion(information, kind: str, target: Target, arm_weights=None) -> np.ndarray:
+    """The criterion (smaller is better) of total information (..., p, p). ``arm_weights`` (q,):
+    the last q parameters are an arm error model's, each weighted by 1 / target² of what it moves
+    (`general.arm_weights`), and counted beside the sensor's: a fit predicts other poses through
+    them, so a set that leaves them undetermined is not a good one."""
+    full = np.linalg.inv(information)
+    weights = target.weights()
+    index = np.arange(6)
+    if arm_weights is not None and len(arm_weights):
+        size = information.shape[-1]
+        index = np.concatenate([index, np.arange(size - len(arm_weights), size)])
+        weights = np.concatenate([weights, arm_weights])
+    cov = full[..., index[:, None], index]
     if kind == "a":
-        return np.einsum("...ii,i->...", cov, target.weights())
+        return np.einsum("...ii,i->...", cov, weights)
     if kind == "d":
         return np.linalg.slogdet(cov)[1]
     raise ValueError(f"unknown criterion {kind!r}; known: {', '.join(CRITERIA)}")
 
 
-def greedy(information, candidate_information, count: int, kind: str = "a", target: Target = Target()) -> list[int]:
-    """Indices of ``count`` distinct candidates, in the order chosen, starting from ``information``."""
+def greedy(
+    information, candidate_information, count: int, kind: str = "a", target: Target = Target(), arm_weights=None
+) -> list[int]:
+    """Indices of ``count`` distinct candidates, in the order chosen, starting from ``information``
+    (``arm_weights``: as `criterion`)."""
     total = np.array(information, float)
     chosen: list[int] = []
     free = np.ones(len(candidate_information), bool)
     for _ in range(min(count, len(candidate_information))):
-        scores = criterion(total + candidate_information, kind, target)
+        scores = criterion(total + candidate_information, kind, target, arm_weights)
         scores[~free] = np.inf
         best = int(np.argmin(scores))
         chosen.append(best)
         free[best] = False
         total = total + candidate_information[best]
+    return chosen
+
+
+def exchange(
+    information, candidate_information, chosen, kind: str = "a", target: Target = Target(), arm_weights=None
+) -> list[int]:
+    """``chosen`` improved by one-for-one swaps with the other candidates (Fedorov's exchange)
+    until none lowers the criterion; each place keeps its position in the order. Greedy alone
+    goes wrong from a bare prior when one pose determines none of the parameters (an arm model's
+    many): its first picks are all but arbitrary, and later ones cannot undo them."""
+    chosen = list(chosen)
+    best = criterion(information + candidate_information[chosen].sum(axis=0), kind, target, arm_weights)
+    improved = True
+    while improved:
+        improved = False
+        for place in range(len(chosen)):
+            rest = information + candidate_information[chosen].sum(axis=0) - candidate_information[chosen[place]]
+            scores = criterion(rest + candidate_information, kind, target, arm_weights)
+            scores[chosen] = np.inf
+            swap = int(np.argmin(scores))
+            if scores[swap] < best * (1 - 1e-9):
+                chosen[place], best, improved = swap, scores[swap], True
     return chosen
 
 
