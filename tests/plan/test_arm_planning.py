@@ -14,6 +14,7 @@ from spotcal.calibrate.validation import prediction_errors
 from spotcal.calibrate.weighting import NoiseModel
 from spotcal.plan import general as G
 from spotcal.plan.information import prior_information
+from spotcal.plan.next_poses import planned_arm
 from spotcal.plan.planner import Target, criterion, exchange, greedy
 
 NOISE = NoiseModel(0.0, 0.1, 2e-4, np.radians(0.02))
@@ -100,3 +101,14 @@ def test_the_planned_poses_with_the_arm_model_predict_the_others_better_than_ran
         rng = np.random.default_rng(0)
         random = [held_out_px(rig, data, full, rng.choice(len(data), 6, replace=False)) for _ in range(15)]
         assert held_out_px(rig, data, full, planned) <= np.median(random), seed
+
+
+def test_spotcal_plan_takes_the_cartesian_arm_model_the_calibration_chose():
+    affine = {"name": "affine", "parameters": {"B": B.tolist(), "centre_m": [0.1, 0.2, 0.3]}}
+    arm, said = planned_arm({"arm_model": affine})
+    np.testing.assert_allclose(arm.position_matrix, B)
+    assert arm.name == "affine" and "affine" in said
+    assert planned_arm({"arm_model": {"name": "plain", "parameters": {}}})[0] is None
+    assert planned_arm({})[0] is None  # a calibration.json from before the arm models
+    arm, said = planned_arm({"arm_model": {"name": "joint_offsets", "parameters": {"offsets_deg": [0.1]}}})
+    assert arm is None and "not planned with" in said

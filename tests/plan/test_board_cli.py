@@ -64,7 +64,8 @@ def test_plan_on_the_kuka2_session_gives_cartesian_poses_in_its_controllers_form
     assert main(["import", str(folder), *kuka2_import_arguments(KUKA2, tmp_path)]) == 0
     calibrate_session(folder, results / "kuka2", bootstrap=5)
     assert main(["plan", str(folder), "--results-dir", str(results), "--count", "4"]) == 0
-    assert "camera_in_effector" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "camera_in_effector" in out and "arm model: affine" in out  # the model kuka2's calibration chose
     table = pd.read_csv(results / "kuka2" / "plan.csv")
     planned = table[table["source"] == "plan"]
     assert len(planned) == 4 and (results / "kuka2" / "plots" / "plan_convergence.png").is_file()

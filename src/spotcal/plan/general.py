@@ -296,9 +296,15 @@ def choose_recorded(
     """Indices of ``count`` of the arm poses (N, 4, 4), in the order the planner picks them starting
     from nothing but the prior: the planner with recorded poses as its candidates
     (benchmarks/plan_real.py's retrospective check); ``arm``: as `information`, its parameters
-    weighed beside the sensor's (`arm_weights`)."""
+    weighed beside the sensor's (`arm_weights`) and greedy's set improved by swaps (`planner.exchange`:
+    from a bare prior no one pose determines the arm's many parameters). Without an arm model one
+    board view determines the whole chain, and the swaps, measured on the real sessions, predicted
+    the held-out poses no better (docs/history/planning.md)."""
     offer = information(scene, effector_in_base, frames, noise, estimate_mount, arm)
-    weights = None if arm is None else arm_weights(arm, effector_in_base)
     prior = prior_information(offer.shape[-1])
-    picked = greedy(prior, offer, count, criterion, Target(), weights)
-    return exchange(prior, offer, picked, criterion, Target(), weights)
+    if arm is None:
+        return greedy(prior, offer, count, criterion, Target())
+    weights = arm_weights(arm, effector_in_base)
+    return exchange(
+        prior, offer, greedy(prior, offer, count, criterion, Target(), weights), criterion, Target(), weights
+    )

@@ -9,7 +9,9 @@ Inputs, each from the best source there is (the table printed and docs/planning.
   ``frames.csv`` for the detection and the simulator's repeatability (``session.yaml``
   ``simulation.options`` or its defaults) for the robot; else `DEFAULT_PIXEL_PX`;
 * the robot: the session's URDF, or the one ``--robot`` names; frames per pose: ``capture.pic_count``;
-* the camera's intrinsics: session.yaml's (or spots.cfg's) ``camera`` block, or the ``--camera`` file.
+* the camera's intrinsics: session.yaml's (or spots.cfg's) ``camera`` block, or the ``--camera`` file;
+* any target but the plate: the arm error model the calibration chose (``arm_model``, a Cartesian
+  one), its parameters estimated beside the sensor and weighed by the planner (`planned_arm`).
 
 Nothing is guessed for a real rig: without a robot, a camera, or a camera_in_base to plan around,
 planning is refused with what is missing and how to give it.
@@ -24,6 +26,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..calibrate.arm import PLAIN, SIZES, ArmCorrection
 from ..calibrate.observations import DOT_PX, first_effector_per_pose, pooled_scatter_px, read_frames
 from ..calibrate.uncertainty import pose_information
 from ..calibrate.weighting import NoiseModel
@@ -282,10 +285,12 @@ def plan_session(
     )
 
 
-def _chosen(prior, have, offer, count, criterion: str, target: Target) -> tuple[list[int], pd.DataFrame]:
+def _chosen(
+    prior, have, offer, count, criterion: str, target: Target, arm_weights=None
+) -> tuple[list[int], pd.DataFrame]:
     """The candidates (indices into ``offer``) chosen after the session's poses (``have``): ``count``
     of them, or until the stopping rule; and the predicted-1σ curve over all poses."""
-    chosen = greedy(prior + have.sum(axis=0), offer, count or MAX_PLANNED, criterion, target)
+    chosen = greedy(prior + have.sum(axis=0), offer, count or MAX_PLANNED, criterion, target, arm_weights)
     if count is None:
         curve = sigma_curve(prior, np.concatenate([have, offer[chosen]]))
         enough = first_enough(curve, target, MIN_CALIBRATION_POSES)
@@ -293,10 +298,12 @@ def _chosen(prior, have, offer, count, criterion: str, target: Target) -> tuple[
     return chosen, sigma_curve(prior, np.concatenate([have, offer[chosen]]))
 
 
-def _plan(place, existing, pool, have, offer, estimate_mount: bool, count, criterion, target, noise, sources) -> Plan:
+def _plan(
+    place, existing, pool, have, offer, estimate_mount: bool, count, criterion, target, noise, sources, arm_weights=None
+) -> Plan:
     """The plan of ``pool``'s candidates (their information ``offer``) after the session's poses
     (``have``), from the prior of the sensor (and the mount where it is estimated)."""
-    chosen, curve = _chosen(prior_information(offer.shape[-1]), have, offer, count, criterion, target)
+    chosen, curve = _chosen(prior_information(offer.shape[-1]), have, offer, count, criterion, target, arm_weights)
     enough = first_enough(curve, target, MIN_CALIBRATION_POSES)
     return Plan(place, existing, [pool[i] for i in chosen], curve, enough, noise, sources)
 
@@ -346,8 +353,10 @@ def _plan_points(session, calibration_json: Path, count, target: Target, seed, c
     estimate_mount = bool(calibration.get("target_mount_estimated", not session.target.mount_known))
     frames = session.capture.pic_count
 
+    arm, arm_source = planned_arm(calibration)
+
     def information(effector):
-        return G.information(scene, effector, frames, noise, estimate_mount)
+        return G.information(scene, effector, frames, noise, estimate_mount, arm)
 
     pool = G.sample(scene, existing, candidates, np.random.default_rng(seed), robot, recorded_q)
     if not pool:
@@ -356,7 +365,11 @@ def _plan_points(session, calibration_json: Path, count, target: Target, seed, c
         )
     offer = information(np.stack([c.effector_in_base.matrix for c in pool]))
     reach = "URDF joint limits" if recorded_q is not None else "the recorded poses' hull"
-    sources = {"camera_in_base": f"{_shown(calibration_json)} (reach: {reach})", "noise": noise_source}
+    sources = {
+        "camera_in_base": f"{_shown(calibration_json)} (reach: {reach})",
+        "noise": noise_source,
+        "arm_model": arm_source,
+    }
     have = information(existing)
     return _plan(
         scene,
@@ -370,7 +383,22 @@ def _plan_points(session, calibration_json: Path, count, target: Target, seed, c
         target,
         noise,
         {**sources, "sensor": sensor_key},
+        None if arm is None else G.arm_weights(arm, existing, target),
     )
+
+
+def planned_arm(calibration: dict) -> tuple[ArmCorrection | None, str]:
+    """The arm error model the calibration chose (its ``arm_model``), as the planner's information
+    takes it, and what the report says of it. On the real sessions a plan blind to a chosen model
+    left its parameters undetermined (docs/planning.md); joint offsets need the URDF's joint
+    Jacobians, which the planner's candidates do not carry, so they are not planned with."""
+    model = calibration.get("arm_model") or {}
+    name = model.get("name", PLAIN)
+    if name == PLAIN:
+        return None, "none (the readings as reported)"
+    if name not in SIZES:
+        return None, f"{name} chosen by the calibration, not planned with (Cartesian models only)"
+    return ArmCorrection.from_parameters(name, model.get("parameters") or {}), f"{name}, fitted beside the sensor"
 
 
 SENSOR_KEY = {"eye_to_hand": "camera_in_base", "eye_in_hand": "camera_in_effector"}

@@ -64,7 +64,8 @@ def summary_lines(plan: Plan, target: Target) -> list[str]:
     last = plan.curve.iloc[-1]
     lines = [
         f"{plan.sources.get('sensor', 'camera_in_base')} from {plan.sources['camera_in_base']}; "
-        f"noise: {plan.sources['noise']}",
+        f"noise: {plan.sources['noise']}"
+        + (f"; arm model: {plan.sources['arm_model']}" if "arm_model" in plan.sources else ""),
         f"{len(plan.session_effector_in_base)} session poses, {len(plan.planned)} planned; predicted 1σ after "
         f"{int(last['poses'])}: translation {max(last['tx_mm'], last['ty_mm'], last['tz_mm']):.3f} mm, "
         f"rotation {max(last['rx_deg'], last['ry_deg'], last['rz_deg']):.4f} deg (largest component)",
