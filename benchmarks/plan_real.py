@@ -16,6 +16,10 @@ The planner linearises at the calibration of all kept poses, with its noise leve
 have after a first calibration; the pose it then picks depends on that estimate only through the
 geometry of the views.
 
+``--arm``: where the calibration chose an arm error model, the planner's information and criterion
+carry its parameters (`general.arm_weights`, greedy's set improved by swaps: `planner.exchange`),
+and each subset is fitted with it, its correction applied to the held-out readings.
+
     .venv/bin/python benchmarks/plan_real.py [--real ../shared/real] [--work DIR] [--subsets 200]
                                              [--k 6 8 10 15] [--seed 0] [--bootstrap 2000]
                                              [--arm] [--sessions NAME ...]
