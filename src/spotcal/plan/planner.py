@@ -7,6 +7,9 @@ Each step adds the candidate that most improves the criterion of the camera_in_b
   three translation components: what the stopping rule looks at;
 * ``d``: D-optimal, log det of the covariance (unit-free, the volume of the error ellipsoid).
 
+With an arm error model the criterion takes its parameters' block too, each in the units of what it
+moves (``arm_weights``), and the chosen set can be improved by one-for-one swaps (`exchange`).
+
 Greedy selection is the standard approximation to the combinatorial optimal design; D-optimality
 is submodular, so greedy is within (1 − 1/e) of the best set for that criterion.
 """
