@@ -4,12 +4,15 @@ tests/fixtures/stages.py::calibrate_session (bootstrap 0); its truth.yaml gives 
 
 * ``plain``: twin board sessions whose arm has no systematic error: the plain model kept on ≥ 90 %
   of seeds;
-* ``joints``: IRp-6 four-dot sessions (``--scenario lab``) whose reported joints carry offsets of
+* ``joints``: IRp-6 four-dot sessions (``--scenario lab``; ``joints_charuco``, ``joints_chessboard``:
+  the IRp-6 holding a board, 16 poses × 1 frame, many points a view) whose reported joints carry offsets of
   0.02-0.1° each (random signs, ``joint_offsets_deg``): the fitted offsets (``joint_offsets``,
   the joints `calibrate.joints.identifiable` allows) within 2σ of the truth on ≥ 90 % of
-  components, and the true camera error of that model's fit ≤ 1.2x the error of the answer on the
-  same sessions rendered without offsets (RMS over seeds; the true camera taken in the base frame
-  the readings define, `reported_base_camera`, since the first joint's offset is not fitted);
+  components, and the true camera error of the pipeline's answer (whichever model the
+  leave-one-pose-out test chose) ≤ 1.2x that of its answer on the same sessions rendered without
+  offsets (per seed, and over seeds as the ratio of RMS and the median ratio; the true camera taken
+  in the base frame the readings define, `reported_base_camera`, since the first joint's offset is
+  not fitted);
 * ``affine``: board sessions whose readings carry an affine position error of 0.5 % (B's entries
   uniform in ±0.005, ``position_error``): the same two checks for B (``affine``);
 
@@ -46,6 +49,8 @@ from spotcal.sim.arm import lab_robot  # noqa: E402
 STUDIES = {
     "plain": ("charuco", {}, None),
     "joints": ("lab", {"poses": 30, "frames": 2}, "joint_offsets"),
+    "joints_charuco": ("charuco", {"poses": 16, "frames": 1}, "joint_offsets"),
+    "joints_chessboard": ("chessboard", {"poses": 16, "frames": 1}, "joint_offsets"),
     "affine": ("charuco", {"poses": 16, "frames": 1}, "affine"),
 }
 OFFSETS_DEG = (0.02, 0.1)  # each joint's offset magnitude, uniform
@@ -57,9 +62,9 @@ WITHIN_SIGMA, SHARE_GOAL, ERROR_RATIO_GOAL, PLAIN_GOAL = 2.0, 0.9, 1.2, 0.9
 def planted(study: str, seed: int) -> dict:
     """The arm error of ``study``'s session ``seed`` as simulator options (none for ``plain``)."""
     rng = np.random.default_rng([25, seed])
-    if study == "joints":
+    if STUDIES[study][2] == "joint_offsets":
         return {"joint_offsets_deg": (rng.uniform(*OFFSETS_DEG, 6) * rng.choice([-1, 1], 6)).round(4).tolist()}
-    if study == "affine":
+    if STUDIES[study][2] == "affine":
         return {"position_error": rng.uniform(-AFFINE, AFFINE, 9).round(5).tolist()}
     return {}
 
@@ -146,7 +151,7 @@ def one(study: str, seed: int, work: Path, poses: int | None = None) -> dict:
         "clean model": clean["arm_model"]["name"],
         f"clean {model} mm": camera_error(clean["arm_model"]["models"][model], clean_truth["camera_in_base"])[0],
     }
-    return row
+    return row | {"ratio": row["answer mm"] / row["clean mm"]}
 
 
 def rms(values) -> float:
@@ -162,22 +167,21 @@ def verdict(study: str, table: pd.DataFrame) -> bool:
         print(f"plain kept on {plain:.0%} of seeds (goal >= {PLAIN_GOAL:.0%})")
         return plain >= PLAIN_GOAL
     within = table["within 2σ"].sum() / table["components"].sum()
-    ratio = rms(table["model mm"]) / rms(table["clean mm"])
+    ratio = rms(table["answer mm"]) / rms(table["clean mm"])
     chosen = float((table["arm model"] == model).mean())
     print(
         f"{model} chosen on {chosen:.0%} of seeds; plain kept on the clean sessions on "
         f"{(table['clean model'] == 'plain').mean():.0%}"
     )
     print(f"components within 2σ: {within:.0%} (goal >= {SHARE_GOAL:.0%})")
-    own = rms(table[f"clean {model} mm"])
     print(
-        f"{model} fitted to the clean sessions too: camera error RMS {own:.3f} mm (its own variance: the offset "
-        f"sessions' {model} fit is {rms(table['model mm']) / own:.2f}x that)"
+        f"{model} fit's camera error RMS: {rms(table['model mm']):.3f} mm on the offset sessions, "
+        f"{rms(table[f'clean {model} mm']):.3f} mm on the clean ones (its own variance)"
     )
     print(
-        f"camera error RMS over seeds: {model} fit {rms(table['model mm']):.3f} mm, chosen answer "
-        f"{rms(table['answer mm']):.3f} mm, clean sessions {rms(table['clean mm']):.3f} mm; "
-        f"ratio {ratio:.2f} (goal <= {ERROR_RATIO_GOAL})"
+        f"the pipeline's answer (the model LOO chose): camera error RMS {rms(table['answer mm']):.3f} mm on the "
+        f"offset sessions, {rms(table['clean mm']):.3f} mm on the same sessions rendered without; ratio of RMS "
+        f"{ratio:.2f}, median per-seed ratio {table['ratio'].median():.2f} (goal <= {ERROR_RATIO_GOAL})"
     )
     return within >= SHARE_GOAL and ratio <= ERROR_RATIO_GOAL
 
