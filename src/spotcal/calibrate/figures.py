@@ -9,6 +9,7 @@ import pandas as pd
 
 from ..core.figures import Manifest, save_figure
 from ..core.tables import write_csv
+from ..session.targets import SENSOR_NAME
 from . import plots
 from .points import PER_POSE_COLUMNS
 
@@ -55,7 +56,6 @@ def add_arm(manifest: Manifest, arm: dict) -> None:
 # The rig's picture (the report's answer box shows it) and its thumbnail for the index, which the
 # manifest entry names under "thumbnail".
 RIG_FIGURE, RIG_THUMBNAIL = "plots/rig.png", "plots/rig_thumbnail.png"
-SENSORS = {"eye_to_hand": "camera_in_base", "eye_in_hand": "camera_in_effector"}
 MOUNTS = ("target_in_effector", "target_in_base", "plate_in_effector")
 
 
@@ -66,7 +66,7 @@ def add_rig(manifest: Manifest, calibration: dict, effector_in_base: dict, targe
     mount = next(key for key in MOUNTS if key in calibration)
     used = (calibration["methods"].get(calibration["method"]) or {}).get("poses_used") or sorted(effector_in_base)
     rejected = [r["pose"] for r in calibration.get("poses_rejected") or []]
-    args = (setup, calibration[SENSORS[setup]], calibration[mount], effector_in_base, used, rejected)
+    args = (setup, calibration[SENSOR_NAME[setup]], calibration[mount], effector_in_base, used, rejected)
     save_figure(plots.plot_rig(*args, target_points_m, camera, thumbnail=True), manifest.folder / RIG_THUMBNAIL)
     where = (
         "the camera fixed, the target on the effector at each pose"
@@ -78,7 +78,7 @@ def add_rig(manifest: Manifest, calibration: dict, effector_in_base: dict, targe
         RIG_FIGURE,
         "The rig: where the answer puts the camera",
         f"Left: the robot's base frame, {where}; blue the poses the answer used ({len(used)}), red those "
-        f"it rejected ({len(rejected)}). The camera is drawn at the recommended {SENSORS[setup]} with its field "
+        f"it rejected ({len(rejected)}). The camera is drawn at the recommended {SENSOR_NAME[setup]} with its field "
         "of view reaching as far as the target and its axes in the optical convention (x right, y down, z "
         "ahead); all to scale. Right: where the camera sees the target at each pose (pinhole, distortion left "
         "out), numbered by pose.",

@@ -67,8 +67,8 @@ from .uncertainty import (
     bootstrap,
     covariance,
     coverage,
-    coverage_factor,
     covering,
+    growth_factor,
     held_out_mahalanobis,
     sigma_components,
 )
@@ -438,7 +438,7 @@ def calibrate_points(
     # the levels the misfit leaves once the arm model took its part: what a held-out pose then errs by
     predicting = noise if fit.arm is None else estimate_noise(used, camera, fit, pixel_px, fit.depth)[1]
     distances = held_out_mahalanobis(used, camera, fit, predicting, held_out[method])
-    factor = max(1.0, coverage_factor(distances)) if coverage(distances) < COVERAGE_RANGE[0] else 1.0
+    factor = growth_factor(distances)
     rms_px = {name: reprojection_rms_px(e, used, camera) for name, e in sorted(estimates.items())}
     if fit.arm is not None:
         rms_px[method] = reprojection_rms_px(estimates[method], fit.arm.apply(used), camera)
@@ -535,14 +535,14 @@ def coverage_warnings(calibration: PointCalibration) -> list[str]:
 
 
 def _plain_factor(used: PointData, camera: Camera, arms: ArmChoice, noise: NoiseModel) -> float:
-    """The factor the plain answer's 1σ grows by (`coverage_factor`) where its own held-out
+    """The factor the plain answer's 1σ grows by (`uncertainty.growth_factor`) where its own held-out
     errors exceed what it predicts: the answer exported for the readings as reported must not
     claim the precision of the corrected one (1.0 where the plain model is the chosen one: its
     factor is the recommended answer's own)."""
     if arms.name == PLAIN:
         return 1.0
     distances = held_out_mahalanobis(used, camera, arms.fits[PLAIN], noise, arms.held_out[PLAIN])
-    return max(1.0, coverage_factor(distances)) if coverage(distances) < COVERAGE_RANGE[0] else 1.0
+    return growth_factor(distances)
 
 
 def _equally_good(arms: ArmChoice, covariances: dict) -> list[tuple]:

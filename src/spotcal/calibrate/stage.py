@@ -22,6 +22,7 @@ from ..export.stage import export_answer
 from ..intrinsics.outputs import read_camera_json
 from ..problems import guard
 from ..session.load import load_session
+from ..session.targets import SENSOR_NAME
 from ..session.truth import load_target_truth, load_truth
 from . import one_point, plausibility, point_pipeline
 from .checks import check_calibration_geometry, check_motion, require_detected_poses
@@ -31,7 +32,6 @@ from .outputs import write_document, write_point_outputs
 from .points import POINT_COLUMNS, point_data, unseen_poses
 
 DEFAULT_BOOTSTRAP = 200
-SENSOR = {"eye_to_hand": "camera_in_base", "eye_in_hand": "camera_in_effector"}
 DEFAULT_TRIALS = 200
 
 
@@ -137,7 +137,7 @@ def _one_point(session, data, intrinsics, effector, motion: str, points, paths) 
         session.name, data, intrinsics, target.mount, target.mount_known, unseen_poses(effector, data), points
     )
     found["warnings"] = ["T" + motion.removeprefix("warning: t")] if motion else []
-    return write_document(found, Transform.from_matrix(found[SENSOR[session.setup]], *data.sensor_frames), *paths)
+    return write_document(found, Transform.from_matrix(found[SENSOR_NAME[session.setup]], *data.sensor_frames), *paths)
 
 
 def accuracy_of(session, calibration: dict, folder: Path, frames_csv, trials: int) -> dict:
@@ -154,7 +154,7 @@ def accuracy_of(session, calibration: dict, folder: Path, frames_csv, trials: in
         raise SessionError(
             folder / "truth.yaml",
             f"setup: {truth.setup}, but the session is {session.setup}: a truth of the other setup gives "
-            f"{truth.rig.name}, not the {SENSOR[session.setup]} this session finds",
+            f"{truth.rig.name}, not the {SENSOR_NAME[session.setup]} this session finds",
         )
     return point_accuracy_document(calibration, truth)
 

@@ -182,6 +182,12 @@ def coverage(mahalanobis, factor: float = 1.0, region: float = REGION) -> float:
     return float(np.mean(np.asarray(mahalanobis) <= -2 * np.log(1 - region) * factor**2))
 
 
+def growth_factor(mahalanobis) -> float:
+    """The factor a 1σ grows by: `coverage_factor` where fewer held-out points than `COVERAGE_RANGE`
+    allows fall inside the predicted region, else 1 (a cautious 1σ is left as it is)."""
+    return max(1.0, coverage_factor(mahalanobis)) if coverage(mahalanobis) < COVERAGE_RANGE[0] else 1.0
+
+
 def coverage_factor(mahalanobis) -> float:
     """The factor the predicted covariance's square root needs for `REGION` of the points to fall inside."""
     return float(np.sqrt(np.quantile(mahalanobis, REGION) / REGION_CHI2))

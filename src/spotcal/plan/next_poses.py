@@ -41,6 +41,7 @@ from ..session.format2 import CAMERA_KEYS
 from ..session.legacy import read_legacy_config
 from ..session.limits import optional_session_file
 from ..session.model import Session, joint_columns
+from ..session.targets import MOUNT_NAME, SENSOR_NAME
 from . import candidates as C
 from . import general as G
 from .information import prior_information, simulator_noise
@@ -325,7 +326,7 @@ def _plan_points(session, calibration_json: Path, count, target: Target, seed, c
     """`plan_session` for any target other than the four-dot plate, either setup (`general`)."""
     calibration = read_calibration_points(calibration_json, session.setup)
     camera = _board_camera(session, calibration_json, rig)
-    sensor_key, mount_key = SENSOR_KEY[session.setup], MOUNT_KEY[session.setup]
+    sensor_key, mount_key = SENSOR_NAME[session.setup], MOUNT_NAME[session.setup]
     sensor = np.asarray(calibration[sensor_key], float)
     mount = np.asarray(calibration.get(mount_key, session.target.mount.matrix), float)
     by_pose = first_effector_per_pose(session)
@@ -401,10 +402,6 @@ def planned_arm(calibration: dict) -> tuple[ArmCorrection | None, str]:
     return ArmCorrection.from_parameters(name, model.get("parameters") or {}), f"{name}, fitted beside the sensor"
 
 
-SENSOR_KEY = {"eye_to_hand": "camera_in_base", "eye_in_hand": "camera_in_effector"}
-MOUNT_KEY = {"eye_to_hand": "target_in_effector", "eye_in_hand": "target_in_base"}
-
-
 def read_calibration_points(path: Path, setup: str) -> dict:
     """calibration.json of a session of any target: must exist and hold the setup's sensor pose."""
     if not path.is_file():
@@ -413,8 +410,8 @@ def read_calibration_points(path: Path, setup: str) -> dict:
         doc = json.loads(path.read_text(encoding="utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise SessionError(path, f"not valid JSON ({exc})") from None
-    if not isinstance(doc, dict) or SENSOR_KEY[setup] not in doc:
-        raise SessionError(path, f"expected a mapping with {SENSOR_KEY[setup]!r}")
+    if not isinstance(doc, dict) or SENSOR_NAME[setup] not in doc:
+        raise SessionError(path, f"expected a mapping with {SENSOR_NAME[setup]!r}")
     return doc
 
 

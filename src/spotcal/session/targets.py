@@ -21,6 +21,9 @@ from ..core.transforms import Transform
 IMAGED_BOARDS = ("chessboard", "charuco", "circles", "asymmetric_circles")  # found in images by OpenCV
 MOUNT_PARENT = {"eye_to_hand": "effector", "eye_in_hand": "base"}
 MOUNT_KEY = {"eye_to_hand": "in_effector", "eye_in_hand": "in_base"}
+# what a calibration of each setup finds, named as calibration.json names them (the plate's mount: plate_in_effector)
+SENSOR_NAME = {"eye_to_hand": "camera_in_base", "eye_in_hand": "camera_in_effector"}
+MOUNT_NAME = {"eye_to_hand": "target_in_effector", "eye_in_hand": "target_in_base"}
 _SAME_POINT_M = 1e-9
 # The boards as printed (`spotcal target`) and as the simulator draws them
 CIRCLE_DIAMETER = 0.5  # of the spacing (of the row spacing for the asymmetric grid)
