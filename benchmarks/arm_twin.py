@@ -5,7 +5,9 @@ tests/fixtures/stages.py::calibrate_session (bootstrap 0); its truth.yaml gives 
 * ``plain``: twin board sessions whose arm has no systematic error: the plain model kept on ≥ 90 %
   of seeds;
 * ``joints``: IRp-6 four-dot sessions (``--scenario lab``; ``joints_charuco``, ``joints_chessboard``:
-  the IRp-6 holding a board, 16 poses × 1 frame, many points a view) whose reported joints carry offsets of
+  the IRp-6 holding a board, 16 poses × 1 frame, many points a view; ``joints_charuco_wide``,
+  ``joints_chessboard_wide``: the same with the poses spread wider in joint space, simulator option
+  ``pose_spread wide``) whose reported joints carry offsets of
   0.02-0.1° each (random signs, ``joint_offsets_deg``): the fitted offsets (``joint_offsets``,
   the joints `calibrate.joints.identifiable` allows) within 2σ of the truth on ≥ 90 % of
   components, and the true camera error of the pipeline's answer (whichever model the
@@ -22,7 +24,7 @@ in minutes; the simulator's own anti-aliasing is kept: at ``supersample`` 2 its 
 bias, which the joint model's weakly determined directions turn into millimetres of camera error,
 made the joint study measure the renderer (docs/history/calibration.md).
 
-    PYTHONPATH=src .venv/bin/python benchmarks/arm_twin.py [--study plain|joints|affine] [--seeds 10]
+    PYTHONPATH=src .venv/bin/python benchmarks/arm_twin.py [--study plain|joints|joints_charuco_wide|...] [--seeds 10]
         [--first-seed 1] [--poses N]
 """
 
@@ -51,6 +53,8 @@ STUDIES = {
     "joints": ("lab", {"poses": 30, "frames": 2}, "joint_offsets"),
     "joints_charuco": ("charuco", {"poses": 16, "frames": 1}, "joint_offsets"),
     "joints_chessboard": ("chessboard", {"poses": 16, "frames": 1}, "joint_offsets"),
+    "joints_charuco_wide": ("charuco", {"poses": 16, "frames": 1, "pose_spread": "wide"}, "joint_offsets"),
+    "joints_chessboard_wide": ("chessboard", {"poses": 16, "frames": 1, "pose_spread": "wide"}, "joint_offsets"),
     "affine": ("charuco", {"poses": 16, "frames": 1}, "affine"),
 }
 OFFSETS_DEG = (0.02, 0.1)  # each joint's offset magnitude, uniform

@@ -16,8 +16,10 @@ from spotcal.session.load import load_session
 from spotcal.session.targets import charuco_board, charuco_origin_in_board_m
 from spotcal.session.truth import load_target_truth
 from spotcal.sim import scene, simulate_session
+from spotcal.sim.arm import lab_robot
 from spotcal.sim.board_render import _box, _levels, draw_board, paper
-from spotcal.sim.boards import board_camera, board_target
+from spotcal.sim.boards import E2H_SPREADS, _in_view, board_camera, board_scenario, board_target, facing_deg
+from spotcal.sim.options import POSE_SPREADS, Options
 
 SMALL = {"poses": 8}
 
@@ -127,3 +129,19 @@ def test_megapixels_scale_the_pixel_grid_of_the_same_view_and_lens(megapixels):
     # pixel edges at -0.5 .. width - 0.5: a ray falls on the same place of the picture
     assert np.allclose(project_px(scaled, rays) + 0.5, (project_px(camera, rays) + 0.5) * scale)
     assert board_camera(None) == camera
+
+
+def test_a_wide_spread_turns_the_shoulder_and_elbow_further_with_the_board_whole_in_view():
+    """``pose_spread wide`` (what joint offsets need: docs/calibration.md, "On the twin: the arm
+    models") keeps every pose reachable, within the joint limits, the whole board in view and facing
+    the camera within its limit."""
+    assert POSE_SPREADS == tuple(E2H_SPREADS)
+    robot, joints = lab_robot(), {}
+    for spread in POSE_SPREADS:
+        scenario = board_scenario("charuco", Camera(), 7, Options(poses=16, pose_spread=spread))
+        joints[spread] = np.stack([p.q_true_rad for p in scenario.poses])
+        for pose in scenario.poses:
+            assert robot.within_limits(pose.q_true_rad)
+            assert _in_view(scenario.camera, scenario.target, pose.target_in_camera, partial=False)
+            assert facing_deg(pose.target_in_camera) <= E2H_SPREADS[spread].max_facing_deg
+    assert (joints["wide"][:, 1:3].std(axis=0) > 1.5 * joints["lab"][:, 1:3].std(axis=0)).all()

@@ -159,6 +159,10 @@ def test_bad_options_are_refused_by_name(tmp_path):
         simulate_session(tmp_path, "lab", 1, missing_dot=5)
     with pytest.raises(ValueError, match="unknown scenario 'moon'"):
         simulate_session(tmp_path, "moon", 1)
+    with pytest.raises(ValueError, match="pose_spread must be one of lab, wide, got 'huge'"):
+        simulate_session(tmp_path, "charuco", 1, pose_spread="huge")
+    with pytest.raises(ValueError, match="pose_spread wide is an eye_to_hand option"):
+        simulate_session(tmp_path, "charuco", 1, pose_spread="wide", setup="eye_in_hand")
 
 
 def test_cli_documents_every_option(capsys):

@@ -2,8 +2,9 @@
 (symmetric or asymmetric), in either setup.
 
 * **eye-to-hand**: the board in the gripper, face up, under the lab camera (`spotcal.core.lab.LAB_CAMERA_IN_BASE`),
-  posed as the lab plate is (`scenarios.held_candidate`) but nearer (0.75-1.05 m), turned and tilted
-  more, since the intrinsics are estimated from these views too.
+  posed as the lab plate is (`scenarios.held_candidate`) but nearer (0.55-0.8 m from the camera),
+  turned and tilted more, since the intrinsics are estimated from these views too
+  (``pose_spread`` ``lab``); ``wide`` spreads the arm's joints further (`E2H_SPREADS`).
 * **eye-in-hand**: the camera on the wrist (`CAMERA_IN_EFFECTOR`), the board lying on the table in
   front of the robot; the arm moves the camera over a cap around it, 0.45-0.75 m away, up to 35°
   off the vertical, turned through a full circle about its axis (so some views see the board half a
@@ -16,6 +17,7 @@ offsets, a corrupted pose). Nothing here touches pixels.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import partial
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -49,8 +51,27 @@ BOARDS = {
     "asymmetric_circles": {"type": "asymmetric_circles", "pattern": [4, 11], "spacing": 0.02},
 }
 DEFAULT_POSES = 20
-E2H_DISTANCE_M = (0.55, 0.8)
-E2H_SPIN_DEG, E2H_TILT_DEG, E2H_MAX_FACING_DEG = 60.0, 35.0, 50.0
+
+
+@dataclass(frozen=True)
+class HeldSpread:
+    """How the held board's poses spread (eye-to-hand): its distance from the camera, the gripper's
+    spin about the board's normal (its heading: which way the arm reaches in), the tilt, and how far
+    the face may turn from the camera."""
+
+    distance_m: tuple[float, float]
+    spin_deg: float
+    tilt_deg: float
+    max_facing_deg: float
+
+
+# ``wide``: the depth of the whole view (the board's centre down to 14 cm above the table), every heading the arm can
+# reach, more tilt: the lower and upper arm's angles vary three times as much (docs/calibration.md,
+# "On the twin: the arm models"), which joint offsets need.
+E2H_SPREADS = {
+    "lab": HeldSpread((0.55, 0.8), 60.0, 35.0, 50.0),
+    "wide": HeldSpread((0.45, 1.1), 180.0, 50.0, 55.0),
+}
 E2H_GRIP_M = 0.24  # board centre along the gripper axis: the card clears the 6 cm fingers
 EIH_DISTANCE_M = (0.5, 0.75)
 EIH_OFF_VERTICAL_DEG = 35.0
@@ -155,14 +176,16 @@ def _in_view(camera: Camera, target: Target, target_in_camera: Transform, partia
     return bool(inside.mean() >= PARTIAL_SHARE if partial else inside.all())
 
 
-def _e2h_pose(index, robot, mount: Transform, target: Target, camera: Camera, rng) -> BoardPose | None:
+def _e2h_pose(
+    index, robot, mount: Transform, target: Target, camera: Camera, rng, spread: HeldSpread
+) -> BoardPose | None:
     """A held-board pose, or None when the board would not show whole or the arm cannot reach it
     (the view is checked first: it is cheap, the inverse kinematics is not)."""
-    centre, rotation = held_candidate(camera, rng, E2H_DISTANCE_M, E2H_SPIN_DEG, E2H_TILT_DEG, margin_px=150)
+    centre, rotation = held_candidate(camera, rng, spread.distance_m, spread.spin_deg, spread.tilt_deg, margin_px=150)
     grip = mount.apply(grid_centre_m(target))[0]
     wanted = Transform.from_rotation_translation(rotation, centre - rotation @ grip, "effector", "base")
     in_camera = LAB_CAMERA_IN_BASE.inverse() @ wanted @ mount
-    if facing_deg(in_camera) > E2H_MAX_FACING_DEG or not _in_view(camera, target, in_camera, partial=False):
+    if facing_deg(in_camera) > spread.max_facing_deg or not _in_view(camera, target, in_camera, partial=False):
         return None
     guess = np.array([np.arctan2(centre[1], centre[0]), -1.4, 0.3, 0.0, 0.0, 0.0])
     q = solve_ik(robot, wanted, [guess, *random_starts(robot, rng, 3)])
@@ -236,7 +259,7 @@ def board_scenario(name: str, camera: Camera, seed: int, opts: Options) -> Board
     if not opts.in_effector_known:
         mount = arm.offset_by(stated, stream(seed, "mounting"), opts.plate_offset_m, opts.plate_offset_deg)
     target = board_target(name, mount)
-    planner = _e2h_pose if setup == "eye_to_hand" else _eih_pose
+    planner = partial(_e2h_pose, spread=E2H_SPREADS[opts.pose_spread]) if setup == "eye_to_hand" else _eih_pose
     rng = stream(seed, f"{name} {setup} poses")
     poses: list[BoardPose] = []
     for _ in range(400 * n_poses):

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 from ..core.lab import REPEATABILITY_DEG, REPEATABILITY_M
 
+POSE_SPREADS = ("lab", "wide")  # `boards.E2H_SPREADS`
 BOARD_SCENARIOS = ("chessboard", "charuco", "circles", "asymmetric_circles")
 
 
@@ -70,6 +71,11 @@ class Options:
     setup: str = _board_opt(
         "eye_to_hand", "eye_to_hand (board on the effector, the lab camera) or eye_in_hand (camera on the effector)"
     )
+    pose_spread: str = _board_opt(
+        "lab",
+        "eye_to_hand: how widely the held board's poses spread: lab (0.55-0.8 m from the camera, spin 60 deg,"
+        " tilt 35 deg) or wide (0.45-1.1 m, any heading, tilt 50 deg: the joints spread further)",
+    )
     camera_in_session: bool = _board_opt(
         True, "write the camera into session.yaml (false: leave it out, to be estimated from the board views)"
     )
@@ -94,6 +100,10 @@ class Options:
             raise ValueError(f"megapixels must be positive, got {self.megapixels}")
         if self.setup not in ("eye_to_hand", "eye_in_hand"):
             raise ValueError(f"setup must be eye_to_hand or eye_in_hand, got {self.setup!r}")
+        if self.pose_spread not in POSE_SPREADS:
+            raise ValueError(f"pose_spread must be one of {', '.join(POSE_SPREADS)}, got {self.pose_spread!r}")
+        if self.pose_spread != "lab" and self.setup != "eye_to_hand":
+            raise ValueError(f"pose_spread {self.pose_spread} is an eye_to_hand option")
 
     @classmethod
     def from_keywords(cls, **keywords) -> "Options":
