@@ -5,10 +5,12 @@ as a limit of its method)."""
 import numpy as np
 import pytest
 
-from spotcal.calibrate.joints import JointOffsets, identifiable
+from spotcal.calibrate.joints import JointOffsets, identifiable, sensor_position_growth
 from spotcal.calibrate.observations import first_effector_per_pose, first_joints_per_pose
 from spotcal.calibrate.point_pipeline import calibrate_points
 from spotcal.calibrate.points import PointData
+from spotcal.calibrate.uncertainty import data_information
+from spotcal.calibrate.weighting import NoiseModel
 from spotcal.core.camera import Camera, project_px
 from spotcal.session.load import load_session
 from spotcal.sim.arm import lab_robot
@@ -102,6 +104,40 @@ def test_readings_without_offsets_are_the_robots_kinematics_of_the_reported_join
     assert np.allclose(zero.readings(data), data.effector_in_base, atol=1e-12)
     moved = zero.moved(np.radians([0.1, 0, 0, 0, 0]))
     assert np.allclose(moved.joints_rad(data)[:, 1], data.joints_rad[:, 1] - np.radians(0.1))
+
+
+def test_the_sensor_position_grows_only_where_an_arm_parameter_does_what_the_sensor_does():
+    """Information (7, 7) on the sensor (rotation, translation) and one arm parameter: apart from the
+    sensor it costs nothing; correlated at r with the sensor's x, that variance grows by 1 / (1 − r²)."""
+    information = np.eye(7)
+    assert sensor_position_growth(information, 6) == pytest.approx(1.0)
+    r = 0.8
+    information[3, 6] = information[6, 3] = r
+    assert sensor_position_growth(information, 6) == pytest.approx(np.sqrt((1 / (1 - r**2) + 2) / 3))
+    assert sensor_position_growth(information, 6, fitted=[]) == pytest.approx(1.0)
+
+
+def test_a_shoulder_offset_is_told_from_the_camera_only_by_the_column_turning_between_poses():
+    """The second joint's axis is horizontal through the base origin, turned by q1 alone: at poses
+    with one q1 its offset is a fixed turn of everything the arm holds, which camera_in_base takes
+    up (docs/calibration.md, "On the twin: the arm models")."""
+    data, scenario = twin_data(4, poses=12)
+    noise = NoiseModel(0.05, 0.0, 2e-4, np.radians(0.02))
+
+    def growth(data):
+        offsets = JointOffsets.zero(data, estimate_mount=False)
+        information = data_information(
+            data, scenario.camera_in_base, scenario.plate.in_effector, scenario.camera, noise, False, offsets
+        ).sum(axis=0)
+        return sensor_position_growth(information, 6, fitted=[offsets.joints.index(1)])
+
+    still = data.joints_rad.copy()
+    still[:, 0] = still[:, 0].mean()
+    one_column = PointData(
+        **{**vars(data), "joints_rad": still, "effector_in_base": data.robot.effector_in_base_m(still)}
+    )
+    spread, fixed = growth(data), growth(one_column)
+    assert 1.05 < spread < 10 and fixed > 1e3
 
 
 @pytest.mark.slow

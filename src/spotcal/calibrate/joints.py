@@ -98,3 +98,19 @@ class JointOffsets:
     def sigmas(self, sigma) -> dict:
         """The 1σ of the offsets (``sigma``: (size,) rad), named as `parameters` names them."""
         return {"offsets_deg": np.degrees(np.asarray(sigma, float))}
+
+
+def sensor_position_growth(information, poses_size: int, fitted=None) -> float:
+    """How many times the sensor position's 1σ (root of the trace of its 3×3 covariance, m) grows
+    when the arm parameters ``fitted`` (indices into the block after the first ``poses_size``
+    parameters of ``information`` (p, p), the total Fisher information of a fit: sensor rotation,
+    translation, then the mount's where estimated; None: every one) are estimated beside the sensor
+    and the mount instead of held at their values: 1 where the poses tell them apart from the sensor,
+    large where a change of the sensor does nearly what they do (an offset whose joint axis barely
+    moves over the poses)."""
+    information = np.asarray(information, float)
+    arm = range(information.shape[-1] - poses_size) if fitted is None else fitted
+    kept = [*range(poses_size), *(poses_size + int(k) for k in arm)]
+    held = np.linalg.inv(information[:poses_size, :poses_size])[3:6, 3:6]
+    estimated = np.linalg.inv(information[np.ix_(kept, kept)])[3:6, 3:6]
+    return float(np.sqrt(np.trace(estimated) / np.trace(held)))
