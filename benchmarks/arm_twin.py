@@ -7,14 +7,15 @@ tests/fixtures/stages.py::calibrate_session (bootstrap 0); its truth.yaml gives 
 * ``joints``: IRp-6 four-dot sessions (``--scenario lab``; ``joints_charuco``, ``joints_chessboard``:
   the IRp-6 holding a board, 16 poses × 1 frame, many points a view; ``joints_charuco_wide``,
   ``joints_chessboard_wide``: the same with the poses spread wider in joint space, simulator option
-  ``pose_spread wide``) whose reported joints carry offsets of
+  ``pose_spread wide``; ``joints_charuco_in_hand``: the camera on the wrist over a ChArUco board on
+  the table, its error that of camera_in_effector) whose reported joints carry offsets of
   0.02-0.1° each (random signs, ``joint_offsets_deg``): the fitted offsets (``joint_offsets``,
   the joints `calibrate.joints.identifiable` allows) within 2σ of the truth on ≥ 90 % of
   components, and the true camera error of the pipeline's answer (whichever model the
   leave-one-pose-out test chose) ≤ 1.2x that of its answer on the same sessions rendered without
   offsets (per seed, and over seeds as the ratio of RMS and the median ratio; the true camera taken
-  in the base frame the readings define, `reported_base_camera`, since the first joint's offset is
-  not fitted);
+  in the frame the readings define, `reported_camera`, since the first joint's offset (eye-in-hand:
+  the last one's) is not fitted);
 * ``affine``: board sessions whose readings carry an affine position error of 0.5 % (B's entries
   uniform in ±0.005, ``position_error``): the same two checks for B (``affine``);
 
@@ -45,6 +46,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from fixtures.stages import calibrate_session  # noqa: E402
 from spotcal.core.transforms import Transform  # noqa: E402
+from spotcal.session.targets import SENSOR_NAME  # noqa: E402
 from spotcal.sim.arm import lab_robot  # noqa: E402
 
 # scenario, simulator options (small sessions), the arm model whose parameters are checked
@@ -55,6 +57,7 @@ STUDIES = {
     "joints_chessboard": ("chessboard", {"poses": 16, "frames": 1}, "joint_offsets"),
     "joints_charuco_wide": ("charuco", {"poses": 16, "frames": 1, "pose_spread": "wide"}, "joint_offsets"),
     "joints_chessboard_wide": ("chessboard", {"poses": 16, "frames": 1, "pose_spread": "wide"}, "joint_offsets"),
+    "joints_charuco_in_hand": ("charuco", {"poses": 16, "frames": 1, "setup": "eye_in_hand"}, "joint_offsets"),
     "affine": ("charuco", {"poses": 16, "frames": 1}, "affine"),
 }
 OFFSETS_DEG = (0.02, 0.1)  # each joint's offset magnitude, uniform
@@ -82,24 +85,31 @@ def simulate(folder: Path, scenario: str, seed: int, options: dict) -> Path:
     return folder
 
 
-def camera_error(found: dict, truth: dict) -> tuple[float, float]:
-    """(mm, deg) of ``found`` (a {camera_in_base: 4x4} entry) from the true camera_in_base."""
-    estimate = Transform.from_matrix(np.asarray(found["camera_in_base"]), "camera", "base")
-    distance_m, angle_deg = estimate.distance_to(Transform.from_matrix(np.asarray(truth), "camera", "base"))
+def camera_error(found: dict, truth, sensor: str = SENSOR_NAME["eye_to_hand"]) -> tuple[float, float]:
+    """(mm, deg) of ``found`` (a {``sensor``: 4x4} entry, camera_in_base or camera_in_effector) from the true one."""
+    child, parent = sensor.split("_in_")
+    estimate = Transform.from_matrix(np.asarray(found[sensor]), child, parent)
+    distance_m, angle_deg = estimate.distance_to(Transform.from_matrix(np.asarray(truth), child, parent))
     return distance_m * 1e3, angle_deg
 
 
-def reported_base_camera(truth: dict, options: dict) -> np.ndarray:
-    """The true camera_in_base in the base frame the readings define: a first-joint offset d1 turns
-    every reading by L = FK(q + d1 e1) FK(q)⁻¹, the same at every q, which no fit can tell from the
-    camera's own turn (`calibrate.joints`), so the camera the readings imply is L · camera_in_base."""
-    camera = np.asarray(truth["camera_in_base"], float)
+def reported_camera(truth: dict, options: dict, setup: str) -> np.ndarray:
+    """The true sensor pose in the frame the readings define. Eye-to-hand, a first-joint offset d1
+    turns every reading by L = FK(q + d1 e1) FK(q)⁻¹, the same at every q, which no fit can tell
+    from the camera's own turn (`calibrate.joints`), so the camera the readings imply is
+    L · camera_in_base; eye-in-hand the last joint's offset d6 turns them by R = FK(q)⁻¹ FK(q + d6 e6)
+    on the flange's side, and the camera they imply is R⁻¹ · camera_in_effector."""
+    camera = np.asarray(truth[SENSOR_NAME[setup]], float)
     if "joint_offsets_deg" not in options:
         return camera
     robot, q = lab_robot(), np.zeros((1, 6))
+    joint = 0 if setup == "eye_to_hand" else 5
     turned = q.copy()
-    turned[0, 0] = np.radians(options["joint_offsets_deg"][0])
-    return robot.effector_in_base_m(turned)[0] @ np.linalg.inv(robot.effector_in_base_m(q)[0]) @ camera
+    turned[0, joint] = np.radians(options["joint_offsets_deg"][joint])
+    moved, still = robot.effector_in_base_m(turned)[0], robot.effector_in_base_m(q)[0]
+    if setup == "eye_to_hand":
+        return moved @ np.linalg.inv(still) @ camera
+    return np.linalg.inv(np.linalg.inv(still) @ moved) @ camera
 
 
 def recovered(arm: dict, model: str, options: dict) -> np.ndarray:
@@ -126,15 +136,17 @@ def one(study: str, seed: int, work: Path, poses: int | None = None) -> dict:
     options = planted(study, seed)
     found, truth = calibrated(simulate(work / f"{study}_{seed}", scenario, seed, {**shape, **options}), work)
     arm, cover = found["arm_model"], found["validation"]["coverage_68"]
-    answer = {"camera_in_base": found["methods"][found["method"]]["camera_in_base"]}
-    true_camera = reported_base_camera(truth, options)
+    setup = shape.get("setup", "eye_to_hand")
+    sensor = SENSOR_NAME[setup]
+    answer = {sensor: found["methods"][found["method"]][sensor]}
+    true_camera = reported_camera(truth, options, setup)
     row = {
         "seed": seed,
         "arm model": arm["name"],
         **{f"t {name}": m.get("paired_t") for name, m in arm["models"].items() if name != "plain"},
         "LOO px": arm["loo_with"]["loo_px_median"],
         "plain LOO px": arm["loo_without"]["loo_px_median"],
-        "answer mm": camera_error(answer, true_camera)[0],
+        "answer mm": camera_error(answer, true_camera, sensor)[0],
         "its 1σ mm": float(np.linalg.norm(found["uncertainty"]["translation_mm"])),
         "in 68 %": cover["share"],
         "reported": cover["share_reported"],
@@ -146,14 +158,14 @@ def one(study: str, seed: int, work: Path, poses: int | None = None) -> dict:
     row |= {f"|z| {model}": np.round(np.abs(z), 2).tolist(), "within 2σ": int((np.abs(z) <= WITHIN_SIGMA).sum())}
     row |= {
         "components": len(z),
-        "model mm": camera_error(arm["models"].get(model, answer), true_camera)[0],
+        "model mm": camera_error(arm["models"].get(model, answer), true_camera, sensor)[0],
     }
     clean, clean_truth = calibrated(simulate(work / f"{study}_{seed}_clean", scenario, seed, shape), work)
-    clean_answer = {"camera_in_base": clean["methods"][clean["method"]]["camera_in_base"]}
+    clean_answer = {sensor: clean["methods"][clean["method"]][sensor]}
     row |= {
-        "clean mm": camera_error(clean_answer, clean_truth["camera_in_base"])[0],
+        "clean mm": camera_error(clean_answer, clean_truth[sensor], sensor)[0],
         "clean model": clean["arm_model"]["name"],
-        f"clean {model} mm": camera_error(clean["arm_model"]["models"][model], clean_truth["camera_in_base"])[0],
+        f"clean {model} mm": camera_error(clean["arm_model"]["models"][model], clean_truth[sensor], sensor)[0],
     }
     return row | {"ratio": row["answer mm"] / row["clean mm"]}
 

@@ -65,12 +65,13 @@ class HeldSpread:
     max_facing_deg: float
 
 
-# ``wide``: the depth of the whole view (the board's centre down to 14 cm above the table), every heading the arm can
-# reach, more tilt: the lower and upper arm's angles vary three times as much (docs/calibration.md,
-# "On the twin: the arm models"), which joint offsets need.
+# ``wide``: every heading the arm can reach and more tilt, a little nearer and farther: the lower and
+# upper arm's angles vary 2-3 times as much, which joint offsets need (docs/calibration.md, "On the
+# twin: the arm models"); no farther: boards up to 1.1 m away left the plain answer 1.2-1.7x as far
+# off on the sessions without offsets (docs/history/calibration.md).
 E2H_SPREADS = {
     "lab": HeldSpread((0.55, 0.8), 60.0, 35.0, 50.0),
-    "wide": HeldSpread((0.45, 1.1), 180.0, 50.0, 55.0),
+    "wide": HeldSpread((0.5, 0.85), 180.0, 50.0, 55.0),
 }
 E2H_GRIP_M = 0.24  # board centre along the gripper axis: the card clears the 6 cm fingers
 EIH_DISTANCE_M = (0.5, 0.75)

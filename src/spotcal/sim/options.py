@@ -74,7 +74,7 @@ class Options:
     pose_spread: str = _board_opt(
         "lab",
         "eye_to_hand: how widely the held board's poses spread: lab (0.55-0.8 m from the camera, spin 60 deg,"
-        " tilt 35 deg) or wide (0.45-1.1 m, any heading, tilt 50 deg: the joints spread further)",
+        " tilt 35 deg) or wide (0.5-0.85 m, any heading, tilt 50 deg: the joints spread further)",
     )
     camera_in_session: bool = _board_opt(
         True, "write the camera into session.yaml (false: leave it out, to be estimated from the board views)"
