@@ -144,6 +144,7 @@ def one(study: str, seed: int, work: Path, poses: int | None = None) -> dict:
         "seed": seed,
         "arm model": arm["name"],
         **{f"t {name}": m.get("paired_t") for name, m in arm["models"].items() if name != "plain"},
+        "used": len(found["methods"][found["method"]]["poses_used"]),  # the rest rejected as bad poses
         "LOO px": arm["loo_with"]["loo_px_median"],
         "plain LOO px": arm["loo_without"]["loo_px_median"],
         "answer mm": camera_error(answer, true_camera, sensor)[0],
@@ -165,6 +166,7 @@ def one(study: str, seed: int, work: Path, poses: int | None = None) -> dict:
     row |= {
         "clean mm": camera_error(clean_answer, clean_truth[sensor], sensor)[0],
         "clean model": clean["arm_model"]["name"],
+        "clean used": len(clean["methods"][clean["method"]]["poses_used"]),
         f"clean {model} mm": camera_error(clean["arm_model"]["models"][model], clean_truth[sensor], sensor)[0],
     }
     return row | {"ratio": row["answer mm"] / row["clean mm"]}
