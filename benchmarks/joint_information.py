@@ -45,8 +45,8 @@ SENSOR = ("rx", "ry", "rz", "x", "y", "z")
 
 
 def twin_poses(scenario: str, seed: int, poses: int, spread: str, setup: str):
-    """(q (N, 6) true joints, target_in_camera (N, 4, 4), points (M, 3), sensor, mount, camera) of a
-    twin session."""
+    """(q (N, 6) true joints, target_in_camera (N Transforms), points (M, 3), sensor, mount, the
+    scenario) of a twin session."""
     if scenario == "lab":
         sc = lab(board_camera(None), seed, Options(poses=poses, frames=FRAMES["lab"]))
         views = [p.plate_in_camera for p in sc.poses]
@@ -81,6 +81,7 @@ def pose_information(scenario: str, seed: int, poses: int, spread: str, setup: s
 
 
 def planned(information: np.ndarray, offsets: JointOffsets, count: int) -> list[int]:
+    """The planner's ``count`` of the candidates' information (N, p, p), the offsets weighed beside the sensor."""
     prior = prior_information(information.shape[-1])
     weights = arm_weights(offsets, None)
     first = greedy(prior, information, count, "a", Target(), weights)
