@@ -159,6 +159,36 @@ def test_a_session_without_a_robot_is_not_planned_but_still_reported(tmp_path):
     assert f"{results}/bench_a/plan.csv" not in planned and f"{results}/bench_b/plan.csv" in planned
 
 
+def planned_threads(out: str, rule: str) -> dict[str, int]:
+    """session -> the threads of its ``rule`` job in a dry run's plan (1 where none are printed)."""
+    jobs = {}
+    for block in re.split(r"^rule ", out, flags=re.M)[1:]:
+        if block.startswith(f"{rule}:"):
+            threads = re.search(r"^\s+threads: (\d+)$", block, re.M)
+            jobs[re.search(r"session=([\w-]+)", block).group(1)] = int(threads.group(1)) if threads else 1
+    return jobs
+
+
+def test_a_session_of_observations_leaves_the_cores_to_the_sessions_whose_frames_are_decoded(tmp_path):
+    """Only sessions with frames share the cores (`shared_threads`): beside one that reads
+    observations.csv (no image), the one session with frames is detected on both."""
+    raw = tmp_path / "raw"
+    for name in ("frames_a", "observed", "frames_b"):
+        (raw / name).mkdir(parents=True)
+    (raw / "observed" / "observations.csv").write_text("frame,point,u,v\n")
+    observed = {"format": "spotcal-session/2", "target": {"type": "points"}, "observations": "observations.csv"}
+    (raw / "observed" / "session.yaml").write_text(yaml.safe_dump(observed))
+    (raw / "frames_a" / "session.yaml").write_text(yaml.safe_dump({"format": "spotcal-session/1"}))
+    config = ("simulate=false", "plan={study: false}")
+    alone = snakemake("-n", config=elsewhere(tmp_path, f"raw_dir={raw}", *config))
+    assert alone.returncode == 0, alone.stderr
+    assert planned_threads(alone.stdout, "detect") == {"frames_a": 2, "observed": 1}
+    (raw / "frames_b" / "session.yaml").write_text(yaml.safe_dump({"format": "spotcal-session/1"}))
+    run = snakemake("-n", config=elsewhere(tmp_path, f"raw_dir={raw}", *config))
+    assert run.returncode == 0, run.stderr
+    assert planned_threads(run.stdout, "detect") == {"frames_a": 1, "frames_b": 1, "observed": 1}
+
+
 CALIBRATION_OUTPUTS = [
     "frames.csv",
     "detection_poses.csv",
