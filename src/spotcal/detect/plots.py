@@ -50,12 +50,12 @@ def _blank(ax):
     return ax
 
 
-def _show(ax, image: np.ndarray) -> None:
-    """``image`` in its panel, first shrunk (pixel areas averaged) to at most the panel's pixels in
-    the saved PNG: matplotlib would drop the other pixels anyway, after seconds of resampling and
-    encoding full frames. The extent stays the frame's own pixels."""
+def _show(ax, image: np.ndarray, panel_in=PANEL_IN) -> None:
+    """``image`` in its panel (``panel_in``: width, height, inches), first shrunk (pixel areas
+    averaged) to at most the panel's pixels in the saved PNG: matplotlib would drop the other pixels
+    anyway, after seconds of resampling and encoding full frames. The extent stays the frame's own pixels."""
     height, width = image.shape[:2]
-    scale = min(1.0, PANEL_IN[0] * DPI / width, PANEL_IN[1] * DPI / height)
+    scale = min(1.0, panel_in[0] * DPI / width, panel_in[1] * DPI / height)
     if scale < 1.0:
         size = (max(1, round(width * scale)), max(1, round(height * scale)))
         image = cv2.resize(image, size, interpolation=cv2.INTER_AREA)
@@ -106,7 +106,7 @@ def plot_board_view(grey, pixels_px, ids, pattern, size, title: str) -> plt.Figu
     width, height = size
     fig, ax = plt.subplots(figsize=(8, 8 * height / width + 0.5), layout="constrained")
     if grey is not None:
-        ax.imshow(grey, cmap="gray", vmin=0, vmax=255, interpolation="nearest")
+        _show(ax, grey, (8, 8 * height / width))
     ax.scatter(pixels_px[:, 0], pixels_px[:, 1], c=ids, cmap="turbo", s=12, edgecolors="none")
     for i in _labelled(ids, pattern):
         ax.annotate(
