@@ -94,8 +94,7 @@ class Transform:
     @classmethod
     def from_rvec_tvec(cls, rvec, tvec_m, child: str, parent: str) -> "Transform":
         """Build from OpenCV's Rodrigues vector and translation (as solvePnP returns)."""
-        rotation = _rotation().from_rotvec(np.asarray(rvec, float).reshape(3)).as_matrix()
-        return cls.from_rotation_translation(rotation, tvec_m, child, parent)
+        return cls.from_rotation_translation(rotvec_to_matrix(rvec), tvec_m, child, parent)
 
     @classmethod
     def identity(cls, child: str, parent: str) -> "Transform":
