@@ -77,10 +77,10 @@ def bench_file(rule):
 def shared_threads(wildcards):
     """Threads of a job every session runs (decoding, writing frames): the run's cores shared by its
     sessions that have frames, all of them for one such session; one for a session of
-    observations.csv, which reads no image (counted, it left kuka2's detect job one of the two cores
-    beside jin2023's: benchmarks/real.py). A job given both cores holds them through its one-thread parts too
-    (imports, figures): three sessions ran 7.0x decoding with 4 threads a job, 5.6x with 1
-    (benchmarks/pipeline.py). Without a core count (a cluster), the 4 a job used before."""
+    observations.csv, which reads no image (counted, it left kuka2's detect job one of the two
+    cores beside jin2023's: benchmarks/real.py). A job given both cores holds them through its
+    one-thread parts too (imports, figures): three sessions ran 7.0x decoding with 4 threads a job,
+    5.6x with 1 (benchmarks/pipeline.py). Without a core count (a cluster), the 4 a job used before."""
     if not has_frames(wildcards.session):
         return 1
     cores = workflow.resource_settings.cores
