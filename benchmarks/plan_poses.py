@@ -1,5 +1,6 @@
-"""What `spotcal plan` (rule plan_poses) costs per session, this checkout against an earlier commit in
-the same run (issue 14: <= 2 s per session), and whether the two plan the same poses.
+"""What `spotcal plan` (the planning a calibration job runs after its calibration) costs per session,
+this checkout against an earlier commit in the same run (issue 14: <= 2 s per session), and whether
+the two plan the same poses.
 
     .venv/bin/python benchmarks/plan_poses.py --base REV [--sessions DIR] [--results DIR] [--repeats 3]
 

@@ -12,7 +12,11 @@ process, right after that run:
   numerical Jacobian) and one such refit per left-out pose, started at the full fit;
 * a session with images and no intrinsics (kuka2) also has calibrateCamera on the same corners,
   so that its whole baseline is detect + calibrateCamera + calibrate, against its fresh run: every
-  job of the session (detect, intrinsics, calibrate, report_session).
+  job of the session (detect, intrinsics, its calibration job, report_session).
+
+A session's calibration job (rule calibrate, or calibrate_plan where the session plans: kuka2's
+Cartesian readings) also plans the next poses in the same Python since issue 26 (spotcal.jobs): its
+row is the whole job, planning included, which the baseline does not do.
 
 Ratios: the job's over the baseline's, wall and CPU (the machine's load hits the run and the
 baselines at different moments: the CPU ratio is the steadier one). Goals (issue 26, on wall):
@@ -32,6 +36,7 @@ from scipy.spatial.transform import Rotation
 
 GOALS = {"detect": 1.3, "calibrate": 1.0, "fresh run": 1.3}
 JOBS = ("detect", "intrinsics", "calibrate", "report_session")
+CALIBRATION_RULES = ("calibrate", "calibrate_plan", "calibrate_thesis", "calibrate_thesis_plan")  # rules/calibrate.smk
 
 
 def job_seconds(logs: Path, rule: str) -> tuple[float, float] | None:
@@ -148,6 +153,7 @@ def speed_rows(raw: Path, results: Path, logs: Path, threads: int = 2) -> pd.Dat
             if (out / "camera.json").is_file() and session.camera is None:
                 baselines["intrinsics"] = intrinsics_baseline(session, out)
         jobs = {rule: job_seconds(log, rule) for rule in JOBS}
+        jobs["calibrate"] = next(filter(None, (job_seconds(log, rule) for rule in CALIBRATION_RULES)), None)
         for stage in ("detect", "intrinsics", "calibrate"):
             rows.append(_row(folder.name, stage, jobs[stage], baselines.get(stage)))
         if has_images and session.camera is None:

@@ -29,7 +29,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SESSIONS = ("cap17", "cap16", "cap14")
-JOBS = {  # rule -> the stage module and function its script runs (workflow/scripts/<rule>.py)
+# stage call (spotcal.paths.RULES) -> its stage module and function (calibrate and thesis_calibration: one job)
+JOBS = {
     "detect": "detect:detect",
     "calibrate": "calibrate:calibrate",
     "thesis_calibration": "thesis:thesis_analysis",

@@ -25,9 +25,12 @@ set-resources:
   detect:
     mem_mb: 3000
     runtime: "30 * attempt"
-  calibrate:
+  calibrate: &calibration  # the calibration jobs that also run the thesis's analysis or plan alike
     mem_mb: 2000
     runtime: "60 * attempt"
+  calibrate_plan: *calibration
+  calibrate_thesis: *calibration
+  calibrate_thesis_plan: *calibration
   simulate:
     mem_mb: 2000
     runtime: "30 * attempt"

@@ -7,7 +7,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-# rule -> keyword -> ("raw" | "results", file name); tests/workflow/test_paths.py checks them against the rules
+# rule -> keyword -> ("raw" | "results", file name); tests/workflow/test_paths.py checks them against the
+# rules. thesis_calibration and plan_poses are no rules of their own: a calibration session's job runs
+# them after its calibration (spotcal.jobs), its rule naming their figures thesis_figures, plan_figures.
 EXPORT = {
     "launch": ("results", "export/static_transform.launch.py"),
     "command": ("results", "export/static_transform.sh"),

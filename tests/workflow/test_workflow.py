@@ -80,7 +80,8 @@ def test_dry_run_of_the_demo_through_the_slurm_profile_plans_every_report_with_i
     assert f"{tmp_path}/results/plan_study/headline.json" in planned  # the study: sessions are simulated
     profile = slurm_profile()
     jobs = planned_resources(run.stdout)
-    assert {"simulate", "detect", "calibrate", "plan_study", "report_session", "index"} <= set(jobs)
+    calibration = {"calibrate_thesis_plan", "calibrate_plan"}  # the demo's sessions are all planned
+    assert {"simulate", "detect", *calibration, "plan_study", "report_session", "index"} <= set(jobs)
     for rule in set(jobs) - {"all"}:
         assert jobs[rule] == {declared(profile, rule)[1:]}, rule
 
@@ -202,27 +203,28 @@ def test_one_small_simulated_session_end_to_end(tmp_path):
 
 
 def test_the_demo_runs_one_lane_every_target_through_the_same_rules(tmp_path):
-    """Issue "One lane": one detect, one calibrate and one simulate rule serve every target (no
-    rule of its own for the accuracy against truth), and a calibration session costs at most five
-    jobs: with the four-dot plate detect, calibrate, the thesis's analysis, plan, report; with a
-    board detect, intrinsics, calibrate, plan (issue 27: the next poses for every target), report;
-    rendering aside."""
+    """Issue "One lane": one detect and one simulate rule serve every target, and one calibration job
+    (no rule of its own for the accuracy against truth) whose rule differs by target only in what
+    else it makes: issue 26 runs a four-dot session's thesis analysis and the next poses (issue 27:
+    for every target) in the job that calibrates. A calibration session costs at most four jobs:
+    with the four-dot plate detect, calibrate_thesis_plan, report; with a board detect, intrinsics,
+    calibrate_plan, report; rendering aside."""
     config = elsewhere(tmp_path, f"raw_dir={tmp_path / 'raw'}", "plan={study: false}")
     run = snakemake("-n", "--configfile", "config/demo.yaml", config=config)
     assert run.returncode == 0, run.stderr
     jobs = re.findall(r"^(?:local)?rule (\w+):\n(?:.*\n)*?\s+wildcards: session=(\w+)", run.stdout, re.M)
     rules = {rule for rule, _ in jobs}
-    assert {"detect", "calibrate", "simulate"} <= rules
-    assert not {r for r in rules if r.startswith(("detect_", "calibrate_", "simulate_"))}
+    assert {"detect", "simulate"} <= rules
+    assert not {r for r in rules if r.startswith(("detect_", "simulate_"))}
     assert not {r for r in rules if "accuracy" in r}
     per_session = {}
     for rule, session in jobs:
         if rule != "simulate":
             per_session.setdefault(session, []).append(rule)
-    assert sorted(per_session["lab"]) == ["calibrate", "detect", "plan_poses", "report_session", "thesis_calibration"]
+    assert sorted(per_session["lab"]) == ["calibrate_thesis_plan", "detect", "report_session"]
     for board in ("charuco", "chessboard_in_hand"):
-        assert sorted(per_session[board]) == ["calibrate", "detect", "intrinsics", "plan_poses", "report_session"]
-    assert max(len(rules) for rules in per_session.values()) <= 5
+        assert sorted(per_session[board]) == ["calibrate_plan", "detect", "intrinsics", "report_session"]
+    assert max(len(rules) for rules in per_session.values()) <= 4
 
 
 def test_a_name_snakemake_takes_for_a_periodic_wildcard_is_skipped_not_an_error_of_the_run(tmp_path):

@@ -48,7 +48,8 @@ STAGE_OUTPUTS = {
 }
 # The simulated planner study (results/plan_study/), shown in every calibration session's report:
 # by default only where sessions are simulated (make demo): a lab's report shows the lab's sessions.
-_STUDY = str(config.get("plan", {}).get("study", "auto")).lower()
+PLAN = config.get("plan", {})
+_STUDY = str(PLAN.get("study", "auto")).lower()
 STUDY = bool(SIMULATED) if _STUDY == "auto" else _STUDY == "true"
 STUDY_OUTPUTS = ["plan_study_figures.json", "plots/plan_study.png", "tables/plan_study.csv", "headline.json"]
 
@@ -116,13 +117,16 @@ def session_outline(session) -> Outline:
     return Outline(kind, named, named is not None, truth=True, truth_dots=not board, truth_points=True, target=target)
 
 
-def sessions_of(kind=None, dots=None):
+def sessions_of(kind=None, dots=None, plans=None):
     """The run's sessions of ``kind`` (calibration, static; None: either) and of the four-dot plate
-    (``dots`` True), of any other target (False) or of either (None), as a wildcard pattern."""
+    (``dots`` True), of any other target (False) or of either (None), that the workflow plans for
+    (``plans`` True: `Outline.plans`), does not (False) or either (None), as a wildcard pattern."""
     names = [
         s
         for s in SESSIONS
-        if kind in (None, session_outline(s).kind) and dots in (None, not session_outline(s).points)
+        if kind in (None, session_outline(s).kind)
+        and dots in (None, not session_outline(s).points)
+        and plans in (None, bool(session_outline(s).plans(s in SIMULATED)))
     ]
     return "|".join(re.escape(name) for name in names) or "(?!)"
 
@@ -139,6 +143,18 @@ def session_stages(session):
     if found.plans(session in SIMULATED):
         stages.append("plan")
     return stages
+
+
+def calibration_inputs(wildcards):
+    """What a calibration session's job reads (rules/calibrate.smk): the session (`session_inputs`), its
+    detection, its camera (`camera_input`) and its truth (`truth_inputs`)."""
+    return {
+        **session_inputs(wildcards),
+        "frames": res(wildcards.session, "frames.csv"),
+        "points": res(wildcards.session, "points.csv"),
+        "camera": camera_input(wildcards),
+        "truth": truth_inputs(wildcards),
+    }
 
 
 def camera_input(wildcards):

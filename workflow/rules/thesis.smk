@@ -1,47 +1,7 @@
 # The thesis's own analysis of four-dot sessions (§3.2, §4, §5): the Nelder–Mead dot positions
-# (eq. 20–34), Fig. 13–18; for a calibration session methods 1–3 and the incremental PnP with its
-# metrics (err_curr, err_tot; Table 1, Fig. 22–25); for a static session naming a calibration the
-# dot search (Table 2). docs/localisation.md, docs/calibration.md ("The thesis's analysis").
-
-
-rule thesis_calibration:
-    wildcard_constraints:
-        session=sessions_of(kind="calibration", dots=True),
-    input:
-        unpack(session_inputs),
-        frames=res("{session}", "frames.csv"),
-        calibration=res("{session}", "calibration.json"),
-        truth=truth_inputs,
-    output:
-        positions=report(
-            res("{session}", "positions.csv"),
-            caption="../report/positions.rst",
-            category="Nelder-Mead positions",
-            labels={"session": "{session}", "table": "positions.csv"},
-        ),
-        pose_positions=report(
-            res("{session}", "pose_positions.csv"),
-            caption="../report/positions.rst",
-            category="Nelder-Mead positions",
-            labels={"session": "{session}", "table": "pose_positions.csv"},
-        ),
-        incremental=report(
-            res("{session}", "incremental.csv"),
-            caption="../report/incremental.rst",
-            category="Incremental PnP and metrics",
-            labels={"session": "{session}", "table": "incremental.csv"},
-        ),
-        thesis=res("{session}", "thesis.json"),
-        figures=res("{session}", "thesis_figures.json"),
-    priority: calibration_first
-    log:
-        log_file("thesis_calibration"),
-    benchmark:
-        bench_file("thesis_calibration")
-    conda:
-        "../../envs/localise.yaml"
-    script:
-        "../scripts/thesis.py"
+# (eq. 20–34), Fig. 13–18; for a static session naming a calibration the dot search (Table 2); a
+# calibration session's (methods 1–3, the incremental PnP and its metrics, Table 1, Fig. 22–25) runs
+# in its calibration job (rules/calibrate.smk). docs/localisation.md, docs/calibration.md ("The thesis's analysis").
 
 
 rule thesis_static:

@@ -1,6 +1,6 @@
-"""The thesis's analysis of one four-dot session: the Nelder–Mead positions, Fig. 13–18 and, as
-the session has them, methods 1–3, the incremental PnP, Table 1–2 and Fig. 22–25
-(snakemake `script:` of rules thesis_calibration and thesis_static)."""
+"""The thesis's analysis of one static four-dot session: the Nelder–Mead positions, Fig. 13–18 and,
+where it names a calibration, Table 2 (snakemake `script:` of rule thesis_static; a calibration
+session's runs in its calibration job, workflow/scripts/calibrate.py)."""
 
 from spotcal.rule import run
 

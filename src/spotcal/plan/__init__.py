@@ -4,6 +4,7 @@
 about ``camera_in_base``; ``planner`` the greedy choice, the predicted-1σ curve and the stopping
 rule; ``study`` the simulated comparison with random and hand-chosen poses.
 
-Offers to other packages only its rules (``stage``: `plan_poses`, `plan_study`) and ``spotcal
-plan`` (``cli``); the report reads its outputs from disk.
+Offers to other packages only its stage functions (``stage``: `plan_poses`, run in a calibration
+session's calibration job by `spotcal.jobs`; `plan_study`, a rule's) and ``spotcal plan`` (``cli``);
+the report reads its outputs from disk.
 """

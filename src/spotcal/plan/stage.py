@@ -1,4 +1,5 @@
-"""What the plan rules call (workflow/rules/plan.smk): exactly their inputs and outputs."""
+"""What the plan rules call: plan_study (workflow/rules/plan.smk) and the calibration job's planning
+(`plan_poses`, by `spotcal.jobs`: rules/calibrate.smk), exactly their inputs and outputs."""
 
 from __future__ import annotations
 

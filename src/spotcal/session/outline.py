@@ -44,10 +44,10 @@ class Outline:
     cartesian: bool = False  # poses.csv gives effector poses (x, y, z, qx, qy, qz, qw): the planner stays in their hull
 
     def plans(self, simulated: bool = False) -> bool:
-        """Whether the workflow plans the session's next poses (rule plan_poses): a calibration
-        session with an arm to plan for: a URDF, the simulated lab's (``simulated``) or, for any
-        target but the four-dot plate (whose planner plans joint angles), Cartesian readings to
-        stay near (`spotcal.plan.general`)."""
+        """Whether the workflow plans the session's next poses (in its calibration job,
+        rules/calibrate.smk): a calibration session with an arm to plan for: a URDF, the simulated
+        lab's (``simulated``) or, for any target but the four-dot plate (whose planner plans joint
+        angles), Cartesian readings to stay near (`spotcal.plan.general`)."""
         return self.kind == "calibration" and (self.robot or simulated or (self.points and self.cartesian))
 
     @property
