@@ -235,6 +235,18 @@ def test_a_warning_keeps_the_report_a_failure_shows_over_an_old_one(mini):
     assert "<code>frames.csv</code>: no frames" in page and "frame 1: glare" in page
 
 
+def test_a_stage_that_stopped_is_named_not_the_one_before_it_in_its_job_that_warned(mini):
+    """The calibration job runs the planner after the calibration (spotcal.jobs): where the planner
+    stops, Snakemake removes the calibration's manifest too, and its warnings are no failure."""
+    for removed in ("calibrate", "thesis", "plan"):  # every manifest of the failed job
+        (mini.results_dir / f"{removed}_figures.json").unlink(missing_ok=True)
+    warned = Problem("poses.csv", None, "calibrate", "warning: the poses turn the arm little")
+    record_problems(mini.results_dir / "problems.csv", "calibrate", [warned])
+    record_problems(mini.results_dir / "problems.csv", "plan", [Problem("session.yaml", None, "plan", "no robot")])
+    page = index_html([mini])
+    assert "failed</span> at plan" in page and "failed</span> at calibrate" not in page
+
+
 def _study_folder(results, planner_8: float) -> None:
     from fixtures.reports import _png
 

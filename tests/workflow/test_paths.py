@@ -26,9 +26,10 @@ def rule_text(name: str) -> str:
 def declarations(name: str) -> str:
     """A rule's text with the dicts it unpacks (``**CALIBRATION``) and the input functions it unpacks
     (``unpack(calibration_inputs)``) written out."""
-    text = rule_text(name)
-    for table in re.findall(r"\*\*([A-Z_]+),", text):
-        text += re.search(rf"^{table} = dict\(\n(.*?)^\)", SMK, re.M | re.S).group(1)
+    text, tables = rule_text(name), []
+    while found := [t for t in re.findall(r"\*\*([A-Z_]+),", text) if t not in tables]:  # dicts of dicts too
+        tables += found
+        text += "".join(re.search(rf"^{t} = dict\(\n(.*?)^\)", SMK, re.M | re.S).group(1) for t in found)
     for function in re.findall(r"unpack\((\w+)\)", text):
         text += re.search(rf"^def {function}\(.*?(?=^\S)", SMK, re.M | re.S).group(0)
     return text

@@ -26,8 +26,8 @@ CALIBRATION = dict(
     readme=res("{session}", "export/README.txt"),
     arm_correction=res("{session}", "export/arm_correction.yaml"),
 )
-# the thesis's methods 1-3 and incremental PnP with its metrics (err_curr, err_tot; Table 1, Fig. 22-25)
-THESIS_OF_CALIBRATION = dict(
+# the thesis's Nelder-Mead positions (eq. 20-34) of every four-dot session (rule thesis_static's too)
+POSITIONS = dict(
     positions=report(
         res("{session}", "positions.csv"),
         caption="../report/positions.rst",
@@ -40,6 +40,11 @@ THESIS_OF_CALIBRATION = dict(
         category="Nelder-Mead positions",
         labels={"session": "{session}", "table": "pose_positions.csv"},
     ),
+)
+# and a calibration session's methods 1-3, the incremental PnP with its metrics (err_curr, err_tot;
+# Table 1, Fig. 22-25)
+THESIS_OF_CALIBRATION = dict(
+    **POSITIONS,
     incremental=report(
         res("{session}", "incremental.csv"),
         caption="../report/incremental.rst",

@@ -1,7 +1,8 @@
 # The thesis's own analysis of four-dot sessions (§3.2, §4, §5): the Nelder–Mead dot positions
 # (eq. 20–34), Fig. 13–18; for a static session naming a calibration the dot search (Table 2); a
 # calibration session's (methods 1–3, the incremental PnP and its metrics, Table 1, Fig. 22–25) runs
-# in its calibration job (rules/calibrate.smk). docs/localisation.md, docs/calibration.md ("The thesis's analysis").
+# in its calibration job (rules/calibrate.smk), POSITIONS defined there. docs/localisation.md,
+# docs/calibration.md ("The thesis's analysis").
 
 
 rule thesis_static:
@@ -13,18 +14,7 @@ rule thesis_static:
         named_calibration=named_calibration,
         truth=truth_inputs,
     output:
-        positions=report(
-            res("{session}", "positions.csv"),
-            caption="../report/positions.rst",
-            category="Nelder-Mead positions",
-            labels={"session": "{session}", "table": "positions.csv"},
-        ),
-        pose_positions=report(
-            res("{session}", "pose_positions.csv"),
-            caption="../report/positions.rst",
-            category="Nelder-Mead positions",
-            labels={"session": "{session}", "table": "pose_positions.csv"},
-        ),
+        **POSITIONS,
         figures=res("{session}", "thesis_figures.json"),
     priority: calibration_first
     log:

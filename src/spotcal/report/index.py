@@ -89,12 +89,15 @@ class SessionState:
 
 
 def session_state(s: SessionResults) -> SessionState:
-    """A session failed at the first stage in problems.csv that has not written its manifest: a stage
-    that stops on bad input writes none, one that only warned does. A report.html left from an
-    earlier run does not hide a failure of this one."""
+    """A session failed at the first stage in problems.csv that has not written its manifest, by a row
+    that is no warning: a stage that stops on bad input writes none and records why, one that only
+    warned writes its manifest, unless a later stage of its job stopped (the calibration job's thesis
+    analysis or planning: Snakemake then removes every output of the job). A report.html left from
+    an earlier run does not hide a failure of this one."""
     problems = read_problems(s.results_dir / "problems.csv")
     finished = manifest_paths(s.results_dir)
-    failed = next((p.stage for p in problems if p.stage not in finished), None)
+    stopped = (p for p in problems if p.stage not in finished and not p.message.startswith("warning:"))
+    failed = next((p.stage for p in stopped), None)
     return SessionState(failed, problems, (s.results_dir / "report.html").is_file(), bool(problems or finished))
 
 
