@@ -75,7 +75,8 @@ PLANNER_SETTINGS = dict(
 )
 
 
-# A board session without an arm to plan for: the calibration and its export only.
+# A board session without an arm to plan for (no URDF, no Cartesian readings: a poses.csv the
+# calibration then refuses, saying why): the calibration and its export only.
 rule calibrate:
     wildcard_constraints:
         session=sessions_of(kind="calibration", dots=False, plans=False),
