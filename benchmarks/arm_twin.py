@@ -126,6 +126,8 @@ def one(study: str, seed: int, work: Path, poses: int | None = None) -> dict:
     true_camera = reported_base_camera(truth, options)
     row = {
         "seed": seed,
+        "estimator": found["method"],
+        "t estimators": found["method_choice"]["paired_t"],
         "arm model": arm["name"],
         **{f"t {name}": m.get("paired_t") for name, m in arm["models"].items() if name != "plain"},
         "LOO px": arm["loo_with"]["loo_px_median"],
@@ -148,6 +150,7 @@ def one(study: str, seed: int, work: Path, poses: int | None = None) -> dict:
     clean_answer = {"camera_in_base": clean["methods"][clean["method"]]["camera_in_base"]}
     row |= {
         "clean mm": camera_error(clean_answer, clean_truth["camera_in_base"])[0],
+        "clean estimator": clean["method"],
         "clean model": clean["arm_model"]["name"],
         f"clean {model} mm": camera_error(clean["arm_model"]["models"][model], clean_truth["camera_in_base"])[0],
     }

@@ -1,14 +1,17 @@
 """The arm's own error models (`spotcal.calibrate.arm`) in the engine, on synthetic rigs of both setups:
-a planted affine position error is found, within its 1σ, and chosen; without one the plain model is kept."""
+a planted affine position error is found, within its 1σ, and chosen; without one the plain model is kept;
+the estimator is chosen together with its arm model (`point_pipeline.choose`)."""
 
 from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
+import pandas as pd
 import pytest
 
-from spotcal.calibrate.arm import ArmCorrection, pose_changes
+from spotcal.calibrate.arm import PLAIN, ArmCorrection, pose_changes
 from spotcal.calibrate.outputs import point_calibration_document
-from spotcal.calibrate.point_pipeline import calibrate_points
+from spotcal.calibrate.point_pipeline import RECOMMENDED, REPROJECTION, ArmChoice, calibrate_points, choose
 from spotcal.calibrate.synthetic import affine_error_readings, random_rig, synthetic_point_data
 from spotcal.calibrate.weighting import NoiseModel
 
@@ -74,3 +77,31 @@ def test_a_correction_read_back_from_its_parameters_is_the_same_and_says_what_it
     assert [c["dx_mm"] for c in changes] == pytest.approx([-10.0, 0.0, 10.0])
     assert [c["turn_deg"] for c in changes] == pytest.approx([np.degrees(0.1), 0.0, np.degrees(0.1)])
     assert [c["pose"] for c in changes] == [4, 5, 6]
+
+
+def chosen_arm(estimator, model, errors_px) -> ArmChoice:
+    """An estimator whose arm model ``model`` leaves held-out pose i erring by ``errors_px[i]`` px."""
+    arm = None if model == PLAIN else ArmCorrection.zero(model, np.tile(np.eye(4), (2, 1, 1)))
+    table = pd.DataFrame({"pose": np.arange(len(errors_px)), "error_px": errors_px, "error_mm": errors_px})
+    return ArmChoice(estimator, model, {model: SimpleNamespace(arm=arm)}, {model: table}, {}, {})
+
+
+ERRORS_PX = np.random.default_rng(0).uniform(0.5, 1.5, 20)
+APART_PX = np.tile([0.01, -0.01], 10)  # a paired difference of mean 0: t = 0
+
+
+@pytest.mark.parametrize(
+    "ml, ls, expected",
+    [
+        (("affine", ERRORS_PX), ("affine", ERRORS_PX + APART_PX), RECOMMENDED),  # a tie at equal count: ML
+        (("affine_rotation", ERRORS_PX), ("affine", ERRORS_PX + APART_PX), REPROJECTION),  # fewer parameters
+        ((PLAIN, ERRORS_PX), ("affine", ERRORS_PX - 0.2 + APART_PX), REPROJECTION),  # predicts better
+        (("affine_rotation", ERRORS_PX - 0.2 + APART_PX), (PLAIN, ERRORS_PX), RECOMMENDED),  # better, though richer
+    ],
+)
+def test_the_estimator_is_chosen_with_its_arm_model_by_the_paired_test_then_parsimony_then_ml(ml, ls, expected):
+    arms = {RECOMMENDED: chosen_arm(RECOMMENDED, *ml), REPROJECTION: chosen_arm(REPROJECTION, *ls)}
+    name, why = choose(arms)
+    assert name == expected, why
+    assert why["arm_models"] == {RECOMMENDED: ml[0], REPROJECTION: ls[0]}
+    assert why["why"].startswith(f"{expected} with the {arms[expected].name} arm model"), why["why"]

@@ -14,14 +14,18 @@
    reprojection least squares (``reprojection_ls``) and, with 3-D points, the 3-D least squares
    (``points_3d_ls``: camera-frame point distances), each with its leave-one-pose-out errors
    (`validation`);
-4. the recommended estimate (`choose`): the ML fit, unless the plain least squares predicts the
-   held-out poses significantly better (paired over poses, `SIGNIFICANT`). The ML fit is the
-   efficient one when the arm's reading errors are independent from pose to pose, as the noise
-   model says (the twin's arm: there it is 3-5x nearer the truth and predicts better too). Real
-   arms err mostly systematically (the same at nearby poses: joint offsets, link lengths), which
-   the ML fit, discounting each pose's robot-like misfit, does not learn and the plain fit
-   averages into the calibration: on jin2023 and kuka2 the plain fit predicts held-out poses
-   0.9 and 1.0 px median against the ML's 1.1 and 1.7 px (benchmarks/real.py);
+4. the recommended estimate (`choose`): the ML fit and the plain least squares, each with the arm
+   error model its held-out poses support (`choose_arm`), compared by their held-out errors
+   (paired over poses, `SIGNIFICANT`); the one that predicts significantly better, else the one
+   with fewer arm-model parameters, else the ML fit. Real arms err mostly systematically (the
+   same at nearby poses: joint offsets, link lengths), which the ML fit, discounting each pose's
+   robot-like misfit, does not learn and the plain fit averages into the calibration: with the
+   readings as reported the plain fit predicts jin2023's and kuka2's held-out poses better (0.9
+   and 1.0 px median against the ML's 1.1 and 1.7 px, benchmarks/real.py), and where a planted
+   arm error is all its lead it is the wrong choice (twin: the arm model then modelled the error
+   into the plain fit's answer, docs/calibration.md). Once each has its arm model, the ML fit is
+   the efficient one when the rest of the arm's error is independent from pose to pose, as the
+   noise model says;
 5. its 1σ: the cluster-robust sandwich (`uncertainty.covariance`), valid for either fit, with a
    bootstrap check.
 
@@ -93,7 +97,7 @@ class PointCalibration:
     rms_px: dict[str, float]  # reprojection rms of all detected points of the used poses
     held_out: dict[str, pd.DataFrame]  # each method's leave-one-pose-out errors (`validation.leave_one_out`)
     method: str  # the recommended one (`choose`)
-    choice: dict  # why: the paired comparison of the ML and plain fits' held-out errors
+    choice: dict  # why: the paired comparison of the ML and plain fits' held-out errors, each with its arm model
     fit: Fit  # the recommended estimate's fit (its covariance and bootstrap)
     covariance: np.ndarray
     bootstrap: dict
@@ -129,17 +133,50 @@ def paired_t(first: pd.DataFrame, second: pd.DataFrame) -> float:
     return float(difference.mean() / (difference.std(ddof=1) / np.sqrt(len(difference))))
 
 
-def choose(held_out: dict[str, pd.DataFrame]) -> tuple[str, dict]:
-    """``maximum_likelihood`` unless ``reprojection_ls`` predicts held-out poses significantly
-    better: the paired t, over poses, of the difference of their held-out RMS pixel errors."""
-    per_pose = {name: pose_rms(held_out[name]) for name in (RECOMMENDED, REPROJECTION)}
-    t = paired_t(held_out[RECOMMENDED], held_out[REPROJECTION])
-    name = REPROJECTION if t > SIGNIFICANT else RECOMMENDED
+def choose(arms: dict[str, ArmChoice]) -> tuple[str, dict]:
+    """The estimator, each of ``maximum_likelihood`` and ``reprojection_ls`` with its own arm model
+    (`choose_arm`): the one whose pair predicts the held-out poses better by paired t over poses
+    beyond `SIGNIFICANT`; where neither does, the pair with fewer arm-model parameters, and at an
+    equal count the ML fit (the efficient estimator once the arm's systematic error is modelled)."""
+    pairs = {name: arms[name] for name in FITS}
+    t = paired_t(*(a.held_out[a.name] for a in pairs.values()))
+    sizes = {name: a.parameters for name, a in pairs.items()}
+    if abs(t) > SIGNIFICANT:
+        name = REPROJECTION if t > 0 else RECOMMENDED
+    else:
+        name = REPROJECTION if sizes[REPROJECTION] < sizes[RECOMMENDED] else RECOMMENDED
     return name, {
-        "rule": f"{RECOMMENDED} unless {REPROJECTION} predicts the held-out poses better with paired t > {SIGNIFICANT}",
+        "rule": f"each of {RECOMMENDED} and {REPROJECTION} with its own arm model; the pair that predicts the "
+        f"held-out poses better with |paired t| > {SIGNIFICANT}, else the one with fewer arm-model parameters, "
+        f"at an equal count {RECOMMENDED}",
         "paired_t": t,
-        "held_out_rms_px": {k: float(np.sqrt(np.mean(v.to_numpy() ** 2))) for k, v in per_pose.items()},
+        "arm_models": {n: a.name for n, a in pairs.items()},
+        "arm_parameters": sizes,
+        "arm_tests": {n: {m: test["paired_t"] for m, test in a.tests.items()} for n, a in pairs.items()},
+        "loo": {n: headline(a.held_out[a.name]) for n, a in pairs.items()},
+        "held_out_rms_px": {
+            n: float(np.sqrt(np.mean(pose_rms(a.held_out[a.name]).to_numpy() ** 2))) for n, a in pairs.items()
+        },
+        "why": _why_estimator(name, pairs, t),
     }
+
+
+def _why_estimator(name: str, pairs: dict[str, ArmChoice], t: float) -> str:
+    """One sentence: which (estimator, arm model) pair was taken over the other, and by what."""
+    other = next(n for n in pairs if n != name)
+    chosen, against = (f"{n} with the {pairs[n].name} arm model" for n in (name, other))
+    if abs(t) > SIGNIFICANT:
+        return f"{chosen} predicts the held-out poses better than {against} (paired t over poses {t:.2f})"
+    sizes = {n: pairs[n].parameters for n in pairs}
+    reason = (
+        f"it has fewer arm-model parameters ({sizes[name]} against {sizes[other]})"
+        if sizes[name] < sizes[other]
+        else f"at {sizes[name]} arm-model parameters each it is the efficient estimator"
+    )
+    return (
+        f"{chosen} and {against} predict the held-out poses equally well (paired t over poses {t:.2f}, "
+        f"|t| <= {SIGNIFICANT}); {name} is taken because {reason}"
+    )
 
 
 def to_target_scale(data: PointData, views) -> tuple[PointData, float | None]:
@@ -250,8 +287,9 @@ def arm_refit(data: PointData, camera: Camera, fit: Fit, noise: NoiseModel) -> E
 
 @dataclass(frozen=True)
 class ArmChoice:
-    """Every arm error model tried (`arm`) with the recommended estimator: fits, held-out errors, tests."""
+    """Every arm error model tried (`arm`) with one estimator: fits, held-out errors, tests."""
 
+    estimator: str  # maximum_likelihood or reprojection_ls
     name: str  # the chosen one
     fits: dict[str, Fit]
     held_out: dict[str, pd.DataFrame]
@@ -262,9 +300,14 @@ class ArmChoice:
     def fit(self) -> Fit:
         return self.fits[self.name]
 
+    @property
+    def parameters(self) -> int:
+        """The chosen arm model's parameter count (0 for plain)."""
+        return 0 if self.fit.arm is None else self.fit.arm.size
+
 
 def choose_arm(used: PointData, camera: Camera, fit: Fit, noise: NoiseModel, plain_held_out) -> ArmChoice:
-    """The arm error model (`arm.ORDER`, simplest first) of the recommended estimator ``fit``
+    """The arm error model (`arm.ORDER`, simplest first) of the estimator ``fit`` (plain or ML)
     (``plain_held_out``: its held-out errors without one): each richer model is fitted jointly,
     validated by leave-one-pose-out through its own correction, and taken only where it predicts
     the held-out poses better than the one chosen so far by paired t > `SIGNIFICANT`."""
@@ -288,7 +331,7 @@ def choose_arm(used: PointData, camera: Camera, fit: Fit, noise: NoiseModel, pla
             best = name
         elif name == "affine":
             break  # the orientation terms only on top of the positions' (the rest of `arm.ORDER`)
-    return ArmChoice(best, fits, held_out, tests, skipped)
+    return ArmChoice(REPROJECTION if fit.weights is None else RECOMMENDED, best, fits, held_out, tests, skipped)
 
 
 def fitted_model(fit: Fit, covariance: np.ndarray) -> dict:
@@ -364,17 +407,18 @@ def arm_document(choice: ArmChoice, covariances: dict[str, np.ndarray], used: Po
 
 
 def why_chosen(choice: ArmChoice) -> str:
-    """One sentence: the test that chose the model, or that no richer one passed."""
+    """One sentence: the test that chose the estimator's model, or that no richer one passed."""
     tried = ", ".join(f"{name} t = {test['paired_t']:.2f}" for name, test in choice.tests.items())
     skipped = "".join(f"; {name} not fitted: {why}" for name, why in choice.skipped.items())
     if choice.name != PLAIN:
         against = choice.tests[choice.name]["against"]
         return (
-            f"{choice.name} predicts the held-out poses better than {against} (paired t over poses: {tried}{skipped})"
+            f"with {choice.estimator}, {choice.name} predicts the held-out poses better than {against} "
+            f"(paired t over poses: {tried}{skipped})"
         )
     return (
-        f"no model predicts the held-out poses better than the readings as reported by paired t > {SIGNIFICANT} "
-        f"({tried}{skipped})"
+        f"with {choice.estimator}, no model predicts the held-out poses better than the readings as reported "
+        f"by paired t > {SIGNIFICANT} ({tried}{skipped})"
     )
 
 
@@ -427,8 +471,9 @@ def calibrate_points(
         found = points_3d_fit(used, ml.sensor, ml.mount, estimate_mount)
         estimates[POINTS_3D] = Estimate(POINTS_3D, *found, used.poses[used.located.any(axis=1)].tolist())
     held_out = _held_out(used, camera, _estimators(used, camera, estimates, stated, used_views, (plain, ml), noise))
-    method, choice = choose(held_out)
-    arms = choose_arm(used, camera, plain if method == REPROJECTION else ml, noise, held_out[method])
+    arms_of = {name: choose_arm(used, camera, f, noise, held_out[name]) for name, f in zip(FITS, (ml, plain))}
+    method, choice = choose(arms_of)
+    arms = arms_of[method]
     fit = arms.fit
     if fit.arm is not None:
         estimates[method] = Estimate(method, fit.sensor, fit.mount, used.poses.tolist())
