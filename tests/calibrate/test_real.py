@@ -35,8 +35,11 @@ def test_jin2023_predicts_held_out_poses_as_well_as_the_best_of_nine_estimators(
     assert [r["pose"] for r in found["poses_rejected"]] == [13]
     assert found["depth_scale"] == pytest.approx(1 / 1.0015, abs=3e-4)
     # issue 25: the plain arm model kept (the affine one predicts no better), and the 1σ grown to
-    # cover it, since it predicts as well and turns the camera by 1.5° about the base's z
+    # cover it, since it predicts as well and turns the camera by 1.5° about the base's z; the ML
+    # fit with its own arm model predicts no better either, so the pair without parameters is taken
     assert found["arm_model"]["name"] == "plain"
+    choice = found["method_choice"]
+    assert found["method"] == "reprojection_ls" and abs(choice["paired_t"]) <= 2.0, choice["why"]
     assert [c["estimator"] for c in found["uncertainty"]["inflation"]["covering"]] == ["affine"]
     assert max(found["uncertainty"]["translation_mm"]) < 6.0
     share = found["validation"]["coverage_68"]["share_reported"]
@@ -56,6 +59,10 @@ def test_kuka2_shows_the_arms_error_on_the_first_screen_and_exports_its_correcti
     found = calibrate_session(folder, results, bootstrap=0)
     arm = found["arm_model"]
     assert arm["name"] == "affine" and arm["loo_with"]["loo_px_p95"] <= 1.70, arm["models"]
+    # the ML fit's own richer model predicts as well, not better: the pair with fewer parameters
+    choice = found["method_choice"]
+    assert found["method"] == "reprojection_ls" and abs(choice["paired_t"]) <= 2.0, choice["why"]
+    assert choice["arm_parameters"]["reprojection_ls"] < choice["arm_parameters"]["maximum_likelihood"]
     sentence = answer_html(found)
     assert f"off by up to {arm['largest_shift_mm']:.2g} mm" in sentence
     assert f"{arm['loo_with']['loo_px_p95']:.2f} px in 95 % (p95)" in sentence
