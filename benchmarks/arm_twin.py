@@ -142,6 +142,8 @@ def one(study: str, seed: int, work: Path, poses: int | None = None) -> dict:
     true_camera = reported_camera(truth, options, setup)
     row = {
         "seed": seed,
+        "estimator": found["method"],
+        "t estimators": found["method_choice"]["paired_t"],
         "arm model": arm["name"],
         **{f"t {name}": m.get("paired_t") for name, m in arm["models"].items() if name != "plain"},
         "used": len(found["methods"][found["method"]]["poses_used"]),  # the rest rejected as bad poses
@@ -165,6 +167,7 @@ def one(study: str, seed: int, work: Path, poses: int | None = None) -> dict:
     clean_answer = {sensor: clean["methods"][clean["method"]][sensor]}
     row |= {
         "clean mm": camera_error(clean_answer, clean_truth[sensor], sensor)[0],
+        "clean estimator": clean["method"],
         "clean model": clean["arm_model"]["name"],
         "clean used": len(clean["methods"][clean["method"]]["poses_used"]),
         f"clean {model} mm": camera_error(clean["arm_model"]["models"][model], clean_truth[sensor], sensor)[0],
