@@ -26,6 +26,7 @@ from spotcal.calibrate.uncertainty import covariance
 from spotcal.calibrate.validation import leave_one_out, noise_fixed_refit
 from spotcal.calibrate.weighting import NoiseModel, Whitening, estimate_noise, fit_with_noise, robot_jacobians
 from spotcal.core.errors import SessionError
+from spotcal.core.parallel import cores
 from spotcal.core.transforms import Transform
 
 SETUPS = ["eye_to_hand", "eye_in_hand"]
@@ -354,3 +355,19 @@ def test_the_pairwise_closed_forms_are_validated_up_to_their_size():
     assert unvalidated(HAND_EYE_LOO_POSES) == {}
     skipped = unvalidated(HAND_EYE_LOO_POSES + 1)
     assert set(skipped) == set(cf.HAND_EYE) and all(str(HAND_EYE_LOO_POSES) in why for why in skipped.values())
+
+
+def test_the_leave_one_pose_out_errors_do_not_depend_on_the_cores():
+    rng = np.random.default_rng(8)
+    rig = random_rig("eye_to_hand", rng, poses=10, target_points_m=board_points(4, 5, 0.02))
+    data = synthetic_point_data(rig, ARM, rng, frames=3)
+    start = cf.closed_forms(data, rig.camera, names=["hand_eye_park"])["hand_eye_park"]
+    plain = refine(data, rig.camera, start.sensor, start.mount, True)
+    ml, noise = estimate_noise(data, rig.camera, plain, 0.1)
+    with cores(2):
+        ml_forked, noise_forked = estimate_noise(data, rig.camera, plain, 0.1)
+        forked = leave_one_out(data, rig.camera, noise_fixed_refit(data, rig.camera, ml, noise))
+    assert noise_forked == noise and np.array_equal(ml_forked.sensor.matrix, ml.sensor.matrix)
+    pd.testing.assert_frame_equal(
+        forked, leave_one_out(data, rig.camera, noise_fixed_refit(data, rig.camera, ml, noise))
+    )

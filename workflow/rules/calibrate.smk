@@ -32,6 +32,8 @@ rule calibrate:
     params:
         frame_id=EXPORT.get("frame_id"),
         child_frame_id=EXPORT.get("child_frame_id", "camera_optical_frame"),
+    # the leave-one-pose-out refits and the figures on the job's threads (`spotcal.core.parallel`)
+    threads: shared_threads
     priority: calibration_first
     log:
         log_file("calibrate"),

@@ -8,6 +8,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..core.figures import Manifest, save_figure
+from ..core.parallel import fork_map
 from ..core.tables import write_csv
 from ..session.targets import SENSOR_NAME
 from . import plots
@@ -91,10 +92,31 @@ def write_point_figures(
 ) -> Path:
     """A session of any target: the rig (where ``effector_in_base``, pose id -> 4x4, the target's
     points in its frame and the ``camera`` intrinsics are given), every method's leave-one-pose-out
-    error and the recommended estimate's per-pose validation, and calibrate_figures.json."""
-    manifest = Manifest(Path(manifest_path).parent)
+    error and the recommended estimate's per-pose validation, and calibrate_figures.json; the
+    figures drawn on the job's cores (`parallel.fork_map`), listed in this order."""
+    folder = Path(manifest_path).parent
+    parts = []
     if effector_in_base and target_points_m is not None and camera is not None:
-        add_rig(manifest, calibration, effector_in_base, target_points_m, camera)
+        parts.append(lambda manifest: add_rig(manifest, calibration, effector_in_base, target_points_m, camera))
+    parts += [
+        lambda manifest: add_methods(manifest, calibration),
+        lambda manifest: add_validation(manifest, calibration["validation"]),
+    ]
+    arm = calibration.get("arm_model") or {}
+    if arm.get("per_pose") and arm["name"] != "plain":  # a plain model moves no reading: nothing to draw
+        parts.append(lambda manifest: add_arm(manifest, arm))
+
+    def entries(add) -> list[dict]:
+        drawn = Manifest(folder)
+        add(drawn)
+        return drawn.entries
+
+    manifest = Manifest(folder, [entry for part in fork_map(entries, parts) for entry in part])
+    return manifest.write(manifest_path)
+
+
+def add_methods(manifest: Manifest, calibration: dict) -> None:
+    """Every method's leave-one-pose-out error (calibration.json's ``methods``), the recommended one marked."""
     choice = calibration["method_choice"]
     test = f"; paired t = {choice['paired_t']:.2f}" if "paired_t" in choice else ""
     manifest.add(
@@ -106,8 +128,3 @@ def write_point_figures(
         f"percentile over every held-out point. Recommended: {calibration['method']} "
         f"({choice['rule']}{test}).",
     )
-    add_validation(manifest, calibration["validation"])
-    arm = calibration.get("arm_model") or {}
-    if arm.get("per_pose") and arm["name"] != "plain":  # a plain model moves no reading: nothing to draw
-        add_arm(manifest, arm)
-    return manifest.write(manifest_path)

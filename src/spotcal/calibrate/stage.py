@@ -15,6 +15,7 @@ import numpy as np
 from ..core.errors import SessionError
 from ..core.io import read_json, write_json
 from ..core.lens_fit import views_of
+from ..core.parallel import cores
 from ..core.tables import read_csv_checked
 from ..core.transforms import Transform
 from ..detect.checks import require_target_found
@@ -56,6 +57,7 @@ def calibrate(
     child_frame_id: str = "camera_optical_frame",
     bootstrap: int = DEFAULT_BOOTSTRAP,
     trials: int = DEFAULT_TRIALS,
+    threads: int = 1,
 ) -> list[Path]:
     """calibration.json, the sensor's ROS YAML and 4x4 text, the export files, and the
     leave-one-pose-out figures listed in ``figures`` (unless None) of a calibration session of any target.
@@ -63,9 +65,12 @@ def calibrate(
     ``points``, ``frames``: the detect stage's points.csv and frames.csv; ``camera``: the
     intrinsics stage's camera.json (given or estimated; a four-dot session states its camera in
     session.yaml and has none); ``truth``: truth.yaml (and truth_points.csv) where the session has
-    them; ``poses``: the session's poses.csv, which the loader reads beside ``session_yaml``.
+    them; ``poses``: the session's poses.csv, which the loader reads beside ``session_yaml``;
+    ``threads``: the job's cores, which its independent pieces share (`parallel.cores`: the
+    leave-one-pose-out refits, the figures).
     """
-    with guard("calibrate", Path(calibration).parent / "problems.csv", Path(session_yaml).parent.name) as recorder:
+    problems = Path(calibration).parent / "problems.csv"
+    with cores(threads), guard("calibrate", problems, Path(session_yaml).parent.name) as recorder:
         session = load_session(Path(session_yaml).parent)
         check_reach(session)
         target, dots = session.target, session.target.type == "four_dots"

@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from ..core.camera import Camera, project_px
+from ..core.parallel import fork_map
 from ..core.transforms import Transform
 from .points import PER_POSE_COLUMNS, Estimate, PointData
 from .refine import Fit, Linearised, camera_points, points_in_parent, project
@@ -70,13 +71,15 @@ def leave_one_out(data: PointData, camera: Camera, estimator: Estimator) -> pd.D
     """`prediction_errors` of every pose from the estimate fitted on all the other poses (its
     reading corrected by the estimate's arm model where it has one)."""
     every = np.arange(len(data))
-    tables = []
-    for i in every:
+
+    def held_out(i) -> pd.DataFrame:
         sensor, mount, *arm = estimator(data.subset(np.delete(every, i)))
         held = data.subset([i])
         if arm and arm[0] is not None:
             held = arm[0].apply(held)
-        tables.append(prediction_errors(held, camera, sensor, mount))
+        return prediction_errors(held, camera, sensor, mount)
+
+    tables = fork_map(held_out, every)  # the folds are independent: on the job's cores
     return pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=COLUMNS)
 
 

@@ -37,6 +37,7 @@ import numpy as np
 from scipy.optimize import approx_fprime, minimize
 
 from ..core.camera import Camera
+from ..core.parallel import fork_map
 from ..core.transforms import Transform, rotvec_to_matrix
 from .points import PointData
 from .refine import DEPTH, JACOBIAN_STEP, PIXEL, Fit, Model, camera_points, points_in_parent, refine, rows
@@ -254,16 +255,17 @@ def estimate_noise(
     given), with ``start``'s arm error model (`arm`) where it has one."""
     negative_log_likelihood, model, robot = profile_deviance(data, camera, start, pixel_px, depth)
     observed = Model(data, camera, start.sensor, start.mount, False, depth, start.arm)
-    runs = [
-        minimize(
+
+    def search(initial: NoiseModel):
+        return minimize(
             negative_log_likelihood,
             _levels(initial, depth),
             method="Nelder-Mead",
             bounds=[tuple(np.log(b)) for b in _bounds(depth)],
             options={"xatol": 0.05, "fatol": 0.01, "maxfev": 400},
         )
-        for initial in _starting_levels(robot, observed, pixel_px, start.rms_px)
-    ]
+
+    runs = fork_map(search, _starting_levels(robot, observed, pixel_px, start.rms_px))  # independent searches
     noise = model(min(runs, key=lambda run: run.fun).x)
     fit = fit_with_noise(data, camera, start.sensor, start.mount, start.estimate_mount, noise, depth, arm=start.arm)
     return fit, noise
