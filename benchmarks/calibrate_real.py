@@ -1,26 +1,29 @@
-"""The calibrate stage of the real sessions (../shared/real, as benchmarks/real.py builds them) in
-one process, on 1 and on 2 cores (`spotcal.core.parallel`: the job's ``threads``), beside the bare
-OpenCV/scipy baseline (`real_speed.calibrate_baseline`: PnP, Shah, plain LSQ and its LOO refits,
-on BLAS's own threads) run in the same rounds, alternating, so that the shared machine's load
-hits all alike (issue 26: the calibrate job ≤ 1.0x the baseline's wall time).
+"""The calibrate job of the real sessions (../shared/real, as benchmarks/real.py builds them) on 1
+and on 2 threads, beside the bare OpenCV/scipy baseline (`real_speed.calibrate_baseline`: PnP,
+Shah, plain LSQ and its LOO refits, in this process on BLAS's own threads), in alternating rounds
+so that the shared machine's load hits all alike (issue 26: the calibrate job ≤ 1.0x the
+baseline's wall time).
 
 The sessions' detect and intrinsics stages run once first (not timed). Each round calibrates
-every session afresh, its figures included, as the workflow's calibrate job does; the job's own
-imports (~1.3 s on a quiet machine) and Snakemake's start are not in these numbers, which
-benchmarks/real.py's table has. Printed: the best of ``repeats`` rounds (lowest wall: the least
-disturbed) of wall and CPU seconds, CPU counting the forked workers, and the ratios over the
-baseline; with ``--profile`` the stage's own cProfile on one core, by CPU time.
+every session afresh as the workflow's job does, its figures included: a fresh Python running
+`spotcal.rule.call` with the job's ``threads`` (its imports in the time; Snakemake's own start,
+~0.1 s, not). Printed: the best of ``repeats`` rounds (lowest wall: the least disturbed) of wall
+and CPU seconds (the job's CPU with its forked workers') and the ratios over the baseline; with
+``--profile`` first the stage's own cProfile on one core in this process, by CPU time (with
+OPENBLAS_NUM_THREADS=1 in the environment, BLAS on one thread as in the job; the baseline then too).
 
-    .venv/bin/python benchmarks/calibrate_real.py [--real ../shared/real] [--repeats 2] [--profile]
+    .venv/bin/python benchmarks/calibrate_real.py [--real ../shared/real] [--repeats 2] [--profile] [--keep DIR]
 """
 
 from __future__ import annotations
 
 import argparse
 import cProfile
+import os
 import pstats
 import resource
 import shutil
+import subprocess
 import sys
 import tempfile
 import time
@@ -32,7 +35,6 @@ from real import BUILDERS, absent, make_sessions
 from real_speed import calibrate_baseline
 
 from spotcal.calibrate.stage import calibrate
-from spotcal.core.parallel import cores
 from spotcal.detect.stage import detect
 from spotcal.intrinsics.stage import estimate_intrinsics
 from spotcal.paths import rule_files
@@ -41,18 +43,22 @@ from spotcal.session.load import load_session
 UPSTREAM = ("points.csv", "frames.csv", "camera.json")
 
 
-def cpu_seconds() -> float:
-    """CPU of this process and of its finished children (the forked workers)."""
-    return sum(
-        usage.ru_utime + usage.ru_stime
-        for usage in (resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN))
-    )
+def children_cpu() -> float:
+    """CPU seconds of this process's finished children (a job, and the workers it forked)."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
-def timed(function, **keywords) -> tuple[float, float]:
-    wall, cpu = time.perf_counter(), cpu_seconds()
-    function(**keywords)
-    return time.perf_counter() - wall, cpu_seconds() - cpu
+def job(files: dict, threads: int, log: Path) -> tuple[float, float]:
+    """(wall, CPU) of the calibrate job on ``threads`` in a fresh Python, as a rule's script runs it,
+    with the BLAS threads Snakemake's environment gives it."""
+    keywords = {k: [str(p) for p in v] if isinstance(v, list) else str(v) for k, v in files.items()}
+    keywords["threads"] = threads
+    code = f"from spotcal.rule import call; call('spotcal.calibrate.stage:calibrate', {keywords!r}, {str(log)!r})"
+    env = {**os.environ, **dict.fromkeys(("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS"), str(threads))}
+    wall, cpu = time.perf_counter(), children_cpu()
+    subprocess.run([sys.executable, "-c", code], check=True, env=env)
+    return time.perf_counter() - wall, children_cpu() - cpu
 
 
 def upstream(raw: Path, results: Path) -> None:
@@ -77,11 +83,10 @@ def rounds(work: Path, repeats: int) -> pd.DataFrame:
         session = load_session(raw)
         for _ in range(repeats):
             rows.append({"session": name, "run": "baseline", **_seconds(calibrate_baseline(session, done))})
-            for count in (1, 2):
+            for threads in (1, 2):
                 files = calibrate_files(raw, done, work / "results" / name)
-                with cores(count):
-                    seconds = timed(calibrate, **files)
-                rows.append({"session": name, "run": f"calibrate, {count} core(s)", **_seconds(seconds)})
+                seconds = job(files, threads, work / f"{name}.calibrate.log")
+                rows.append({"session": name, "run": f"calibrate job, {threads} thread(s)", **_seconds(seconds)})
     return pd.DataFrame(rows)
 
 
@@ -112,18 +117,20 @@ def main() -> int:
     parser.add_argument("--real", type=Path, default=real_folder(), help="default: ../shared/real above the checkout")
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--profile", action="store_true", help="and print the stage's profile on one core")
+    parser.add_argument("--keep", type=Path, help="make the sessions and results here (kept, and reused)")
     args = parser.parse_args()
     if absent(args.real):
         return 2
     with tempfile.TemporaryDirectory(prefix="spotcal-calibrate-real-") as tmp:
-        work = Path(tmp)
+        work = args.keep or Path(tmp)
         make_sessions(args.real, work)
         for name in BUILDERS:
-            upstream(work / "raw" / name, work / "upstream" / name)
+            if not (work / "upstream" / name / "camera.json").is_file():
+                upstream(work / "raw" / name, work / "upstream" / name)
         if args.profile:
             profile(work)
         best = table(rounds(work, args.repeats))
-    print(f"\nthe calibrate stage in process, best of {args.repeats} alternating rounds (lowest wall)")
+    print(f"\nthe calibrate job, best of {args.repeats} alternating rounds (lowest wall)")
     print(best.to_string(index=False, float_format=lambda v: f"{v:.2f}"))
     return 0
 

@@ -26,6 +26,14 @@ from spotcal.problems import guard
 def opencv_threads(out):
     Path(out).write_text(str(cv2.getNumThreads()))
 
+def blas_threads(out):
+    import ctypes
+    import numpy  # the stage's numpy, loaded after the job set BLAS's threads
+
+    libraries = sorted((Path(numpy.__file__).parents[1] / "numpy.libs").glob("libscipy_openblas64_*.so"))
+    threads = ctypes.CDLL(str(libraries[0])).scipy_openblas_get_num_threads64_() if libraries else "unknown"
+    Path(out).write_text(str(threads))
+
 def bad_input(problems):
     with guard("detect", problems):
         raise SessionError(Path(problems).parent / "poses.csv", "no poses", 2)
@@ -62,6 +70,19 @@ def test_a_job_in_its_own_python_logs_to_its_log_and_exits_with_its_stages_statu
     bad = job_run("stages_under_test:bad_input", {"problems": "problems.csv"})
     assert bad.returncode == EXIT_BAD_INPUT and "Traceback" not in bad.stderr
     assert "no poses" in (job / "problems.csv").read_text()
+
+
+def test_blas_is_on_one_thread_whatever_the_jobs_threads(job):
+    """Snakemake sets BLAS's threads to the job's; the job's threads are its stage's to share out."""
+    src = str(Path(__file__).resolve().parents[1] / "src")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([src, str(job)]), "OPENBLAS_NUM_THREADS": "2"}
+    code = (
+        "from spotcal.rule import call; call('stages_under_test:blas_threads', {'out': 'n.txt', 'threads': 2}, 'j.log')"
+    )
+    subprocess.run([sys.executable, "-c", code], cwd=job, env=env, check=True)
+    if (job / "n.txt").read_text() == "unknown":
+        pytest.skip("numpy's BLAS is not the bundled OpenBLAS: its threads cannot be asked")
+    assert (job / "n.txt").read_text() == "1"
 
 
 def test_opencv_uses_the_jobs_threads(job):

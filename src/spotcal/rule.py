@@ -12,7 +12,14 @@ from __future__ import annotations
 import importlib
 import inspect
 import logging
+import os
 import sys
+
+# what sets BLAS's threads (Snakemake sets each to the job's threads): one thread in every job, since
+# the job's threads are its stage's to share out (its worker processes, `spotcal.core.parallel`, or
+# OpenCV's threads), and BLAS's own on top oversubscribed the cores: jin2023's calibrate stage on one core
+# took 36 s of CPU with BLAS on 2 threads, 9.3-9.9 s on 1 (2026-12-25, two runs each, the host at load 12)
+BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "GOTO_NUM_THREADS")
 
 
 def run(stage: str, smk) -> None:
@@ -22,7 +29,8 @@ def run(stage: str, smk) -> None:
 
 def call(stage: str, keywords: dict, log: str) -> None:
     """``stage`` ("module:function") called with ``keywords`` (``threads`` only where it takes them,
-    and as OpenCV's), logging to ``log``."""
+    and as OpenCV's; BLAS on one thread where this Python has not loaded numpy yet), logging to ``log``."""
+    os.environ.update(dict.fromkeys(BLAS_THREADS, "1"))
     logging.basicConfig(filename=log, filemode="w", level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
     module, _, name = stage.partition(":")
     function = getattr(importlib.import_module(module), name)
