@@ -23,7 +23,7 @@ from spotcal.calibrate.refine import Linearised, Model, local_error, refine, row
 from spotcal.calibrate.robust import reject_bad_poses
 from spotcal.calibrate.synthetic import board_points, random_rig, synthetic_point_data
 from spotcal.calibrate.uncertainty import covariance
-from spotcal.calibrate.validation import leave_one_out, noise_fixed_refit
+from spotcal.calibrate.validation import leave_one_out, leave_one_out_each, noise_fixed_refit
 from spotcal.calibrate.weighting import NoiseModel, Whitening, estimate_noise, fit_with_noise, robot_jacobians
 from spotcal.core.errors import SessionError
 from spotcal.core.parallel import cores
@@ -371,3 +371,20 @@ def test_the_leave_one_pose_out_errors_do_not_depend_on_the_cores():
     pd.testing.assert_frame_equal(
         forked, leave_one_out(data, rig.camera, noise_fixed_refit(data, rig.camera, ml, noise))
     )
+
+
+def test_every_estimators_folds_at_once_are_each_ones_and_one_that_fails_has_none():
+    rng = np.random.default_rng(9)
+    rig = random_rig("eye_in_hand", rng, poses=8, target_points_m=board_points(4, 5, 0.02))
+    data = synthetic_point_data(rig, ARM, rng)
+    plain = Linearised.at(refine(data, rig.camera, rig.sensor, rig.mount, True), data, rig.camera).refit
+
+    def fails_without_pose_3(subset):
+        if 3 not in subset.poses:
+            raise ValueError("needs pose 3")
+        return plain(subset)
+
+    with cores(2):
+        found = leave_one_out_each(data, rig.camera, {"plain": plain, "fails": fails_without_pose_3})
+    assert list(found) == ["plain"]
+    pd.testing.assert_frame_equal(found["plain"], leave_one_out(data, rig.camera, plain))

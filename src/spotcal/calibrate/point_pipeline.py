@@ -72,7 +72,7 @@ from .uncertainty import (
     held_out_mahalanobis,
     sigma_components,
 )
-from .validation import Estimator, headline, leave_one_out, noise_fixed_refit, reprojection_rms_px
+from .validation import Estimator, headline, leave_one_out, leave_one_out_each, noise_fixed_refit, reprojection_rms_px
 from .weighting import NoiseModel, estimate_noise, fit_with_noise
 
 RECOMMENDED = "maximum_likelihood"
@@ -227,17 +227,6 @@ def _estimators(
     out[RECOMMENDED] = noise_fixed_refit(used, camera, fit, noise)
     if POINTS_3D in estimates:
         out[POINTS_3D] = three_d
-    return out
-
-
-def _held_out(used, camera, estimators: dict[str, Estimator]) -> dict[str, pd.DataFrame]:
-    """Every method's leave-one-pose-out errors; a closed form that fails on some subset has none."""
-    out = {}
-    for name, estimator in sorted(estimators.items()):
-        try:
-            out[name] = leave_one_out(used, camera, estimator)
-        except ValueError:
-            continue
     return out
 
 
@@ -426,7 +415,9 @@ def calibrate_points(
     if used.located.any():
         found = points_3d_fit(used, ml.sensor, ml.mount, estimate_mount)
         estimates[POINTS_3D] = Estimate(POINTS_3D, *found, used.poses[used.located.any(axis=1)].tolist())
-    held_out = _held_out(used, camera, _estimators(used, camera, estimates, stated, used_views, (plain, ml), noise))
+    held_out = leave_one_out_each(
+        used, camera, _estimators(used, camera, estimates, stated, used_views, (plain, ml), noise)
+    )
     method, choice = choose(held_out)
     arms = choose_arm(used, camera, plain if method == REPROJECTION else ml, noise, held_out[method])
     fit = arms.fit

@@ -70,17 +70,37 @@ def prediction_errors(data: PointData, camera: Camera, sensor: Transform, mount:
 def leave_one_out(data: PointData, camera: Camera, estimator: Estimator) -> pd.DataFrame:
     """`prediction_errors` of every pose from the estimate fitted on all the other poses (its
     reading corrected by the estimate's arm model where it has one)."""
-    every = np.arange(len(data))
-
-    def held_out(i) -> pd.DataFrame:
-        sensor, mount, *arm = estimator(data.subset(np.delete(every, i)))
-        held = data.subset([i])
-        if arm and arm[0] is not None:
-            held = arm[0].apply(held)
-        return prediction_errors(held, camera, sensor, mount)
-
-    tables = fork_map(held_out, every)  # the folds are independent: on the job's cores
+    tables = fork_map(lambda i: _held_out(data, camera, estimator, i), range(len(data)))  # independent folds
     return pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=COLUMNS)
+
+
+def leave_one_out_each(data: PointData, camera: Camera, estimators: dict[str, Estimator]) -> dict[str, pd.DataFrame]:
+    """`leave_one_out` of every estimator by name, all their folds at once on the job's cores; an
+    estimator that fails (ValueError) without some pose has none."""
+    names = sorted(estimators)
+
+    def fold(piece):
+        try:
+            return _held_out(data, camera, estimators[piece[0]], piece[1])
+        except ValueError:
+            return None
+
+    folds = fork_map(fold, [(name, i) for name in names for i in range(len(data))])
+    tables = {name: folds[k * len(data) : (k + 1) * len(data)] for k, name in enumerate(names)}
+    return {
+        name: pd.concat(found, ignore_index=True) if found else pd.DataFrame(columns=COLUMNS)
+        for name, found in tables.items()
+        if all(table is not None for table in found)
+    }
+
+
+def _held_out(data: PointData, camera: Camera, estimator: Estimator, i: int) -> pd.DataFrame:
+    """`prediction_errors` of pose ``i`` from the estimate fitted on the other poses."""
+    sensor, mount, *arm = estimator(data.subset(np.delete(np.arange(len(data)), i)))
+    held = data.subset([i])
+    if arm and arm[0] is not None:
+        held = arm[0].apply(held)
+    return prediction_errors(held, camera, sensor, mount)
 
 
 NOISE_FIXED = (
