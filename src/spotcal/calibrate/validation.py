@@ -44,6 +44,11 @@ def reprojection_rms_px(estimate: Estimate, data: PointData, camera: Camera) -> 
 
 def prediction_errors(data: PointData, camera: Camera, sensor: Transform, mount: Transform) -> pd.DataFrame:
     """One row per detected point of ``data``: its pixel and metric error under (sensor, mount)."""
+    return pd.DataFrame(_errors(data, camera, sensor, mount), columns=COLUMNS)
+
+
+def _errors(data: PointData, camera: Camera, sensor: Transform, mount: Transform) -> dict[str, np.ndarray]:
+    """`prediction_errors`'s columns, which the folds return (jin2023's 600 one-fold tables cost 1.5 s of CPU)."""
     in_camera = camera_points(sensor.matrix, points_in_parent(data.chain, mount.matrix, data.target_points_m))
     delta = project_px(camera, in_camera) - data.pixels_px
     seen, located = data.seen, data.located
@@ -53,25 +58,21 @@ def prediction_errors(data: PointData, camera: Camera, sensor: Transform, mount:
         distance_m = np.linalg.norm(np.nan_to_num(data.points_in_camera_m) - in_camera, axis=-1)
         error_m = np.where(located, distance_m, lateral_m)
     pose, point = np.nonzero(seen)
-    return pd.DataFrame(
-        {
-            "pose": data.poses[pose],
-            "point": point,
-            "error_px": np.linalg.norm(delta, axis=-1)[seen],
-            "error_mm": error_m[seen] * 1e3,
-            "measured_3d": located[seen],
-            "du_px": delta[..., 0][seen],
-            "dv_px": delta[..., 1][seen],
-        },
-        columns=COLUMNS,
-    )
+    return {
+        "pose": data.poses[pose],
+        "point": point,
+        "error_px": np.linalg.norm(delta, axis=-1)[seen],
+        "error_mm": error_m[seen] * 1e3,
+        "measured_3d": located[seen],
+        "du_px": delta[..., 0][seen],
+        "dv_px": delta[..., 1][seen],
+    }
 
 
 def leave_one_out(data: PointData, camera: Camera, estimator: Estimator) -> pd.DataFrame:
     """`prediction_errors` of every pose from the estimate fitted on all the other poses (its
     reading corrected by the estimate's arm model where it has one)."""
-    tables = fork_map(lambda i: _held_out(data, camera, estimator, i), range(len(data)))  # independent folds
-    return pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=COLUMNS)
+    return _table(fork_map(lambda i: _held_out(data, camera, estimator, i), range(len(data))))  # independent folds
 
 
 def leave_one_out_each(data: PointData, camera: Camera, estimators: dict[str, Estimator]) -> dict[str, pd.DataFrame]:
@@ -87,20 +88,23 @@ def leave_one_out_each(data: PointData, camera: Camera, estimators: dict[str, Es
 
     folds = fork_map(fold, [(name, i) for name in names for i in range(len(data))])
     tables = {name: folds[k * len(data) : (k + 1) * len(data)] for k, name in enumerate(names)}
-    return {
-        name: pd.concat(found, ignore_index=True) if found else pd.DataFrame(columns=COLUMNS)
-        for name, found in tables.items()
-        if all(table is not None for table in found)
-    }
+    return {name: _table(found) for name, found in tables.items() if all(fold is not None for fold in found)}
 
 
-def _held_out(data: PointData, camera: Camera, estimator: Estimator, i: int) -> pd.DataFrame:
-    """`prediction_errors` of pose ``i`` from the estimate fitted on the other poses."""
+def _table(folds: list[dict]) -> pd.DataFrame:
+    """The folds' `_errors` as one table."""
+    if not folds:
+        return pd.DataFrame(columns=COLUMNS)
+    return pd.DataFrame({column: np.concatenate([fold[column] for fold in folds]) for column in COLUMNS})
+
+
+def _held_out(data: PointData, camera: Camera, estimator: Estimator, i: int) -> dict[str, np.ndarray]:
+    """`_errors` of pose ``i`` from the estimate fitted on the other poses."""
     sensor, mount, *arm = estimator(data.subset(np.delete(np.arange(len(data)), i)))
     held = data.subset([i])
     if arm and arm[0] is not None:
         held = arm[0].apply(held)
-    return prediction_errors(held, camera, sensor, mount)
+    return _errors(held, camera, sensor, mount)
 
 
 NOISE_FIXED = (
