@@ -8,8 +8,10 @@ The sessions' detect and intrinsics stages run once first (not timed). Each roun
 every session afresh as the workflow's job does, its figures included: a fresh Python running
 `spotcal.rule.call` with the job's ``threads`` (its imports in the time; Snakemake's own start,
 ~0.1 s, not). Printed: the best of ``repeats`` rounds (lowest wall: the least disturbed) of wall
-and CPU seconds (the job's CPU with its forked workers') and the ratios over the baseline; with
-``--profile`` first the stage's own cProfile on one core in this process, by CPU time (with
+and CPU seconds (the job's CPU with its forked workers') and the ratios over the baseline. Each
+round also times 4 pieces of 0.5 s of pure CPU on 1 and 2 forked workers (`fork_map`): what
+the host gave two workers at that moment (a shared host gives a niced process less than its cores).
+With ``--profile`` first the stage's own cProfile on one core in this process, by CPU time (with
 OPENBLAS_NUM_THREADS=1 in the environment, BLAS on one thread as in the job; the baseline then too).
 
     .venv/bin/python benchmarks/calibrate_real.py [--real ../shared/real] [--repeats 2] [--profile] [--keep DIR]
@@ -35,6 +37,7 @@ from real import BUILDERS, absent, make_sessions
 from real_speed import calibrate_baseline
 
 from spotcal.calibrate.stage import calibrate
+from spotcal.core.parallel import cores, fork_map
 from spotcal.detect.stage import detect
 from spotcal.intrinsics.stage import estimate_intrinsics
 from spotcal.paths import rule_files
@@ -76,15 +79,34 @@ def calibrate_files(raw: Path, upstream_results: Path, results: Path) -> dict:
     return {**rule_files("calibrate", raw, results), "camera": [results / "camera.json"]}
 
 
-def rounds(work: Path, repeats: int) -> pd.DataFrame:
+def busy(seconds: float) -> None:
+    start = time.process_time()
+    while time.process_time() - start < seconds:
+        pass
+
+
+def host_check() -> list[dict]:
+    """Wall seconds of 4 pieces of 0.5 s of CPU on 1 and on 2 forked workers."""
     rows = []
-    for name in BUILDERS:
-        raw, done = work / "raw" / name, work / "upstream" / name
-        session = load_session(raw)
-        for _ in range(repeats):
+    for count in (1, 2):
+        with cores(count):
+            wall = time.perf_counter()
+            fork_map(busy, [0.5] * 4)
+        rows.append(
+            {"session": "(host)", "run": f"4 x 0.5 s of CPU, {count} worker(s)", "wall s": time.perf_counter() - wall}
+        )
+    return rows
+
+
+def rounds(work: Path, repeats: int) -> pd.DataFrame:
+    rows, sessions = [], {name: load_session(work / "raw" / name) for name in BUILDERS}
+    for _ in range(repeats):
+        rows += host_check()
+        for name, session in sessions.items():
+            done = work / "upstream" / name
             rows.append({"session": name, "run": "baseline", **_seconds(calibrate_baseline(session, done))})
             for threads in (1, 2):
-                files = calibrate_files(raw, done, work / "results" / name)
+                files = calibrate_files(work / "raw" / name, done, work / "results" / name)
                 seconds = job(files, threads, work / f"{name}.calibrate.log")
                 rows.append({"session": name, "run": f"calibrate job, {threads} thread(s)", **_seconds(seconds)})
     return pd.DataFrame(rows)
@@ -97,7 +119,7 @@ def _seconds(pair) -> dict:
 def table(measured: pd.DataFrame) -> pd.DataFrame:
     """The best round (lowest wall) of each run, with its ratios over the session's baseline."""
     best = measured.loc[measured.groupby(["session", "run"], sort=False)["wall s"].idxmin()].reset_index(drop=True)
-    baseline = best[best["run"] == "baseline"].set_index("session")
+    baseline = best[best["run"] == "baseline"].set_index("session")  # none for the host check
     best["wall ratio"] = best["wall s"] / best["session"].map(baseline["wall s"])
     best["CPU ratio"] = best["CPU s"] / best["session"].map(baseline["CPU s"])
     return best
