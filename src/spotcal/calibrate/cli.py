@@ -4,6 +4,8 @@ target other than the four-dot plate), with the export files and the figures."""
 
 from __future__ import annotations
 
+import os
+
 from ..paths import rule_files
 from ..session.outline import outline
 from .stage import DEFAULT_BOOTSTRAP, calibrate
@@ -11,6 +13,9 @@ from .stage import DEFAULT_BOOTSTRAP, calibrate
 
 def add_arguments(parser) -> None:
     parser.add_argument("--bootstrap", type=int, default=DEFAULT_BOOTSTRAP, help="bootstrap resamples over poses")
+    parser.add_argument(
+        "--threads", type=int, default=len(os.sched_getaffinity(0)), help="worker processes (default: every core)"
+    )
 
 
 def run(args) -> int:
@@ -18,7 +23,8 @@ def run(args) -> int:
     found = outline(raw)
     camera = [out / "camera.json"] if found.points else []
     truth = [raw / "truth.yaml"] if found.truth else []
-    written = calibrate(**rule_files("calibrate", raw, out), camera=camera, truth=truth, bootstrap=args.bootstrap)
+    files = rule_files("calibrate", raw, out)
+    written = calibrate(**files, camera=camera, truth=truth, bootstrap=args.bootstrap, threads=args.threads)
     for path in written:
         print(path)
     return 0

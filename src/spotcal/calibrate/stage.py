@@ -67,7 +67,7 @@ def calibrate(
     session.yaml and has none); ``truth``: truth.yaml (and truth_points.csv) where the session has
     them; ``poses``: the session's poses.csv, which the loader reads beside ``session_yaml``;
     ``threads``: the job's cores, which its independent pieces share (`parallel.cores`: the
-    leave-one-pose-out refits, the figures).
+    leave-one-pose-out refits, the noise model's searches, the figures).
     """
     problems = Path(calibration).parent / "problems.csv"
     with cores(threads), guard("calibrate", problems, Path(session_yaml).parent.name) as recorder:
