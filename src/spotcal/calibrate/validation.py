@@ -48,7 +48,7 @@ def prediction_errors(data: PointData, camera: Camera, sensor: Transform, mount:
 
 
 def _errors(data: PointData, camera: Camera, sensor: Transform, mount: Transform) -> dict[str, np.ndarray]:
-    """`prediction_errors`'s columns: what a fold returns (arrays pickle back from a worker for less than a table)."""
+    """`prediction_errors`'s columns: what a fold returns (from a worker, arrays pickle for less than a table)."""
     in_camera = camera_points(sensor.matrix, points_in_parent(data.chain, mount.matrix, data.target_points_m))
     delta = project_px(camera, in_camera) - data.pixels_px
     seen, located = data.seen, data.located
