@@ -86,6 +86,8 @@ rule calibrate:
         **CALIBRATION,
     params:
         **EXPORT_SETTINGS,
+    # the leave-one-pose-out refits and the figures on the job's threads (`spotcal.core.parallel`)
+    threads: shared_threads
     priority: calibration_first
     log:
         log_file("calibrate"),
