@@ -30,18 +30,20 @@ def calibrate_session(
     thesis_figures=None,
     plan=None,
     plan_figures=None,
+    threads=1,
     **calibrate_files,
 ) -> list[Path]:
     """`calibrate` of a calibration session, then `thesis_analysis` where ``thesis_figures`` is given
     (with the `THESIS_FILES`) and `plan_poses` where ``plan`` is (with ``plan_figures`` and the
-    `PLANNER_SETTINGS` given); the other keywords are calibrate's. Returns the files written.
+    `PLANNER_SETTINGS` given); the other keywords are calibrate's, ``threads`` the job's cores, which
+    the calibration shares out (`spotcal.core.parallel`). Returns the files written.
 
     Bad input in any of them ends the job as it ends that stage's own (`spotcal.problems.guard`),
     after what the stages before it wrote."""
     thesis_files = {name: calibrate_files.pop(name) for name in THESIS_FILES if name in calibrate_files}
     settings = {name: calibrate_files.pop(name) for name in PLANNER_SETTINGS if name in calibrate_files}
     common = {"session_yaml": session_yaml, "frames": frames, "calibration": calibration, "poses": poses}
-    written = calibrate(**common, truth=truth, **calibrate_files)
+    written = calibrate(**common, truth=truth, threads=threads, **calibrate_files)
     if thesis_figures is not None:
         written += thesis_analysis(**common, figures=thesis_figures, truth=truth, **thesis_files)
     if plan is not None:

@@ -7,6 +7,8 @@
 # sessions') and, where the session has an arm to plan for, the next poses (docs/planning.md). Each
 # job pays its libraries' imports before its work, and these three stages import the same ones
 # (issue 26; docs/workflow.md, "Speed"). The four rules differ only in what else their job makes.
+# The job's threads go to the calibration's independent pieces (leave-one-pose-out refits, the
+# noise model's searches, the figures: `spotcal.core.parallel`).
 EXPORT = config.get("export", {})
 
 CALIBRATION = dict(
@@ -86,8 +88,7 @@ rule calibrate:
         **CALIBRATION,
     params:
         **EXPORT_SETTINGS,
-    # the leave-one-pose-out refits and the figures on the job's threads (`spotcal.core.parallel`)
-    threads: shared_threads
+    threads: calibration_threads
     priority: calibration_first
     log:
         log_file("calibrate"),
@@ -110,6 +111,7 @@ rule calibrate_plan:
     params:
         **EXPORT_SETTINGS,
         **PLANNER_SETTINGS,
+    threads: calibration_threads
     priority: calibration_first
     log:
         log_file("calibrate_plan"),
@@ -132,6 +134,7 @@ rule calibrate_thesis:
         **THESIS_OF_CALIBRATION,
     params:
         **EXPORT_SETTINGS,
+    threads: calibration_threads
     priority: calibration_first
     log:
         log_file("calibrate_thesis"),
@@ -155,6 +158,7 @@ rule calibrate_thesis_plan:
     params:
         **EXPORT_SETTINGS,
         **PLANNER_SETTINGS,
+    threads: calibration_threads
     priority: calibration_first
     log:
         log_file("calibrate_thesis_plan"),

@@ -88,6 +88,15 @@ def shared_threads(wildcards):
     return 4 if cores is None else max(1, cores // max(1, sum(map(has_frames, SESSIONS))))
 
 
+def calibration_threads(wildcards):
+    """Threads of a calibration job, whose pieces (leave-one-pose-out refits, the noise model's
+    searches, the figures: `spotcal.core.parallel`) are CPU work whatever the session reads: the
+    run's cores shared by its calibration sessions. Without a core count (a cluster), 4."""
+    cores = workflow.resource_settings.cores
+    count = sum(session_outline(s).kind == "calibration" for s in SESSIONS)
+    return 4 if cores is None else max(1, cores // max(1, count))
+
+
 def has_frames(session) -> bool:
     """Whether the session's jobs read or write its frames (not a session of observations.csv)."""
     return "observations" not in session_outline(session).named_files
