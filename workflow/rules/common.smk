@@ -84,17 +84,20 @@ def shared_threads(wildcards):
     5.6x with 1 (benchmarks/pipeline.py). Without a core count (a cluster), the 4 a job used before."""
     if not has_frames(wildcards.session):
         return 1
-    cores = workflow.resource_settings.cores
-    return 4 if cores is None else max(1, cores // max(1, sum(map(has_frames, SESSIONS))))
+    return cores_over(sum(map(has_frames, SESSIONS)))
 
 
 def calibration_threads(wildcards):
     """Threads of a calibration job, whose pieces (leave-one-pose-out refits, the noise model's
     searches, the figures: `spotcal.core.parallel`) are CPU work whatever the session reads: the
     run's cores shared by its calibration sessions. Without a core count (a cluster), 4."""
+    return cores_over(sum(session_outline(s).kind == "calibration" for s in SESSIONS))
+
+
+def cores_over(jobs: int) -> int:
+    """The run's cores shared by ``jobs`` jobs, at least one each; 4 without a core count (a cluster)."""
     cores = workflow.resource_settings.cores
-    count = sum(session_outline(s).kind == "calibration" for s in SESSIONS)
-    return 4 if cores is None else max(1, cores // max(1, count))
+    return 4 if cores is None else max(1, cores // max(1, jobs))
 
 
 def has_frames(session) -> bool:
